@@ -1,0 +1,57 @@
+#pragma once
+// Apps with subcommands (mrvs_analyze, mrvs_camera) keep one .cc per subcommand; each registers itself
+// with MRVS_SUBCOMMAND, so adding one touches no shared file.
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "app_common.h"
+#include "mrvs/common/cli.h"
+
+namespace mrvs::apps {
+
+struct Subcommand {
+  std::string name;
+  std::string help;
+  std::vector<cli::FlagSpec> flags;  // flags only this subcommand takes
+  std::function<int(const cli::Args&)> run;
+};
+
+inline std::vector<Subcommand>& Subcommands() {
+  static std::vector<Subcommand> all;
+  return all;
+}
+
+struct SubcommandRegistrar {
+  explicit SubcommandRegistrar(Subcommand s) { Subcommands().push_back(std::move(s)); }
+};
+
+/// Runs the app: builds the spec from the registered subcommands, parses, dispatches.
+inline int RunSubcommandApp(cli::AppSpec spec, int argc, const char* const* argv) {
+  for (const auto& s : Subcommands()) {
+    spec.subcommands.push_back(s.name);
+    spec.subcommand_help[s.name] = s.help;
+    for (const auto& f : s.flags) {
+      bool seen = false;
+      for (const auto& g : spec.flags) seen |= (g.name == f.name);
+      if (!seen) spec.flags.push_back(f);
+    }
+  }
+  return cli::RunApp(spec, argc, argv, [](const cli::Args& args) {
+    if (args.check) {  // --check, with or without a subcommand: validate the scenario only
+      ReportCheck(args, LoadScenario(args));
+      return 0;
+    }
+    for (const auto& s : Subcommands())
+      if (s.name == args.subcommand) return s.run(args);
+    return 2;
+  });
+}
+
+}  // namespace mrvs::apps
+
+#define MRVS_SUBCOMMAND_CAT2(a, b) a##b
+#define MRVS_SUBCOMMAND_CAT(a, b) MRVS_SUBCOMMAND_CAT2(a, b)
+/// MRVS_SUBCOMMAND({"name", "help", {flags...}, fn});
+#define MRVS_SUBCOMMAND(...) \
+  static ::mrvs::apps::SubcommandRegistrar MRVS_SUBCOMMAND_CAT(mrvs_subcommand_, __LINE__)(::mrvs::apps::Subcommand __VA_ARGS__)

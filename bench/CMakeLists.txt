@@ -1,0 +1,1 @@
+# Benchmarks (Google Benchmark); not part of ctest's pass/fail.

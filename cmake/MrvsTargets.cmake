@@ -1,0 +1,37 @@
+# mrvs_add_module(NAME SOURCES ... DEPS ...): one library per module, aliased mrvs::NAME.
+function(mrvs_add_module name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_library(mrvs_${name} ${ARG_SOURCES})
+  add_library(mrvs::${name} ALIAS mrvs_${name})
+  target_include_directories(mrvs_${name} PUBLIC ${PROJECT_SOURCE_DIR}/src)
+  target_link_libraries(mrvs_${name} PUBLIC ${ARG_DEPS} PRIVATE mrvs_warnings)
+endfunction()
+
+# mrvs_add_app(NAME SOURCES ... DEPS ...): a binary in apps/, placed in build/bin.
+function(mrvs_add_app name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} mrvs_warnings)
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+endfunction()
+
+# mrvs_add_gtest(NAME SOURCES ... DEPS ... [LABELS ...]): one GoogleTest binary, its tests
+# registered one by one with ctest, run from the source tree so config/ paths resolve.
+function(mrvs_add_gtest name)
+  cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;DEPS;LABELS" ${ARGN})
+  if(NOT ARG_TIMEOUT)
+    set(ARG_TIMEOUT 300)
+  endif()
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main GTest::gmock mrvs_warnings)
+  target_compile_definitions(${name} PRIVATE MRVS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                             MRVS_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+  if(NOT ARG_LABELS)
+    set(ARG_LABELS unit)
+  endif()
+  gtest_discover_tests(${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                       PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT}
+                       DISCOVERY_TIMEOUT 60)
+endfunction()
+include(GoogleTest)

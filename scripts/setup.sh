@@ -1,0 +1,49 @@
+#!/usr/bin/env bash
+# Installs every Debian 12 package that the build, the tests, the demo and the plots need.
+# Idempotent: when everything is present it only checks (about a second) and changes nothing.
+set -euo pipefail
+
+PACKAGES=(
+  build-essential cmake ninja-build pkg-config git
+  libvisp-dev libopencv-dev libeigen3-dev libyaml-cpp-dev
+  libosmesa6-dev libgl-dev
+  liblcm-dev liblcm-bin liblcm-java default-jdk-headless
+  libgtest-dev libgmock-dev libbenchmark-dev
+  ffmpeg python3 python3-matplotlib python3-numpy
+  iproute2 util-linux
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "setup: all ${#PACKAGES[@]} packages present"
+  exit 0
+fi
+
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then
+  if command -v sudo >/dev/null 2>&1; then
+    SUDO="sudo"
+  else
+    echo "setup: error: not root and no sudo; cannot install: ${missing[*]}" >&2
+    exit 1
+  fi
+fi
+
+echo "setup: installing ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+if ! $SUDO apt-get update -qq; then
+  echo "setup: error: apt-get update failed; cannot install: ${missing[*]}" >&2
+  exit 1
+fi
+if ! $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/tmp/mrvs-setup-apt.log 2>&1; then
+  tail -n 20 /tmp/mrvs-setup-apt.log >&2
+  echo "setup: error: apt-get install failed for: ${missing[*]} (log: /tmp/mrvs-setup-apt.log)" >&2
+  exit 1
+fi
+echo "setup: done"

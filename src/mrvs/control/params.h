@@ -1,0 +1,49 @@
+#pragma once
+// Parameters of the visual loop: the plant model (eq 26), the timing (Fig. 2) and the controller design.
+// Plain structs with defaults; read and validated by scenario/loader.cc.
+#include <string>
+#include <vector>
+
+namespace mrvs::control {
+
+/// Eq (26): per workspace axis, P_c(s) = kp / (s^2 + kd s + kp) from position command to position.
+struct PlantParams {
+  double kp = 900.0;  // [1/s^2]
+  double kd = 60.0;   // [1/s]
+  /// "continuous": design on eq (26) itself. "sampled_inner_loop": design on the exact model of the
+  /// arm's digital workspace loop (PD at arm_period_sec with a held torque), which eq (26) approximates.
+  std::string model = "continuous";
+};
+
+struct TimingParams {
+  double output_period_sec = 0.04;      // Ty: one camera frame
+  double input_period_sec = 0.01;       // Tu: the position command changes every Tu (N = Ty / Tu)
+  double arm_period_sec = 0.001;        // the arm's servo period
+  double measurement_delay_sec = 0.0;   // Td: the image taken at i Ty is usable at i Ty + Td, 0 <= Td <= Ty
+  /// Optional non-uniform timings of Fig. 2 as fractions of Ty: mu_1 .. mu_{N-1} (input changes) and
+  /// nu_1 .. nu_{M-1} (state evaluation points); empty means uniform (mu_j = j/N, nu_k = k/M).
+  std::vector<double> mu;
+  std::vector<double> nu;
+
+  int N() const;  // input multiplicity, round(Ty / Tu)
+};
+
+enum class ControllerType { kSingleRate, kMultirate, kMultirateFeedbackRepetitive, kMultirateFeedforwardRepetitive };
+
+const char* ControllerTypeName(ControllerType type);
+
+struct ControllerParams {
+  ControllerType type = ControllerType::kMultirateFeedforwardRepetitive;
+  std::vector<int> harmonics = {1, 3, 5};  // orders k of omega_0 = 2 pi / T0, eq (24)
+  bool include_constant = true;            // the a_0 term of eq (24)
+  double base_period_sec = 1.0;            // T0
+  double switch_time_sec = 0.5;            // t0 of the feedforward switch (Sec. 3.2)
+  /// Requested closed-loop poles as continuous-time values s [rad/s], placed at z = exp(s Ty).
+  /// One value: every pole of that block at it; otherwise one value per pole of the block.
+  std::vector<double> regulator_poles_rad_per_sec = {-20.0};
+  std::vector<double> observer_poles_rad_per_sec = {-40.0};
+  /// Poles of the feedforward controller's open-loop disturbance estimator (converged by t0).
+  std::vector<double> estimator_poles_rad_per_sec = {-30.0};
+};
+
+}  // namespace mrvs::control

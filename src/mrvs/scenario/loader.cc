@@ -1,0 +1,372 @@
+#include "mrvs/scenario/loader.h"
+
+#include <cmath>
+#include <cstdio>
+#include <regex>
+
+#include "mrvs/common/error.h"
+#include "mrvs/common/format.h"
+#include "mrvs/common/yaml_reader.h"
+#include "mrvs/scenario/target.h"
+
+namespace mrvs::scenario {
+
+namespace {
+
+using control::ControllerType;
+
+// Ratio test for "a divides b": b / a within 1e-9 of an integer >= 1 (periods are given in decimal
+// seconds, so 0.04 / 0.01 is 4 only up to round-off).
+bool Divides(double a, double b) {
+  const double r = b / a;
+  return std::lround(r) >= 1 && std::fabs(r - std::round(r)) < 1e-9 * std::max(1.0, r);
+}
+
+void ReadPlant(YamlMap m, control::PlantParams* p) {
+  m.Required("kp", &p->kp);
+  m.CheckPositive("kp", p->kp);
+  m.Required("kd", &p->kd);
+  m.CheckPositive("kd", p->kd);
+  if (m.Optional("model", &p->model) && p->model != "continuous" && p->model != "sampled_inner_loop")
+    m.Fail("model", "must be one of: continuous, sampled_inner_loop");
+  m.Finish();
+}
+
+void CheckFractions(YamlMap& m, const std::string& key, const std::vector<double>& v, int expected) {
+  if (v.empty()) return;
+  if (static_cast<int>(v.size()) != expected)
+    m.Fail(key, "must list " + std::to_string(expected) + " fractions of the output period (or be empty for uniform)");
+  double prev = 0.0;
+  for (double x : v) {
+    if (!(x > prev && x < 1.0)) m.Fail(key, "must be strictly increasing inside (0, 1)");
+    prev = x;
+  }
+}
+
+void ReadTiming(YamlMap m, control::TimingParams* t, ControllerType type) {
+  m.Required("output_period_sec", &t->output_period_sec);
+  m.CheckPositive("output_period_sec", t->output_period_sec);
+  m.Required("input_period_sec", &t->input_period_sec);
+  m.CheckPositive("input_period_sec", t->input_period_sec);
+  m.Optional("arm_period_sec", &t->arm_period_sec);
+  m.CheckPositive("arm_period_sec", t->arm_period_sec);
+  m.Optional("measurement_delay_sec", &t->measurement_delay_sec);
+  m.Optional("mu", &t->mu);
+  m.Optional("nu", &t->nu);
+  m.Finish();
+  auto* src = m.source();
+  if (t->input_period_sec > t->output_period_sec || !Divides(t->input_period_sec, t->output_period_sec))
+    src->Fail("timing.input_period_sec", "must divide timing.output_period_sec = " + src->Text("timing.output_period_sec"));
+  if (t->arm_period_sec > t->input_period_sec || !Divides(t->arm_period_sec, t->input_period_sec))
+    src->Fail("timing.arm_period_sec", "must divide timing.input_period_sec = " + src->Text("timing.input_period_sec"));
+  const int N = t->N();
+  constexpr int kPlantOrder = 2;  // eq (26)
+  if (type != ControllerType::kSingleRate && N % kPlantOrder != 0)
+    src->Fail("timing.input_period_sec",
+              "gives N = output_period_sec / input_period_sec = " + std::to_string(N) +
+                  ", which must be a multiple of the plant order n = 2 (M = N / n) for a multirate controller");
+  if (!(t->measurement_delay_sec >= 0.0 && t->measurement_delay_sec <= t->output_period_sec))
+    src->Fail("timing.measurement_delay_sec",
+              "must lie in [0, timing.output_period_sec = " + src->Text("timing.output_period_sec") + "]");
+  CheckFractions(m, "mu", t->mu, N - 1);
+  CheckFractions(m, "nu", t->nu, N / kPlantOrder - 1);
+}
+
+void ReadPoles(YamlMap& m, const std::string& key, std::vector<double>* poles) {
+  if (!m.Optional(key, poles)) return;
+  if (poles->empty()) m.Fail(key, "must list at least one pole");
+  for (double s : *poles)
+    if (!(s < 0.0)) m.Fail(key, "must hold negative (stable) continuous-time poles [rad/s]");
+}
+
+ControllerType ParseControllerType(YamlMap& m, const std::string& s) {
+  if (s == "single_rate") return ControllerType::kSingleRate;
+  if (s == "multirate") return ControllerType::kMultirate;
+  if (s == "multirate_feedback_repetitive") return ControllerType::kMultirateFeedbackRepetitive;
+  if (s == "multirate_feedforward_repetitive") return ControllerType::kMultirateFeedforwardRepetitive;
+  m.Fail("type",
+         "must be one of: single_rate, multirate, multirate_feedback_repetitive, multirate_feedforward_repetitive");
+}
+
+void ReadController(YamlMap m, control::ControllerParams* c) {
+  std::string type;
+  m.Required("type", &type);
+  c->type = ParseControllerType(m, type);
+  m.Optional("harmonics", &c->harmonics);
+  m.Optional("include_constant", &c->include_constant);
+  m.Optional("base_period_sec", &c->base_period_sec);
+  m.CheckPositive("base_period_sec", c->base_period_sec);
+  m.Optional("switch_time_sec", &c->switch_time_sec);
+  ReadPoles(m, "regulator_poles_rad_per_sec", &c->regulator_poles_rad_per_sec);
+  ReadPoles(m, "observer_poles_rad_per_sec", &c->observer_poles_rad_per_sec);
+  ReadPoles(m, "estimator_poles_rad_per_sec", &c->estimator_poles_rad_per_sec);
+  m.Finish();
+  for (size_t i = 0; i < c->harmonics.size(); ++i) {
+    if (c->harmonics[i] <= 0) m.Fail("harmonics", "must hold positive integers");
+    for (size_t j = 0; j < i; ++j)
+      if (c->harmonics[j] == c->harmonics[i]) m.Fail("harmonics", "must not repeat an order");
+  }
+  if ((c->type == ControllerType::kMultirateFeedbackRepetitive ||
+       c->type == ControllerType::kMultirateFeedforwardRepetitive) &&
+      c->harmonics.empty())
+    m.Fail("harmonics", "must list at least one order for a repetitive controller");
+}
+
+void ReadArm(YamlMap m, arm::ArmParams* a) {
+  auto positive2 = [&](const std::string& key, std::array<double, 2>* v) {
+    m.Optional(key, v);
+    if (!((*v)[0] > 0 && (*v)[1] > 0)) m.Fail(key, "must hold two positive values");
+  };
+  auto nonneg2 = [&](const std::string& key, std::array<double, 2>* v) {
+    m.Optional(key, v);
+    if (!((*v)[0] >= 0 && (*v)[1] >= 0)) m.Fail(key, "must hold two non-negative values");
+  };
+  positive2("link_lengths_m", &a->link_lengths_m);
+  positive2("masses_kg", &a->masses_kg);
+  nonneg2("com_m", &a->com_m);
+  for (int i = 0; i < 2; ++i)
+    if (a->com_m[i] > a->link_lengths_m[i]) m.Fail("com_m", "must lie on the links (0 <= com_m <= link_lengths_m)");
+  nonneg2("inertias_kgm2", &a->inertias_kgm2);
+  nonneg2("rotor_inertias_kgm2", &a->rotor_inertias_kgm2);
+  m.Optional("payload_kg", &a->payload_kg);
+  m.CheckNonNegative("payload_kg", a->payload_kg);
+  nonneg2("viscous_friction_nms", &a->viscous_friction_nms);
+  nonneg2("coulomb_friction_nm", &a->coulomb_friction_nm);
+  m.Optional("initial_joint_rad", &a->initial_joint_rad);
+  m.Optional("nominal_inertia_scale", &a->nominal_inertia_scale);
+  m.CheckRange("nominal_inertia_scale", a->nominal_inertia_scale, 0.1, 10.0);
+  m.Optional("dob_enabled", &a->dob_enabled);
+  m.Optional("dob_cutoff_rad_per_sec", &a->dob_cutoff_rad_per_sec);
+  m.CheckPositive("dob_cutoff_rad_per_sec", a->dob_cutoff_rad_per_sec);
+  positive2("workspace_kp", &a->workspace_kp);
+  positive2("workspace_kd", &a->workspace_kd);
+  positive2("torque_limit_nm", &a->torque_limit_nm);
+  m.Optional("min_manipulability", &a->min_manipulability);
+  m.CheckRange("min_manipulability", a->min_manipulability, 0.0, 1.0);
+  m.Finish();
+  // |det J| = l1 l2 |sin q2|: the initial pose must be well away from the straight and folded arm.
+  const double manip = std::fabs(std::sin(a->initial_joint_rad[1]));
+  if (manip < a->min_manipulability)
+    m.Fail("initial_joint_rad", "is too close to a singular pose: |det J| / (l1 l2) = |sin q2| = " +
+                                    FormatDouble(manip) + " < arm.min_manipulability = " +
+                                    FormatDouble(a->min_manipulability));
+}
+
+void ReadCamera(YamlMap m, vision::CameraParams* c) {
+  m.Optional("width_px", &c->width_px);
+  if (c->width_px < 16 || c->width_px > 4096) m.Fail("width_px", "must lie in [16, 4096]");
+  m.Optional("height_px", &c->height_px);
+  if (c->height_px < 16 || c->height_px > 4096) m.Fail("height_px", "must lie in [16, 4096]");
+  m.Optional("focal_px", &c->focal_px);
+  m.CheckPositive("focal_px", c->focal_px);
+  m.Optional("principal_point_px", &c->principal_point_px);
+  if (!(c->principal_point_px[0] >= 0 && c->principal_point_px[0] <= c->width_px &&
+        c->principal_point_px[1] >= 0 && c->principal_point_px[1] <= c->height_px))
+    m.Fail("principal_point_px", "must lie inside the image [0, " + std::to_string(c->width_px) + "] x [0, " +
+                                     std::to_string(c->height_px) + "]");
+  m.Optional("depth_m", &c->depth_m);
+  m.CheckPositive("depth_m", c->depth_m);
+  m.Optional("noise_stddev", &c->noise_stddev);
+  m.CheckRange("noise_stddev", c->noise_stddev, 0.0, 64.0);
+  m.Optional("blur_sigma_px", &c->blur_sigma_px);
+  m.CheckRange("blur_sigma_px", c->blur_sigma_px, 0.0, 20.0);
+  m.Optional("light_gain", &c->light_gain);
+  m.CheckRange("light_gain", c->light_gain, 0.05, 4.0);
+  m.Optional("supersampling", &c->supersampling);
+  if (c->supersampling < 1 || c->supersampling > 8) m.Fail("supersampling", "must lie in [1, 8]");
+  m.Finish();
+}
+
+void ReadFeature(YamlMap m, vision::FeatureParams* f) {
+  std::string backend = "opencv";
+  if (m.Optional("backend", &backend)) {
+    if (backend == "opencv") f->backend = vision::FeatureBackend::kOpenCv;
+    else if (backend == "visp_dot2") f->backend = vision::FeatureBackend::kVispDot2;
+    else m.Fail("backend", "must be one of: opencv, visp_dot2");
+  }
+  m.Optional("threshold", &f->threshold);
+  if (f->threshold != -1 && (f->threshold < 1 || f->threshold > 254))
+    m.Fail("threshold", "must be -1 (Otsu) or a grey level in [1, 254]");
+  m.Optional("min_area_px", &f->min_area_px);
+  m.CheckNonNegative("min_area_px", f->min_area_px);
+  m.Optional("border_margin_px", &f->border_margin_px);
+  m.CheckRange("border_margin_px", f->border_margin_px, 0.0, 100.0);
+  m.Finish();
+}
+
+void ReadTarget(YamlMap m, TargetParams* t) {
+  std::string type;
+  m.Required("type", &type);
+  if (type == "circle") t->type = TargetType::kCircle;
+  else if (type == "sine") t->type = TargetType::kSine;
+  else if (type == "harmonics") t->type = TargetType::kHarmonics;
+  else m.Fail("type", "must be one of: circle, harmonics, sine");
+  m.Required("center_m", &t->center_m);
+  m.Required("period_sec", &t->period_sec);
+  m.CheckPositive("period_sec", t->period_sec);
+  m.Optional("disc_radius_m", &t->disc_radius_m);
+  m.CheckPositive("disc_radius_m", t->disc_radius_m);
+  if (t->type == TargetType::kCircle) {
+    m.Required("radius_m", &t->radius_m);
+    m.CheckNonNegative("radius_m", t->radius_m);
+    m.Optional("phase_rad", &t->phase_rad);
+  } else if (t->type == TargetType::kSine) {
+    m.Optional("order", &t->order);
+    if (t->order < 1) m.Fail("order", "must be a positive integer");
+    m.Required("amplitude_m", &t->amplitude_m);
+    m.Optional("phase_rad", &t->sine_phase_rad);
+  } else {
+    for (YamlMap h : m.SectionList("terms", true)) {
+      HarmonicTerm term;
+      h.Required("k", &term.k);
+      if (term.k < 1) h.Fail("k", "must be a positive integer");
+      h.Required("amplitude_m", &term.amplitude_m);
+      h.Optional("phase_rad", &term.phase_rad);
+      h.Finish();
+      t->terms.push_back(term);
+    }
+    if (t->terms.empty()) m.Fail("terms", "must list at least one term");
+  }
+  m.Finish();
+}
+
+void ReadFaults(YamlMap m, FaultParams* f) {
+  m.Optional("drop_frames", &f->drop_frames);
+  for (int i : f->drop_frames)
+    if (i < 0) m.Fail("drop_frames", "must hold non-negative frame indices");
+  m.Optional("drop_every", &f->drop_every);
+  if (f->drop_every < 0 || f->drop_every == 1) m.Fail("drop_every", "must be 0 (none) or at least 2");
+  m.Finish();
+}
+
+void ReadPipeline(YamlMap m, PipelineParams* p) {
+  m.Optional("peer_timeout_sec", &p->peer_timeout_sec);
+  m.CheckRange("peer_timeout_sec", p->peer_timeout_sec, 0.1, 600.0);
+  m.Optional("retry_interval_sec", &p->retry_interval_sec);
+  m.CheckRange("retry_interval_sec", p->retry_interval_sec, 0.001, 60.0);
+  m.Optional("arm_state_rate_hz", &p->arm_state_rate_hz);
+  m.CheckRange("arm_state_rate_hz", p->arm_state_rate_hz, 0.0, 1000.0);
+  m.Finish();
+}
+
+void ReadAnalysis(YamlMap m, AnalysisParams* a) {
+  if (m.Optional("error_ratio_orders", &a->error_ratio_orders) && a->error_ratio_orders.empty())
+    m.Fail("error_ratio_orders", "must list at least one order");
+  for (int k : a->error_ratio_orders)
+    if (k < 1) m.Fail("error_ratio_orders", "must hold positive integers");
+  m.Optional("settle_time_sec", &a->settle_time_sec);
+  m.CheckNonNegative("settle_time_sec", a->settle_time_sec);
+  m.Optional("frequency_points", &a->frequency_points);
+  if (a->frequency_points < 2 || a->frequency_points > 100000) m.Fail("frequency_points", "must lie in [2, 100000]");
+  m.Optional("min_frequency_hz", &a->min_frequency_hz);
+  m.CheckPositive("min_frequency_hz", a->min_frequency_hz);
+  m.Finish();
+}
+
+void ReadOutput(YamlMap m, OutputParams* o) {
+  m.Optional("dir", &o->dir);
+  m.Optional("video", &o->video);
+  m.Optional("plots", &o->plots);
+  m.Finish();
+}
+
+// Extreme distances of the target path from the arm's base (sampled finely over one period).
+void CheckReach(const Scenario& s, YamlSource* src) {
+  const double l1 = s.arm.link_lengths_m[0], l2 = s.arm.link_lengths_m[1];
+  const double margin = s.arm.min_manipulability;  // same margin as the pose check, on |sin q2|
+  // |p| = sqrt(l1^2 + l2^2 + 2 l1 l2 cos q2); keep |sin q2| >= margin.
+  const double c_max = std::sqrt(std::max(0.0, 1.0 - margin * margin));
+  const double r_max = std::sqrt(l1 * l1 + l2 * l2 + 2 * l1 * l2 * c_max);
+  const double r_min = std::sqrt(std::max(0.0, l1 * l1 + l2 * l2 - 2 * l1 * l2 * c_max));
+  TargetTrajectory traj(s.target);
+  for (int i = 0; i < 1000; ++i) {
+    const double t = s.target.period_sec * i / 1000.0;
+    const double r = traj.Position(t).norm();
+    if (r > r_max || r < r_min)
+      src->FailPlain("target path leaves the arm's well-conditioned reach: |p_WO| = " + FormatDouble(r) +
+                     " m at t = " + FormatDouble(t) + " s, reach is [" + FormatDouble(r_min) + ", " +
+                     FormatDouble(r_max) + "] m (arm.link_lengths_m, arm.min_manipulability)");
+  }
+}
+
+}  // namespace
+
+std::string HashText(const std::string& text) {
+  uint64_t h = 14695981039346656037ULL;  // FNV-1a 64 offset basis
+  for (unsigned char c : text) {
+    h ^= c;
+    h *= 1099511628211ULL;
+  }
+  char buf[17];
+  std::snprintf(buf, sizeof(buf), "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+Scenario ReadScenario(const YAML::Node& root, const std::string& file) {
+  YamlSource source(file);
+  YamlMap m(root, &source, "");
+  Scenario s;
+  s.file = file;
+  m.Required("name", &s.name);
+  if (!std::regex_match(s.name, std::regex("[A-Za-z0-9_.-]+")))
+    m.Fail("name", "must use only letters, digits, '_', '-' and '.' (it names the output folder)");
+  int seed = 1;
+  m.Optional("seed", &seed);
+  if (seed < 0) m.Fail("seed", "must be non-negative");
+  s.seed = static_cast<uint64_t>(seed);
+  m.Required("duration_sec", &s.duration_sec);
+  m.CheckPositive("duration_sec", s.duration_sec);
+  ReadPlant(m.Section("plant", true), &s.plant);
+  ReadController(m.Section("controller", true), &s.controller);
+  ReadTiming(m.Section("timing", true), &s.timing, s.controller.type);
+  ReadArm(m.Section("arm", false), &s.arm);
+  ReadCamera(m.Section("camera", false), &s.camera);
+  ReadFeature(m.Section("feature", false), &s.feature);
+  ReadTarget(m.Section("target", true), &s.target);
+  ReadFaults(m.Section("faults", false), &s.faults);
+  ReadPipeline(m.Section("pipeline", false), &s.pipeline);
+  ReadAnalysis(m.Section("analysis", false), &s.analysis);
+  ReadOutput(m.Section("output", false), &s.output);
+  m.Finish();
+
+  // Rules across sections.
+  const double Ty = s.timing.output_period_sec;
+  if (!Divides(Ty, s.duration_sec))
+    source.Fail("duration_sec", "must be a whole number of frames of timing.output_period_sec = " +
+                                    source.Text("timing.output_period_sec"));
+  const double nyquist_order = s.controller.base_period_sec / (2.0 * Ty);  // k w0 < pi / Ty
+  for (int k : s.controller.harmonics)
+    if (k >= nyquist_order)
+      source.Fail("controller.harmonics",
+                  "must lie below the Nyquist order of timing.output_period_sec: k < base_period_sec / (2 Ty) = " +
+                      FormatDouble(nyquist_order) + " (k = " + std::to_string(k) + ")");
+  if (!(s.controller.switch_time_sec >= 0.0 && s.controller.switch_time_sec < s.duration_sec)) {
+    if (!m.Section("controller", true).Has("switch_time_sec"))
+      source.Record("controller.switch_time_sec", FormatDouble(s.controller.switch_time_sec));
+    source.Fail("controller.switch_time_sec", "must lie inside the run [0, duration_sec = " +
+                                                  source.Text("duration_sec") + ")");
+  }
+  if (s.analysis.error_ratio_orders.empty())
+    for (int k = 1; k < nyquist_order; ++k) s.analysis.error_ratio_orders.push_back(k);
+  for (int k : s.analysis.error_ratio_orders)
+    if (k >= nyquist_order)
+      source.Fail("analysis.error_ratio_orders",
+                  "must lie below the Nyquist order of timing.output_period_sec: k < base_period_sec / (2 Ty) = " +
+                      FormatDouble(nyquist_order) + " (k = " + std::to_string(k) + ")");
+  CheckReach(s, &source);
+  if (s.output.dir.empty()) s.output.dir = "out/" + s.name;
+
+  YAML::Emitter e;
+  e << root;
+  s.resolved_yaml = e.c_str();
+  s.resolved_hash = HashText(s.resolved_yaml);
+  return s;
+}
+
+Scenario LoadScenario(const std::string& file, const std::vector<std::string>& overrides) {
+  YAML::Node root = LoadYamlFile(file);
+  for (const auto& o : overrides) ApplyOverride(root, o);
+  return ReadScenario(root, file);
+}
+
+}  // namespace mrvs::scenario

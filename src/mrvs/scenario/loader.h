@@ -1,0 +1,23 @@
+#pragma once
+// Strict loading and validation of scenario files. Every error is a UserError with one line naming the
+// file, the key path, the value and the rule, e.g.
+//   config/x.yaml: timing.input_period_sec = 0.015 must divide timing.output_period_sec = 0.04
+#include <string>
+#include <vector>
+
+#include <yaml-cpp/yaml.h>
+
+#include "mrvs/scenario/scenario.h"
+
+namespace mrvs::scenario {
+
+/// Loads `file`, applies the `--set key.path=value` overrides in order, then reads and validates.
+Scenario LoadScenario(const std::string& file, const std::vector<std::string>& overrides = {});
+
+/// Reads and validates an already parsed tree (`file` names it in messages).
+Scenario ReadScenario(const YAML::Node& root, const std::string& file);
+
+/// FNV-1a 64-bit hash of a text, as 16 hex digits.
+std::string HashText(const std::string& text);
+
+}  // namespace mrvs::scenario

@@ -1,0 +1,15 @@
+# Every app answers --help, --version and --check on the default scenario (STYLE.md 9).
+foreach(app mrvs_analyze mrvs_camera mrvs_controller mrvs_run)
+  add_test(NAME app.${app}.help COMMAND ${app} --help)
+  set_tests_properties(app.${app}.help PROPERTIES PASS_REGULAR_EXPRESSION "usage: ${app}" LABELS app)
+  add_test(NAME app.${app}.version COMMAND ${app} --version)
+  set_tests_properties(app.${app}.version PROPERTIES PASS_REGULAR_EXPRESSION "^${app} ${PROJECT_VERSION}" LABELS app)
+  add_test(NAME app.${app}.check COMMAND ${app} --config config/default.yaml --check
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(app.${app}.check PROPERTIES PASS_REGULAR_EXPRESSION "config/default.yaml: ok \\(default, hash [0-9a-f]+\\)" LABELS app)
+endforeach()
+# Bad usage and bad scenarios: exit code 2, one line naming the problem (the checker runs the app).
+add_test(NAME app.bad_inputs COMMAND ${CMAKE_COMMAND}
+         -DBIN=${PROJECT_BINARY_DIR}/bin -DSRC=${PROJECT_SOURCE_DIR}
+         -P ${CMAKE_CURRENT_SOURCE_DIR}/bad_inputs.cmake)
+set_tests_properties(app.bad_inputs PROPERTIES LABELS app)

@@ -1,0 +1,71 @@
+#include "mrvs/common/cli.h"
+
+#include <gtest/gtest.h>
+
+#include "mrvs/common/error.h"
+
+namespace mrvs::cli {
+namespace {
+
+AppSpec Spec() {
+  AppSpec s;
+  s.name = "app";
+  s.summary = "test";
+  s.flags = {{"lcm-url", "URL", "LCM URL"}, {"realtime", "", "pace"}};
+  return s;
+}
+
+std::optional<Args> P(const AppSpec& spec, std::vector<const char*> argv) {
+  argv.insert(argv.begin(), "app");
+  int code = -1;
+  return Parse(spec, static_cast<int>(argv.size()), argv.data(), &code);
+}
+
+TEST(Cli, ParsesCommonAndAppFlags) {
+  auto a = P(Spec(), {"--config", "c.yaml", "--out", "o", "--set", "a.b=1", "--set=c.d=2", "--check",
+                      "--lcm-url=udpm://239.1.1.1:7667", "--realtime"});
+  ASSERT_TRUE(a);
+  EXPECT_EQ(a->config, "c.yaml");
+  EXPECT_EQ(*a->out, "o");
+  EXPECT_EQ(a->sets, (std::vector<std::string>{"a.b=1", "c.d=2"}));
+  EXPECT_TRUE(a->check);
+  EXPECT_EQ(a->Value("lcm-url"), "udpm://239.1.1.1:7667");
+  EXPECT_TRUE(a->Has("realtime"));
+}
+
+TEST(Cli, BadUsageIsAUserError) {
+  EXPECT_THROW(P(Spec(), {"--config"}), UserError);
+  EXPECT_THROW(P(Spec(), {"--bogus"}), UserError);
+  EXPECT_THROW(P(Spec(), {}), UserError);  // --config is required
+  EXPECT_THROW(P(Spec(), {"--config", "c", "--realtime=1"}), UserError);
+  AppSpec sub = Spec();
+  sub.subcommands = {"design", "simulate"};
+  EXPECT_THROW(P(sub, {"--config", "c"}), UserError);
+  EXPECT_THROW(P(sub, {"nope", "--config", "c"}), UserError);
+  EXPECT_EQ(P(sub, {"design", "--config", "c"})->subcommand, "design");
+  EXPECT_EQ(P(sub, {"--config", "c", "--check"})->subcommand, "");
+}
+
+TEST(Cli, HelpAndVersionExitZero) {
+  testing::internal::CaptureStdout();
+  EXPECT_FALSE(P(Spec(), {"--help"}));
+  EXPECT_NE(testing::internal::GetCapturedStdout().find("usage: app --config FILE"), std::string::npos);
+}
+
+TEST(Cli, RunAppMapsErrorsToExitCodes) {
+  const char* argv[] = {"app", "--config", "c"};
+  EXPECT_EQ(RunApp(Spec(), 3, argv, [](const Args&) -> int { throw UserError("bad"); }), 2);
+  EXPECT_EQ(RunApp(Spec(), 3, argv, [](const Args&) -> int { throw RunError("failed"); }), 1);
+  EXPECT_EQ(RunApp(Spec(), 3, argv, [](const Args&) -> int { throw std::runtime_error("x"); }), 1);
+  EXPECT_EQ(RunApp(Spec(), 3, argv, [](const Args&) { return 0; }), 0);
+}
+
+TEST(Cli, ParsesNumberPairs) {
+  EXPECT_EQ(ParsePair("--p_WC", "0.1,-2").second, -2.0);
+  EXPECT_THROW(ParsePair("--p_WC", "0.1"), UserError);
+  EXPECT_THROW(ParsePair("--p_WC", "a,b"), UserError);
+  EXPECT_THROW(ParseNumber("--theta", "1x"), UserError);
+}
+
+}  // namespace
+}  // namespace mrvs::cli
