@@ -1,4 +1,4 @@
-# Module io: sources added as the module grows.
-add_library(mrvs_io INTERFACE)
-add_library(mrvs::io ALIAS mrvs_io)
-target_include_directories(mrvs_io INTERFACE ${PROJECT_SOURCE_DIR}/src)
+mrvs_add_module(io
+  SOURCES csv.cc json.cc plot.cc
+  DEPS mrvs::common)
+target_compile_definitions(mrvs_io PRIVATE MRVS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
