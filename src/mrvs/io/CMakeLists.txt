@@ -1,4 +1,4 @@
 mrvs_add_module(io
-  SOURCES csv.cc json.cc plot.cc
-  DEPS mrvs::common)
+  SOURCES csv.cc json.cc plot.cc video.cc
+  DEPS mrvs::common opencv_core opencv_imgproc opencv_videoio)
 target_compile_definitions(mrvs_io PRIVATE MRVS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,0 +1,85 @@
+"""Plots of a pipeline run (paper Fig. 9 style), beside its exact linear counterpart.
+
+usage: run_errors.py RUN_DIR LINEAR_ERRORS_CSV
+writes RUN_DIR/errors.png (error over the whole run, Fig. 9a) and RUN_DIR/errors_steady.png (the last base
+period, with markers at the rejection points t = i Ty + nu_k Ty, Fig. 9b).
+"""
+import json
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+
+def load(path):
+    data = np.genfromtxt(path, delimiter=",", names=True)
+    return data["t_sec"], data["e_x"], data["e_y"]
+
+
+def main():
+    if len(sys.argv) != 3:
+        sys.exit(__doc__)
+    run_dir, linear_csv = sys.argv[1], sys.argv[2]
+    with open(os.path.join(run_dir, "summary.json")) as f:
+        summary = json.load(f)
+    t, ex, ey = load(os.path.join(run_dir, "errors.csv"))
+    lt, lex, ley = load(linear_csv)
+    name = summary.get("scenario", "")
+    ctrl = summary.get("controller", "")
+    timing = summary["timing"]
+    Ty, T0 = timing["output_period_sec"], timing["base_period_sec"]
+
+    fig, axes = plt.subplots(2, 1, figsize=(10, 6), sharex=True)
+    for ax, e, le, label in ((axes[0], ex, lex, "X"), (axes[1], ey, ley, "Y")):
+        ax.plot(t, 1e3 * e, lw=0.8, label="pipeline (rendered images, arm)")
+        ax.plot(lt, 1e3 * le, lw=0.8, ls="--", label="exact linear model")
+        ax.set_ylabel(f"{label}o - {label}c [mm]")
+        ax.grid(True, alpha=0.3)
+    sw = summary.get("errors", {}).get("switch_instant_sec")
+    if sw is not None:
+        for ax in axes:
+            ax.axvline(sw, color="k", lw=0.6, ls=":")
+        axes[0].annotate("switch", (sw, 0), xytext=(4, 4), textcoords="offset points", fontsize=8)
+    axes[0].legend(loc="upper right", fontsize=8)
+    axes[0].set_title(f"Position error, {name} ({ctrl})")
+    axes[1].set_xlabel("t [s]")
+    fig.tight_layout()
+    fig.savefig(os.path.join(run_dir, "errors.png"), dpi=110)
+    plt.close(fig)
+
+    # Steady state: the last base period.
+    t_end = t[-1]
+    sel = t >= t_end - T0 - 1e-9
+    lsel = lt >= lt[-1] - T0 - 1e-9
+    fig, ax = plt.subplots(figsize=(10, 4))
+    ax.plot(t[sel], 1e3 * ex[sel], lw=1.0, label="pipeline, X")
+    ax.plot(lt[lsel], 1e3 * lex[lsel], lw=1.0, ls="--", label="exact linear model, X")
+    nu = timing["nu"]
+    marks = []
+    i0 = int(np.ceil((t_end - T0) / Ty - 1e-9))
+    i1 = int(np.floor(t_end / Ty + 1e-9))
+    for i in range(i0, i1):
+        for v in nu:
+            tk = (i + v) * Ty
+            if tk <= t_end + 1e-9:
+                marks.append(tk)
+    marks = np.array(marks)
+    if marks.size:
+        ax.plot(marks, 1e3 * np.interp(marks, t, ex), "o", ms=4, mfc="none", color="C3",
+                label=f"rejection points (every Ty/{timing['M']})")
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("Xo - Xc [mm]")
+    ax.set_title("Steady state (last base period)")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(os.path.join(run_dir, "errors_steady.png"), dpi=110)
+    plt.close(fig)
+
+
+if __name__ == "__main__":
+    main()

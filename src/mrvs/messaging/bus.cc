@@ -1,0 +1,48 @@
+#include "mrvs/messaging/bus.h"
+
+#include "mrvs/common/error.h"
+
+namespace mrvs::messaging {
+
+struct Bus::RawSub {
+  std::function<void(const void*, int)> fn;
+  void Handle(const lcm::ReceiveBuffer* rbuf, const std::string& /*channel*/) {
+    fn(rbuf->data, static_cast<int>(rbuf->data_size));
+  }
+};
+
+Bus::Bus(const std::string& url, int queue_capacity) : url_(url), queue_capacity_(queue_capacity) {
+  lcm_ = std::make_unique<lcm::LCM>(url);
+  if (!lcm_->good())
+    throw RunError("cannot start LCM on '" + (url.empty() ? std::string("the default URL") : url) +
+                   "' (for UDP multicast the loopback needs a route: ip route add 224.0.0.0/4 dev lo)");
+}
+
+Bus::~Bus() = default;
+
+void Bus::PublishRaw(const std::string& channel, const void* data, int size) {
+  if (lcm_->publish(channel, data, static_cast<unsigned>(size)) != 0)
+    throw RunError("LCM could not publish on " + channel + " (" + url_ + ")");
+}
+
+void Bus::SubscribeRaw(const std::string& channel, std::function<void(const void*, int)> fn) {
+  auto sub = std::make_unique<RawSub>();
+  sub->fn = std::move(fn);
+  lcm::Subscription* s = lcm_->subscribe(channel, &RawSub::Handle, sub.get());
+  MRVS_CHECK(s != nullptr, "LCM subscribe failed for " + channel);
+  s->setQueueCapacity(queue_capacity_);
+  subs_.push_back(std::move(sub));
+}
+
+void Bus::NoteBad(const std::string& channel, int size) {
+  ++bad_messages_;
+  last_bad_ = channel + " (" + std::to_string(size) + " bytes)";
+}
+
+bool Bus::HandleFor(int timeout_ms) {
+  const int r = lcm_->handleTimeout(timeout_ms);
+  if (r < 0) throw RunError("LCM failed while waiting for messages (" + url_ + ")");
+  return r > 0;
+}
+
+}  // namespace mrvs::messaging
