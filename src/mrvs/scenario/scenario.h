@@ -44,7 +44,7 @@ struct FaultParams {
 };
 
 struct PipelineParams {
-  double peer_timeout_sec = 5.0;      // wall time without an answer before the run stops with an error
+  double peer_timeout_sec = 3.0;      // wall time without an answer before the run stops with an error
   double retry_interval_sec = 0.25;   // wall time before a capture request is sent again
   double arm_state_rate_hz = 25.0;    // publication rate of MRVS_ARM_STATE (simulated time)
 };
