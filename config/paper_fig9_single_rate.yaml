@@ -8,7 +8,7 @@ duration_sec: 10.0
 plant:            # eq (26), per workspace axis
   kp: 900.0
   kd: 60.0
-  model: continuous
+  model: sampled_inner_loop     # the exact model of the arm's 1 ms digital loop (docs/ARM.md); eq (26) is its continuous limit
 
 timing:
   output_period_sec: 0.04       # Ty, camera frame
@@ -22,9 +22,9 @@ controller:
   include_constant: true
   base_period_sec: 1.0          # T0
   switch_time_sec: 0.5          # t0
-  regulator_poles_rad_per_sec: [-20.0]
-  observer_poles_rad_per_sec: [-40.0]
-  estimator_poles_rad_per_sec: [-30.0]
+  regulator_poles_rad_per_sec: [-15.0]
+  observer_poles_rad_per_sec: [-20.0]
+  estimator_poles_rad_per_sec: [-80.0]   # converged by t0: ||A^_e^k|| < 1e-3 at the switch (docs/CONTROL.md)
 
 arm:
   link_lengths_m: [0.4, 0.3]
@@ -49,7 +49,7 @@ feature:
 
 target:
   type: circle
-  center_m: [0.2854, 0.4022]    # the camera's initial position, FK of arm.initial_joint_rad
+  center_m: [0.185148, 0.402098]  # the camera starts on the target: p_WC(0) = FK(initial_joint_rad) = center + (radius, 0)
   radius_m: 0.1
   period_sec: 1.0
   disc_radius_m: 0.02

@@ -23,7 +23,7 @@ foreach(app ${apps})
   elseif(app STREQUAL "mrvs_camera")
     set(sub snapshot)
   endif()
-  expect(${app} 2 "^${app}: error: unknown option '--bogus'" --bogus)
+  expect(${app} 2 "^${app}: error: unknown option '--bogus'" ${sub} --bogus)
   expect(${app} 2 "^${app}: error: config/missing.yaml: cannot open the scenario file" --config config/missing.yaml --check)
   expect(${app} 2 "^${app}: error: ${tmp}/syntax.yaml:3:1: YAML syntax error" --config ${tmp}/syntax.yaml --check)
   expect(${app} 2 "^${app}: error: config/default.yaml: timing.input_period_sec = 0.015 must divide timing.output_period_sec = 0.04"

@@ -55,5 +55,18 @@ TEST(Video, UnwritablePathIsARunError) {
   EXPECT_THROW(VideoWriter("/nonexistent/dir/x.mp4", 25.0, cv::Size(64, 64)), RunError);
 }
 
+TEST(Video, FileIsFinalisedWhenTheWriterIsDestroyedWithoutClose) {
+  const std::string path = (std::filesystem::temp_directory_path() / "mrvs_video_dtor.mp4").string();
+  {
+    VideoWriter w(path, 25.0, cv::Size(64, 48));
+    cv::Mat m(48, 64, CV_8UC1, cv::Scalar(100));
+    for (int i = 0; i < 5; ++i) w.Write(m);
+  }
+  cv::VideoCapture cap(path, cv::CAP_FFMPEG);
+  int n = 0;
+  for (cv::Mat f; cap.read(f);) ++n;
+  EXPECT_EQ(n, 5);
+}
+
 }  // namespace
 }  // namespace mrvs::io

@@ -1,4 +1,5 @@
-# Module arm: sources added as the module grows.
-add_library(mrvs_arm INTERFACE)
-add_library(mrvs::arm ALIAS mrvs_arm)
-target_include_directories(mrvs_arm INTERFACE ${PROJECT_SOURCE_DIR}/src)
+# Module arm: the two-link direct-drive arm, its integrator, joint disturbance observer, workspace
+# controller and the exact models of its 1 ms loop (docs/ARM.md).
+mrvs_add_module(arm
+  SOURCES model.cc kinematics.cc integrator.cc simulator.cc inner_loop_model.cc response.cc
+  DEPS mrvs::common Eigen3::Eigen)

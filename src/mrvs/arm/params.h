@@ -1,6 +1,8 @@
 #pragma once
 // Parameters of the two-link planar direct-drive arm (paper Fig. 5), its joint disturbance observer and
 // its workspace position controller (Fig. 6). Defaults describe a realistic table-top direct-drive arm.
+// The arm moves in the horizontal world plane (gravity along the optical axis does no work). The model
+// and the controller are described in docs/ARM.md.
 #include <array>
 
 namespace mrvs::arm {
@@ -14,9 +16,12 @@ struct ArmParams {
   double payload_kg = 0.0;                                  // point mass at the end effector (the camera)
   std::array<double, 2> viscous_friction_nms = {0.0, 0.0};
   std::array<double, 2> coulomb_friction_nm = {0.0, 0.0};
+  /// Coulomb friction is F tanh(qd / this): a smooth sign, so the fixed-step integrator stays accurate.
+  double coulomb_smoothing_rad_per_sec = 0.01;
   std::array<double, 2> initial_joint_rad = {0.3, 1.6};
   /// The nominal model used by the DOB and the workspace controller is the true inertia times this
-  /// factor per joint (1 = exact; 0.8 = the model underestimates by 20 %).
+  /// factor per joint (1 = exact; 0.8 = the model underestimates by 20 %). The nominal model never
+  /// contains the payload or the friction: those are disturbances for the observer.
   double nominal_inertia_scale = 1.0;
   bool dob_enabled = true;
   double dob_cutoff_rad_per_sec = 300.0;
@@ -25,6 +30,8 @@ struct ArmParams {
   std::array<double, 2> torque_limit_nm = {100.0, 50.0};
   /// Smallest |det J| / (l1 l2) allowed at the initial pose and during the run.
   double min_manipulability = 0.05;
+  /// Classical Runge-Kutta (RK4) steps per arm period, the torque held over all of them.
+  int integrator_substeps = 1;
 };
 
 }  // namespace mrvs::arm

@@ -13,6 +13,8 @@ struct PlantParams {
   /// "continuous": design on eq (26) itself. "sampled_inner_loop": design on the exact model of the
   /// arm's digital workspace loop (PD at arm_period_sec with a held torque), which eq (26) approximates.
   std::string model = "continuous";
+  /// The arm period h of the sampled inner loop (the loader copies timing.arm_period_sec here).
+  double inner_loop_period_sec = 0.001;
 };
 
 struct TimingParams {
@@ -43,7 +45,7 @@ struct ControllerParams {
   std::vector<double> regulator_poles_rad_per_sec = {-20.0};
   std::vector<double> observer_poles_rad_per_sec = {-40.0};
   /// Poles of the feedforward controller's open-loop disturbance estimator (converged by t0).
-  std::vector<double> estimator_poles_rad_per_sec = {-30.0};
+  std::vector<double> estimator_poles_rad_per_sec = {-80.0};
 };
 
 }  // namespace mrvs::control

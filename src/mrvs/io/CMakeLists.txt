@@ -1,4 +1,4 @@
 mrvs_add_module(io
   SOURCES csv.cc json.cc plot.cc video.cc
-  DEPS mrvs::common opencv_core opencv_imgproc opencv_videoio)
+  DEPS mrvs::common opencv_core opencv_imgproc Threads::Threads)
 target_compile_definitions(mrvs_io PRIVATE MRVS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

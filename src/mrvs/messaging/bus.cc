@@ -1,5 +1,7 @@
 #include "mrvs/messaging/bus.h"
 
+#include <cerrno>
+
 #include "mrvs/common/error.h"
 
 namespace mrvs::messaging {
@@ -40,8 +42,11 @@ void Bus::NoteBad(const std::string& channel, int size) {
 }
 
 bool Bus::HandleFor(int timeout_ms) {
+  errno = 0;
   const int r = lcm_->handleTimeout(timeout_ms);
-  if (r < 0) throw RunError("LCM failed while waiting for messages (" + url_ + ")");
+  if (r < 0 && errno == EINTR) return false;  // a signal (SIGINT/SIGTERM): the caller polls its stop flag
+  if (r < 0)
+    throw RunError("LCM failed while waiting for messages (" + (url_.empty() ? std::string("default URL") : url_) + ")");
   return r > 0;
 }
 

@@ -1,4 +1,4 @@
-# Module render: sources added as the module grows.
-add_library(mrvs_render INTERFACE)
-add_library(mrvs::render ALIAS mrvs_render)
-target_include_directories(mrvs_render INTERFACE ${PROJECT_SOURCE_DIR}/src)
+# Module render: the OSMesa off-screen renderer of the scene the camera sees.
+mrvs_add_module(render
+  SOURCES gl_api.cc image_effects.cc plane_texture.cc scene_renderer.cc
+  DEPS mrvs::vision mrvs::common PkgConfig::OSMESA opencv_core opencv_imgproc Eigen3::Eigen)

@@ -7,6 +7,7 @@
 #include "mrvs/common/error.h"
 #include "mrvs/common/format.h"
 #include "mrvs/common/yaml_reader.h"
+#include "mrvs/arm/simulator.h"
 #include "mrvs/scenario/target.h"
 
 namespace mrvs::scenario {
@@ -132,6 +133,8 @@ void ReadArm(YamlMap m, arm::ArmParams* a) {
   m.CheckNonNegative("payload_kg", a->payload_kg);
   nonneg2("viscous_friction_nms", &a->viscous_friction_nms);
   nonneg2("coulomb_friction_nm", &a->coulomb_friction_nm);
+  m.Optional("coulomb_smoothing_rad_per_sec", &a->coulomb_smoothing_rad_per_sec);
+  m.CheckPositive("coulomb_smoothing_rad_per_sec", a->coulomb_smoothing_rad_per_sec);
   m.Optional("initial_joint_rad", &a->initial_joint_rad);
   m.Optional("nominal_inertia_scale", &a->nominal_inertia_scale);
   m.CheckRange("nominal_inertia_scale", a->nominal_inertia_scale, 0.1, 10.0);
@@ -143,6 +146,8 @@ void ReadArm(YamlMap m, arm::ArmParams* a) {
   positive2("torque_limit_nm", &a->torque_limit_nm);
   m.Optional("min_manipulability", &a->min_manipulability);
   m.CheckRange("min_manipulability", a->min_manipulability, 0.0, 1.0);
+  m.Optional("integrator_substeps", &a->integrator_substeps);
+  if (a->integrator_substeps < 1 || a->integrator_substeps > 1000) m.Fail("integrator_substeps", "must lie in [1, 1000]");
   m.Finish();
   // |det J| = l1 l2 |sin q2|: the initial pose must be well away from the straight and folded arm.
   const double manip = std::fabs(std::sin(a->initial_joint_rad[1]));
@@ -191,6 +196,8 @@ void ReadFeature(YamlMap m, vision::FeatureParams* f) {
   m.CheckNonNegative("min_area_px", f->min_area_px);
   m.Optional("border_margin_px", &f->border_margin_px);
   m.CheckRange("border_margin_px", f->border_margin_px, 0.0, 100.0);
+  m.Optional("min_contrast", &f->min_contrast);
+  m.CheckRange("min_contrast", f->min_contrast, 1.0, 254.0);
   m.Finish();
 }
 
@@ -319,6 +326,7 @@ Scenario ReadScenario(const YAML::Node& root, const std::string& file) {
   ReadPlant(m.Section("plant", true), &s.plant);
   ReadController(m.Section("controller", true), &s.controller);
   ReadTiming(m.Section("timing", true), &s.timing, s.controller.type);
+  s.plant.inner_loop_period_sec = s.timing.arm_period_sec;
   ReadArm(m.Section("arm", false), &s.arm);
   ReadCamera(m.Section("camera", false), &s.camera);
   ReadFeature(m.Section("feature", false), &s.feature);
@@ -354,6 +362,11 @@ Scenario ReadScenario(const YAML::Node& root, const std::string& file) {
                   "must lie below the Nyquist order of timing.output_period_sec: k < base_period_sec / (2 Ty) = " +
                       FormatDouble(nyquist_order) + " (k = " + std::to_string(k) + ")");
   CheckReach(s, &source);
+  try {  // the arm's 1 ms loop must be sound with these parameters (arm/simulator.h)
+    arm::CheckArmDesign(s.arm, s.timing.arm_period_sec);
+  } catch (const UserError& e) {
+    source.FailPlain(e.what());
+  }
   if (s.output.dir.empty()) s.output.dir = "out/" + s.name;
 
   YAML::Emitter e;

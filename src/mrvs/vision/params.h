@@ -25,6 +25,7 @@ struct FeatureParams {
   int threshold = -1;          // grey level separating the dark target from the plane; -1: Otsu
   double min_area_px = 20.0;   // smaller blobs are ignored as noise
   double border_margin_px = 1.0;  // a blob touching the image border within this margin is cut: invalid
+  double min_contrast = 30.0;  // grey levels the target must lie below the plane around it
 };
 
 }  // namespace mrvs::vision

@@ -1,0 +1,186 @@
+// mrvs_analyze arm-response: how well eq (26) and the exact sampled model of the 1 ms inner loop describe
+// the simulated arm (nonlinear dynamics, joint DOB, workspace PD at the arm period), measured by
+// correlation over whole periods of small sinusoidal commands from 0.1 Hz to the Nyquist frequency of Tu
+// (docs/ARM.md). Writes DIR/arm_response.csv (the scenario's arm), DIR/arm_response_cases.csv (the same
+// for 20 % inertia and payload mismatch, with and without the observer), DIR/arm_response.json and
+// DIR/arm_response.png.
+#include <cmath>
+#include <complex>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "mrvs/arm/inner_loop_model.h"
+#include "mrvs/arm/response.h"
+#include "mrvs/arm/simulator.h"
+#include "mrvs/common/format.h"
+#include "mrvs/io/csv.h"
+#include "mrvs/io/json.h"
+#include "mrvs/io/plot.h"
+#include "subcommand.h"
+
+namespace mrvs::apps {
+namespace {
+
+constexpr double kMinFrequencyHz = 0.1;
+constexpr int kPoints = 40;          // test frequencies per axis, log-spaced
+constexpr double kBoundUpToHz = 10.0;
+constexpr double kBoundGainDb = 0.5;
+constexpr double kBoundPhaseDeg = 5.0;
+
+double GainDb(std::complex<double> g) { return 20.0 * std::log10(std::abs(g)); }
+
+// Phases of one axis's rows (in order of frequency), unwrapped from the lowest frequency on.
+std::vector<double> UnwrappedPhaseDeg(const std::vector<std::complex<double>>& g) {
+  std::vector<double> out;
+  for (const auto& x : g) {
+    double p = std::arg(x) * 180.0 / M_PI;
+    if (!out.empty()) p -= 360.0 * std::round((p - out.back()) / 360.0);
+    out.push_back(p);
+  }
+  return out;
+}
+
+struct Columns {
+  std::vector<double> freq, axis, gain, phase, model_gain, model_phase, sampled_gain, sampled_phase, cross;
+};
+
+Columns ToColumns(const std::vector<arm::ResponseRow>& rows) {
+  Columns c;
+  for (int axis = 0; axis < 2; ++axis) {
+    std::vector<std::complex<double>> m, e, s;
+    for (const auto& r : rows) {
+      if (r.axis != axis) continue;
+      c.freq.push_back(r.freq_hz);
+      c.axis.push_back(axis);
+      c.gain.push_back(GainDb(r.measured));
+      c.model_gain.push_back(GainDb(r.eq26));
+      c.sampled_gain.push_back(GainDb(r.sampled));
+      c.cross.push_back(GainDb(r.cross + 1e-300));
+      m.push_back(r.measured);
+      e.push_back(r.eq26);
+      s.push_back(r.sampled);
+    }
+    for (double p : UnwrappedPhaseDeg(m)) c.phase.push_back(p);
+    for (double p : UnwrappedPhaseDeg(e)) c.model_phase.push_back(p);
+    for (double p : UnwrappedPhaseDeg(s)) c.sampled_phase.push_back(p);
+  }
+  return c;
+}
+
+const std::vector<std::string> kColumns = {"freq_hz",         "axis",           "gain_db",         "phase_deg",
+                                           "model_gain_db",   "model_phase_deg", "sampled_gain_db", "sampled_phase_deg",
+                                           "cross_gain_db"};
+
+io::Json MatchJson(const arm::MatchSummary& m) {
+  io::Json j = io::Json::Object();
+  j.Set("max_gain_error_db", m.max_gain_error_db);
+  j.Set("max_phase_error_deg", m.max_phase_error_deg);
+  return j;
+}
+
+io::Json AxisModelJson(const arm::AxisModel& m) {
+  io::Json j = io::Json::Object();
+  j.Set("period_sec", m.period_sec);
+  io::Json a = io::Json::Array();
+  for (int i = 0; i < m.A.rows(); ++i) a.Push(io::Json::Numbers({m.A(i, 0), m.A(i, 1)}));
+  j.Set("A", a);
+  j.Set("b", io::Json::Numbers({m.b(0), m.b(1)}));
+  j.Set("c", io::Json::Numbers({m.c(0), m.c(1)}));
+  return j;
+}
+
+int Run(const cli::Args& args) {
+  const scenario::Scenario s = LoadScenario(args);
+  const std::string dir = OutputDir(args, s);
+  const double h = s.timing.arm_period_sec;
+  const double f_max = 1.0 / (2.0 * s.timing.input_period_sec);  // Nyquist frequency of Tu
+  const std::vector<int> periods = arm::ResponsePeriodsSteps(h, kMinFrequencyHz, f_max, kPoints);
+
+  io::CsvWriter main_csv(dir + "/arm_response.csv", kColumns);
+  std::vector<std::string> case_columns = kColumns;
+  case_columns.insert(case_columns.begin(), "case");
+  io::CsvWriter cases_csv(dir + "/arm_response_cases.csv", case_columns);
+
+  io::Json cases = io::Json::Array();
+  std::printf("arm response of %s: h = %s s, %zu frequencies per axis from %s Hz to %s Hz\n", s.name.c_str(),
+              FormatDouble(h).c_str(), periods.size(), FormatDouble(kMinFrequencyHz).c_str(),
+              FormatDouble(f_max).c_str());
+  std::printf("%-28s %21s %21s %21s\n", "case", "vs eq (26) <= 10 Hz", "vs sampled <= 10 Hz", "vs sampled <= Nyq.");
+  for (const arm::ResponseCase& c : arm::RobustnessCases(s.arm)) {
+    const std::vector<arm::ResponseRow> rows = arm::MeasureResponseTable(c.params, h, s.plant.kp, s.plant.kd, periods);
+    const Columns col = ToColumns(rows);
+    for (size_t i = 0; i < col.freq.size(); ++i) {
+      const std::vector<double> v = {col.freq[i],         col.axis[i],         col.gain[i],
+                                     col.phase[i],        col.model_gain[i],   col.model_phase[i],
+                                     col.sampled_gain[i], col.sampled_phase[i], col.cross[i]};
+      if (c.name == "as_configured") main_csv.Row(v);
+      std::vector<std::string> cells = {c.name};
+      for (double x : v) cells.push_back(FormatDouble(x));
+      cases_csv.TextRow(cells);
+    }
+    const arm::MatchSummary eq26_lo = arm::Match(rows, arm::ModelKind::kEq26, kBoundUpToHz);
+    const arm::MatchSummary eq26_all = arm::Match(rows, arm::ModelKind::kEq26, f_max);
+    const arm::MatchSummary sampled_lo = arm::Match(rows, arm::ModelKind::kSampled, kBoundUpToHz);
+    const arm::MatchSummary sampled_all = arm::Match(rows, arm::ModelKind::kSampled, f_max);
+    int64_t saturated = 0, singular = 0;
+    for (const auto& r : rows) {
+      saturated += r.saturated_steps;
+      singular += r.near_singular_steps;
+    }
+    const bool meets = eq26_lo.max_gain_error_db <= kBoundGainDb && eq26_lo.max_phase_error_deg <= kBoundPhaseDeg;
+    io::Json j = io::Json::Object();
+    j.Set("name", c.name);
+    j.Set("dob_enabled", c.params.dob_enabled);
+    j.Set("nominal_inertia_scale", c.params.nominal_inertia_scale);
+    j.Set("payload_kg", c.params.payload_kg);
+    j.Set("eq26_up_to_10_hz", MatchJson(eq26_lo));
+    j.Set("eq26_up_to_nyquist", MatchJson(eq26_all));
+    j.Set("sampled_up_to_10_hz", MatchJson(sampled_lo));
+    j.Set("sampled_up_to_nyquist", MatchJson(sampled_all));
+    j.Set("max_cross_coupling_db", eq26_all.max_cross_db);
+    j.Set("meets_eq26_bound", meets);
+    j.Set("saturated_steps", static_cast<long long>(saturated));
+    j.Set("near_singular_steps", static_cast<long long>(singular));
+    cases.Push(j);
+    auto cell = [](const arm::MatchSummary& m) {
+      char b[64];
+      std::snprintf(b, sizeof b, "%7.3f dB %6.2f deg", m.max_gain_error_db, m.max_phase_error_deg);
+      return std::string(b);
+    };
+    std::printf("%-28s %21s %21s %21s%s\n", c.name.c_str(), cell(eq26_lo).c_str(), cell(sampled_lo).c_str(),
+                cell(sampled_all).c_str(), meets ? "" : "  (misses the eq (26) bound)");
+  }
+  main_csv.Close();
+  cases_csv.Close();
+
+  io::Json root = io::Json::Object();
+  root.Set("scenario", s.name);
+  root.Set("arm_period_sec", h);
+  root.Set("input_period_sec", s.timing.input_period_sec);
+  root.Set("nyquist_hz", f_max);
+  root.Set("min_frequency_hz", kMinFrequencyHz);
+  root.Set("amplitude_m", arm::ResponseOptions{}.amplitude_m);
+  root.Set("eq26", io::Json::Object().Set("kp", s.plant.kp).Set("kd", s.plant.kd));
+  io::Json bound = io::Json::Object();
+  bound.Set("up_to_hz", kBoundUpToHz).Set("gain_db", kBoundGainDb).Set("phase_deg", kBoundPhaseDeg);
+  root.Set("bound", bound);
+  io::Json models = io::Json::Array();
+  for (int axis = 0; axis < 2; ++axis) models.Push(AxisModelJson(arm::SampledInnerLoopAxisModel(s.arm, h, axis)));
+  root.Set("sampled_inner_loop_model", models);
+  root.Set("cases", cases);
+  io::WriteJson(dir + "/arm_response.json", root);
+
+  if (s.output.plots) io::RunPlotScript("arm_response.py", {dir});
+  std::printf("wrote %s/arm_response.csv, arm_response_cases.csv, arm_response.json%s\n", dir.c_str(),
+              s.output.plots ? ", arm_response.png" : "");
+  return 0;
+}
+
+MRVS_SUBCOMMAND({"arm-response",
+                 "frequency response of the simulated arm against eq (26) and the sampled inner-loop model",
+                 {},
+                 Run});
+
+}  // namespace
+}  // namespace mrvs::apps

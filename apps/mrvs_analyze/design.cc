@@ -1,0 +1,86 @@
+// mrvs_analyze design: the scenario's controller designed for one workspace axis (docs/CONTROL.md):
+// DIR/design.json with the lifted matrices (eqs (4)-(7)), F_p, F_d (eq (22)), the Gopinath observer
+// (eqs (15)-(16)), the controller in state-space form (eq (23), generalised for the measurement delay),
+// the closed-loop poles, and for the feedforward controller its estimator and switch; DIR/design.png
+// (the poles in the z-plane).
+#include <cstdio>
+#include <string>
+
+#include "control_common.h"
+#include "mrvs/control/analysis.h"
+#include "mrvs/control/linalg.h"
+#include "mrvs/control/visual_axis.h"
+#include "mrvs/io/json.h"
+#include "mrvs/io/plot.h"
+#include "subcommand.h"
+
+namespace mrvs::apps {
+namespace {
+
+int Run(const cli::Args& args) {
+  const scenario::Scenario s = LoadScenario(args);
+  const control::ControllerDesign d = DesignFor(s, s.controller);
+  const std::string dir = OutputDir(args, s);
+  const double Ty = s.timing.output_period_sec;
+  const control::ObserverFeedbackDesign& fb = d.feedforward ? d.feedforward->c2 : *d.feedback;
+
+  io::Json root = io::Json::Object();
+  root.Set("scenario", s.name).Set("scenario_file", s.file).Set("scenario_hash", s.resolved_hash);
+  root.Set("controller", control::ControllerTypeName(s.controller.type));
+  const control::ContinuousSystem e = control::AxisErrorSystem(s.plant);
+  io::Json plant = io::Json::Object();
+  plant.Set("model", s.plant.model).Set("kp", s.plant.kp).Set("kd", s.plant.kd);
+  plant.Set("error_system", io::Json::Object()
+                                .Set("A_cp", MatrixJson(e.A))
+                                .Set("b_cp", VectorJson(e.b))
+                                .Set("c_cp", VectorJson(e.c.transpose()))
+                                .Set("state", "[e, de/dt], e = X_o - X_c, input u - d (eqs (8)-(9))"));
+  root.Set("plant", plant);
+  root.Set("timing", io::Json::Object()
+                         .Set("output_period_sec", Ty)
+                         .Set("input_period_sec", s.timing.input_period_sec)
+                         .Set("measurement_delay_sec", s.timing.measurement_delay_sec)
+                         .Set("N", fb.N())
+                         .Set("M", fb.timing.M())
+                         .Set("mu", io::Json::Numbers(fb.timing.mu))
+                         .Set("nu", io::Json::Numbers(fb.timing.nu)));
+  root.Set("design", DesignJson(fb));
+  if (d.feedforward) {
+    const control::FeedforwardDesign& f = *d.feedforward;
+    io::Json ff = io::Json::Object();
+    ff.Set("F_d_full", MatrixJson(f.F_d_full)).Set("F_dh", MatrixJson(f.F_dh)).Set("A_dd", MatrixJson(f.A_dd));
+    ff.Set("harmonic_offset", f.harmonic_offset);
+    ff.Set("switch_time_sec", f.switch_time_sec).Set("switch_frame", f.switch_frame);
+    ff.Set("switch_instant_sec", f.switch_frame * Ty);
+    ff.Set("estimator", ObserverJson(f.estimator, Ty));
+    ff.Set("estimator_poles_rad_per_sec", io::Json::Numbers(f.estimator_poles_rad_per_sec));
+    ff.Set("estimator_residual", f.estimator_residual);
+    ff.Set("estimator_residual_limit", control::FeedforwardDesign::kMaxEstimatorResidual);
+    ff.Set("estimator_noise_gain", f.estimator_noise_gain);
+    root.Set("feedforward", ff);
+  }
+  const control::LiftedLoop loop = control::CloseLoop(s.plant, d);
+  const auto poles = control::SortedEigenvalues(loop.A_cl);
+  root.Set("closed_loop_poles", PolesJson(poles, Ty));
+  double rho = 0.0;
+  for (const auto& z : poles) rho = std::max(rho, std::abs(z));
+  root.Set("closed_loop_spectral_radius", rho);
+  io::WriteJson(dir + "/design.json", root);
+
+  std::printf("%s: %s, N = %d inputs per frame, M = %d rejection points, %s%d augmented states, %d controller states\n",
+              s.name.c_str(), control::ControllerTypeName(s.controller.type), fb.N(), fb.timing.M(),
+              d.feedforward ? "C2: " : "", fb.n(), fb.controller.order());
+  std::printf("closed loop: %zu poles, spectral radius %.6f\n", poles.size(), rho);
+  if (d.feedforward)
+    std::printf("feedforward: switch at frame %d (t = %g s), estimator residual %.3g (limit %g), noise gain %.3g\n",
+                d.feedforward->switch_frame, d.feedforward->switch_frame * Ty, d.feedforward->estimator_residual,
+                control::FeedforwardDesign::kMaxEstimatorResidual, d.feedforward->estimator_noise_gain);
+  if (s.output.plots) io::RunPlotScript("design_poles.py", {dir});
+  std::printf("wrote %s/design.json%s\n", dir.c_str(), s.output.plots ? ", design.png" : "");
+  return 0;
+}
+
+MRVS_SUBCOMMAND({"design", "the scenario's controller: lifted matrices, gains, observer, poles (design.json)", {}, Run});
+
+}  // namespace
+}  // namespace mrvs::apps

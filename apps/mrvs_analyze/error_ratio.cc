@@ -1,0 +1,59 @@
+// mrvs_analyze error-ratio (paper Fig. 10): for each order k of analysis.error_ratio_orders, the target
+// X_o(t) = sin(k w_0 t) is tracked by a multirate (feedback repetitive) and a single-rate controller, each
+// designed for the harmonic k (and the constant when controller.include_constant), from rest, exactly on
+// the linear model; E_R(k) of eq (28) is computed from the continuous-time error over
+// [t_s, t_s + k T0], t_s = analysis.settle_time_sec. Writes DIR/error_ratio.csv (plain ratios),
+// DIR/error_ratio.json and DIR/error_ratio.png (log scale).
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include "control_common.h"
+#include "mrvs/control/analysis.h"
+#include "mrvs/control/controller.h"
+#include "mrvs/io/csv.h"
+#include "mrvs/io/json.h"
+#include "mrvs/io/plot.h"
+#include "subcommand.h"
+
+namespace mrvs::apps {
+namespace {
+
+double ErFor(const scenario::Scenario& s, control::ControllerType type, int k) {
+  control::ControllerParams c = WithType(s, type);
+  c.harmonics = {k};
+  auto ctrl = control::MakeController(DesignFor(s, c));
+  const double T0 = s.controller.base_period_sec;
+  return control::ErrorRatio(s.plant, ctrl.get(), k * 2.0 * M_PI / T0, s.analysis.settle_time_sec, k * T0);
+}
+
+int Run(const cli::Args& args) {
+  const scenario::Scenario s = LoadScenario(args);
+  const std::string dir = OutputDir(args, s);
+  io::CsvWriter csv(dir + "/error_ratio.csv", {"k", "multirate", "single_rate"});
+  io::Json rows = io::Json::Array();
+  std::printf("%s: E_R(k) of eq (28), t_s = %g s, window k T0\n", s.name.c_str(), s.analysis.settle_time_sec);
+  std::printf("%4s %14s %14s %10s\n", "k", "multirate", "single_rate", "ratio");
+  for (int k : s.analysis.error_ratio_orders) {
+    const double mr = ErFor(s, control::ControllerType::kMultirateFeedbackRepetitive, k);
+    const double sr = ErFor(s, control::ControllerType::kSingleRate, k);
+    csv.Row({static_cast<double>(k), mr, sr});
+    rows.Push(io::Json::Object().Set("k", k).Set("multirate", mr).Set("single_rate", sr));
+    std::printf("%4d %14.6e %14.6e %10.3g\n", k, mr, sr, sr / mr);
+  }
+  csv.Close();
+  io::Json root = io::Json::Object();
+  root.Set("scenario", s.name).Set("scenario_file", s.file).Set("scenario_hash", s.resolved_hash);
+  root.Set("settle_time_sec", s.analysis.settle_time_sec).Set("base_period_sec", s.controller.base_period_sec);
+  root.Set("multirate_controller", "multirate_feedback_repetitive").Set("rows", rows);
+  io::WriteJson(dir + "/error_ratio.json", root);
+  if (s.output.plots) io::RunPlotScript("error_ratio.py", {dir});
+  std::printf("wrote %s/error_ratio.csv, error_ratio.json%s\n", dir.c_str(), s.output.plots ? ", error_ratio.png" : "");
+  return 0;
+}
+
+MRVS_SUBCOMMAND({"error-ratio", "E_R(k) of eq (28) for the multirate and single-rate controllers (paper Fig. 10)", {},
+                 Run});
+
+}  // namespace
+}  // namespace mrvs::apps

@@ -1,0 +1,103 @@
+// mrvs_analyze frequency-response (paper Fig. 8): S and T of the feedback repetitive, the feedforward
+// repetitive (its loop is C2's) and the single-rate repetitive controllers of the scenario, at the
+// sampling instants of the lifted loop: for a target motion X_o(t) = e^{j w t}, in steady state,
+// e(i Ty) = S X_o(i Ty) and X_c(i Ty) = T X_o(i Ty), S + T = 1 (docs/CONTROL.md).
+// Writes DIR/frequency_response.csv (dB, log-spaced up to the Nyquist frequency of Ty, plus the modelled
+// harmonic frequencies), DIR/frequency_response.json (peaks and the values at the harmonics) and
+// DIR/frequency_response.png.
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "control_common.h"
+#include "mrvs/control/analysis.h"
+#include "mrvs/io/csv.h"
+#include "mrvs/io/json.h"
+#include "mrvs/io/plot.h"
+#include "subcommand.h"
+
+namespace mrvs::apps {
+namespace {
+
+double Db(std::complex<double> x) { return 20.0 * std::log10(std::max(std::abs(x), 1e-300)); }
+
+struct Curve {
+  const char* key;
+  control::LiftedLoop loop;
+  double peak_s_db = -1e300, peak_s_hz = 0.0, peak_t_db = -1e300, peak_t_hz = 0.0;
+};
+
+int Run(const cli::Args& args) {
+  const scenario::Scenario s = LoadScenario(args);
+  using control::ControllerType;
+  std::vector<Curve> curves;
+  curves.push_back({"feedback", control::CloseLoop(s.plant, DesignFor(s, WithType(s, ControllerType::kMultirateFeedbackRepetitive)))});
+  curves.push_back({"feedforward", control::CloseLoop(s.plant, DesignFor(s, WithType(s, ControllerType::kMultirateFeedforwardRepetitive)))});
+  curves.push_back({"single_rate", control::CloseLoop(s.plant, DesignFor(s, WithType(s, ControllerType::kSingleRate)))});
+  const std::string dir = OutputDir(args, s);
+
+  const double Ty = s.timing.output_period_sec, T0 = s.controller.base_period_sec;
+  const double nyquist_hz = 1.0 / (2.0 * Ty);
+  std::vector<double> harmonic_hz;
+  for (int k : s.controller.harmonics) harmonic_hz.push_back(k / T0);
+  const std::vector<double> grid =
+      FrequencyGrid(s.analysis.min_frequency_hz, nyquist_hz, s.analysis.frequency_points, harmonic_hz);
+
+  io::CsvWriter csv(dir + "/frequency_response.csv",
+                    {"freq_hz", "S_feedback_db", "T_feedback_db", "S_feedforward_db", "T_feedforward_db",
+                     "S_single_rate_db", "T_single_rate_db"});
+  for (double f : grid) {
+    std::vector<double> row = {f};
+    for (Curve& c : curves) {
+      const control::FrequencyPoint p = control::EvaluateLoop(c.loop, f);
+      const double sdb = Db(p.S), tdb = Db(p.T);
+      row.push_back(sdb);
+      row.push_back(tdb);
+      if (sdb > c.peak_s_db) c.peak_s_db = sdb, c.peak_s_hz = f;
+      if (tdb > c.peak_t_db) c.peak_t_db = tdb, c.peak_t_hz = f;
+    }
+    csv.Row(row);
+  }
+  csv.Close();
+
+  io::Json root = io::Json::Object();
+  root.Set("scenario", s.name).Set("scenario_file", s.file).Set("scenario_hash", s.resolved_hash);
+  root.Set("definition", "S = e / X_o and T = X_c / X_o at t = i Ty in steady state for X_o = exp(j w t)");
+  root.Set("nyquist_hz", nyquist_hz).Set("points", static_cast<int>(grid.size()));
+  io::Json h = io::Json::Array();
+  for (int k : s.controller.harmonics) h.Push(k);
+  root.Set("harmonics", h).Set("base_period_sec", T0);
+  std::printf("%s: S and T at the sampling instants, %zu frequencies up to %g Hz\n", s.name.c_str(), grid.size(),
+              nyquist_hz);
+  std::printf("%-12s %22s %22s %s\n", "design", "peak |S|", "peak |T|", "|S| at the harmonics [dB]");
+  for (const Curve& c : curves) {
+    io::Json j = io::Json::Object();
+    j.Set("peak_S_db", c.peak_s_db).Set("peak_S_hz", c.peak_s_hz);
+    j.Set("peak_T_db", c.peak_t_db).Set("peak_T_hz", c.peak_t_hz);
+    io::Json at = io::Json::Array();
+    std::string line;
+    for (double f : harmonic_hz) {
+      const double db = Db(control::EvaluateLoop(c.loop, f).S);
+      at.Push(io::Json::Object().Set("freq_hz", f).Set("S_db", db));
+      char b[32];
+      std::snprintf(b, sizeof b, " %.0f", db);
+      line += b;
+    }
+    j.Set("S_at_harmonics", at);
+    root.Set(c.key, j);
+    std::printf("%-12s %8.2f dB at %6.3f Hz %8.2f dB at %6.3f Hz %s\n", c.key, c.peak_s_db, c.peak_s_hz, c.peak_t_db,
+                c.peak_t_hz, line.c_str());
+  }
+  io::WriteJson(dir + "/frequency_response.json", root);
+  if (s.output.plots) io::RunPlotScript("frequency_response.py", {dir});
+  std::printf("wrote %s/frequency_response.csv, frequency_response.json%s\n", dir.c_str(),
+              s.output.plots ? ", frequency_response.png" : "");
+  return 0;
+}
+
+MRVS_SUBCOMMAND({"frequency-response", "S and T of the feedback, feedforward and single-rate designs (paper Fig. 8)",
+                 {}, Run});
+
+}  // namespace
+}  // namespace mrvs::apps

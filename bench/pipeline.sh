@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# Pipeline benchmark: runs the default scenario end to end (both videos) RUNS times with mrvs_run, and
+# each stage of a frame alone (mrvs_bench_stages), in one session, inside a private network namespace.
+# Reports the real-time factor and the ratio of the pipeline's wall time per frame to the sum of the
+# stages measured alone (medians over the runs).
+#   usage: bench/pipeline.sh [config/default.yaml] [RUNS=3]   (after scripts/test.sh or a release build)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+config=${1:-config/default.yaml}
+runs=${2:-3}
+bin=build/release/bin
+[ -x "$bin/mrvs_bench_stages" ] || { echo "build first: cmake --preset release && cmake --build --preset release" >&2; exit 2; }
+out=$(mktemp -d)
+tests/e2e/netns.sh bash -c '
+  set -euo pipefail
+  bin=$1; config=$2; runs=$3; out=$4
+  for i in $(seq 1 "$runs"); do
+    "$bin/mrvs_run" --config "$config" --out "$out/run$i" --set output.plots=false >/dev/null
+  done
+  "$bin/mrvs_bench_stages" --config "$config" > "$out/stages.json"
+' netns "$bin" "$config" "$runs" "$out"
+/usr/bin/python3 - "$out" "$runs" <<'PY'
+import json, statistics, sys
+out, runs = sys.argv[1], int(sys.argv[2])
+s = [json.load(open(f"{out}/run{i}/summary.json")) for i in range(1, runs + 1)]
+stages = json.load(open(f"{out}/stages.json"))
+frame = statistics.median(x["frame_wall_us"] for x in s)
+rtf = statistics.median(x["realtime_factor"] for x in s)
+print(f"pipeline ({runs} runs of {s[0]['scenario']}, {s[0]['frames_total']} frames, both videos):")
+print(f"  real-time factor (median): {rtf:.2f}x   (simulated {s[0]['simulated_sec']:.1f} s)")
+print(f"  wall time per frame (median of runs): {frame:.0f} us")
+print("  stages alone (median per frame, us):")
+for k in ("render_us", "extract_us", "encode_us", "control_us", "arm_us", "roundtrip_us", "log_us", "world_video_us"):
+    print(f"    {k[:-3]:12s} {stages[k]:9.1f}")
+print(f"    {'sum':12s} {stages['sum_us']:9.1f}")
+print(f"  pipeline / sum of stages alone: {frame / stages['sum_us']:.3f}")
+PY
+rm -rf "$out"

@@ -1,0 +1,11 @@
+# Camera speed: render, extract, render + extract, and ViSP's vpImageSimulator on the same scene.
+# ViSP 3.5's headers are not valid C++20: the file that includes them is compiled as C++17.
+add_library(mrvs_bench_visp_simulator OBJECT visp_simulator_scene.cc)
+set_target_properties(mrvs_bench_visp_simulator PROPERTIES CXX_STANDARD 17)
+target_include_directories(mrvs_bench_visp_simulator PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(mrvs_bench_visp_simulator PRIVATE mrvs_warnings opencv_core visp_core visp_robot)
+
+add_executable(vision_bench vision_bench.cc $<TARGET_OBJECTS:mrvs_bench_visp_simulator>)
+target_link_libraries(vision_bench PRIVATE mrvs::render mrvs::vision opencv_imgproc visp_core visp_robot
+                                           benchmark::benchmark mrvs_warnings)
+set_target_properties(vision_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)

@@ -1,0 +1,61 @@
+#include "mrvs/control/disturbance.h"
+
+#include <cmath>
+
+#include "mrvs/common/error.h"
+#include "mrvs/common/format.h"
+
+namespace mrvs::control {
+
+double DisturbanceModel::omega0_rad_per_sec() const { return 2.0 * M_PI / base_period_sec; }
+
+Eigen::MatrixXd DisturbanceModel::A() const {
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(order(), order());
+  for (size_t h = 0; h < harmonics.size(); ++h) {
+    const int o = HarmonicOffset(static_cast<int>(h));
+    const double w = harmonics[h] * omega0_rad_per_sec();
+    A(o, o + 1) = 1.0;
+    A(o + 1, o) = -w * w;
+  }
+  return A;
+}
+
+Eigen::RowVectorXd DisturbanceModel::c() const {
+  Eigen::RowVectorXd c = Eigen::RowVectorXd::Zero(order());
+  if (constant) c[0] = 1.0;
+  for (size_t h = 0; h < harmonics.size(); ++h) c[HarmonicOffset(static_cast<int>(h))] = 1.0;
+  return c;
+}
+
+void DisturbanceModel::Validate(double output_period_sec) const {
+  if (!(base_period_sec > 0.0))
+    throw UserError("controller.base_period_sec = " + FormatDouble(base_period_sec) + " must be positive");
+  const double nyquist_order = base_period_sec / (2.0 * output_period_sec);  // k w_0 Ty < pi
+  for (size_t h = 0; h < harmonics.size(); ++h) {
+    const int k = harmonics[h];
+    if (k <= 0) throw UserError("controller.harmonics: order k = " + std::to_string(k) + " must be positive");
+    for (size_t g = 0; g < h; ++g)
+      if (harmonics[g] == k)
+        throw UserError("controller.harmonics: order k = " + std::to_string(k) + " is listed twice");
+    if (k >= nyquist_order)
+      throw UserError("controller.harmonics: order k = " + std::to_string(k) +
+                      " lies at or above the Nyquist order base_period_sec / (2 Ty) = " + FormatDouble(nyquist_order) +
+                      " of the output period Ty = " + FormatDouble(output_period_sec) + " s");
+  }
+}
+
+ContinuousSystem Augment(const ContinuousSystem& plant, const DisturbanceModel& model) {
+  const int np = plant.order(), nd = model.order();
+  ContinuousSystem s;
+  s.A = Eigen::MatrixXd::Zero(np + nd, np + nd);
+  s.A.topLeftCorner(np, np) = plant.A;
+  s.A.topRightCorner(np, nd) = -plant.b * model.c();
+  s.A.bottomRightCorner(nd, nd) = model.A();
+  s.b = Eigen::VectorXd::Zero(np + nd);
+  s.b.head(np) = plant.b;
+  s.c = Eigen::RowVectorXd::Zero(np + nd);
+  s.c.head(np) = plant.c;
+  return s;
+}
+
+}  // namespace mrvs::control

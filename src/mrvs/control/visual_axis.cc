@@ -1,0 +1,78 @@
+#include "mrvs/control/visual_axis.h"
+
+#include <complex>
+#include <string>
+
+#include <Eigen/Eigenvalues>
+#include <unsupported/Eigen/MatrixFunctions>
+
+#include "mrvs/common/error.h"
+
+namespace mrvs::control {
+
+namespace {
+
+// The arm's digital workspace loop per axis, exactly at its samples (docs/ARM.md): a double integrator
+// under a zero-order hold of period h, closed by the PD Kp, Kd on the samples:
+//   s[k+1] = A_d s[k] + b_d r[k],  A_d = Phi - Gamma [kp kd],  b_d = Gamma kp,
+//   Phi = [[1, h], [0, 1]],  Gamma = [h^2/2; h].
+// Its continuous equivalent (A_c, b_c) is the continuous system whose zero-order-hold discretisation at h
+// is exactly (A_d, b_d): A_c = log(A_d) / h and b_c = (A_d - I)^-1 A_c b_d. Every input of the visual loop
+// is held for whole multiples of h and every rejection point lies on the h grid, so the lifting of this
+// continuous equivalent is the exact lifting of the sampled loop; the disturbance models of eq (24)
+// still span the target's sampled motion (a sampled sinusoid is the output of the plant driven by a
+// sinusoid of the same frequency).
+ContinuousSystem SampledInnerLoopEquivalent(const PlantParams& params) {
+  const double h = params.inner_loop_period_sec;
+  if (!(h > 0.0)) throw UserError("plant.model = sampled_inner_loop needs a positive timing.arm_period_sec");
+  Eigen::Matrix2d Ad;
+  Ad << 1.0 - params.kp * h * h / 2.0, h - params.kd * h * h / 2.0, -params.kp * h, 1.0 - params.kd * h;
+  const Eigen::Vector2d bd(params.kp * h * h / 2.0, params.kp * h);
+  const Eigen::EigenSolver<Eigen::Matrix2d> eig(Ad);
+  for (int i = 0; i < 2; ++i) {
+    const std::complex<double> z = eig.eigenvalues()[i];
+    if (std::abs(z.imag()) < 1e-12 && z.real() <= 0.0)
+      throw UserError("plant.model = sampled_inner_loop: the arm loop's sampled pole " + std::to_string(z.real()) +
+                      " has no continuous equivalent (plant.kp, plant.kd too large for timing.arm_period_sec)");
+  }
+  const Eigen::Matrix2d Ac = Ad.log() / h;
+  const Eigen::Vector2d bc = (Ad - Eigen::Matrix2d::Identity()).partialPivLu().solve(Ac * bd);
+  ContinuousSystem s;
+  s.A = Ac;
+  s.b = bc;
+  s.c.resize(2);
+  s.c << 1.0, 0.0;
+  return s;
+}
+
+}  // namespace
+
+ContinuousSystem AxisPlant(const PlantParams& params) {
+  if (params.model == "sampled_inner_loop") return SampledInnerLoopEquivalent(params);
+  if (params.model != "continuous")
+    throw UserError("plant.model = " + params.model + " must be one of: continuous, sampled_inner_loop");
+  ContinuousSystem s;
+  s.A.resize(2, 2);
+  s.A << 0.0, 1.0, -params.kp, -params.kd;
+  s.b.resize(2);
+  s.b << 0.0, params.kp;
+  s.c.resize(2);
+  s.c << 1.0, 0.0;
+  return s;
+}
+
+ContinuousSystem AxisErrorSystem(const PlantParams& params) {
+  ContinuousSystem s = AxisPlant(params);
+  s.b = -s.b;  // e = X_o - X_c: the command acts on the error with the opposite sign
+  return s;
+}
+
+double EquivalentInputDisturbance(const PlantParams& params, double x_o, double v_o, double a_o) {
+  return (a_o + params.kd * v_o + params.kp * x_o) / params.kp;
+}
+
+std::complex<double> InversePlantResponse(const PlantParams& params, double w) {
+  return std::complex<double>(params.kp - w * w, params.kd * w) / params.kp;
+}
+
+}  // namespace mrvs::control

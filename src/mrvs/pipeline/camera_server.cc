@@ -1,0 +1,123 @@
+#include "mrvs/pipeline/camera_server.h"
+
+#include <algorithm>
+#include <chrono>
+
+#include <opencv2/imgproc.hpp>
+
+#include "mrvs/common/error.h"
+
+namespace mrvs::pipeline {
+
+namespace {
+
+double MicrosSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+CameraServer::CameraServer(const scenario::Scenario& s, const std::string& video_path)
+    : s_(s),
+      target_(s.target),
+      camera_(s.camera),
+      renderer_(s.camera, s.target.disc_radius_m, s.seed),
+      extractor_(vision::MakeFeatureExtractor(s.feature, s.camera)) {
+  if (!video_path.empty()) {
+    video_ = std::make_unique<io::VideoWriter>(video_path, 1.0 / s.timing.output_period_sec,
+                                               cv::Size(s.camera.width_px, s.camera.height_px));
+  }
+}
+
+CameraServer::~CameraServer() { Finish(); }
+
+bool CameraServer::Dropped(int64_t seq) const {
+  const auto& f = s_.faults;
+  if (std::find(f.drop_frames.begin(), f.drop_frames.end(), seq) != f.drop_frames.end()) return true;
+  return f.drop_every > 0 && seq > 0 && seq % f.drop_every == 0;
+}
+
+const mrvs::lcmt_mrvs_feature& CameraServer::Answer(const mrvs::lcmt_mrvs_capture_request& req) {
+  if (has_last_ && req.seq == last_.seq) return last_;  // a re-request: same answer, no new frame
+  if (!encoded_last_) EncodeLast();
+
+  const Eigen::Vector2d p_WC(req.p_WC_m[0], req.p_WC_m[1]);
+  const Eigen::Vector2d p_WO = target_.Position(req.t_sec);
+
+  const auto t0 = std::chrono::steady_clock::now();
+  const cv::Mat& image = renderer_.Render(p_WC, req.theta_rad, p_WO);
+  image_ = &image;
+  const double render_us = MicrosSince(t0);
+  const vision::Feature f = extractor_->Extract(image);
+  const Eigen::Vector2d uv_true = camera_.Project(p_WC, req.theta_rad, p_WO);
+
+  mrvs::lcmt_mrvs_feature m;
+  m.seq = req.seq;
+  m.t_capture_sec = req.t_sec;
+  m.valid = f.valid;
+  m.reason = f.reason;
+  m.u_px = f.u_px;
+  m.v_px = f.v_px;
+  m.area_px = f.area_px;
+  if (f.valid && Dropped(req.seq)) {
+    m.valid = false;
+    m.reason = "dropped (faults.drop_frames / faults.drop_every)";
+  }
+  m.u_true_px = uv_true.x();
+  m.v_true_px = uv_true.y();
+  m.p_WO_true_m[0] = p_WO.x();
+  m.p_WO_true_m[1] = p_WO.y();
+  m.render_time_us = render_us;
+  m.extract_time_us = f.extract_time_us;
+  m.encode_time_us = last_encode_us_;
+  last_ = m;
+  has_last_ = true;
+  encoded_last_ = false;
+  ++frames_;
+  return last_;
+}
+
+const cv::Mat& CameraServer::last_image() const {
+  MRVS_CHECK(image_ != nullptr, "no frame rendered yet");
+  return *image_;
+}
+
+void CameraServer::EncodeLast() {
+  if (encoded_last_) return;
+  encoded_last_ = true;
+  if (!video_) {
+    last_encode_us_ = 0.0;
+    return;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  cv::cvtColor(last_image(), annotated_, cv::COLOR_GRAY2BGR);
+  // True centre (camera model): green circle; detected centre: red cross; status text.
+  const cv::Point2d truth(last_.u_true_px, last_.v_true_px);
+  constexpr int kShift = 4;  // sub-pixel drawing: coordinates in 1/16 px
+  auto fixed = [](const cv::Point2d& p) { return cv::Point(cvRound(p.x * 16), cvRound(p.y * 16)); };
+  cv::circle(annotated_, fixed(truth), 6 * 16, cv::Scalar(0, 200, 0), 1, cv::LINE_AA, kShift);
+  if (last_.valid) {
+    const cv::Point2d c(last_.u_px, last_.v_px);
+    cv::line(annotated_, fixed(c + cv::Point2d(-8, 0)), fixed(c + cv::Point2d(8, 0)), cv::Scalar(0, 0, 255), 1,
+             cv::LINE_AA, kShift);
+    cv::line(annotated_, fixed(c + cv::Point2d(0, -8)), fixed(c + cv::Point2d(0, 8)), cv::Scalar(0, 0, 255), 1,
+             cv::LINE_AA, kShift);
+  }
+  char text[160];
+  std::snprintf(text, sizeof(text), "t = %6.3f s  frame %lld  %s", last_.t_capture_sec,
+                static_cast<long long>(last_.seq), last_.valid ? "feature ok" : last_.reason.c_str());
+  cv::putText(annotated_, text, {8, 18}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 255, 255), 2, cv::LINE_AA);
+  cv::putText(annotated_, text, {8, 18}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(20, 20, 20), 1, cv::LINE_AA);
+  // Principal point.
+  const cv::Point2d pp(s_.camera.principal_point_px[0], s_.camera.principal_point_px[1]);
+  cv::drawMarker(annotated_, cv::Point(cvRound(pp.x), cvRound(pp.y)), cv::Scalar(255, 160, 0), cv::MARKER_CROSS, 10, 1);
+  video_->Write(annotated_);
+  last_encode_us_ = MicrosSince(t0);
+}
+
+void CameraServer::Finish() {
+  if (!encoded_last_) EncodeLast();
+  if (video_) video_->Close();
+}
+
+}  // namespace mrvs::pipeline

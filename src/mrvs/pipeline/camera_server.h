@@ -1,0 +1,82 @@
+#pragma once
+// The camera side of the pipeline (mrvs_camera serve): owns the target trajectory p_WO(t), the camera
+// model, the OSMesa renderer and the feature extractor. For each capture request (t, p_WC, theta) it
+// renders the image the camera sees, extracts the feature point and answers; it writes camera.mp4 with
+// the detected centre (red cross) and the true centre from the camera model (green circle) drawn on.
+//
+// Faults from the scenario (faults.drop_frames, faults.drop_every) withhold the measurement of those
+// frames: the answer says valid = false, reason "dropped (faults...)".
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "mrvs/io/video.h"
+#include "mrvs/pipeline/frame_source.h"
+#include "mrvs/messaging/messages.h"
+#include "mrvs/render/scene_renderer.h"
+#include "mrvs/scenario/scenario.h"
+#include "mrvs/scenario/target.h"
+#include "mrvs/vision/camera_model.h"
+#include "mrvs/vision/feature.h"
+
+namespace mrvs::pipeline {
+
+class CameraServer {
+ public:
+  /// `video_path` empty: no video.
+  CameraServer(const scenario::Scenario& s, const std::string& video_path);
+  ~CameraServer();
+
+  /// Renders and extracts the frame of `request`; the same seq asked again gets the same answer without
+  /// rendering again (a re-request after a lost message).
+  const mrvs::lcmt_mrvs_feature& Answer(const mrvs::lcmt_mrvs_capture_request& request);
+  /// Encodes the last answered frame into camera.mp4 (called after the answer is sent, so that encoding
+  /// overlaps the controller's work). Sets the answer's encode time for the next frame.
+  void EncodeLast();
+  /// Finalises the video (idempotent).
+  void Finish();
+
+  int frames_rendered() const { return frames_; }
+  const cv::Mat& last_image() const;
+
+ private:
+  bool Dropped(int64_t seq) const;
+
+  const scenario::Scenario& s_;
+  scenario::TargetTrajectory target_;
+  vision::CameraModel camera_;
+  render::SceneRenderer renderer_;
+  std::unique_ptr<vision::FeatureExtractor> extractor_;
+  std::unique_ptr<io::VideoWriter> video_;
+  mrvs::lcmt_mrvs_feature last_;
+  bool has_last_ = false;
+  bool encoded_last_ = true;
+  double last_encode_us_ = 0.0;
+  int frames_ = 0;
+  cv::Mat annotated_;
+  const cv::Mat* image_ = nullptr;  // the renderer's buffer of the last frame
+};
+
+}  // namespace mrvs::pipeline
+
+namespace mrvs::pipeline {
+
+/// Frames from a CameraServer in the same process (no transport): the stages without LCM, for the
+/// pipeline benchmark and for in-process runs.
+class DirectFrameSource : public FrameSource {
+ public:
+  explicit DirectFrameSource(CameraServer& server) : server_(server) {}
+  mrvs::lcmt_mrvs_feature Capture(const mrvs::lcmt_mrvs_capture_request& request) override {
+    mrvs::lcmt_mrvs_feature f = server_.Answer(request);
+    server_.EncodeLast();
+    return f;
+  }
+  double last_transport_us() const override { return 0.0; }
+  int retries() const override { return 0; }
+  long bad_messages() const override { return 0; }
+
+ private:
+  CameraServer& server_;
+};
+
+}  // namespace mrvs::pipeline

@@ -1,0 +1,319 @@
+#include "mrvs/pipeline/controller_node.h"
+
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <thread>
+
+#include "mrvs/arm/simulator.h"
+#include "mrvs/common/error.h"
+#include "mrvs/pipeline/signals.h"
+#include "mrvs/common/format.h"
+#include "mrvs/io/csv.h"
+#include "mrvs/io/json.h"
+#include "mrvs/io/video.h"
+#include "mrvs/pipeline/metrics.h"
+#include "mrvs/pipeline/plant_model.h"
+#include "mrvs/pipeline/world_view.h"
+#include "mrvs/scenario/target.h"
+#include "mrvs/vision/camera_model.h"
+
+namespace mrvs::pipeline {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::string FormatCell(double v) { return FormatDouble(v); }
+
+// Reasons go into a CSV cell: no commas, no line breaks.
+std::string SanitizeReason(std::string r) {
+  for (char& c : r)
+    if (c == ',' || c == '\n' || c == '\r') c = ';';
+  return r;
+}
+
+double MicrosSince(Clock::time_point t0) {
+  return std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
+}
+
+// Arm steps from the frame start at which input slot j (0-based) begins: round(mu_j Ty / h).
+std::vector<int> SlotStartSteps(const std::vector<double>& mu, int steps_per_frame) {
+  std::vector<int> start;
+  for (size_t j = 0; j + 1 < mu.size(); ++j) start.push_back(static_cast<int>(std::lround(mu[j] * steps_per_frame)));
+  return start;
+}
+
+}  // namespace
+
+ControllerNode::ControllerNode(const scenario::Scenario& s, ControllerOptions options)
+    : s_(s), opt_(std::move(options)) {}
+
+RunResult ControllerNode::Run(FrameSource& frames) {
+  const auto& T = s_.timing;
+  const double Ty = T.output_period_sec, h = T.arm_period_sec;
+  const int frames_total = static_cast<int>(std::lround(s_.duration_sec / Ty));
+  const int steps_per_frame = static_cast<int>(std::lround(Ty / h));
+  const int delay_steps = static_cast<int>(std::ceil(T.measurement_delay_sec / h - 1e-9));
+
+  // Design (UserError here, before any file is written).
+  std::unique_ptr<control::Controller> axis[2] = {MakeVisualAxisController(s_, 0), MakeVisualAxisController(s_, 1)};
+  const int N = axis[0]->num_inputs();
+  const std::vector<int> slot_start = SlotStartSteps(axis[0]->mu(), steps_per_frame);
+  const std::vector<bool> pre = axis[0]->pre_slots();  // slots decided one frame ahead (delay)
+
+  arm::ArmSimulator arm(s_.arm, h);
+  const Eigen::Vector2d p_WC0 = arm.state().p_WC_m;
+  const vision::CameraModel camera(s_.camera);
+  const scenario::TargetTrajectory target(s_.target);
+
+  RunResult result;
+  result.frames_total = frames_total;
+
+  std::vector<std::string> frame_cols = {"frame", "t_capture_sec", "valid", "u_px", "v_px", "u_true_px", "v_true_px",
+                                         "area_px", "e_meas_x", "e_meas_y", "e_true_x", "e_true_y"};
+  for (const char* a : {"x", "y"})
+    for (int j = 1; j <= N; ++j) frame_cols.push_back(std::string("u_") + a + "_" + std::to_string(j));
+  for (const char* c : {"d_hat_x", "d_hat_y", "switched", "reason"}) frame_cols.push_back(c);
+
+  io::CsvWriter errors_csv(opt_.out_dir + "/errors.csv",
+                           {"t_sec", "p_WO_x", "p_WO_y", "p_WC_x", "p_WC_y", "e_x", "e_y", "x_ref_x", "x_ref_y",
+                            "q1_rad", "q2_rad", "tau1_nm", "tau2_nm", "tau_dist_hat1_nm", "tau_dist_hat2_nm"});
+  io::CsvWriter frames_csv(opt_.out_dir + "/frames.csv", frame_cols);
+  io::CsvWriter timing_csv(opt_.out_dir + "/timing.csv",
+                           {"frame", "render_us", "extract_us", "encode_us", "control_us", "arm_us", "roundtrip_us",
+                            "log_us", "world_video_us"});
+  std::unique_ptr<io::VideoWriter> world_video;
+  std::unique_ptr<WorldView> world_view;
+  if (opt_.video) {
+    world_video = std::make_unique<io::VideoWriter>(opt_.out_dir + "/world.mp4", 1.0 / Ty,
+                                                    cv::Size(WorldView::kWidth, WorldView::kHeight));
+    world_view = std::make_unique<WorldView>(s_);
+  }
+
+  ErrorSamples samples;
+  samples.t_sec.reserve(static_cast<size_t>(frames_total * steps_per_frame + 1));
+  samples.e_x.reserve(samples.t_sec.capacity());
+  samples.e_y.reserve(samples.t_sec.capacity());
+  std::vector<double> stage[8];  // render, extract, encode, control, arm, roundtrip, log, world video
+  int valid_frames = 0, dropped_frames = 0, invalid_frames = 0;
+  double feature_err_sum2 = 0, feature_err_max = 0;
+  int64_t arm_state_seq = 0;
+  const int arm_state_every =
+      s_.pipeline.arm_state_rate_hz > 0 ? std::max(1, static_cast<int>(std::lround(1.0 / (s_.pipeline.arm_state_rate_hz * h)))) : 0;
+
+  // Commands x_ref of the current frame's N slots, per axis; the pre slots of the next frame.
+  Eigen::MatrixXd u_cur(2, N), u_next(2, N);
+  for (int a = 0; a < 2; ++a) {
+    u_cur.row(a).setConstant(p_WC0[a]);
+    u_next.row(a) = axis[a]->initial_inputs().transpose();
+  }
+  auto apply_step = [&](int a, const Eigen::VectorXd& decided, bool this_frame) {
+    for (int j = 0; j < N; ++j) {
+      if (pre[static_cast<size_t>(j)]) u_next(a, j) = decided[j];
+      else if (this_frame) u_cur(a, j) = decided[j];
+    }
+  };
+  std::vector<double> row(frame_cols.size() - 1);
+
+  const auto wall_start = Clock::now();
+  auto log_error_row = [&](double t, const Eigen::Vector2d& x_ref) {
+    const arm::ArmState& st = arm.state();
+    const Eigen::Vector2d p_WO = target.Position(t);
+    const Eigen::Vector2d e = p_WO - st.p_WC_m;
+    errors_csv.Row({t, p_WO.x(), p_WO.y(), st.p_WC_m.x(), st.p_WC_m.y(), e.x(), e.y(), x_ref.x(), x_ref.y(),
+                    st.q_rad[0], st.q_rad[1], st.tau_nm[0], st.tau_nm[1], st.tau_dist_hat_nm[0],
+                    st.tau_dist_hat_nm[1]});
+    samples.t_sec.push_back(t);
+    samples.e_x.push_back(e.x());
+    samples.e_y.push_back(e.y());
+    if (world_view) world_view->AddError(t, e.norm());
+  };
+
+  try {
+    for (int i = 0; i < frames_total; ++i) {
+      if (opt_.stop_requested && opt_.stop_requested->load()) throw RunError(StopReason());
+      const double t_i = i * Ty;
+      if (opt_.realtime) std::this_thread::sleep_until(wall_start + std::chrono::duration<double>(t_i));
+      const arm::ArmState st = arm.state();
+
+      // 1. Capture.
+      mrvs::lcmt_mrvs_capture_request req;
+      req.seq = i;
+      req.attempt = 0;
+      req.t_sec = t_i;
+      req.p_WC_m[0] = st.p_WC_m.x();
+      req.p_WC_m[1] = st.p_WC_m.y();
+      req.theta_rad = st.theta_rad;
+      req.depth_m = s_.camera.depth_m;
+      const mrvs::lcmt_mrvs_feature f = frames.Capture(req);
+      const Eigen::Vector2d e_true = target.Position(t_i) - st.p_WC_m;
+      Eigen::Vector2d e_meas(std::nan(""), std::nan(""));
+      if (f.valid) {
+        e_meas = camera.WorkspaceError(Eigen::Vector2d(f.u_px, f.v_px), st.theta_rad);
+        ++valid_frames;
+        const double fe = std::hypot(f.u_px - f.u_true_px, f.v_px - f.v_true_px);
+        feature_err_sum2 += fe * fe;
+        feature_err_max = std::max(feature_err_max, fe);
+      } else if (f.reason.rfind("dropped", 0) == 0) {
+        ++dropped_frames;
+      } else {
+        ++invalid_frames;
+      }
+
+      // 2. Simulate the frame at the arm period; the measurement reaches the controllers at i Ty + Td.
+      for (int j = 0; j < N; ++j)
+        if (pre[static_cast<size_t>(j)]) u_cur.col(j) = u_next.col(j);
+      double control_us = 0, arm_us = 0, log_us = 0;
+      bool measured = false;
+      for (int k = 0; k < steps_per_frame; ++k) {
+        if (!measured && k >= delay_steps) {
+          measured = true;
+          const auto tc = Clock::now();
+          for (int a = 0; a < 2; ++a) apply_step(a, axis[a]->Step(f.valid ? e_meas[a] : 0.0, f.valid), true);
+          control_us += MicrosSince(tc);
+        }
+        int slot = 0;
+        while (slot + 1 < N && k >= slot_start[static_cast<size_t>(slot + 1)]) ++slot;
+        const Eigen::Vector2d x_ref = u_cur.col(slot);
+        const double t = t_i + k * h;
+        const auto tl = Clock::now();
+        log_error_row(t, x_ref);
+        log_us += MicrosSince(tl);
+        if (arm_state_every > 0 && opt_.publish_arm_state && (i * steps_per_frame + k) % arm_state_every == 0) {
+          const arm::ArmState& a = arm.state();
+          mrvs::lcmt_mrvs_arm_state m;
+          m.seq = arm_state_seq++;
+          m.t_sec = t;
+          for (int j = 0; j < 2; ++j) {
+            m.q_rad[j] = a.q_rad[j];
+            m.qd_rad_per_sec[j] = a.qd_rad_per_sec[j];
+            m.tau_nm[j] = a.tau_nm[j];
+            m.tau_dist_hat_nm[j] = a.tau_dist_hat_nm[j];
+            m.p_WC_m[j] = a.p_WC_m[j];
+            m.x_ref_m[j] = x_ref[j];
+            m.e_m[j] = target.Position(t)[j] - a.p_WC_m[j];
+          }
+          opt_.publish_arm_state(m);
+        }
+        const auto ta = Clock::now();
+        arm.Step(x_ref);
+        arm_us += MicrosSince(ta);
+      }
+      if (!measured) {  // Td == Ty: the measurement arrives exactly at the next frame's start
+        const auto tc = Clock::now();
+        for (int a = 0; a < 2; ++a) apply_step(a, axis[a]->Step(f.valid ? e_meas[a] : 0.0, f.valid), false);
+        control_us += MicrosSince(tc);
+      }
+
+      // 3. Log the frame.
+      const auto tl = Clock::now();
+      size_t c = 0;
+      row[c++] = i;
+      row[c++] = t_i;
+      row[c++] = f.valid ? 1 : 0;
+      row[c++] = f.valid ? f.u_px : std::nan("");
+      row[c++] = f.valid ? f.v_px : std::nan("");
+      row[c++] = f.u_true_px;
+      row[c++] = f.v_true_px;
+      row[c++] = f.area_px;
+      row[c++] = e_meas.x();
+      row[c++] = e_meas.y();
+      row[c++] = e_true.x();
+      row[c++] = e_true.y();
+      for (int a = 0; a < 2; ++a)
+        for (int j = 0; j < N; ++j) row[c++] = u_cur(a, j);
+      row[c++] = axis[0]->disturbance_estimate();
+      row[c++] = axis[1]->disturbance_estimate();
+      row[c++] = axis[0]->switched() ? 1 : 0;
+      std::vector<std::string> cells;
+      cells.reserve(frame_cols.size());
+      for (double v : row) cells.push_back(std::isnan(v) ? "nan" : FormatCell(v));
+      cells.push_back(f.valid ? "" : SanitizeReason(f.reason));
+      frames_csv.TextRow(cells);
+      log_us += MicrosSince(tl);
+
+      double world_us = 0;
+      if (world_video) {
+        const auto tw = Clock::now();
+        // The scene at the capture instant t_i (the camera pose of the request).
+        world_video->Write(world_view->Draw(
+            {t_i, st.q_rad, st.p_WC_m, target.Position(t_i), st.theta_rad, f.valid != 0, axis[0]->switched()}));
+        world_us = MicrosSince(tw);
+      }
+      timing_csv.Row({static_cast<double>(i), f.render_time_us, f.extract_time_us, f.encode_time_us, control_us,
+                      arm_us, frames.last_transport_us(), log_us, world_us});
+      const double vals[8] = {f.render_time_us, f.extract_time_us, f.encode_time_us, control_us,
+                              arm_us, frames.last_transport_us(), log_us, world_us};
+      for (int k = 0; k < 8; ++k) stage[k].push_back(vals[k]);
+      result.frames_done = i + 1;
+      if (i % 25 == 0) {  // a crash of this process loses at most one second of logs
+        errors_csv.Flush();
+        frames_csv.Flush();
+        timing_csv.Flush();
+      }
+    }
+    // The final sample at t = duration.
+    log_error_row(frames_total * Ty, u_cur.col(N - 1));
+    result.complete = true;
+  } catch (const RunError& e) {
+    result.error = e.what();
+  }
+  const double wall_sec = std::chrono::duration<double>(Clock::now() - wall_start).count();
+  errors_csv.Close();
+  frames_csv.Close();
+  timing_csv.Close();
+  if (world_video) world_video->Close();
+
+  // Summary.
+  const double sim_sec = result.frames_done * Ty;
+  io::Json sum = io::Json::Object();
+  sum.Set("scenario", s_.name).Set("scenario_file", s_.file).Set("scenario_hash", s_.resolved_hash);
+  sum.Set("run_id", opt_.run_id);
+  sum.Set("controller", control::ControllerTypeName(s_.controller.type));
+  // Rejection points of the design: t = i Ty + nu_k Ty (every Ty / M for uniform timing; Ty for single rate).
+  io::Json rejection = io::Json::Array();
+  const int M = s_.controller.type == control::ControllerType::kSingleRate ? 1 : N / 2;
+  for (int k = 1; k <= M; ++k)
+    rejection.Push(T.nu.empty() || k == M ? static_cast<double>(k) / M : T.nu[static_cast<size_t>(k - 1)]);
+  sum.Set("timing", io::Json::Object()
+                        .Set("output_period_sec", Ty)
+                        .Set("input_period_sec", T.input_period_sec)
+                        .Set("arm_period_sec", h)
+                        .Set("measurement_delay_sec", T.measurement_delay_sec)
+                        .Set("N", N)
+                        .Set("M", M)
+                        .Set("nu", rejection)
+                        .Set("base_period_sec", s_.controller.base_period_sec));
+  sum.Set("complete", result.complete).Set("error", result.error);
+  sum.Set("frames_total", frames_total).Set("frames_done", result.frames_done);
+  sum.Set("frames_valid", valid_frames).Set("frames_dropped", dropped_frames).Set("frames_invalid", invalid_frames);
+  sum.Set("feature_error_rms_px", valid_frames ? std::sqrt(feature_err_sum2 / valid_frames) : 0.0);
+  sum.Set("feature_error_max_px", feature_err_max);
+  const double switch_time =
+      s_.controller.type == control::ControllerType::kMultirateFeedforwardRepetitive ? s_.controller.switch_time_sec : -1;
+  if (!samples.t_sec.empty())
+    sum.Set("errors", ToJson(ComputeErrorMetrics(samples, s_.controller.base_period_sec, Ty, switch_time)));
+  sum.Set("simulated_sec", sim_sec).Set("wall_sec", wall_sec);
+  sum.Set("realtime_factor", wall_sec > 0 ? sim_sec / wall_sec : 0.0);
+  sum.Set("realtime_paced", opt_.realtime);
+  io::Json med = io::Json::Object();
+  const char* names[8] = {"render_us", "extract_us", "encode_us", "control_us", "arm_us", "roundtrip_us", "log_us",
+                          "world_video_us"};
+  double stage_sum = 0;
+  for (int k = 0; k < 8; ++k) {
+    const double m = Median(stage[k]);
+    med.Set(names[k], m);
+    stage_sum += m;
+  }
+  sum.Set("stage_median_us", med);
+  sum.Set("frame_wall_us", result.frames_done ? 1e6 * wall_sec / result.frames_done : 0.0);
+  sum.Set("stage_sum_median_us", stage_sum);
+  sum.Set("frame_retries", frames.retries()).Set("bad_messages", frames.bad_messages());
+  sum.Set("arm_torque_saturated_steps", arm.saturated_steps())
+      .Set("arm_near_singular_steps", arm.near_singular_steps());
+  io::WriteJson(opt_.out_dir + "/summary.json", sum);
+  return result;
+}
+
+}  // namespace mrvs::pipeline

@@ -1,0 +1,60 @@
+#pragma once
+// The controller side of the pipeline (mrvs_controller): owns the simulation clock, the two-link arm with
+// its joint disturbance observer and workspace controller (every arm period, 1 ms), and one visual
+// controller per workspace axis (input every Tu, measurement every Ty, delay Td).
+//
+// One frame i, lockstep:
+//   t = i Ty: ask the frame source for the image taken now, at the arm's camera pose (p_WC, theta);
+//   the answer (pixel centre) becomes the workspace error by iota^-1(theta) of eq (27) and is handed to
+//   the axis controllers (control/controller.h) at the first arm step at or after i Ty + Td; of the N
+//   values a Step returns, those of "pre" slots (starting before Td) apply to frame i + 1, the others to
+//   frame i; the arm runs Ty / arm_period steps with x_ref = u_j, the slot j changing at mu_{j-1} Ty.
+// The controller never sees the target trajectory; this process evaluates p_WO(t) only to log the true
+// error e = p_WO - p_WC.
+//
+// Outputs in out_dir: errors.csv (every arm step), frames.csv (one row per frame, simulated quantities),
+// timing.csv (wall-clock cost of each stage per frame), summary.json, world.mp4 (top view). Every failure
+// while running (a dead camera, SIGINT) still leaves flushed, parseable logs and a finalised video, and a
+// summary marked incomplete.
+#include <atomic>
+#include <functional>
+#include <string>
+
+#include "mrvs/messaging/messages.h"
+#include "mrvs/pipeline/frame_source.h"
+#include "mrvs/scenario/scenario.h"
+
+namespace mrvs::pipeline {
+
+struct ControllerOptions {
+  std::string out_dir;
+  bool video = true;
+  bool realtime = false;  // pace simulated time to the wall clock
+  std::string run_id;
+  /// Called at pipeline.arm_state_rate_hz (simulated time), e.g. to publish MRVS_ARM_STATE.
+  std::function<void(const mrvs::lcmt_mrvs_arm_state&)> publish_arm_state;
+  /// Set (e.g. by a SIGINT handler) to stop the run at the next frame.
+  const std::atomic<bool>* stop_requested = nullptr;
+};
+
+struct RunResult {
+  bool complete = false;
+  std::string error;  // why the run stopped early ("" when complete)
+  int frames_done = 0;
+  int frames_total = 0;
+};
+
+class ControllerNode {
+ public:
+  ControllerNode(const scenario::Scenario& s, ControllerOptions options);
+  /// Runs the whole scenario. Failures while running do not throw: they end the run, are reported in the
+  /// result and summary.json, and every file is finalised. UserError (a bad design) is thrown before
+  /// anything runs.
+  RunResult Run(FrameSource& frames);
+
+ private:
+  const scenario::Scenario& s_;
+  ControllerOptions opt_;
+};
+
+}  // namespace mrvs::pipeline

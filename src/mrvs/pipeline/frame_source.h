@@ -1,0 +1,26 @@
+#pragma once
+// Where the controller's frames come from. The controller process asks for the image taken at t = i Ty
+// and gets the extracted feature back: over LCM from the camera process (LcmFrameSource, lockstep), or
+// from a CameraServer in the same process (DirectFrameSource; used by the pipeline benchmark to measure
+// the stages without the transport).
+#include <string>
+
+#include "mrvs/messaging/messages.h"
+
+namespace mrvs::pipeline {
+
+class FrameSource {
+ public:
+  virtual ~FrameSource() = default;
+  /// Blocks until the feature answering `request` arrives. RunError when the peer fails or stops answering.
+  virtual mrvs::lcmt_mrvs_feature Capture(const mrvs::lcmt_mrvs_capture_request& request) = 0;
+  /// Wall-clock microseconds of the last Capture spent outside the camera's own stages (transport,
+  /// waiting, re-requests).
+  virtual double last_transport_us() const = 0;
+  /// Capture requests sent again because an answer was lost.
+  virtual int retries() const = 0;
+  /// Messages received that did not decode (counted, ignored).
+  virtual long bad_messages() const = 0;
+};
+
+}  // namespace mrvs::pipeline

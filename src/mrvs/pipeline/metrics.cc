@@ -1,0 +1,83 @@
+#include "mrvs/pipeline/metrics.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "mrvs/io/csv.h"
+
+namespace mrvs::pipeline {
+
+ErrorMetrics ComputeErrorMetrics(const ErrorSamples& e, double T0, double Ty, double switch_time_sec) {
+  ErrorMetrics m;
+  const size_t n = e.t_sec.size();
+  if (n == 0) return m;
+  auto norm = [&](size_t i) { return std::hypot(e.e_x[i], e.e_y[i]); };
+  const double t_end = e.t_sec.back();
+  double sx = 0, sy = 0;
+  size_t count = 0;
+  for (size_t i = 0; i < n; ++i) {
+    m.peak_error_m = std::max(m.peak_error_m, norm(i));
+    if (e.t_sec[i] >= t_end - T0 - 1e-9) {
+      sx += e.e_x[i] * e.e_x[i];
+      sy += e.e_y[i] * e.e_y[i];
+      m.steady_max_m = std::max(m.steady_max_m, norm(i));
+      ++count;
+    }
+  }
+  m.steady_rms_x_m = std::sqrt(sx / count);
+  m.steady_rms_y_m = std::sqrt(sy / count);
+  m.steady_rms_m = std::sqrt((sx + sy) / count);
+  m.initial_error_m = norm(0);
+  m.settle_band_m = std::max(2.0 * m.steady_max_m, 1e-3);
+  for (size_t i = n; i-- > 0;)
+    if (norm(i) > m.settle_band_m) {
+      m.settle_time_sec = e.t_sec[i];
+      break;
+    }
+  if (switch_time_sec >= 0) {
+    m.switch_instant_sec = std::ceil(switch_time_sec / Ty - 1e-9) * Ty;
+    for (size_t i = 0; i < n; ++i) {
+      const double t = e.t_sec[i];
+      if (t >= m.switch_instant_sec - T0 - 1e-9 && t <= m.switch_instant_sec + 1e-9)
+        m.error_at_switch_m = std::max(m.error_at_switch_m, norm(i));
+      if (t > m.switch_instant_sec + 1e-9) m.peak_after_switch_m = std::max(m.peak_after_switch_m, norm(i));
+    }
+    m.settle_after_switch_sec = std::max(0.0, m.settle_time_sec - m.switch_instant_sec);
+  }
+  return m;
+}
+
+io::Json ToJson(const ErrorMetrics& m) {
+  io::Json j = io::Json::Object();
+  j.Set("steady_rms_m", m.steady_rms_m)
+      .Set("steady_rms_x_m", m.steady_rms_x_m)
+      .Set("steady_rms_y_m", m.steady_rms_y_m)
+      .Set("steady_max_m", m.steady_max_m)
+      .Set("initial_error_m", m.initial_error_m)
+      .Set("peak_error_m", m.peak_error_m)
+      .Set("settle_band_m", m.settle_band_m)
+      .Set("settle_time_sec", m.settle_time_sec);
+  if (m.switch_instant_sec >= 0) {
+    j.Set("switch_instant_sec", m.switch_instant_sec)
+        .Set("error_at_switch_m", m.error_at_switch_m)
+        .Set("peak_after_switch_m", m.peak_after_switch_m)
+        .Set("settle_after_switch_sec", m.settle_after_switch_sec);
+  }
+  return j;
+}
+
+ErrorSamples ReadErrorSamples(const std::string& errors_csv) {
+  const io::CsvTable t = io::ReadCsv(errors_csv);
+  return {t.Column("t_sec"), t.Column("e_x"), t.Column("e_y")};
+}
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  const size_t k = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + static_cast<long>(k), v.end());
+  if (v.size() % 2) return v[k];
+  const double hi = v[k];
+  return 0.5 * (hi + *std::max_element(v.begin(), v.begin() + static_cast<long>(k)));
+}
+
+}  // namespace mrvs::pipeline

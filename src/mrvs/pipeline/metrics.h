@@ -1,0 +1,44 @@
+#pragma once
+// Error figures of a run, computed the same way for a pipeline run and for its exact linear counterpart
+// (mrvs_analyze simulate), from the error samples at the arm period.
+#include <vector>
+
+#include "mrvs/io/json.h"
+
+namespace mrvs::pipeline {
+
+struct ErrorSamples {
+  std::vector<double> t_sec, e_x, e_y;
+};
+
+struct ErrorMetrics {
+  // Steady state: the last base period T0 of the run, [t_end - T0, t_end].
+  double steady_rms_m = 0;    // sqrt(mean(e_x^2 + e_y^2))
+  double steady_rms_x_m = 0;
+  double steady_rms_y_m = 0;
+  double steady_max_m = 0;    // max |e|
+  // Transient.
+  double initial_error_m = 0;  // |e(0)|
+  double peak_error_m = 0;     // max |e| over the run
+  double settle_band_m = 0;    // max(2 steady_max, 1 mm)
+  double settle_time_sec = 0;  // last time |e| exceeds the band (0 if never)
+  // Feedforward switch (only when switch_time >= 0).
+  double switch_instant_sec = -1;   // the first sampling instant at or after t0
+  double error_at_switch_m = 0;     // max |e| over the base period before the switch instant
+  double peak_after_switch_m = 0;   // max |e| after the switch instant
+  double settle_after_switch_sec = 0;  // settle_time_sec - switch_instant (>= 0)
+};
+
+/// `switch_time_sec` < 0: no switch figures. `frame_period_sec` places the switch on the frame grid.
+ErrorMetrics ComputeErrorMetrics(const ErrorSamples& e, double base_period_sec, double frame_period_sec,
+                                 double switch_time_sec);
+
+io::Json ToJson(const ErrorMetrics& m);
+
+/// Reads t_sec, e_x, e_y from an errors.csv (pipeline or mrvs_analyze simulate). RunError if unreadable.
+ErrorSamples ReadErrorSamples(const std::string& errors_csv);
+
+/// Median of a list (0 for an empty one).
+double Median(std::vector<double> v);
+
+}  // namespace mrvs::pipeline

@@ -1,0 +1,121 @@
+#include "mrvs/pipeline/world_view.h"
+
+#include <cmath>
+#include <cstdio>
+
+#include <opencv2/imgproc.hpp>
+
+#include "mrvs/control/params.h"
+#include "mrvs/scenario/target.h"
+
+namespace mrvs::pipeline {
+
+namespace {
+constexpr int kShift = 4;            // sub-pixel drawing
+constexpr int kTraceHeight = 120;    // px, bottom panel
+constexpr double kTraceWindowSec = 3.0;
+const cv::Scalar kBg(250, 250, 250), kGrid(225, 225, 225), kLink(90, 60, 30), kJoint(40, 40, 40),
+    kFov(230, 150, 40), kTarget(30, 30, 200), kPath(150, 150, 230), kCamera(40, 160, 40), kText(30, 30, 30);
+}  // namespace
+
+WorldView::WorldView(const scenario::Scenario& s) : s_(s), image_(kHeight, kWidth, CV_8UC3) {
+  scenario::TargetTrajectory traj(s.target);
+  for (int i = 0; i <= 200; ++i) path_.push_back(traj.Position(s.target.period_sec * i / 200.0));
+  // Fit the base, the target path and the camera footprint around it into the upper panel.
+  Eigen::Vector2d lo(0, 0), hi(0, 0);
+  const double fov_m = 0.5 * std::max(s.camera.width_px, s.camera.height_px) * s.camera.depth_m / s.camera.focal_px;
+  for (const auto& p : path_) {
+    lo = lo.cwiseMin(p - Eigen::Vector2d::Constant(fov_m));
+    hi = hi.cwiseMax(p + Eigen::Vector2d::Constant(fov_m));
+  }
+  const double reach = s.arm.link_lengths_m[0] + s.arm.link_lengths_m[1];
+  lo = lo.cwiseMax(Eigen::Vector2d::Constant(-reach));
+  hi = hi.cwiseMin(Eigen::Vector2d::Constant(reach));
+  const double view_h = kHeight - kTraceHeight - 20;
+  px_per_m_ = std::min((kWidth - 40) / (hi.x() - lo.x()), view_h / (hi.y() - lo.y()));
+  const Eigen::Vector2d centre = 0.5 * (lo + hi);
+  origin_m_ = Eigen::Vector2d(centre.x() - 0.5 * kWidth / px_per_m_, centre.y() + 0.5 * (view_h + 20) / px_per_m_);
+}
+
+cv::Point WorldView::ToPixel(const Eigen::Vector2d& p) const {
+  // World y points up; image rows point down.
+  return cv::Point(cvRound((p.x() - origin_m_.x()) * px_per_m_ * 16), cvRound((origin_m_.y() - p.y()) * px_per_m_ * 16));
+}
+
+void WorldView::AddError(double t, double e) {
+  trace_.emplace_back(t, e);
+  while (!trace_.empty() && trace_.front().first < t - kTraceWindowSec) trace_.pop_front();
+}
+
+const cv::Mat& WorldView::Draw(const WorldFrame& f) {
+  image_.setTo(kBg);
+  const int top_h = kHeight - kTraceHeight;
+  // Grid every 0.1 m.
+  for (double x = std::floor(origin_m_.x() * 10) / 10; x < origin_m_.x() + kWidth / px_per_m_; x += 0.1) {
+    const cv::Point a = ToPixel({x, origin_m_.y()});
+    cv::line(image_, {a.x, 0}, {a.x, top_h * 16}, kGrid, 1, cv::LINE_8, kShift);
+  }
+  for (double y = std::floor(origin_m_.y() * 10) / 10; y > origin_m_.y() - top_h / px_per_m_; y -= 0.1) {
+    const cv::Point a = ToPixel({origin_m_.x(), y});
+    cv::line(image_, {0, a.y}, {kWidth * 16, a.y}, kGrid, 1, cv::LINE_8, kShift);
+  }
+  // Target path and target.
+  std::vector<cv::Point> path;
+  for (const auto& p : path_) path.push_back(ToPixel(p));
+  cv::polylines(image_, path, false, kPath, 1, cv::LINE_AA, kShift);
+  cv::circle(image_, ToPixel(f.p_WO_m), std::max(2 * 16, static_cast<int>(s_.target.disc_radius_m * px_per_m_ * 16)),
+             kTarget, cv::FILLED, cv::LINE_AA, kShift);
+  // Camera field of view on the target plane: the image corners back-projected through eq (27).
+  const double c = std::cos(f.theta_rad), sn = std::sin(f.theta_rad), k = s_.camera.depth_m / s_.camera.focal_px;
+  std::vector<cv::Point> fov;
+  const double u0 = s_.camera.principal_point_px[0], v0 = s_.camera.principal_point_px[1];
+  for (auto [u, v] : {std::pair<double, double>{0, 0}, {double(s_.camera.width_px), 0},
+                      {double(s_.camera.width_px), double(s_.camera.height_px)}, {0, double(s_.camera.height_px)}}) {
+    const double x = k * (u - u0), y = k * (v - v0);  // camera frame
+    // p_WO - p_WC = R(theta)^T (x, y)
+    fov.push_back(ToPixel(f.p_WC_m + Eigen::Vector2d(c * x - sn * y, sn * x + c * y)));
+  }
+  cv::polylines(image_, fov, true, kFov, 2, cv::LINE_AA, kShift);
+  // Camera trail.
+  trail_.push_back(f.p_WC_m);
+  if (trail_.size() > 50) trail_.pop_front();
+  std::vector<cv::Point> trail;
+  for (const auto& p : trail_) trail.push_back(ToPixel(p));
+  cv::polylines(image_, trail, false, kCamera, 1, cv::LINE_AA, kShift);
+  // Arm.
+  const double l1 = s_.arm.link_lengths_m[0];
+  const Eigen::Vector2d base(0, 0), elbow(l1 * std::cos(f.q_rad[0]), l1 * std::sin(f.q_rad[0]));
+  cv::line(image_, ToPixel(base), ToPixel(elbow), kLink, 6, cv::LINE_AA, kShift);
+  cv::line(image_, ToPixel(elbow), ToPixel(f.p_WC_m), kLink, 4, cv::LINE_AA, kShift);
+  cv::circle(image_, ToPixel(base), 7 * 16, kJoint, cv::FILLED, cv::LINE_AA, kShift);
+  cv::circle(image_, ToPixel(elbow), 5 * 16, kJoint, cv::FILLED, cv::LINE_AA, kShift);
+  cv::circle(image_, ToPixel(f.p_WC_m), 4 * 16, kCamera, cv::FILLED, cv::LINE_AA, kShift);
+  // Text.
+  char text[200];
+  const double e = (f.p_WO_m - f.p_WC_m).norm();
+  std::snprintf(text, sizeof(text), "t = %6.3f s  |e| = %7.3f mm%s%s", f.t_sec, 1e3 * e,
+                f.feature_valid ? "" : "  (no feature)", f.switched ? "  (switched)" : "");
+  cv::putText(image_, text, {10, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.5, kText, 1, cv::LINE_AA);
+  cv::putText(image_, control::ControllerTypeName(s_.controller.type), {10, 40}, cv::FONT_HERSHEY_SIMPLEX, 0.45,
+              kText, 1, cv::LINE_AA);
+  // Error trace panel.
+  const int y0 = top_h, y1 = kHeight - 20;
+  cv::rectangle(image_, {0, y0}, {kWidth - 1, kHeight - 1}, cv::Scalar(255, 255, 255), cv::FILLED);
+  cv::line(image_, {0, y0}, {kWidth, y0}, kGrid, 1);
+  trace_max_m_ = 1e-4;  // full scale: the largest |e| in the window (at least 0.1 mm)
+  for (const auto& [t, v] : trace_) trace_max_m_ = std::max(trace_max_m_, v);
+  if (trace_.size() >= 2) {
+    std::vector<cv::Point> pts;
+    const double t_end = trace_.back().first;
+    for (const auto& [t, v] : trace_) {
+      const double xf = (t - (t_end - kTraceWindowSec)) / kTraceWindowSec;
+      pts.emplace_back(cvRound((10 + xf * (kWidth - 20)) * 16), cvRound((y1 - v / trace_max_m_ * (y1 - y0 - 25)) * 16));
+    }
+    cv::polylines(image_, pts, false, kTarget, 1, cv::LINE_AA, kShift);
+  }
+  std::snprintf(text, sizeof(text), "|e| over the last %.0f s (full scale %.3g mm)", kTraceWindowSec, 1e3 * trace_max_m_);
+  cv::putText(image_, text, {10, y0 + 16}, cv::FONT_HERSHEY_SIMPLEX, 0.45, kText, 1, cv::LINE_AA);
+  return image_;
+}
+
+}  // namespace mrvs::pipeline

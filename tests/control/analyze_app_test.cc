@@ -1,0 +1,167 @@
+// mrvs_analyze's control subcommands run for real on the paper scenarios (STYLE.md 9): their files, the
+// exact columns, and numbers checked against the library (an independent path: the library is called
+// here directly, the app through its command line and files).
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <sys/wait.h>
+
+#include <gtest/gtest.h>
+
+#include "mrvs/arm/kinematics.h"
+#include "mrvs/control/analysis.h"
+#include "mrvs/io/csv.h"
+#include "mrvs/io/json.h"
+#include "mrvs/scenario/loader.h"
+#include "mrvs/scenario/target.h"
+
+namespace mrvs {
+namespace {
+
+const std::string kBin = std::string(MRVS_BINARY_DIR) + "/bin/mrvs_analyze";
+
+struct Result {
+  int rc = -1;
+  std::string output;  // stdout and stderr
+};
+
+// Runs the app; its output goes to a log named after the test (ctest may run the tests in parallel).
+Result RunApp(const std::string& args) {
+  const std::string log = std::string(MRVS_BINARY_DIR) + "/tests/analyze_app_test." +
+                          ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".log";
+  const int status = std::system((kBin + " " + args + " > " + log + " 2>&1").c_str());
+  Result r;
+  r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream f(log);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  r.output = ss.str();
+  return r;
+}
+
+std::string OutDir(const std::string& name) {
+  const std::string d = std::string(MRVS_BINARY_DIR) + "/tests/analyze_out/" + name;
+  std::filesystem::remove_all(d);
+  return d;
+}
+
+bool NonEmpty(const std::string& path) {
+  return std::filesystem::exists(path) && std::filesystem::file_size(path) > 1000;
+}
+
+TEST(AnalyzeApp, Design) {
+  const std::string out = OutDir("design");
+  const Result r = RunApp("design --config config/paper_fig9_feedforward.yaml --out " + out);
+  ASSERT_EQ(r.rc, 0) << r.output;
+  const io::Json j = io::ReadJson(out + "/design.json");
+  EXPECT_EQ(j["controller"].AsString(), "multirate_feedforward_repetitive");
+  EXPECT_EQ(j["design"]["F_p"].size(), 4u);
+  EXPECT_EQ(j["design"]["lifted"]["A_tilde"].size(), 2u);
+  EXPECT_EQ(j["feedforward"]["switch_frame"].AsNumber(), 13);
+  EXPECT_LT(j["closed_loop_spectral_radius"].AsNumber(), 1.0);
+  // The same number as the library gives for the scenario.
+  const scenario::Scenario s = scenario::LoadScenario("config/paper_fig9_feedforward.yaml");
+  const control::ControllerDesign d = control::DesignController(s.plant, s.timing, s.controller);
+  EXPECT_EQ(j["design"]["F_d"][0][0].AsNumber(), d.feedforward->c2.F_d(0, 0));
+  EXPECT_TRUE(NonEmpty(out + "/design.png"));
+}
+
+TEST(AnalyzeApp, FrequencyResponseFig8) {
+  const std::string out = OutDir("fig8");
+  const Result r = RunApp("frequency-response --config config/paper_fig8.yaml --out " + out);
+  ASSERT_EQ(r.rc, 0) << r.output;
+  const io::CsvTable t = io::ReadCsv(out + "/frequency_response.csv");
+  EXPECT_EQ(t.columns, (std::vector<std::string>{"freq_hz", "S_feedback_db", "T_feedback_db", "S_feedforward_db",
+                                                 "T_feedforward_db", "S_single_rate_db", "T_single_rate_db"}));
+  ASSERT_EQ(t.rows.size(), 403u);  // 400 log-spaced points plus the harmonics 1, 3, 5 Hz
+  EXPECT_DOUBLE_EQ(t.rows.front()[0], 0.05);
+  EXPECT_DOUBLE_EQ(t.rows.back()[0], 12.5);  // the Nyquist frequency of Ty = 40 ms
+  for (const auto& row : t.rows) {
+    if (std::fabs(row[0] - std::round(row[0])) < 1e-12 && (row[0] == 1 || row[0] == 3 || row[0] == 5)) {
+      EXPECT_LT(row[1], -200.0) << "feedback |S| at " << row[0] << " Hz: the internal model";
+      EXPECT_GT(row[3], -10.0) << "feedforward (C2) has no internal model";
+    }
+    // S + T = 1: |T| <= 1 + |S| in linear units.
+    for (int c : {1, 3, 5}) EXPECT_LE(std::pow(10.0, row[c + 1] / 20), 1.0 + std::pow(10.0, row[c] / 20) + 1e-9);
+  }
+  EXPECT_TRUE(NonEmpty(out + "/frequency_response.png"));
+}
+
+TEST(AnalyzeApp, ErrorRatioFig10) {
+  const std::string out = OutDir("fig10");
+  const Result r = RunApp("error-ratio --config config/paper_fig10.yaml --out " + out);
+  ASSERT_EQ(r.rc, 0) << r.output;
+  const io::CsvTable t = io::ReadCsv(out + "/error_ratio.csv");
+  EXPECT_EQ(t.columns, (std::vector<std::string>{"k", "multirate", "single_rate"}));
+  ASSERT_EQ(t.rows.size(), 12u);
+  for (size_t i = 0; i < t.rows.size(); ++i) {
+    EXPECT_EQ(t.rows[i][0], static_cast<double>(i + 1));
+    EXPECT_LT(t.rows[i][1], t.rows[i][2]) << "k = " << i + 1;
+  }
+  // k = 7 against the library directly.
+  const scenario::Scenario s = scenario::LoadScenario("config/paper_fig10.yaml");
+  control::ControllerParams c = s.controller;
+  c.harmonics = {7};
+  auto ctrl = control::MakeController(control::DesignController(s.plant, s.timing, c));
+  EXPECT_EQ(t.rows[6][1], control::ErrorRatio(s.plant, ctrl.get(), 7 * 2 * M_PI, 2.0, 7.0));
+  EXPECT_TRUE(NonEmpty(out + "/error_ratio.png"));
+}
+
+TEST(AnalyzeApp, SimulateFig9) {
+  for (const char* name : {"paper_fig9_feedback", "paper_fig9_feedforward", "paper_fig9_single_rate"}) {
+    SCOPED_TRACE(name);
+    const std::string out = OutDir(std::string("sim_") + name);
+    const Result r = RunApp(std::string("simulate --config config/") + name + ".yaml --out " + out);
+    ASSERT_EQ(r.rc, 0) << r.output;
+    const io::CsvTable t = io::ReadCsv(out + "/errors.csv");
+    EXPECT_EQ(t.columns, (std::vector<std::string>{"t_sec", "p_WO_x", "p_WO_y", "p_WC_x", "p_WC_y", "e_x", "e_y"}));
+    ASSERT_EQ(t.rows.size(), 10001u);  // 10 s at the 1 ms arm period, both ends
+    const auto& last = t.rows.back();
+    EXPECT_DOUBLE_EQ(last[0], 10.0);
+    EXPECT_NEAR(last[5], last[1] - last[3], 1e-15);  // e = p_WO - p_WC
+    // t = 0: the camera at rest at the forward kinematics of the initial pose, the target where it starts.
+    const scenario::Scenario s = scenario::LoadScenario(std::string("config/") + name + ".yaml");
+    const Eigen::Vector2d p_WC0 =
+        arm::ForwardKinematics(s.arm, Eigen::Vector2d(s.arm.initial_joint_rad[0], s.arm.initial_joint_rad[1]));
+    const Eigen::Vector2d p_WO0 = scenario::TargetTrajectory(s.target).Position(0.0);
+    EXPECT_NEAR(t.rows[0][3], p_WC0.x(), 1e-15);
+    EXPECT_NEAR(t.rows[0][6], p_WO0.y() - p_WC0.y(), 1e-15);
+    const io::Json j = io::ReadJson(out + "/summary.json");
+    const double rms = j["errors"]["steady_rms_m"].AsNumber();
+    // The sampled and the exact RMS describe the same error (1 ms samples of micrometre ripples): 1 %.
+    EXPECT_NEAR(j["errors"]["steady_rms_sampled_m"].AsNumber() / rms, 1.0, 0.01);
+    if (std::string(name) == "paper_fig9_single_rate") {
+      EXPECT_GT(rms, 1e-4);
+    } else {
+      EXPECT_LT(rms, 2e-5);  // perfect rejection at Ty / 2 leaves micrometres between the points
+    }
+    EXPECT_TRUE(NonEmpty(out + "/errors.png"));
+  }
+}
+
+TEST(AnalyzeApp, BadDesignIsOneLineAndExitCode2) {
+  const Result r = RunApp(
+      "design --config config/paper_fig9_feedforward.yaml --set controller.estimator_poles_rad_per_sec=[-30] --out " +
+      OutDir("bad"));
+  EXPECT_EQ(r.rc, 2);
+  EXPECT_EQ(r.output,
+            "mrvs_analyze: error: config/paper_fig9_feedforward.yaml: controller.estimator_poles_rad_per_sec = [-30] "
+            "leave the disturbance estimator unconverged at the switch (t0 = 0.5 s, frame 13): ||A^^k|| = 3.32 > "
+            "0.001 after k = 13 updates; use faster poles or a later controller.switch_time_sec\n");
+  // A `multirate` scenario needs no harmonics, but Fig. 8's repetitive designs do.
+  const Result m = RunApp(
+      "frequency-response --config config/paper_fig8.yaml --set controller.type=multirate --set "
+      "controller.harmonics=[] --out " + OutDir("bad2"));
+  EXPECT_EQ(m.rc, 2);
+  EXPECT_EQ(m.output,
+            "mrvs_analyze: error: config/paper_fig8.yaml: controller.harmonics must list at least one order for a "
+            "repetitive controller\n");
+}
+
+}  // namespace
+}  // namespace mrvs
