@@ -8,7 +8,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 config=${1:-config/default.yaml}
 runs=${2:-3}
-bin=build/release/bin
+bin=${MRVS_BIN:-build/release/bin}
 [ -x "$bin/mrvs_bench_stages" ] || { echo "build first: cmake --preset release && cmake --build --preset release" >&2; exit 2; }
 out=$(mktemp -d)
 tests/e2e/netns.sh bash -c '

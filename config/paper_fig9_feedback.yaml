@@ -24,7 +24,7 @@ controller:
   switch_time_sec: 0.5          # t0
   regulator_poles_rad_per_sec: [-15.0]
   observer_poles_rad_per_sec: [-20.0]
-  estimator_poles_rad_per_sec: [-80.0]   # converged by t0: ||A^_e^k|| < 1e-3 at the switch (docs/CONTROL.md)
+  estimator_poles_rad_per_sec: [-80.0]   # Gopinath estimator option only; the default Kalman estimator has none (docs/CONTROL.md)
 
 arm:
   link_lengths_m: [0.4, 0.3]

@@ -2,9 +2,11 @@
 // own poses (the exact linear run's camera positions are not needed: the camera follows the target with
 // the steady-state offset of a tracking loop, which costs the renderer and extractor the same).
 // Prints one JSON object of medians [us] per frame:
-//   render, extract, encode (annotate + H.264 of the camera frame), control (both axes' Step),
+//   render, extract, encode (annotate + hand the camera frame to the H.264 encoder and wait until it has
+//   taken it: in steady state that is the encoder's time per frame), control (both axes' Step),
 //   arm (Ty / arm_period steps), roundtrip (capture request + feature answer over LCM, same process),
-//   log (the frame's errors.csv rows and frames.csv row), world_video (draw + H.264 of the top view).
+//   log (the frame's errors.csv rows and frames.csv row), world_video (draw + encode the top view, as for
+//   encode).
 //   usage: mrvs_bench_stages --config F [--set k=v]... [--lcm-url URL] (frames: the scenario's)
 #include <chrono>
 #include <cstdio>
@@ -57,6 +59,7 @@ int Run(const mrvs::cli::Args& args) {
       extract.push_back(f.extract_time_us);
       const auto te = Clock::now();
       server.EncodeLast();
+      server.DrainVideo();  // the encoder's own time for this frame, not only the hand-over
       encode.push_back(Us(te));
     }
   }
@@ -94,6 +97,7 @@ int Run(const mrvs::cli::Args& args) {
       const auto tw = Clock::now();
       const auto& st = arm.state();
       wv.Write(view.Draw({t, st.q_rad, st.p_WC_m, target.Position(t), st.theta_rad, true, false}));
+      wv.Drain();
       world.push_back(Us(tw));
       for (int k = 0; k < steps; ++k) view.AddError(t + k * h, e.norm());
     }

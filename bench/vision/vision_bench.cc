@@ -109,8 +109,8 @@ void BM_RenderExtract(benchmark::State& state) {
 BENCHMARK(BM_RenderExtract)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 // ViSP's vpImageSimulator on the same scene. Its median and BM_Render's are compared at the end of the run
-// (main below). The two are not interleaved frame by frame: ViSP's OpenMP threads keep spinning for a while
-// after each of its frames and would slow the renderer's threads down.
+// (main below). The two are not interleaved frame by frame: interleaved, the renderer's two threads came out
+// twice as slow, as if sharing one core.
 void BM_VispImageSimulator(benchmark::State& state) {
   const vision::CameraParams cam;
   // The scene as a texture for vpImageSimulator: the footprint drawn by the renderer at twice the resolution.

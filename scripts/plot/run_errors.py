@@ -70,7 +70,9 @@ def main():
     marks = np.array(marks)
     if marks.size:
         ax.plot(marks, 1e3 * np.interp(marks, t, ex), "o", ms=4, mfc="none", color="C3",
-                label=f"rejection points (every Ty/{timing['M']})")
+                label="pipeline at the rejection points (every " + (f"Ty/{timing['M']})" if timing["M"] > 1 else "Ty)"))
+        ax.plot(marks, 1e3 * np.interp(marks, lt, lex), ".", ms=4, color="k",
+                label="linear model at the rejection points")
     ax.set_xlabel("t [s]")
     ax.set_ylabel("Xo - Xc [mm]")
     ax.set_title("Steady state (last base period)")

@@ -146,13 +146,13 @@ TEST(AnalyzeApp, SimulateFig9) {
 
 TEST(AnalyzeApp, BadDesignIsOneLineAndExitCode2) {
   const Result r = RunApp(
-      "design --config config/paper_fig9_feedforward.yaml --set controller.estimator_poles_rad_per_sec=[-30] --out " +
+      "design --config config/paper_fig9_feedforward.yaml --set controller.switch_time_sec=0.2 --out " +
       OutDir("bad"));
   EXPECT_EQ(r.rc, 2);
   EXPECT_EQ(r.output,
-            "mrvs_analyze: error: config/paper_fig9_feedforward.yaml: controller.estimator_poles_rad_per_sec = [-30] "
-            "leave the disturbance estimator unconverged at the switch (t0 = 0.5 s, frame 13): ||A^^k|| = 3.32 > "
-            "0.001 after k = 13 updates; use faster poles or a later controller.switch_time_sec\n");
+            "mrvs_analyze: error: config/paper_fig9_feedforward.yaml: controller.switch_time_sec = 0.2 is too early: "
+            "the disturbance estimate latched at frame 5 is not converged, the 9 states of the full model are not "
+            "observable from the 6 frames before it (prior error left 1 > 0.001); use a later switch time\n");
   // A `multirate` scenario needs no harmonics, but Fig. 8's repetitive designs do.
   const Result m = RunApp(
       "frequency-response --config config/paper_fig8.yaml --set controller.type=multirate --set "

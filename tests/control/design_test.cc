@@ -172,7 +172,12 @@ TEST(Design, SingleRateSolvesTheOutputRegulationEquations) {
 
 TEST(Design, FeedforwardPieces) {
   DesignOptions o;
-  const FeedforwardDesign f = DesignFeedforward(kPlant, Harmonics({1, 3, 5}), kTiming, o, {-80.0}, 0.5);
+  // The Gopinath estimator option (the default Kalman estimator: estimator_test.cc).
+  const FeedforwardDesign f =
+      DesignFeedforward(kPlant, Harmonics({1, 3, 5}), kTiming, o, {-80.0}, 0.5, EstimatorKind::kGopinath);
+  EXPECT_EQ(f.estimator_kind, EstimatorKind::kGopinath);
+  EXPECT_EQ(DesignFeedforward(kPlant, Harmonics({1, 3, 5}), kTiming, o, {-80.0}, 0.5).estimator_kind,
+            EstimatorKind::kKalman);
   EXPECT_EQ(f.c2.nd(), 1);  // C2: the constant only
   EXPECT_EQ(f.harmonic_offset, 3);
   EXPECT_EQ(f.switch_frame, 13);  // first i with i Ty >= 0.5 s
@@ -229,10 +234,20 @@ TEST(Design, BadDesignsAreOneClearLine) {
   EXPECT_EQ(DesignError([&] { DesignMultirate(kPlant, Harmonics({13}), kTiming, DesignOptions{}); }),
             "controller.harmonics: order k = 13 lies at or above the Nyquist order base_period_sec / (2 Ty) = 12.5 "
             "of the output period Ty = 0.04 s");
-  EXPECT_EQ(DesignError([&] { DesignFeedforward(kPlant, Harmonics({1, 3, 5}), kTiming, DesignOptions{}, {-30.0}, 0.5); }),
+  EXPECT_EQ(DesignError([&] {
+              DesignFeedforward(kPlant, Harmonics({1, 3, 5}), kTiming, DesignOptions{}, {-30.0}, 0.5,
+                                EstimatorKind::kGopinath);
+            }),
             "controller.estimator_poles_rad_per_sec = [-30] leave the disturbance estimator unconverged at the switch "
             "(t0 = 0.5 s, frame 13): ||A^^k|| = 3.32 > 0.001 after k = 13 updates; use faster poles or a later "
             "controller.switch_time_sec");
+  // The Kalman estimator has no poles to converge; it needs the full state observable before t0.
+  EXPECT_EQ(DesignError([&] { DesignFeedforward(kPlant, Harmonics({1, 3, 5}), kTiming, DesignOptions{}, {-30.0}, 0.5); }),
+            "");
+  EXPECT_EQ(DesignError([&] { DesignFeedforward(kPlant, Harmonics({1, 3, 5}), kTiming, DesignOptions{}, {-80.0}, 0.2); }),
+            "controller.switch_time_sec = 0.2 is too early: the disturbance estimate latched at frame 5 is not "
+            "converged, the 9 states of the full model are not observable from the 6 frames before it (prior error "
+            "left 1 > 0.001); use a later switch time");
   DesignOptions late;
   late.delay_sec = 0.05;
   EXPECT_EQ(DesignError([&] { DesignMultirate(kPlant, Harmonics({1}), kTiming, late); }),

@@ -309,6 +309,47 @@ def target_leaves_image(ctx):
             check(r[header.index("u_px")] == "nan", "an invalid frame reports a centre")
 
 
+@case
+def realtime(ctx):
+    # --realtime paces simulated time to the wall clock: a 1 s scenario takes at least 1 s and the summary
+    # reports a real-time factor of about 1 (the lower bound is the pacing rule itself, not a speed test).
+    out = ctx.out("realtime")
+    ctx.run("config/default.yaml", out, sets=["duration_sec=1.0", "output.plots=false"], extra=["--realtime"])
+    s = summary(out)
+    print(f"realtime: {s['simulated_sec']} s simulated in {s['wall_sec']:.3f} s")
+    check(s["realtime_paced"] and s["complete"], "run not paced or incomplete")
+    check(s["wall_sec"] >= s["simulated_sec"] - s["timing"]["output_period_sec"],
+          f"paced run took {s['wall_sec']} s for {s['simulated_sec']} s simulated")
+
+
+@case
+def lcm_log(ctx):
+    # --lcm-log records every message in LCM's log file format: events of
+    # [sync 0xEDA1DA01][event number int64][timestamp us int64][channel len int32][data len int32][channel][data].
+    import struct
+    out = ctx.out("lcm_log")
+    log = os.path.join(out, "run.lcmlog")
+    os.makedirs(out, exist_ok=True)
+    ctx.run("config/default.yaml", out, sets=["duration_sec=1.0", "output.plots=false"], extra=["--lcm-log", log])
+    counts = {}
+    with open(log, "rb") as f:
+        data = f.read()
+    pos = 0
+    while pos < len(data):
+        sync, num, ts, clen, dlen = struct.unpack_from(">IqqII", data, pos)
+        check(sync == 0xEDA1DA01, f"bad sync word at byte {pos}")
+        pos += 28
+        ch = data[pos:pos + clen].decode()
+        pos += clen + dlen
+        counts[ch] = counts.get(ch, 0) + 1
+    print("events per channel:", counts)
+    frames = summary(out)["frames_total"]
+    check(counts.get("MRVS_CAPTURE", 0) >= frames and counts.get("MRVS_FEATURE", 0) >= frames,
+          f"log misses frames: {counts}")
+    check(counts.get("MRVS_ARM_STATE", 0) >= 20, "arm state not published at 25 Hz")
+    check(counts.get("MRVS_CONTROL", 0) >= 2, "no READY/STOP/DONE in the log")
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("case", choices=sorted(CASES))

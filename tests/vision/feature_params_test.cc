@@ -24,7 +24,8 @@ std::string ErrorWith(const std::vector<std::string>& sets) {
 TEST(FeatureParams, MinContrastIsReadAndChecked) {
   EXPECT_EQ(scenario::LoadScenario("config/default.yaml").feature.min_contrast, 30.0);
   EXPECT_EQ(scenario::LoadScenario("config/default.yaml", {"feature.min_contrast=55"}).feature.min_contrast, 55.0);
-  EXPECT_EQ(ErrorWith({"feature.min_contrast=0"}), "config/default.yaml: feature.min_contrast = 0 must lie in [1, 254]");
+  EXPECT_EQ(ErrorWith({"feature.min_contrast=0"}),
+            "config/default.yaml: feature.min_contrast = 0 must lie in [1, 254]");
   EXPECT_EQ(ErrorWith({"feature.backend=visp_dot2", "feature.min_contrast=300"}),
             "config/default.yaml: feature.min_contrast = 300 must lie in [1, 254]");
 }
@@ -44,11 +45,20 @@ TEST(Otsu, SplitsTwoClassesBetweenThem) {
   int best_t = -1;
   for (int t2 = 0; t2 < 255; ++t2) {
     double w0 = 0, s0 = 0, w1 = 0, s1 = 0;
-    for (int i = 0; i < 256; ++i) (i <= t2 ? w0 : w1) += g[i];
-    for (int i = 0; i < 256; ++i) (i <= t2 ? s0 : s1) += i * g[i];
+    for (int i = 0; i <= t2; ++i) {
+      w0 += g[i];
+      s0 += i * g[i];
+    }
+    for (int i = t2 + 1; i < 256; ++i) {
+      w1 += g[i];
+      s1 += i * g[i];
+    }
     if (w0 == 0 || w1 == 0) continue;
     const double b = w0 * w1 * (s0 / w0 - s1 / w1) * (s0 / w0 - s1 / w1);
-    if (b > best) best = b, best_t = t2;
+    if (b > best) {
+      best = b;
+      best_t = t2;
+    }
   }
   EXPECT_EQ(OtsuThreshold(g), best_t);
   std::array<double, 256> flat{};

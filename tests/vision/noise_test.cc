@@ -81,9 +81,14 @@ Spread Measure(FeatureBackend backend, const Eigen::Vector2d& p_WO, double theta
     s.levels.push_back(extractor->last_levels());
   }
   const double n = static_cast<double>(du.size());
-  for (size_t i = 0; i < du.size(); ++i) s.mean_u += du[i] / n, s.mean_v += dv[i] / n;
-  for (size_t i = 0; i < du.size(); ++i)
-    s.std_u += std::pow(du[i] - s.mean_u, 2) / (n - 1), s.std_v += std::pow(dv[i] - s.mean_v, 2) / (n - 1);
+  for (size_t i = 0; i < du.size(); ++i) {
+    s.mean_u += du[i] / n;
+    s.mean_v += dv[i] / n;
+  }
+  for (size_t i = 0; i < du.size(); ++i) {
+    s.std_u += std::pow(du[i] - s.mean_u, 2) / (n - 1);
+    s.std_v += std::pow(dv[i] - s.mean_v, 2) / (n - 1);
+  }
   s.std_u = std::sqrt(s.std_u);
   s.std_v = std::sqrt(s.std_v);
   return s;
@@ -138,7 +143,8 @@ TEST_P(NoiseSpread, MatchesThePredictionOfTheNoiseLevel) {
     }
   } else {
     double level = 0.0;  // vpDot2's grey range ends at the mid-level, floor((D + B) / 2), averaged over frames
-    for (const BlobLevels& L : s.levels) level += std::floor(0.5 * (L.disc_level + L.background_level)) / s.levels.size();
+    for (const BlobLevels& L : s.levels)
+      level += std::floor(0.5 * (L.disc_level + L.background_level)) / s.levels.size();
     std::map<std::pair<int, int>, double> coef_u, coef_v;
     const int steps = 4000;
     const double dphi = 2.0 * kPi / steps, area = kPi * r_px * r_px;
@@ -146,7 +152,14 @@ TEST_P(NoiseSpread, MatchesThePredictionOfTheNoiseLevel) {
       const double a = (i + 0.5) * dphi, ca = std::cos(a), sa = std::sin(a);
       auto along = [&](double rho) { return Bilinear(clean, c.x() + rho * ca, c.y() + rho * sa) - level; };
       double lo = r_px - 3.0, hi = r_px + 3.0;  // dark inside, light outside
-      for (int it = 0; it < 50; ++it) (along(0.5 * (lo + hi)) < 0.0 ? lo : hi) = 0.5 * (lo + hi);
+      for (int it = 0; it < 50; ++it) {  // bisection for the level crossing
+        const double mid = 0.5 * (lo + hi);
+        if (along(mid) < 0.0) {
+          lo = mid;
+        } else {
+          hi = mid;
+        }
+      }
       const double rho = 0.5 * (lo + hi);
       const double slope = (along(rho + 0.01) - along(rho - 0.01)) / 0.02;
       std::map<std::pair<int, int>, double> w;
@@ -176,7 +189,9 @@ TEST_P(NoiseSpread, MatchesThePredictionOfTheNoiseLevel) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Backends, NoiseSpread, ::testing::Values(FeatureBackend::kOpenCv, FeatureBackend::kVispDot2),
-                         [](const auto& info) { return info.param == FeatureBackend::kOpenCv ? "opencv" : "visp_dot2"; });
+                         [](const auto& info) {
+                           return info.param == FeatureBackend::kOpenCv ? "opencv" : "visp_dot2";
+                         });
 
 }  // namespace
 }  // namespace mrvs::vision

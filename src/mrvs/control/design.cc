@@ -3,7 +3,6 @@
 #include <cmath>
 #include <cstdio>
 
-#include <Eigen/Cholesky>
 #include <Eigen/LU>
 #include <Eigen/SVD>
 #include <unsupported/Eigen/MatrixFunctions>
@@ -167,22 +166,26 @@ void DesignKalman(FeedforwardDesign* f) {
   // Frames before the latch (as the controller runs): y[0..i_s] without delay; with delay the latch
   // is the prediction made at frame i_s - 1 (and at the first frame when i_s <= 1).
   k.measurements = has_pre ? std::max(f->switch_frame, 1) : f->switch_frame + 1;
-  const int m = k.measurements;
-  // The filter as the controller runs it, with the map G from the measurements to the latched estimate.
-  MatrixXd P = k.P0, G = MatrixXd::Zero(n, m);
+  // The design recursions stop after kMaxDesignFrames frames (a later latch only adds information).
+  const int m = std::min(k.measurements, KalmanEstimatorDesign::kMaxDesignFrames);
+  // The filter as the controller runs it. Its error is Phi (prior error) + (noise part); the Joseph-form P
+  // is the exact covariance of both for any gain, so the noise part's covariance is P - Phi P0 Phi^T.
+  MatrixXd P = k.P0, Phi = MatrixXd::Identity(n, n);
   VectorXd K;
   for (int j = 0; j < m; ++j) {
-    const MatrixXd IKH = JosephUpdate(L.C, r, &P, &K);
-    G = IKH * G;
-    G.col(j) += K;
+    Phi = JosephUpdate(L.C, r, &P, &K) * Phi;
     if (j + 1 < m || has_pre) {
       P = L.A * P * L.A.transpose();
-      G = L.A * G;
+      Phi = L.A * Phi;
     }
   }
   k.P_switch = 0.5 * (P + P.transpose());
   const int nh = static_cast<int>(f->F_dh.cols());
-  f->estimator_noise_gain = (f->F_dh * G.middleRows(f->harmonic_offset, nh)).norm();
+  const MatrixXd noise_cov = k.P_switch - Phi * k.P0 * Phi.transpose();
+  const MatrixXd Fh = f->F_dh;
+  const double noise2 =
+      (Fh * noise_cov.block(f->harmonic_offset, f->harmonic_offset, nh, nh) * Fh.transpose()).trace() / r;
+  f->estimator_noise_gain = std::sqrt(std::max(noise2, 0.0));
   // Recursive least squares of the initial state from the same frames, rows C A^j: the prior error
   // reaches the estimate through P_0|s P0^{-1}.
   MatrixXd Q = k.P0;

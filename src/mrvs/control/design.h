@@ -106,10 +106,13 @@ enum class EstimatorKind { kKalman, kGopinath };
 /// frequency for the derivative states (sqrt(kp) for e', k w0 for d_k'), so that each state's prior
 /// spread corresponds to s0 = kPriorStdM of position. Measurement variance r = kMeasurementStdM^2.
 /// The estimate depends on P0 / r only, and for P0 >> r not even on that (tested: P0 scaled by 1e-4 and
-/// 1e4 changes the steady-state error by < 1e-3 relative); r is of the order of the image noise.
+/// 1e4 changes the noisy steady-state error by < 1e-2 relative); r is of the order of the image noise.
 struct KalmanEstimatorDesign {
   static constexpr double kPriorStdM = 1.0;         // far above any target offset or motion amplitude
   static constexpr double kMeasurementStdM = 1e-5;  // sub-pixel feature noise, ~10 um
+  /// The design's covariance recursions (P_switch, the noise gain, the residual) stop after this many
+  /// frames; a later switch only adds information (the residual can only shrink).
+  static constexpr int kMaxDesignFrames = 10000;
   Eigen::MatrixXd P0;        // n x n, diagonal
   double measurement_variance = kMeasurementStdM * kMeasurementStdM;
   int measurements = 0;      // frames used before the latch (i_s + 1, or i_s with delay)

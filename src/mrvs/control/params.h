@@ -44,7 +44,8 @@ struct ControllerParams {
   /// One value: every pole of that block at it; otherwise one value per pole of the block.
   std::vector<double> regulator_poles_rad_per_sec = {-20.0};
   std::vector<double> observer_poles_rad_per_sec = {-40.0};
-  /// Poles of the feedforward controller's open-loop disturbance estimator (converged by t0).
+  /// Poles of the feedforward controller's Gopinath estimator option (EstimatorKind::kGopinath, which must
+  /// converge by t0); validated always, unused by the default Kalman estimator.
   std::vector<double> estimator_poles_rad_per_sec = {-80.0};
 };
 

@@ -115,6 +115,10 @@ void CameraServer::EncodeLast() {
   last_encode_us_ = MicrosSince(t0);
 }
 
+void CameraServer::DrainVideo() {
+  if (video_) video_->Drain();
+}
+
 void CameraServer::Finish() {
   if (!encoded_last_) EncodeLast();
   if (video_) video_->Close();

@@ -33,6 +33,8 @@ class CameraServer {
   /// Encodes the last answered frame into camera.mp4 (called after the answer is sent, so that encoding
   /// overlaps the controller's work). Sets the answer's encode time for the next frame.
   void EncodeLast();
+  /// Waits until the encoder has taken every frame written so far (to time encoding as a whole stage).
+  void DrainVideo();
   /// Finalises the video (idempotent).
   void Finish();
 

@@ -8,6 +8,7 @@ mrvs_add_module(vision
 add_library(mrvs_vision_visp OBJECT visp_dot2_extractor.cc)
 set_target_properties(mrvs_vision_visp PROPERTIES CXX_STANDARD 17 POSITION_INDEPENDENT_CODE ON)
 target_include_directories(mrvs_vision_visp PRIVATE ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(mrvs_vision_visp PRIVATE mrvs_warnings mrvs::common opencv_core opencv_imgproc visp_core visp_blob)
+target_link_libraries(mrvs_vision_visp PRIVATE mrvs_warnings mrvs::common opencv_core opencv_imgproc
+                                               visp_core visp_blob)
 target_sources(mrvs_vision PRIVATE $<TARGET_OBJECTS:mrvs_vision_visp>)
 target_link_libraries(mrvs_vision PRIVATE visp_core visp_blob)

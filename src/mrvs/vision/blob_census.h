@@ -20,8 +20,8 @@
 //     the second time without the pixels more than 2.5 robust standard deviations off the first fit (the
 //     floor's tile joints); B its value at the window's centre; the floor, the ramp lowered to the 5 %
 //     quantile of the ring's residuals. A ramp, because a background brighter on one side of the disc
-//     than on the other is what moves a centroid. The target is invalid when the floor anywhere in the
-//     window lies less than feature.min_contrast above D.
+//     than on the other is what moves a centroid; it takes out the large-scale part of that. The target
+//     is invalid when the floor anywhere in the window lies less than feature.min_contrast above D.
 #include <array>
 #include <string>
 #include <vector>
