@@ -40,13 +40,16 @@ std::string Slurp(const std::filesystem::path& p) {
 
 AppRun Snapshot(const std::string& args) {
   std::filesystem::create_directories(kTmp);
-  const std::string cmd = kApp + " snapshot --config config/default.yaml " + args + " >" + (kTmp / "out.txt").string() +
-                          " 2>" + (kTmp / "err.txt").string();
+  // ctest runs the tests of this file in parallel processes: each keeps its own capture files.
+  const std::string test = testing::UnitTest::GetInstance()->current_test_info()->name();
+  const auto out = kTmp / (test + ".out.txt"), err = kTmp / (test + ".err.txt");
+  const std::string cmd = kApp + " snapshot --config config/default.yaml " + args + " >" + out.string() + " 2>" +
+                          err.string();
   const int status = std::system(cmd.c_str());
   AppRun r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = Slurp(kTmp / "out.txt");
-  r.err = Slurp(kTmp / "err.txt");
+  r.out = Slurp(out);
+  r.err = Slurp(err);
   return r;
 }
 

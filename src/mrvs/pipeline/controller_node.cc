@@ -9,6 +9,7 @@
 #include "mrvs/common/error.h"
 #include "mrvs/pipeline/signals.h"
 #include "mrvs/common/format.h"
+#include "mrvs/control/design.h"
 #include "mrvs/io/csv.h"
 #include "mrvs/io/json.h"
 #include "mrvs/io/video.h"
@@ -97,6 +98,7 @@ RunResult ControllerNode::Run(FrameSource& frames) {
   samples.e_y.reserve(samples.t_sec.capacity());
   std::vector<double> stage[8];  // render, extract, encode, control, arm, roundtrip, log, world video
   int valid_frames = 0, dropped_frames = 0, invalid_frames = 0;
+  double meas_err_sum2 = 0;  // |e_meas - e_true|^2 over valid frames: the measurement noise in metres
   double feature_err_sum2 = 0, feature_err_max = 0;
   int64_t arm_state_seq = 0;
   const int arm_state_every =
@@ -152,6 +154,7 @@ RunResult ControllerNode::Run(FrameSource& frames) {
       if (f.valid) {
         e_meas = camera.WorkspaceError(Eigen::Vector2d(f.u_px, f.v_px), st.theta_rad);
         ++valid_frames;
+        meas_err_sum2 += (e_meas - e_true).squaredNorm() / 2.0;  // per axis
         const double fe = std::hypot(f.u_px - f.u_true_px, f.v_px - f.v_true_px);
         feature_err_sum2 += fe * fe;
         feature_err_max = std::max(feature_err_max, fe);
@@ -290,6 +293,19 @@ RunResult ControllerNode::Run(FrameSource& frames) {
   sum.Set("frames_valid", valid_frames).Set("frames_dropped", dropped_frames).Set("frames_invalid", invalid_frames);
   sum.Set("feature_error_rms_px", valid_frames ? std::sqrt(feature_err_sum2 / valid_frames) : 0.0);
   sum.Set("feature_error_max_px", feature_err_max);
+  sum.Set("measurement_error_rms_m", valid_frames ? std::sqrt(meas_err_sum2 / valid_frames) : 0.0);
+  {
+    // What the design says about noise: for the feedforward controller, the RMS error of the latched
+    // feedforward per unit RMS measurement noise (the least-squares latch of docs/CONTROL.md).
+    const control::ControllerDesign d = control::DesignController(s_.plant, s_.timing, s_.controller);
+    io::Json design = io::Json::Object();
+    if (d.feedforward) {
+      design.Set("estimator_noise_gain", d.feedforward->estimator_noise_gain)
+          .Set("estimator_residual", d.feedforward->estimator_residual)
+          .Set("switch_frame", d.feedforward->switch_frame);
+    }
+    sum.Set("design", design);
+  }
   const double switch_time =
       s_.controller.type == control::ControllerType::kMultirateFeedforwardRepetitive ? s_.controller.switch_time_sec : -1;
   if (!samples.t_sec.empty())
