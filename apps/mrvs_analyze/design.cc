@@ -52,7 +52,22 @@ int Run(const cli::Args& args) {
     ff.Set("harmonic_offset", f.harmonic_offset);
     ff.Set("switch_time_sec", f.switch_time_sec).Set("switch_frame", f.switch_frame);
     ff.Set("switch_instant_sec", f.switch_frame * Ty);
-    ff.Set("estimator", ObserverJson(f.estimator, Ty));
+    const bool kalman = f.estimator_kind == control::EstimatorKind::kKalman;
+    ff.Set("estimator_kind", kalman ? "kalman" : "gopinath");
+    if (kalman) {
+      // The estimator in use: the minimum-variance (least-squares) filter of the full state.
+      io::Json k = io::Json::Object();
+      k.Set("P0_diagonal", VectorJson(f.kalman.P0.diagonal()))
+          .Set("measurement_variance_m2", f.kalman.measurement_variance)
+          .Set("measurements_before_latch", f.kalman.measurements)
+          .Set("P_switch", MatrixJson(f.kalman.P_switch));
+      ff.Set("estimator", k);
+      // The Gopinath observer of the same model, designed from controller.estimator_poles_rad_per_sec for
+      // comparison (not the estimator in use).
+      ff.Set("gopinath_alternative", ObserverJson(f.estimator, Ty));
+    } else {
+      ff.Set("estimator", ObserverJson(f.estimator, Ty));
+    }
     ff.Set("estimator_poles_rad_per_sec", io::Json::Numbers(f.estimator_poles_rad_per_sec));
     ff.Set("estimator_residual", f.estimator_residual);
     ff.Set("estimator_residual_limit", control::FeedforwardDesign::kMaxEstimatorResidual);
@@ -72,7 +87,8 @@ int Run(const cli::Args& args) {
               d.feedforward ? "C2: " : "", fb.n(), fb.controller.order());
   std::printf("closed loop: %zu poles, spectral radius %.6f\n", poles.size(), rho);
   if (d.feedforward)
-    std::printf("feedforward: switch at frame %d (t = %g s), estimator residual %.3g (limit %g), noise gain %.3g\n",
+    std::printf("feedforward: %s estimator, switch at frame %d (t = %g s), estimator residual %.3g (limit %g), noise gain %.3g\n",
+                d.feedforward->estimator_kind == control::EstimatorKind::kKalman ? "least-squares (Kalman)" : "Gopinath",
                 d.feedforward->switch_frame, d.feedforward->switch_frame * Ty, d.feedforward->estimator_residual,
                 control::FeedforwardDesign::kMaxEstimatorResidual, d.feedforward->estimator_noise_gain);
   if (s.output.plots) io::RunPlotScript("design_poles.py", {dir});

@@ -36,7 +36,7 @@ def main():
     w0 = 2 * np.pi / model["base_period_sec"]
     modes = ([1.0] if model["constant"] else []) + [np.exp(1j * s * k * w0 * ty) for k in model["harmonics"] for s in (1, -1)]
     ax.plot(np.real(modes), np.imag(modes), "+", ms=12, mew=1.5, label="disturbance modes (internal model)")
-    if "feedforward" in d:
+    if "feedforward" in d and d["feedforward"].get("estimator_kind", "gopinath") == "gopinath":
         est = d["feedforward"]["estimator"]["requested_poles_z"]
         ax.plot(est, [0] * len(est), "d", mfc="none", ms=8, label="requested estimator poles (open loop)")
     ax.set_aspect("equal")
