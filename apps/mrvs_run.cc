@@ -245,7 +245,7 @@ int Run(const mrvs::cli::Args& args) {
   for (const char* f : {"errors.csv", "frames.csv", "timing.csv", "summary.json", "camera.mp4", "world.mp4", "errors.png",
                         "errors_steady.png"})
     if (fs::exists(fs::path(out) / f)) listed += std::string(" ") + f;
-  std::printf("  outputs in %s/:%s\n", out.c_str(), listed.c_str());
+  std::printf("  outputs in %s/:%s\n", fs::absolute(out).lexically_normal().string().c_str(), listed.c_str());
   if (!lcm_log.empty()) std::printf("  LCM log: %s\n", lcm_log.c_str());
   std::fflush(stdout);
   if (stop.load()) throw RunError("interrupted (SIGINT); files so far are in " + out);

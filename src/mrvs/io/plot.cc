@@ -8,25 +8,13 @@
 #include <filesystem>
 
 #include "mrvs/common/error.h"
+#include "mrvs/common/format.h"
 
 #ifndef MRVS_SOURCE_DIR
 #error "MRVS_SOURCE_DIR must be defined by the build"
 #endif
 
 namespace mrvs::io {
-
-namespace {
-
-std::string Quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) {
-    if (c == '\'') q += "'\\''";
-    else q += c;
-  }
-  return q + "'";
-}
-
-}  // namespace
 
 std::string PlotPython() {
   const char* env = std::getenv("MRVS_PYTHON");
@@ -41,8 +29,8 @@ std::string PlotScriptDir() {
 void RunPlotScript(const std::string& script, const std::vector<std::string>& args) {
   const std::string path = PlotScriptDir() + "/" + script;
   if (!std::filesystem::exists(path)) throw RunError("plot script not found: " + path);
-  std::string cmd = Quote(PlotPython()) + " " + Quote(path);
-  for (const auto& a : args) cmd += " " + Quote(a);
+  std::string cmd = ShellQuote(PlotPython()) + " " + ShellQuote(path);
+  for (const auto& a : args) cmd += " " + ShellQuote(a);
   cmd += " 2>&1";
   std::FILE* p = ::popen(cmd.c_str(), "r");
   if (!p) throw RunError("cannot run " + PlotPython() + " for " + script);

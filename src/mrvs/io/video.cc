@@ -9,19 +9,11 @@
 #include <opencv2/imgproc.hpp>
 
 #include "mrvs/common/error.h"
+#include "mrvs/common/format.h"
 
 namespace mrvs::io {
 
 namespace {
-
-std::string Quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) {
-    if (c == '\'') q += "'\\''";
-    else q += c;
-  }
-  return q + "'";
-}
 
 std::string Ffmpeg() {
   const char* env = std::getenv("MRVS_FFMPEG");
@@ -40,11 +32,11 @@ VideoWriter::VideoWriter(const std::string& path, double fps, cv::Size size) : p
   ::signal(SIGPIPE, SIG_IGN);
   char fps_text[32];
   std::snprintf(fps_text, sizeof(fps_text), "%.9g", fps);
-  const std::string cmd = Quote(ffmpeg) + " -loglevel error -y -f rawvideo -pix_fmt bgr24 -s " +
+  const std::string cmd = ShellQuote(ffmpeg) + " -loglevel error -y -f rawvideo -pix_fmt bgr24 -s " +
                           std::to_string(size.width) + "x" + std::to_string(size.height) + " -r " + fps_text +
                           " -i - -an -c:v libx264 -preset ultrafast -threads 1 -pix_fmt yuv420p"
                           " -movflags +faststart -fflags +bitexact -flags:v +bitexact " +
-                          Quote(path) + " 2>>" + Quote(path + ".log");
+                          ShellQuote(path) + " 2>>" + ShellQuote(path + ".log");
   pipe_ = ::popen(cmd.c_str(), "w");
   if (!pipe_) throw RunError("cannot start the video encoder for " + path);
   for (int i = 0; i < kQueue; ++i) {

@@ -15,6 +15,18 @@ using Clock = std::chrono::steady_clock;
 double SecondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 constexpr double kReadyIntervalSec = 0.1;
+
+mrvs::lcmt_mrvs_run_control ControlMessage(int64_t seq, int8_t kind, const char* sender, const std::string& run_id,
+                                           const std::string& text) {
+  mrvs::lcmt_mrvs_run_control c;
+  c.seq = seq;
+  c.t_sec = 0;
+  c.kind = kind;
+  c.sender = sender;
+  c.run_id = run_id;
+  c.text = text;
+  return c;
+}
 constexpr int kPollMs = 20;
 
 }  // namespace
@@ -42,14 +54,7 @@ void LcmFrameSource::OnControl(const mrvs::lcmt_mrvs_run_control& m) {
 }
 
 void LcmFrameSource::SendControl(int8_t kind, const std::string& text) {
-  mrvs::lcmt_mrvs_run_control c;
-  c.seq = control_seq_++;
-  c.t_sec = 0;
-  c.kind = kind;
-  c.sender = "controller";
-  c.run_id = run_id_;
-  c.text = text;
-  bus_.Publish(messaging::kControlChannel, c);
+  bus_.Publish(messaging::kControlChannel, ControlMessage(control_seq_++, kind, "controller", run_id_, text));
 }
 
 void LcmFrameSource::WaitForCamera(double startup_allowance_sec) {
@@ -137,14 +142,7 @@ CameraServeResult ServeCamera(messaging::Bus& bus, CameraServer& server, const s
   });
   int64_t control_seq = 0;
   auto send = [&](int8_t kind, const std::string& text) {
-    mrvs::lcmt_mrvs_run_control c;
-    c.seq = control_seq++;
-    c.t_sec = 0;
-    c.kind = kind;
-    c.sender = "camera";
-    c.run_id = run_id;
-    c.text = text;
-    bus.Publish(messaging::kControlChannel, c);
+    bus.Publish(messaging::kControlChannel, ControlMessage(control_seq++, kind, "camera", run_id, text));
   };
 
   auto last_heard = Clock::now();
