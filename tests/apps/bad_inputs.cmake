@@ -33,3 +33,15 @@ foreach(app ${apps})
   expect(${app} 2 "^${app}: error: --set plant.kp: expected key.path=value"
          --config config/default.yaml --set plant.kp --check)
 endforeach()
+
+# A scenario whose controller cannot be designed is a bad scenario too: the launcher and the controller
+# process refuse it before anything runs (the camera does not design a controller).
+foreach(app mrvs_run mrvs_controller)
+  expect(${app} 2 "^${app}: error: config/default.yaml: controller.switch_time_sec = 0.2 is too early"
+         --config config/default.yaml --set controller.switch_time_sec=0.2 --check)
+  expect(${app} 2 "^${app}: error: config/default.yaml: controller.switch_time_sec = 0.2 is too early"
+         --config config/default.yaml --set controller.switch_time_sec=0.2 --out ${tmp}/never)
+endforeach()
+if(EXISTS ${tmp}/never/summary.json)
+  message(SEND_ERROR "a refused scenario still wrote outputs")
+endif()
