@@ -111,10 +111,11 @@ def assert_logs_parse(out, frames_min=1):
 
 def noise_allowance(s):
     """The part of the steady-state error that measurement noise alone explains for the feedforward
-    controller: its latched estimate comes from the frames before t0, so the image's measurement noise
-    (sigma, measured against the truth in this run) stays in u_ff for good, with the design's least-squares
-    noise gain; the +1 is C2's own closed loop passing the noise after the switch. Zero for the others,
-    whose internal model or regulator averages the noise out."""
+    controller when frames before t0 are dropped: its latched estimate comes from the fewer frames left,
+    so the image's measurement noise (sigma, measured against the truth in this run) stays in u_ff for
+    good, with the design's least-squares noise gain (computed for the full set of frames, so this is a
+    lower bound of the dropped case's gain); the +1 is C2's own closed loop passing the noise after the
+    switch. Zero for the other controllers, whose internal model or regulator averages the noise out."""
     gain = s.get("design", {}).get("estimator_noise_gain")
     if gain is None:
         return 0.0
@@ -129,11 +130,9 @@ def fig9(ctx, name, ratio_max):
     check(s["frames_total"] == 250 and s["frames_done"] == 250, f"frames {s['frames_done']}/{s['frames_total']}")
     check(s["frames_valid"] == 250, f"valid frames {s['frames_valid']} of 250 (the target must stay in view)")
     rms, lin = s["errors"]["steady_rms_m"], s["linear"]["steady_rms_m"]
-    noise = noise_allowance(s)
-    print(f"{name}: steady RMS {rms * 1e3:.4f} mm, linear {lin * 1e3:.4f} mm, ratio {rms / lin:.3f}, "
-          f"noise allowance {noise * 1e3:.4f} mm (measurement noise {s['measurement_error_rms_m'] * 1e6:.1f} um)")
-    check(rms <= ratio_max * lin + noise,
-          f"steady RMS {rms:.3e} m is more than {ratio_max}x the linear {lin:.3e} m + noise allowance {noise:.3e} m")
+    print(f"{name}: steady RMS {rms * 1e3:.4f} mm, linear {lin * 1e3:.4f} mm, ratio {rms / lin:.3f} "
+          f"(measurement noise {s['measurement_error_rms_m'] * 1e6:.1f} um)")
+    check(rms <= ratio_max * lin, f"steady RMS {rms:.3e} m is more than {ratio_max}x the linear {lin:.3e} m")
     # Independent recomputation of the steady-state RMS from errors.csv (last base period).
     t = column(os.path.join(out, "errors.csv"), "t_sec")
     ex = column(os.path.join(out, "errors.csv"), "e_x")
@@ -177,15 +176,12 @@ def fig9_single_rate(ctx):
 
 @case
 def fig9_compare(ctx):
-    # At least 20 dB below the single-rate controller; for the feedforward controller, plus the error that
-    # its latched estimate keeps from the measurement noise of the frames before t0 (noise_allowance).
+    # The multirate controllers at least 20 dB below the single-rate one.
     sr = summary(os.path.join(ctx.work, "paper_fig9_single_rate"))["errors"]["steady_rms_m"]
     for name in ("paper_fig9_feedforward", "paper_fig9_feedback"):
-        s = summary(os.path.join(ctx.work, name))
-        mr, noise = s["errors"]["steady_rms_m"], noise_allowance(s)
-        print(f"{name}: {mr * 1e3:.4f} mm vs single rate {sr * 1e3:.4f} mm: {20 * math.log10(sr / mr):.1f} dB "
-              f"(noise allowance {noise * 1e3:.4f} mm)")
-        check(mr <= sr / 10 + noise, f"{name} RMS {mr} is not 10x below single rate {sr} (+ noise allowance {noise})")
+        mr = summary(os.path.join(ctx.work, name))["errors"]["steady_rms_m"]
+        print(f"{name}: {mr * 1e3:.4f} mm vs single rate {sr * 1e3:.4f} mm: {20 * math.log10(sr / mr):.1f} dB")
+        check(mr * 10 <= sr, f"{name} RMS {mr} is not 10x below single rate {sr}")
 
 
 # ---------------------------------------------------------------------------------------------------------
@@ -313,16 +309,22 @@ def frame_drops(ctx):
 
 @case
 def target_leaves_image(ctx):
-    # A narrow field of view (f = 4000 px: +-0.08 m x +-0.06 m at 1 m) and a target starting 0.1 m away:
-    # it is out of view at first; the controller runs on its prediction and every such frame is invalid.
+    # A narrow field of view (f = 4000 px: +-0.12 m x +-0.09 m at 1 m) and a fast target (0.15 m sine at
+    # 1 Hz, starting under the camera): it is in view at first, then the tracking error carries it out of
+    # the image. Every such frame is invalid with a reason and no centre; the controller runs on its
+    # prediction; the run completes.
     out = ctx.out("target_leaves")
-    ctx.run("config/default.yaml", out, sets=["camera.focal_px=4000", "duration_sec=2.0", "output.plots=false"])
+    ctx.run("config/default.yaml", out, sets=["camera.focal_px=4000", "duration_sec=2.0", "output.plots=false",
+                                              "target.type=sine", "target.radius_m=~", "target.amplitude_m=[0.15, 0.0]",
+                                              "target.center_m=[0.285148, 0.402098]"])
     s = summary(out)
     check(s["complete"], "run incomplete")
-    check(s["frames_invalid"] > 0, "no invalid frames reported")
+    check(s["frames_invalid"] > 0 and s["frames_valid"] > 0, f"valid {s['frames_valid']}, invalid {s['frames_invalid']}")
     header, rows = read_csv(os.path.join(out, "frames.csv"))
+    valid = [r[header.index("valid")] == "1" for r in rows]
+    check(valid[0], "the target must start in view")
     reasons = {r[header.index("reason")] for r in rows if r[header.index("valid")] == "0"}
-    print("reasons:", reasons)
+    print("reasons:", reasons, f"invalid frames {s['frames_invalid']} of {s['frames_total']}")
     check(all(reasons), "an invalid frame without a reason")
     for r in rows:
         if r[header.index("valid")] == "0":

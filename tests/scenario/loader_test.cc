@@ -116,8 +116,8 @@ INSTANTIATE_TEST_SUITE_P(
         RuleCase{{"controller.switch_time_sec=-1"},
                  "controller.switch_time_sec = -1 must lie inside the run [0, duration_sec = 10.0)"},
         // The principal point lies inside the image.
-        RuleCase{{"camera.principal_point_px=[700, 240]"},
-                 "camera.principal_point_px = [700, 240] must lie inside the image [0, 640] x [0, 480]"},
+        RuleCase{{"camera.principal_point_px=[1000, 240]"},
+                 "camera.principal_point_px = [1000, 240] must lie inside the image [0, 960] x [0, 720]"},
         // Enumerations, required keys, unknown keys, types.
         RuleCase{{"controller.type=pid"},
                  "controller.type = pid must be one of: single_rate, multirate, multirate_feedback_repetitive, "

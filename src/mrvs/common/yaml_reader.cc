@@ -233,7 +233,7 @@ std::vector<YamlMap> YamlMap::SectionList(const std::string& key, bool required)
 
 void YamlMap::Finish() const {
   for (const auto& e : entries_) {
-    if (read_.count(e.first)) continue;
+    if (read_.count(e.first) || e.second.IsNull()) continue;  // null: not given (`--set key=~` removes a key)
     std::string known;
     for (const auto& k : read_) known += (known.empty() ? "" : ", ") + k;
     source_->FailPlain(PathOf(e.first) + " is not a known key" + (known.empty() ? "" : " (known: " + known + ")"));

@@ -73,7 +73,7 @@ class YamlMap {
   /// A list of maps (e.g. harmonic terms); each element is a YamlMap with path "key[i]".
   std::vector<YamlMap> SectionList(const std::string& key, bool required);
 
-  /// Errors on the first key of this map that was never read.
+  /// Errors on the first key of this map that was never read (a key set to null counts as absent).
   void Finish() const;
 
   // Rule checks on a key that has been read: throw "<file>: <path> = <value> <rule>".

@@ -2,7 +2,8 @@
 
 #include <cmath>
 #include <cstdio>
-#include <regex>
+#include <algorithm>
+#include <cctype>
 
 #include "mrvs/common/error.h"
 #include "mrvs/common/format.h"
@@ -315,7 +316,10 @@ Scenario ReadScenario(const YAML::Node& root, const std::string& file) {
   Scenario s;
   s.file = file;
   m.Required("name", &s.name);
-  if (!std::regex_match(s.name, std::regex("[A-Za-z0-9_.-]+")))
+  const bool name_ok = !s.name.empty() && std::all_of(s.name.begin(), s.name.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '.' || c == '-';
+  });
+  if (!name_ok)
     m.Fail("name", "must use only letters, digits, '_', '-' and '.' (it names the output folder)");
   int seed = 1;
   m.Optional("seed", &seed);
