@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include <lcm/lcm-cpp.hpp>
+#include <lcm/lcm.h>
 
 namespace mrvs::messaging {
 
@@ -68,7 +68,7 @@ class Bus {
 
   std::string url_;
   int queue_capacity_;
-  std::unique_ptr<lcm::LCM> lcm_;
+  lcm_t* lcm_ = nullptr;  // LCM's C API: subscriptions call plain functions with our own context
   std::vector<std::unique_ptr<RawSub>> subs_;
   std::vector<uint8_t> buffer_;
   int64_t bad_messages_ = 0;
