@@ -37,10 +37,10 @@ arm:
   workspace_kd: [60.0, 60.0]
 
 camera:
-  width_px: 960                 # 0.625 mm per pixel at depth_m: the feedforward latch keeps the image's
-  height_px: 720                # measurement noise, so resolution matters (docs/CONTROL.md)
-  focal_px: 1600.0
-  principal_point_px: [480.0, 360.0]
+  width_px: 640                 # 1.25 mm per pixel at depth_m; the paper_fig9_* scenarios use 960 x 720 and
+  height_px: 480                # f = 1600 px, because the feedforward latch keeps the image's measurement noise
+  focal_px: 800.0
+  principal_point_px: [320.0, 240.0]
   depth_m: 1.0
   noise_stddev: 0.0
 

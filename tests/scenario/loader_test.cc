@@ -116,8 +116,8 @@ INSTANTIATE_TEST_SUITE_P(
         RuleCase{{"controller.switch_time_sec=-1"},
                  "controller.switch_time_sec = -1 must lie inside the run [0, duration_sec = 10.0)"},
         // The principal point lies inside the image.
-        RuleCase{{"camera.principal_point_px=[1000, 240]"},
-                 "camera.principal_point_px = [1000, 240] must lie inside the image [0, 960] x [0, 720]"},
+        RuleCase{{"camera.principal_point_px=[700, 240]"},
+                 "camera.principal_point_px = [700, 240] must lie inside the image [0, 640] x [0, 480]"},
         // Enumerations, required keys, unknown keys, types.
         RuleCase{{"controller.type=pid"},
                  "controller.type = pid must be one of: single_rate, multirate, multirate_feedback_repetitive, "
@@ -131,6 +131,8 @@ INSTANTIATE_TEST_SUITE_P(
                  "name, output, pipeline, plant, seed, target, timing)"},
         RuleCase{{"plant.kd=fast"}, "plant.kd = fast must be a number"},
         RuleCase{{"output.video=yes"}, "output.video = yes must be true or false"},
+        RuleCase{{"output.camera_video_width_px=8"},
+                 "output.camera_video_width_px = 8 must be 0 (the camera's width) or lie in [16, 4096]"},
         RuleCase{{"duration_sec=10.01"},
                  "duration_sec = 10.01 must be a whole number of frames of timing.output_period_sec = 0.04"},
         RuleCase{{"controller.regulator_poles_rad_per_sec=[-10, 5]"},

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 
 #include <opencv2/imgproc.hpp>
 
@@ -24,8 +25,12 @@ CameraServer::CameraServer(const scenario::Scenario& s, const std::string& video
       renderer_(s.camera, s.target.disc_radius_m, s.seed),
       extractor_(vision::MakeFeatureExtractor(s.feature, s.camera)) {
   if (!video_path.empty()) {
-    video_ = std::make_unique<io::VideoWriter>(video_path, 1.0 / s.timing.output_period_sec,
-                                               cv::Size(s.camera.width_px, s.camera.height_px));
+    // camera.mp4 at output.camera_video_width_px (the rendered frames scaled by area averaging; 0: native).
+    const int w = s.output.camera_video_width_px > 0 ? std::min(s.output.camera_video_width_px, s.camera.width_px)
+                                                     : s.camera.width_px;
+    video_scale_ = static_cast<double>(w) / s.camera.width_px;
+    video_size_ = cv::Size(w, static_cast<int>(std::lround(s.camera.height_px * video_scale_)));
+    video_ = std::make_unique<io::VideoWriter>(video_path, 1.0 / s.timing.output_period_sec, video_size_);
   }
 }
 
@@ -90,14 +95,21 @@ void CameraServer::EncodeLast() {
     return;
   }
   const auto t0 = std::chrono::steady_clock::now();
-  cv::cvtColor(last_image(), annotated_, cv::COLOR_GRAY2BGR);
+  if (video_size_.width == last_image().cols) {
+    cv::cvtColor(last_image(), annotated_, cv::COLOR_GRAY2BGR);
+  } else {
+    cv::resize(last_image(), scaled_, video_size_, 0, 0, cv::INTER_AREA);
+    cv::cvtColor(scaled_, annotated_, cv::COLOR_GRAY2BGR);
+  }
+  const double k = video_scale_;  // image pixels -> video pixels (pixel centres: (u + 0.5) k - 0.5)
+  auto to_video = [k](double u, double v) { return cv::Point2d((u + 0.5) * k - 0.5, (v + 0.5) * k - 0.5); };
   // True centre (camera model): green circle; detected centre: red cross; status text.
-  const cv::Point2d truth(last_.u_true_px, last_.v_true_px);
+  const cv::Point2d truth = to_video(last_.u_true_px, last_.v_true_px);
   constexpr int kShift = 4;  // sub-pixel drawing: coordinates in 1/16 px
   auto fixed = [](const cv::Point2d& p) { return cv::Point(cvRound(p.x * 16), cvRound(p.y * 16)); };
   cv::circle(annotated_, fixed(truth), 6 * 16, cv::Scalar(0, 200, 0), 1, cv::LINE_AA, kShift);
   if (last_.valid) {
-    const cv::Point2d c(last_.u_px, last_.v_px);
+    const cv::Point2d c = to_video(last_.u_px, last_.v_px);
     cv::line(annotated_, fixed(c + cv::Point2d(-8, 0)), fixed(c + cv::Point2d(8, 0)), cv::Scalar(0, 0, 255), 1,
              cv::LINE_AA, kShift);
     cv::line(annotated_, fixed(c + cv::Point2d(0, -8)), fixed(c + cv::Point2d(0, 8)), cv::Scalar(0, 0, 255), 1,
@@ -109,7 +121,7 @@ void CameraServer::EncodeLast() {
   cv::putText(annotated_, text, {8, 18}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 255, 255), 2, cv::LINE_AA);
   cv::putText(annotated_, text, {8, 18}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(20, 20, 20), 1, cv::LINE_AA);
   // Principal point.
-  const cv::Point2d pp(s_.camera.principal_point_px[0], s_.camera.principal_point_px[1]);
+  const cv::Point2d pp = to_video(s_.camera.principal_point_px[0], s_.camera.principal_point_px[1]);
   cv::drawMarker(annotated_, cv::Point(cvRound(pp.x), cvRound(pp.y)), cv::Scalar(255, 160, 0), cv::MARKER_CROSS, 10, 1);
   video_->Write(annotated_);
   last_encode_us_ = MicrosSince(t0);

@@ -57,6 +57,9 @@ class CameraServer {
   int frames_ = 0;
   cv::Mat annotated_;
   const cv::Mat* image_ = nullptr;  // the renderer's buffer of the last frame
+  cv::Mat scaled_;
+  cv::Size video_size_;
+  double video_scale_ = 1.0;
 };
 
 }  // namespace mrvs::pipeline

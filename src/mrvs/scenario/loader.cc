@@ -274,6 +274,9 @@ void ReadAnalysis(YamlMap m, AnalysisParams* a) {
 void ReadOutput(YamlMap m, OutputParams* o) {
   m.Optional("dir", &o->dir);
   m.Optional("video", &o->video);
+  m.Optional("camera_video_width_px", &o->camera_video_width_px);
+  if (o->camera_video_width_px != 0 && (o->camera_video_width_px < 16 || o->camera_video_width_px > 4096))
+    m.Fail("camera_video_width_px", "must be 0 (the camera's width) or lie in [16, 4096]");
   m.Optional("plots", &o->plots);
   m.Finish();
 }

@@ -60,6 +60,7 @@ struct AnalysisParams {
 struct OutputParams {
   std::string dir;        // default: out/<name>
   bool video = true;      // camera.mp4 and world.mp4
+  int camera_video_width_px = 640;  // camera.mp4's width (frames scaled down, aspect kept); 0: the camera's
   bool plots = true;      // PNG plots (matplotlib)
 };
 
