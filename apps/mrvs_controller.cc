@@ -1,12 +1,15 @@
 // mrvs_controller: the arm (1 ms) and the multirate visual controller; asks mrvs_camera for each frame
 // over LCM (lockstep) and writes errors.csv, frames.csv, timing.csv, summary.json and world.mp4.
-// Usually started by mrvs_run; see README.md.
+// With --run-id (as mrvs_run starts it) the camera is the one started for that run; with --camera
+// external, or without --run-id, it finds a camera server on the bus (mrvs_camera serve without
+// --run-id, on this host or another) whose camera-relevant scenario matches. See README.md.
 #include <cstdio>
 
 #include "app_common.h"
 #include "mrvs/common/error.h"
 #include "mrvs/io/json.h"
 #include "mrvs/messaging/bus.h"
+#include "mrvs/messaging/channels.h"
 #include "mrvs/pipeline/controller_node.h"
 #include "mrvs/pipeline/lcm_link.h"
 #include "mrvs/pipeline/plant_model.h"
@@ -19,13 +22,20 @@ int Run(const mrvs::cli::Args& args) {
   const auto s = apps::LoadScenario(args);
   // The visual controller's design is part of the scenario's validity (a bad design: exit 2, now).
   pipeline::MakeVisualAxisController(s, 0);
+  const std::string camera = args.Value("camera", args.Has("run-id") ? "local" : "external");
+  if (camera != "local" && camera != "external")
+    throw UserError("--camera " + camera + ": must be local or external");
+  const std::string url = args.Value("lcm-url");
+  messaging::CheckUrl(url);
+  const std::string run_id = args.Has("run-id") ? args.Value("run-id") : messaging::NewRunId();
+  messaging::CheckRunId(run_id);
   if (apps::ReportCheck(args, s)) return 0;
   const std::string out = apps::OutputDir(args, s);
-  const std::string run_id = args.Value("run-id", s.resolved_hash);
   const auto& stop = pipeline::InstallStopSignals();
+  const bool external = camera == "external";
 
-  messaging::Bus bus(args.Value("lcm-url"));
-  pipeline::LcmFrameSource source(bus, s.pipeline, run_id, &stop);
+  messaging::Bus bus(url);
+  pipeline::LcmFrameSource source(bus, s, run_id, &stop);
   pipeline::ControllerOptions opt;
   opt.out_dir = out;
   opt.video = s.output.video;
@@ -37,7 +47,15 @@ int Run(const mrvs::cli::Args& args) {
 
   pipeline::RunResult r;
   try {
-    source.WaitForCamera(/*startup_allowance_sec=*/10.0);
+    if (external) {
+      if (!args.Has("run-id"))
+        std::printf("mrvs_controller: run %s: looking for a camera (mrvs_camera serve) on %s\n", run_id.c_str(),
+                    bus.url_text().c_str());
+      std::fflush(stdout);
+      source.FindCamera(/*startup_allowance_sec=*/0.0);
+    } else {
+      source.WaitForCamera(/*startup_allowance_sec=*/10.0);
+    }
     r = node.Run(source);
   } catch (const RunError& e) {
     r.error = e.what();
@@ -49,7 +67,20 @@ int Run(const mrvs::cli::Args& args) {
                                              .Set("error", r.error)
                                              .Set("frames_done", 0));
   }
-  source.Stop(!r.complete, r.error, /*wait_sec=*/3.0);
+  source.Stop(!r.complete, r.error, r.frames_done * s.timing.output_period_sec, /*wait_sec=*/3.0);
+  if (external && !source.camera_report().empty()) {
+    // The camera's own summary, as it reported it in DONE (its files stay on its host).
+    io::Json cam = io::Json::Object();
+    try {
+      cam = io::ParseJson(source.camera_report());
+      if (cam.type() != io::Json::Type::kObject) cam = io::Json::Object().Set("error", "camera report is not an object");
+    } catch (const RunError& e) {
+      cam.Set("error", std::string("unreadable camera report: ") + e.what());
+    }
+    cam.Set("camera_id", source.camera_id());
+    io::WriteJson(out + "/camera_summary.json", cam);
+  }
+  if (!r.complete && r.frames_total == 0) throw RunError(r.error);  // before the first frame
   if (!r.complete) throw RunError(r.error + " (frames " + std::to_string(r.frames_done) + " of " +
                                   std::to_string(r.frames_total) + " logged in " + out + ")");
   return 0;
@@ -62,7 +93,10 @@ int main(int argc, char** argv) {
   spec.name = "mrvs_controller";
   spec.summary = "the arm and the multirate visual controller (asks mrvs_camera for frames over LCM)";
   spec.flags = {{"lcm-url", "URL", "LCM URL (default: LCM's default)"},
-                {"run-id", "ID", "identifies the run on the bus (default: the scenario's hash)"},
+                {"run-id", "ID", "the run's id on the bus (a-z, 0-9); its camera was started with the same id"},
+                {"camera", "local|external",
+                 "external: find a camera server on the bus (mrvs_camera serve without --run-id); the default "
+                 "without --run-id"},
                 {"realtime", "", "pace simulated time to the wall clock"}};
   return mrvs::cli::RunApp(spec, argc, argv, Run);
 }

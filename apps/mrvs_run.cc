@@ -1,14 +1,17 @@
 // mrvs_run: the product as a user meets it. Loads and validates the scenario, makes the output folder,
-// starts mrvs_camera serve and mrvs_controller on the same scenario and LCM URL (and lcm-logger with
-// --lcm-log), waits for both, draws the plots beside the exact linear counterpart (mrvs_analyze simulate),
+// starts mrvs_camera serve and mrvs_controller on the same scenario, LCM URL and a new run id (and
+// lcm-logger with --lcm-log), waits for both (with --camera external only the controller, which finds a
+// camera server on the bus), draws the plots beside the exact linear counterpart (mrvs_analyze simulate),
 // prints a one-screen summary, and exits non-zero if either process failed (stopping the other).
+#include <fcntl.h>
 #include <signal.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <string>
 #include <thread>
@@ -16,8 +19,11 @@
 
 #include "app_common.h"
 #include "mrvs/common/error.h"
+#include "mrvs/common/process.h"
 #include "mrvs/io/json.h"
 #include "mrvs/io/plot.h"
+#include "mrvs/messaging/bus.h"
+#include "mrvs/messaging/channels.h"
 #include "mrvs/pipeline/metrics.h"
 #include "mrvs/pipeline/plant_model.h"
 #include "mrvs/pipeline/signals.h"
@@ -27,13 +33,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 namespace fs = std::filesystem;
 
-struct Child {
-  std::string name;
-  pid_t pid = -1;
-  int status = -1;  // exit code once done; 128 + signal when killed
-  bool done = false;
-};
-
 std::string SelfDir() {
   std::error_code ec;
   const fs::path p = fs::read_symlink("/proc/self/exe", ec);
@@ -41,75 +40,16 @@ std::string SelfDir() {
   return p.parent_path().string();
 }
 
-Child Spawn(const std::string& name, const std::vector<std::string>& argv, const std::string& log_path) {
-  Child c;
-  c.name = name;
-  c.pid = fork();
-  if (c.pid < 0) throw mrvs::RunError("cannot start " + name);
-  if (c.pid == 0) {
-    if (!log_path.empty()) {
-      FILE* f = std::freopen(log_path.c_str(), "w", stdout);
-      (void)f;
-    }
-    setpgid(0, 0);  // its own group: a terminal's Ctrl-C reaches mrvs_run, which forwards it
-    std::vector<char*> a;
-    for (const auto& s : argv) a.push_back(const_cast<char*>(s.c_str()));
-    a.push_back(nullptr);
-    execv(a[0], a.data());
-    std::fprintf(stderr, "mrvs_run: error: cannot execute %s\n", argv[0].c_str());
-    _exit(127);
-  }
-  return c;
-}
-
-bool Poll(Child& c) {
-  if (c.done) return true;
-  int st = 0;
-  const pid_t r = waitpid(c.pid, &st, WNOHANG);
-  if (r == c.pid) {
-    c.done = true;
-    c.status = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + (WIFSIGNALED(st) ? WTERMSIG(st) : 0);
-  }
-  return c.done;
-}
-
-void Signal(Child& c, int sig) {
-  if (!c.done && c.pid > 0) kill(c.pid, sig);
-}
-
-// Waits for all children. When one fails, the others get `grace_sec` to notice and finish on their own
-// (they finalise their files), then SIGTERM, then SIGKILL. SIGINT to mrvs_run is forwarded.
-void WaitAll(std::vector<Child*> children, double grace_sec, const std::atomic<bool>& stop) {
-  bool forwarded = false;
-  Clock::time_point failed_at{};
-  bool failed = false, termed = false;
-  while (true) {
-    bool all = true;
-    for (Child* c : children) {
-      if (!Poll(*c)) all = false;
-      else if (c->status != 0 && !failed) {
-        failed = true;
-        failed_at = Clock::now();
-      }
-    }
-    if (all) return;
-    if (stop.load() && !forwarded) {
-      for (Child* c : children) Signal(*c, SIGINT);
-      forwarded = true;
-      failed = true;
-      failed_at = Clock::now();
-    }
-    if (failed) {
-      const double since = std::chrono::duration<double>(Clock::now() - failed_at).count();
-      if (since > grace_sec && !termed) {
-        for (Child* c : children) Signal(*c, SIGTERM);
-        termed = true;
-      }
-      if (since > grace_sec + 5.0)
-        for (Child* c : children) Signal(*c, SIGKILL);
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
+// Data rows of a CSV file (its lines after the header that end with a newline): what a process that
+// died left of its log.
+long CompleteRows(const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) return 0;
+  long lines = 0;
+  int c;
+  while ((c = std::fgetc(f)) != EOF) lines += c == '\n';
+  std::fclose(f);
+  return lines > 0 ? lines - 1 : 0;
 }
 
 double Num(const mrvs::io::Json& j, const std::string& k) { return j.Has(k) ? j[k].AsNumber() : std::nan(""); }
@@ -121,12 +61,25 @@ int Run(const mrvs::cli::Args& args) {
   const auto s = apps::LoadScenario(args);
   // The visual controller's design is part of the scenario's validity (a bad design: exit 2, now).
   pipeline::MakeVisualAxisController(s, 0);
+  const std::string camera_mode = args.Value("camera", "local");
+  if (camera_mode != "local" && camera_mode != "external")
+    throw UserError("--camera " + camera_mode + ": must be local or external");
+  const bool external = camera_mode == "external";
+  const std::string url = args.Value("lcm-url");
+  messaging::CheckUrl(url);
+  const std::string lcm_log = args.Value("lcm-log");
+  if (!lcm_log.empty() && !fs::exists("/usr/bin/lcm-logger"))
+    throw UserError("--lcm-log needs lcm-logger (Debian package liblcm-bin)");
   if (apps::ReportCheck(args, s)) return 0;
   const std::string out = apps::OutputDir(args, s);
+  if (!lcm_log.empty()) {  // lcm-logger only says "fopen failed" and exits: find out now
+    const int fd = ::open(lcm_log.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC, 0644);
+    if (fd < 0) throw UserError("--lcm-log " + lcm_log + ": cannot be written: " + std::strerror(errno));
+    ::close(fd);
+  }
   const auto& stop = pipeline::InstallStopSignals();
   const std::string bin = SelfDir();
-  const std::string run_id = s.resolved_hash + "-" + std::to_string(getpid());
-  const std::string url = args.Value("lcm-url");
+  const std::string run_id = messaging::NewRunId();  // its own channels on the bus (messaging/channels.h)
 
   std::vector<std::string> common = {"--config", args.config, "--out", out, "--run-id", run_id};
   for (const auto& set : args.sets) {
@@ -143,14 +96,15 @@ int Run(const mrvs::cli::Args& args) {
     fs::remove(fs::path(out) / f);
 
   const auto t0 = Clock::now();
-  Child logger;
-  const std::string lcm_log = args.Value("lcm-log");
+  Supervisor procs;
+  ChildProcess* logger = nullptr;
   if (!lcm_log.empty()) {
-    std::vector<std::string> la = {"/usr/bin/lcm-logger", "-f", "-q"};
+    // Only this run's channels: other runs on the same URL stay out of its log.
+    std::vector<std::string> la = {"/usr/bin/lcm-logger", "-f", "-q",
+                                   "--channel=" + messaging::ChannelsFor(run_id).prefix + ".*"};
     if (!url.empty()) la.push_back("--lcm-url=" + url);
     la.push_back(lcm_log);
-    if (!fs::exists(la[0])) throw RunError("--lcm-log needs lcm-logger (Debian package liblcm-bin)");
-    logger = Spawn("lcm-logger", la, "");
+    logger = &procs.Start("lcm-logger", la);
     std::this_thread::sleep_for(std::chrono::milliseconds(300));  // subscribed before the first message
   }
   std::vector<std::string> cam = {bin + "/mrvs_camera", "serve"};
@@ -158,22 +112,60 @@ int Run(const mrvs::cli::Args& args) {
   std::vector<std::string> ctl = {bin + "/mrvs_controller"};
   ctl.insert(ctl.end(), common.begin(), common.end());
   if (args.Has("realtime")) ctl.push_back("--realtime");
-  Child camera = Spawn("mrvs_camera", cam, "");
-  Child controller = Spawn("mrvs_controller", ctl, "");
-  WaitAll({&camera, &controller}, s.pipeline.peer_timeout_sec + 2.0, stop);
-  if (!lcm_log.empty()) {
-    Signal(logger, SIGINT);
-    WaitAll({&logger}, 3.0, stop);
+  if (external) {
+    ctl.push_back("--camera");
+    ctl.push_back("external");
+  }
+  std::vector<ChildProcess*> run;
+  if (!external) run.push_back(&procs.Start("mrvs_camera", cam));
+  run.push_back(&procs.Start("mrvs_controller", ctl));
+  procs.WaitAll(run, s.pipeline.peer_timeout_sec + 2.0, stop, &pipeline::StopSignal);
+  ChildProcess& controller = *run.back();
+  if (logger) {
+    procs.Signal(*logger, SIGINT);
+    procs.WaitAll({logger}, 3.0, stop, nullptr);
   }
   const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
 
-  // Merge what the camera reported into the summary, and compare with the exact linear counterpart.
+  // Merge what the camera reported into the summary, and compare with the exact linear counterpart. A
+  // controller that died wrote no summary: say here what is known, so that every run leaves one.
   const std::string summary_path = out + "/summary.json";
-  io::Json summary = fs::exists(summary_path) ? io::ReadJson(summary_path) : io::Json::Object();
-  if (fs::exists(out + "/camera_summary.json")) summary.Set("camera", io::ReadJson(out + "/camera_summary.json"));
+  io::Json summary = io::Json::Object();
+  try {
+    if (fs::exists(summary_path)) summary = io::ReadJson(summary_path);
+  } catch (const RunError&) {
+  }
+  bool ok = !stop.load();
+  std::string failure;  // "mrvs_controller: killed by SIGKILL (...); ..."
+  for (ChildProcess* c : run) {
+    ok = ok && c->ok();
+    if (c->ok()) continue;
+    if (!failure.empty()) failure += "; ";
+    failure += c->name + " " + c->HowEnded() + (c->last_line.empty() ? "" : ": " + c->last_line);
+  }
+  if (!summary.Has("complete")) {
+    summary.Set("scenario", s.name).Set("scenario_hash", s.resolved_hash).Set("run_id", run_id);
+    summary.Set("complete", false)
+        .Set("error", controller.ok() ? "the controller wrote no summary" : "mrvs_controller " + controller.HowEnded() +
+                                                                              (controller.last_line.empty() ? "" : ": " + controller.last_line));
+    summary.Set("frames_done", CompleteRows(out + "/frames.csv"));
+  }
+  if (fs::exists(out + "/camera_summary.json")) {
+    try {
+      summary.Set("camera", io::ReadJson(out + "/camera_summary.json"));
+    } catch (const RunError& e) {
+      summary.Set("camera", io::Json::Object().Set("error", std::string("unreadable camera_summary.json: ") + e.what()));
+    }
+  }
   summary.Set("run_wall_sec", wall);
-  summary.Set("exit_status", io::Json::Object().Set("camera", camera.status).Set("controller", controller.status));
-  const bool ok = camera.status == 0 && controller.status == 0 && !stop.load();
+  io::Json exit_status = io::Json::Object();
+  for (ChildProcess* c : run) exit_status.Set(c->name == "mrvs_camera" ? "camera" : "controller", c->status());
+  summary.Set("exit_status", exit_status);
+  if (logger && !logger->ok() && logger->signal != SIGINT) {
+    failure += std::string(failure.empty() ? "" : "; ") + "lcm-logger " + logger->HowEnded() +
+               (logger->last_line.empty() ? "" : ": " + logger->last_line);
+    ok = false;
+  }
   std::string plot_note;
   if (ok && s.output.plots) {
     const std::string linear = out + "/linear";
@@ -182,9 +174,9 @@ int Run(const mrvs::cli::Args& args) {
       an.push_back("--set");
       an.push_back(set);
     }
-    Child analyze = Spawn("mrvs_analyze", an, out + "/linear.log");
-    WaitAll({&analyze}, 120.0, stop);
-    if (analyze.status == 0 && fs::exists(linear + "/errors.csv")) {
+    ChildProcess& analyze = procs.Start("mrvs_analyze", an, out + "/linear.log");
+    procs.WaitAll({&analyze}, 120.0, stop, &pipeline::StopSignal);
+    if (analyze.ok() && fs::exists(linear + "/errors.csv")) {
       const auto lin = pipeline::ComputeErrorMetrics(pipeline::ReadErrorSamples(linear + "/errors.csv"),
                                                      s.controller.base_period_sec, s.timing.output_period_sec, -1);
       summary.Set("linear", io::Json::Object()
@@ -203,6 +195,11 @@ int Run(const mrvs::cli::Args& args) {
     }
   }
   if (!plot_note.empty()) summary.Set("plot_error", plot_note);
+  io::Json files = io::Json::Array();
+  for (const char* f : {"errors.csv", "frames.csv", "timing.csv", "summary.json", "camera.mp4", "world.mp4", "errors.png",
+                        "errors_steady.png", "camera_summary.json"})
+    if (fs::exists(fs::path(out) / f) || std::string(f) == "summary.json") files.Push(f);
+  summary.Set("files", files);
   io::WriteJson(summary_path, summary);
 
   // One screen.
@@ -230,14 +227,21 @@ int Run(const mrvs::cli::Args& args) {
     std::printf("  speed: %.2f s simulated in %.2f s (%.1fx real time); median frame %.0f us, stages sum %.0f us\n",
                 Num(summary, "simulated_sec"), Num(summary, "wall_sec"), Num(summary, "realtime_factor"),
                 Num(summary, "frame_wall_us"), Num(summary, "stage_sum_median_us"));
-  if (summary.Has("bad_messages") || summary.Has("camera"))
-    std::printf("  bus: %.0f re-requests, %.0f bad messages (controller), %.0f (camera)\n",
-                Num(summary, "frame_retries"), Num(summary, "bad_messages"),
-                summary.Has("camera") ? Num(summary["camera"], "bad_messages") : 0.0);
+  if (summary.Has("bad_messages") || summary.Has("camera")) {
+    const bool cam = summary.Has("camera") && summary["camera"].type() == io::Json::Type::kObject;
+    std::printf("  bus: run %s, %.0f re-requests; bad messages %.0f (controller), %.0f (camera); foreign messages "
+                "%.0f (controller), %.0f (camera)\n",
+                run_id.c_str(), Num(summary, "frame_retries"), Num(summary, "bad_messages"),
+                cam ? Num(summary["camera"], "bad_messages") : 0.0, Num(summary, "foreign_messages"),
+                cam ? Num(summary["camera"], "foreign_messages") : 0.0);
+    if (external && cam && summary["camera"].Has("camera_id"))
+      std::printf("  camera: %s (its camera.mp4 stays on its host)\n", summary["camera"]["camera_id"].AsString().c_str());
+  }
   if (!ok) {
-    if (summary.Has("error") && !summary["error"].AsString().empty())
+    if (summary.Has("error") && summary["error"].type() == io::Json::Type::kString && !summary["error"].AsString().empty())
       std::printf("  error: %s\n", summary["error"].AsString().c_str());
-    if (summary.Has("camera") && !summary["camera"]["error"].AsString().empty())
+    if (summary.Has("camera") && summary["camera"].Has("error") &&
+        summary["camera"]["error"].type() == io::Json::Type::kString && !summary["camera"]["error"].AsString().empty())
       std::printf("  camera: %s\n", summary["camera"]["error"].AsString().c_str());
   }
   if (!plot_note.empty()) std::printf("  plots: %s\n", plot_note.c_str());
@@ -246,12 +250,10 @@ int Run(const mrvs::cli::Args& args) {
                         "errors_steady.png"})
     if (fs::exists(fs::path(out) / f)) listed += std::string(" ") + f;
   std::printf("  outputs in %s/:%s\n", fs::absolute(out).lexically_normal().string().c_str(), listed.c_str());
-  if (!lcm_log.empty()) std::printf("  LCM log: %s\n", lcm_log.c_str());
+  if (logger) std::printf("  LCM log: %s\n", lcm_log.c_str());
   std::fflush(stdout);
-  if (stop.load()) throw RunError("interrupted (SIGINT); files so far are in " + out);
-  if (!ok)
-    throw RunError(std::string(camera.status != 0 ? "mrvs_camera" : "mrvs_controller") + " failed (exit " +
-                   std::to_string(camera.status != 0 ? camera.status : controller.status) + ")");
+  if (stop.load()) throw RunError(std::string(pipeline::StopReason()) + "; files so far are in " + out);
+  if (!ok) throw RunError(failure);
   return 0;
 }
 
@@ -260,7 +262,10 @@ int main(int argc, char** argv) {
   spec.name = "mrvs_run";
   spec.summary = "runs a scenario end to end: camera process + controller process over LCM";
   spec.flags = {{"lcm-url", "URL", "LCM URL for both processes (default: LCM's default)"},
+                {"camera", "local|external",
+                 "external: start only the controller, which finds a camera server on the bus (mrvs_camera serve "
+                 "--config F, on this host or another); default local"},
                 {"realtime", "", "pace simulated time to the wall clock (default: as fast as possible)"},
-                {"lcm-log", "FILE", "record every message in LCM's log format (lcm-logplayer reads it)"}};
+                {"lcm-log", "FILE", "record every message of the run in LCM's log format (lcm-logplayer reads it)"}};
   return mrvs::cli::RunApp(spec, argc, argv, Run);
 }

@@ -1,7 +1,10 @@
 # mrvs_lcm_types(TARGET name FILES a.lcm b.lcm ...)
 # Runs lcm-gen at build time: C++ headers into <build>/lcmtypes/cpp (an INTERFACE target), and, when
 # javac and lcm.jar are present, a jar of the types (<build>/lcmtypes/mrvs_lcmtypes.jar) for lcm-spy.
+# Also <pkg>/wire_check.hpp (cmake/lcm_wire_check.py): a bounds check of each type's encoding that runs
+# before the generated decode, which trusts the lengths inside a message.
 find_program(LCM_GEN_EXECUTABLE lcm-gen REQUIRED)
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
 find_package(Java COMPONENTS Development QUIET)
 find_file(LCM_JAR lcm.jar PATHS /usr/share/java /usr/local/share/java NO_DEFAULT_PATH)
 
@@ -42,6 +45,19 @@ function(mrvs_lcm_types)
       list(APPEND java_sources ${jouts})
     endif()
   endforeach()
+  set(abs_files "")
+  foreach(lcm_file ${ARG_FILES})
+    get_filename_component(abs ${lcm_file} ABSOLUTE)
+    list(APPEND abs_files ${abs})
+  endforeach()
+  set(wire_script ${PROJECT_SOURCE_DIR}/cmake/lcm_wire_check.py)
+  add_custom_command(
+    OUTPUT ${cpp_dir}/${pkg}/wire_check.hpp
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${cpp_dir}/${pkg}
+    COMMAND ${Python3_EXECUTABLE} ${wire_script} ${cpp_dir}/${pkg}/wire_check.hpp ${abs_files}
+    DEPENDS ${abs_files} ${wire_script}
+    COMMENT "wire check of the LCM types" VERBATIM)
+  list(APPEND headers ${cpp_dir}/${pkg}/wire_check.hpp)
   add_custom_target(${ARG_TARGET}_gen ALL DEPENDS ${headers})
   add_library(${ARG_TARGET} INTERFACE)
   add_dependencies(${ARG_TARGET} ${ARG_TARGET}_gen)

@@ -1,5 +1,8 @@
-// mrvs_camera serve: answers mrvs_controller's capture requests over LCM: renders the frame, extracts the
-// feature, answers; writes camera.mp4 and camera_summary.json.
+// mrvs_camera serve: the camera's process. With --run-id (as mrvs_run starts it) it serves that one run:
+// renders each requested frame, extracts the feature, answers; writes camera.mp4 and camera_summary.json
+// into --out. Without --run-id it is a camera server for controllers on other hosts (mrvs_run --camera
+// external): it waits for them on the bus, serves one run at a time into DIR/<run id>/ and stays up for
+// the next (--once: exits after one run).
 #include <cstdio>
 
 #include "app_common.h"
@@ -16,28 +19,40 @@ namespace {
 int RunServe(const mrvs::cli::Args& args) {
   using namespace mrvs;
   const auto s = apps::LoadScenario(args);
-  const std::string out = apps::OutputDir(args, s);
-  const std::string run_id = args.Value("run-id", s.resolved_hash);
+  const std::string url = args.Value("lcm-url");
+  messaging::CheckUrl(url);
   const auto& stop = pipeline::InstallStopSignals();
-  messaging::Bus bus(args.Value("lcm-url"));
+  if (!args.Has("run-id")) {  // a camera server
+    const std::string out = args.out ? *args.out : s.output.dir + "/camera";  // runs go to out/<run id>/
+    messaging::Bus bus(url);
+    auto log = [](const std::string& line) {
+      std::printf("mrvs_camera: %s\n", line.c_str());
+      std::fflush(stdout);
+    };
+    const pipeline::CameraServeResult r = pipeline::ServeCameras(bus, s, out, args.Has("once"), &stop, log);
+    if (stop.load()) log(std::string(pipeline::StopReason()) + ": stopped");
+    if (!r.ok) throw RunError(r.error);
+    return 0;
+  }
+  const std::string run_id = args.Value("run-id");
+  messaging::CheckRunId(run_id);
+  const std::string out = apps::OutputDir(args, s);
+  messaging::Bus bus(url);
   pipeline::CameraServer server(s, s.output.video ? out + "/camera.mp4" : "");
   const pipeline::CameraServeResult r =
-      pipeline::ServeCamera(bus, server, s.pipeline, run_id, &stop, /*startup_allowance_sec=*/10.0);
-  io::WriteJson(out + "/camera_summary.json", io::Json::Object()
-                                                  .Set("ok", r.ok)
-                                                  .Set("error", r.error)
-                                                  .Set("frames_rendered", r.frames)
-                                                  .Set("requests", r.requests)
-                                                  .Set("repeated_requests", r.repeated_requests)
-                                                  .Set("bad_messages", r.bad_messages));
+      pipeline::ServeCamera(bus, server, s, run_id, &stop, /*startup_allowance_sec=*/10.0);
+  io::WriteJson(out + "/camera_summary.json", io::ParseJson(r.Json()));
   if (!r.ok) throw RunError(r.error);
   return 0;
 }
 
 MRVS_SUBCOMMAND({"serve",
-                 "answer the controller's capture requests over LCM; writes camera.mp4",
+                 "answer capture requests over LCM and write camera.mp4: for the run --run-id (as mrvs_run "
+                 "starts it), or, without it, for controllers elsewhere on the bus (mrvs_run --camera external), "
+                 "one run at a time into DIR/<run id>/",
                  {{"lcm-url", "URL", "LCM URL (default: LCM's default)"},
-                  {"run-id", "ID", "identifies the run on the bus (default: the scenario's hash)"}},
+                  {"run-id", "ID", "serve only this run (a-z, 0-9; mrvs_run passes it)"},
+                  {"once", "", "without --run-id: exit after one run"}},
                  RunServe});
 
 }  // namespace

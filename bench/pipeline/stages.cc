@@ -19,6 +19,7 @@
 #include "mrvs/io/json.h"
 #include "mrvs/io/video.h"
 #include "mrvs/messaging/bus.h"
+#include "mrvs/messaging/channels.h"
 #include "mrvs/messaging/messages.h"
 #include "mrvs/pipeline/camera_server.h"
 #include "mrvs/pipeline/metrics.h"
@@ -106,18 +107,19 @@ int Run(const mrvs::cli::Args& args) {
     // LCM round trip alone: the two messages of one frame, published and received by one process
     // (multicast loops back to the sender), so no other work is in the way.
     messaging::Bus bus(args.Value("lcm-url"));
+    const messaging::RunChannels ch = messaging::ChannelsFor(messaging::NewRunId());
     bool got_req = false, got_feat = false;
-    bus.Subscribe<lcmt_mrvs_capture_request>(messaging::kCaptureChannel, [&](const lcmt_mrvs_capture_request&) { got_req = true; });
-    bus.Subscribe<lcmt_mrvs_feature>(messaging::kFeatureChannel, [&](const lcmt_mrvs_feature&) { got_feat = true; });
+    bus.Subscribe<lcmt_mrvs_capture_request>(ch.capture, [&](const lcmt_mrvs_capture_request&) { got_req = true; });
+    bus.Subscribe<lcmt_mrvs_feature>(ch.feature, [&](const lcmt_mrvs_feature&) { got_feat = true; });
     lcmt_mrvs_capture_request r{};
     lcmt_mrvs_feature f{};
     for (int i = 0; i < frames; ++i) {
       const auto t0 = Clock::now();
       got_req = got_feat = false;
       r.seq = f.seq = i;
-      bus.Publish(messaging::kCaptureChannel, r);
+      bus.Publish(ch.capture, r);
       while (!got_req) bus.HandleFor(100);
-      bus.Publish(messaging::kFeatureChannel, f);
+      bus.Publish(ch.feature, f);
       while (!got_feat) bus.HandleFor(100);
       roundtrip.push_back(Us(t0));
     }

@@ -234,29 +234,264 @@ def camera_killed(ctx):
     check(n == s["frames_done"], f"world.mp4 has {n} frames for {s['frames_done']} frames done")
 
 
+def run_id_of(out):
+    """The run id mrvs_run gave the controller writing into `out` (from its command line)."""
+    deadline = time.monotonic() + 30
+    while time.monotonic() < deadline:
+        for pid in pids_of("mrvs_controller"):
+            try:
+                argv = open(f"/proc/{pid}/cmdline").read().split("\0")
+            except OSError:
+                continue
+            if "--out" in argv and argv[argv.index("--out") + 1] == out and "--run-id" in argv:
+                return argv[argv.index("--run-id") + 1]
+        time.sleep(0.02)
+    raise Failure(f"no mrvs_controller writing {out}")
+
+
+def same_files(a, b, names):
+    for f in names:
+        check(open(os.path.join(a, f), "rb").read() == open(os.path.join(b, f), "rb").read(),
+              f"{f} differs between {a} and {b}")
+
+
 @case
-def bad_messages(ctx):
-    out = ctx.out("bad_messages")
-    cmd = ctx.run_cmd("config/default.yaml", out, sets=["duration_sec=4.0", "output.plots=false"],
-                      extra=["--lcm-url", LCM_URL, "--realtime"])
+def rogue_peer(ctx):
+    # A hostile peer on the run's own channels (tests/e2e/rogue_peer.cc): junk, wrong types, truncated
+    # messages, hostile string lengths, messages naming another run (a STOP among them), unsound capture
+    # requests, and unsound feature answers racing the real camera's. The run completes with results
+    # byte-identical to a clean run; every kind is counted by the process it reaches.
+    sets = ["duration_sec=3.0", "output.plots=false"]
+    clean = ctx.out("rogue_clean")
+    ctx.run("config/default.yaml", clean, sets=sets)
+    out = ctx.out("rogue")
+    cmd = ctx.run_cmd("config/default.yaml", out, sets=sets, extra=["--lcm-url", LCM_URL, "--realtime"])
     p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    time.sleep(0.5)
-    noise = subprocess.run([os.path.join(ctx.tools, "bus_noise"), LCM_URL, "2.5", "200"], capture_output=True,
-                           text=True, timeout=30)
-    check(noise.returncode == 0, f"bus_noise failed: {noise.stderr}")
-    sent = int(noise.stdout.strip())
+    run_id = run_id_of(out)
+    time.sleep(0.3)
+    rogue = subprocess.run([os.path.join(ctx.tools, "rogue_peer"), LCM_URL, run_id, "2.0", "300"],
+                           capture_output=True, text=True, timeout=30)
+    check(rogue.returncode == 0, f"rogue_peer failed: {rogue.stderr}")
+    sent = json.loads(rogue.stdout)
     stdout, stderr = p.communicate(timeout=60)
     print(stdout)
-    check(p.returncode == 0, f"mrvs_run failed under bus noise: {stderr}")
+    print("rogue sent:", sent)
+    check(p.returncode == 0, f"mrvs_run failed with a rogue peer on the bus: {stderr}")
     s = summary(out)
     check(s["complete"] and s["frames_valid"] == s["frames_total"], "run incomplete or frames invalid")
-    # Two thirds of the noise goes to channels each process subscribes (camera: capture + control;
-    # controller: feature + control); every such message must be counted, none may pass.
-    ctl, cam = s["bad_messages"], s["camera"]["bad_messages"]
-    print(f"sent {sent} noise messages; counted: controller {ctl}, camera {cam}")
-    check(ctl > 0 and cam > 0, "noise not counted")
-    check(ctl <= sent and cam <= sent, "counted more bad messages than sent")
-    check("bad messages" in stdout, "summary does not show the bad-message counts")
+    same_files(clean, out, ("errors.csv", "frames.csv", "camera.mp4", "world.mp4"))
+    cam = s["camera"]
+    print(f"controller: bad {s['bad_messages']} {s['bad_messages_by_channel']}, foreign {s['foreign_messages']}, "
+          f"unsound answers {s['unsound_answers']}; camera: bad {cam['bad_messages']} {cam['bad_messages_by_channel']}, "
+          f"foreign {cam['foreign_messages']}, unsound requests {cam['unsound_requests']}")
+    # Each process subscribes two of the three channels the undecodable kinds go to (camera: capture +
+    # control; controller: feature + control): it counts some, and never more than were sent.
+    undecodable = sum(sent.get(k, 0) for k in ("random_bytes", "wrong_type", "truncated", "string_length_0",
+                                               "string_length_int32_min"))
+    for who, n in (("controller", s["bad_messages"]), ("camera", cam["bad_messages"])):
+        check(0 < n <= undecodable, f"{who} counted {n} bad messages of {undecodable} sent")
+    check(s["foreign_messages"] > 0 and cam["foreign_messages"] > 0, "messages of another run not counted")
+    check(0 < cam["unsound_requests"] <= sent["unsound_request"],
+          f"camera counted {cam['unsound_requests']} unsound requests of {sent['unsound_request']}")
+    check(cam["frames_rendered"] == s["frames_total"], f"camera rendered {cam['frames_rendered']} frames")
+    check(s["unsound_answers"] > 0 and s["unsound_frames"] == 0,
+          f"unsound answers {s['unsound_answers']}, frames made invalid {s['unsound_frames']}")
+    check("foreign messages" in stdout and "bad messages" in stdout, "the summary does not show the counts")
+
+
+ISOLATION_SETS = ["duration_sec=2.0", "output.plots=false"]
+
+
+@case
+def isolation(ctx):
+    # Four runs started together on one URL, two of them of the same scenario, never cross: each gives
+    # errors.csv, frames.csv and camera.mp4 byte-identical to its scenario run alone, with no re-request.
+    configs = ["config/default.yaml", "config/default.yaml", "config/paper_fig9_single_rate.yaml",
+               "config/paper_fig9_feedback.yaml"]
+    alone = {}
+    for c in sorted(set(configs)):
+        out = ctx.out("alone_" + os.path.basename(c)[:-5])
+        ctx.run(c, out, sets=ISOLATION_SETS, extra=["--lcm-url", LCM_URL])
+        alone[c] = out
+    procs = []
+    for k, c in enumerate(configs):
+        out = ctx.out(f"together_{k}")
+        cmd = ctx.run_cmd(c, out, sets=ISOLATION_SETS, extra=["--lcm-url", LCM_URL])
+        procs.append((c, out, subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)))
+    for c, out, p in procs:
+        stdout, stderr = p.communicate(timeout=300)
+        check(p.returncode == 0, f"{c} into {out}: exit {p.returncode}: {stderr}")
+    for c, out, _ in procs:
+        s = summary(out)
+        print(f"{out}: {c}, run {s['run_id']}, re-requests {s['frame_retries']}, foreign messages: controller "
+              f"{s['foreign_messages']}, camera {s['camera']['foreign_messages']}, frames rendered "
+              f"{s['camera']['frames_rendered']} for {s['frames_total']}")
+        check(s["complete"], f"{out} incomplete")
+        check(s["frame_retries"] == 0, f"{out}: {s['frame_retries']} re-requests")
+        check(s["camera"]["frames_rendered"] == s["frames_total"] == s["camera"]["requests"],
+              f"{out}: {s['camera']['frames_rendered']} frames rendered for {s['camera']['requests']} requests")
+        check(s["foreign_messages"] > 0 and s["camera"]["foreign_messages"] > 0,
+              f"{out}: the other runs' traffic was not seen (were they concurrent?)")
+        same_files(alone[c], out, ("errors.csv", "frames.csv", "camera.mp4"))
+    check(len({summary(out)["run_id"] for _, out, _ in procs}) == 4, "two runs share a run id")
+
+
+@case
+def replay_other_run(ctx):
+    # Another run's LCM log, replayed onto the bus during a run with lcm-logplayer, changes nothing and is
+    # counted as foreign by both processes.
+    logged = ctx.out("replay_source")
+    os.makedirs(logged, exist_ok=True)
+    log = os.path.join(logged, "run.lcmlog")
+    ctx.run("config/default.yaml", logged, sets=ISOLATION_SETS, extra=["--lcm-url", LCM_URL, "--lcm-log", log])
+    alone = ctx.out("replay_alone")
+    ctx.run("config/paper_fig9_single_rate.yaml", alone, sets=ISOLATION_SETS, extra=["--lcm-url", LCM_URL])
+    out = ctx.out("replay_target")
+    # The log lasts a fraction of a second (lockstep); played at 1/20 speed it spans the paced 2 s run.
+    player = subprocess.Popen(["lcm-logplayer", "--lcm-url=" + LCM_URL, "-s", "0.05", log],
+                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        ctx.run("config/paper_fig9_single_rate.yaml", out, sets=ISOLATION_SETS,
+                extra=["--lcm-url", LCM_URL, "--realtime"])
+    finally:
+        player.kill()
+        player.wait()
+    s = summary(out)
+    print(f"foreign messages during the replay: controller {s['foreign_messages']}, camera "
+          f"{s['camera']['foreign_messages']}")
+    check(s["complete"] and s["frame_retries"] == 0, "run incomplete or re-requests")
+    check(s["foreign_messages"] > 0 and s["camera"]["foreign_messages"] > 0, "the replayed messages were not counted")
+    same_files(alone, out, ("errors.csv", "frames.csv", "camera.mp4"))
+
+
+class TwoHosts:
+    """Two network namespaces, "hosts" A and B, made by the test inside its own namespace and joined by
+    a veth pair with addresses of a private /30 that exist only inside them; multicast is routed over
+    the veth, so LCM's udpm with ttl=1 crosses from one to the other and reaches no other interface."""
+    ADDR = {"A": "10.213.7.1/30", "B": "10.213.7.2/30"}
+    URL = "udpm://239.255.76.67:7667?ttl=1"
+
+    def __init__(self):
+        self.holders = {}
+        mine = os.readlink("/proc/self/ns/net")
+        for h in ("A", "B"):
+            p = subprocess.Popen(["unshare", "--net", "sleep", "3600"])
+            self.holders[h] = p
+            deadline = time.monotonic() + 10
+            while os.readlink(f"/proc/{p.pid}/ns/net") == mine:
+                check(time.monotonic() < deadline, "unshare did not make a network namespace")
+                time.sleep(0.01)
+        self.sh("A", f"ip link add veth_a type veth peer name veth_b netns {self.holders['B'].pid}")
+        for h, dev in (("A", "veth_a"), ("B", "veth_b")):
+            self.sh(h, f"ip link set lo up && ip addr add {self.ADDR[h]} dev {dev} && ip link set {dev} up && "
+                       f"ip route add 224.0.0.0/4 dev {dev}")
+
+    def cmd(self, host, argv):
+        return ["nsenter", f"--net=/proc/{self.holders[host].pid}/ns/net"] + list(argv)
+
+    def sh(self, host, script):
+        r = subprocess.run(self.cmd(host, ["sh", "-c", script]), capture_output=True, text=True)
+        check(r.returncode == 0, f"host {host}: {script}: {r.stderr.strip()}")
+        return r.stdout
+
+    def links(self, host):
+        return sorted(l.split(":")[1].strip().split("@")[0] for l in self.sh(host, "ip -o link").splitlines())
+
+    def close(self):
+        for p in self.holders.values():
+            p.kill()
+            p.wait()
+
+
+@case
+def two_hosts(ctx):
+    # The camera server on host A, the controller (mrvs_run --camera external) on host B: errors.csv and
+    # frames.csv are byte-identical to the same scenario on one host, and the traffic went over the veth.
+    net = TwoHosts()
+    try:
+        sets = ["duration_sec=2.0", "output.plots=false"]
+        one = ctx.out("one_host")
+        r = subprocess.run(net.cmd("A", ctx.run_cmd("config/default.yaml", one, sets=sets,
+                                                    extra=["--lcm-url", net.URL])), capture_output=True, text=True)
+        check(r.returncode == 0, f"one-host run failed: {r.stderr}")
+        cam_out = ctx.out("host_a_camera")
+        camera = subprocess.Popen(net.cmd("A", [os.path.join(ctx.bin, "mrvs_camera"), "serve", "--config",
+                                                "config/default.yaml", "--set", sets[0], "--lcm-url", net.URL,
+                                                "--once", "--out", cam_out]),
+                                  stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        out = ctx.out("host_b_controller")
+        r = subprocess.run(net.cmd("B", ctx.run_cmd("config/default.yaml", out, sets=sets,
+                                                    extra=["--camera", "external", "--lcm-url", net.URL])),
+                           capture_output=True, text=True, timeout=120)
+        print(r.stdout)
+        check(r.returncode == 0, f"two-host run failed: {r.stderr}")
+        cam_stdout, cam_stderr = camera.communicate(timeout=30)
+        print(cam_stdout)
+        check(camera.returncode == 0, f"camera server (--once) exit {camera.returncode}: {cam_stderr}")
+        same_files(one, out, ("errors.csv", "frames.csv"))
+        s = summary(out)
+        run_dir = os.path.join(cam_out, s["run_id"])
+        codec, n = video_frames(os.path.join(run_dir, "camera.mp4"))
+        check(n == s["frames_total"], f"host A's camera.mp4 has {n} frames for {s['frames_total']}")
+        same_files(one, run_dir, ("camera.mp4",))
+        check(":" in s["camera"].get("camera_id", ""), f"no camera id (host:pid) in the summary: {s['camera']}")
+        check(s["camera"]["frames_rendered"] == s["frames_total"], "the camera's DONE report did not arrive")
+        check(not os.path.exists(os.path.join(out, "camera.mp4")), "a camera.mp4 on the controller's host")
+        for h, dev in (("A", "veth_a"), ("B", "veth_b")):
+            check(net.links(h) == sorted(["lo", dev]), f"host {h} has other interfaces: {net.links(h)}")
+            # /proc/net/dev of a process in the namespace ("dev: rx_bytes rx_packets ...")
+            stats = {l.split(":")[0].strip(): l.split(":")[1].split() for l in net.sh(h, "cat /proc/net/dev").splitlines()
+                     if ":" in l}
+            rx = int(stats[dev][1])
+            check(rx >= s["frames_total"], f"host {h} received {rx} packets over {dev}")
+            print(f"host {h}: {rx} packets received over {dev}")
+    finally:
+        net.close()
+
+
+@case
+def external_camera(ctx):
+    # One camera server, no --once: a controller of another camera-relevant scenario is refused with one
+    # line naming both hashes and the differing keys; then a matching one runs; the server stays up for
+    # it, and SIGINT stops it. Without a server, the controller gives up after peer_timeout_sec.
+    sets = ["duration_sec=1.0", "output.plots=false", "output.video=false"]
+    cam_out = ctx.out("external_camera_server")
+    camera = subprocess.Popen([os.path.join(ctx.bin, "mrvs_camera"), "serve", "--config", "config/default.yaml",
+                               "--lcm-url", LCM_URL, "--out", cam_out] + sum((["--set", x] for x in sets), []),
+                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        bad = ctx.out("external_mismatch")
+        r, _ = ctx.run("config/default.yaml", bad, sets=sets + ["camera.focal_px=900"],
+                       extra=["--camera", "external", "--lcm-url", LCM_URL], expect_rc=1)
+        line = [l for l in r.stderr.splitlines() if "mrvs_controller: error:" in l]
+        check(len(line) == 1, f"expected one error line from the controller: {r.stderr}")
+        check("serves another scenario" in line[0] and "camera.focal_px = 800 (camera) vs 900 (here)" in line[0],
+              f"unclear mismatch line: {line[0]}")
+        check(line[0].count("camera hash") == 1 and " vs " in line[0], line[0])
+        for k in range(2):  # the server serves one run after the other
+            ok = ctx.out(f"external_ok_{k}")
+            ctx.run("config/default.yaml", ok, sets=sets, extra=["--camera", "external", "--lcm-url", LCM_URL])
+            s = summary(ok)
+            check(s["complete"] and s["camera"]["frames_rendered"] == s["frames_total"], f"run {k} incomplete")
+            check(os.path.exists(os.path.join(cam_out, s["run_id"], "camera_summary.json")),
+                  "the server did not write the run's camera_summary.json")
+        check(camera.poll() is None, "the camera server exited after a run (no --once)")
+        camera.send_signal(signal.SIGINT)
+        stdout, stderr = camera.communicate(timeout=10)
+        print(stdout)
+        check(camera.returncode == 0, f"camera server after SIGINT: exit {camera.returncode}: {stderr}")
+        check("waiting for controllers" in stdout.splitlines()[0], f"no start-up line: {stdout}")
+    finally:
+        if camera.poll() is None:
+            camera.kill()
+    none = ctx.out("external_none")
+    t0 = time.monotonic()
+    r, _ = ctx.run("config/default.yaml", none, sets=sets + ["pipeline.peer_timeout_sec=1.0"],
+                   extra=["--camera", "external", "--lcm-url", LCM_URL], expect_rc=1)
+    waited = time.monotonic() - t0
+    check("mrvs_controller: error: no camera answered on " + LCM_URL + " within 1.0 s" in r.stderr,
+          f"unclear error: {r.stderr}")
+    check(waited < 10, f"gave up only after {waited:.1f} s")
 
 
 @case
@@ -365,11 +600,13 @@ def lcm_log(ctx):
         pos += clen + dlen
         counts[ch] = counts.get(ch, 0) + 1
     print("events per channel:", counts)
-    frames = summary(out)["frames_total"]
-    check(counts.get("MRVS_CAPTURE", 0) >= frames and counts.get("MRVS_FEATURE", 0) >= frames,
-          f"log misses frames: {counts}")
-    check(counts.get("MRVS_ARM_STATE", 0) >= 20, "arm state not published at 25 Hz")
-    check(counts.get("MRVS_CONTROL", 0) >= 2, "no READY/STOP/DONE in the log")
+    s = summary(out)
+    frames, run = s["frames_total"], f"MRVS_{s['run_id']}_"
+    check(set(counts) == {run + c for c in ("CAPTURE", "FEATURE", "ARM_STATE", "CONTROL")},
+          f"channels are not the run's own ({run}...): {sorted(counts)}")
+    check(counts[run + "CAPTURE"] >= frames and counts[run + "FEATURE"] >= frames, f"log misses frames: {counts}")
+    check(counts[run + "ARM_STATE"] >= 20, "arm state not published at 25 Hz")
+    check(counts[run + "CONTROL"] >= 2, "no READY/STOP/DONE in the log")
 
 
 def main():

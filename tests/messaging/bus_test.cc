@@ -1,26 +1,51 @@
 #include "mrvs/messaging/bus.h"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <limits>
+#include <set>
+
 #include "mrvs/common/error.h"
+#include "mrvs/messaging/channels.h"
 #include "mrvs/messaging/messages.h"
 
 namespace mrvs::messaging {
 namespace {
 
+using ::testing::HasSubstr;
+
+const RunChannels kRun = ChannelsFor("abc123");
+
+template <class Msg>
+std::vector<uint8_t> Encode(const Msg& m) {
+  std::vector<uint8_t> buf(static_cast<size_t>(m.getEncodedSize()));
+  EXPECT_EQ(m.encode(buf.data(), 0, static_cast<int>(buf.size())), static_cast<int>(buf.size()));
+  return buf;
+}
+
+// Every type starts with its 8-byte fingerprint, then run_id: the first string length is at byte 8.
+std::vector<uint8_t> WithInt32At(std::vector<uint8_t> buf, size_t at, int32_t v) {
+  const uint32_t u = static_cast<uint32_t>(v);
+  for (int i = 0; i < 4; ++i) buf[at + static_cast<size_t>(i)] = static_cast<uint8_t>(u >> (24 - 8 * i));
+  return buf;
+}
+
 // memq:// delivers within one LCM instance: publish and receive on the same Bus.
 TEST(Bus, TypedRoundTripOnMemq) {
   Bus bus("memq://");
   std::vector<lcmt_mrvs_capture_request> got;
-  bus.Subscribe<lcmt_mrvs_capture_request>(kCaptureChannel, [&](const lcmt_mrvs_capture_request& m) { got.push_back(m); });
+  bus.Subscribe<lcmt_mrvs_capture_request>(kRun.capture, [&](const lcmt_mrvs_capture_request& m) { got.push_back(m); });
   lcmt_mrvs_capture_request r{};
+  r.run_id = "abc123";
   r.seq = 7;
   r.t_sec = 0.28;
   r.p_WC_m[0] = 0.3;
   r.theta_rad = 1.9;
-  bus.Publish(kCaptureChannel, r);
+  bus.Publish(kRun.capture, r);
   EXPECT_TRUE(bus.HandleFor(100));
   ASSERT_EQ(got.size(), 1u);
+  EXPECT_EQ(got[0].run_id, "abc123");
   EXPECT_EQ(got[0].seq, 7);
   EXPECT_EQ(got[0].t_sec, 0.28);
   EXPECT_EQ(got[0].p_WC_m[0], 0.3);
@@ -28,26 +53,193 @@ TEST(Bus, TypedRoundTripOnMemq) {
   EXPECT_EQ(bus.bad_messages(), 0);
 }
 
-TEST(Bus, UndecodableMessagesAreCountedAndIgnored) {
+TEST(Bus, UndecodableMessagesAreCountedPerChannelAndIgnored) {
   Bus bus("memq://");
-  int good = 0;
-  bus.Subscribe<lcmt_mrvs_feature>(kFeatureChannel, [&](const lcmt_mrvs_feature&) { ++good; });
+  int good = 0, control = 0;
+  bus.Subscribe<lcmt_mrvs_feature>(kRun.feature, [&](const lcmt_mrvs_feature&) { ++good; });
+  bus.Subscribe<lcmt_mrvs_run_control>(kRun.control, [&](const lcmt_mrvs_run_control&) { ++control; });
   const uint8_t junk[] = {1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12};
-  bus.PublishRaw(kFeatureChannel, junk, sizeof(junk));          // random bytes
-  bus.Publish(kFeatureChannel, lcmt_mrvs_arm_state{});           // wrong type (fingerprint differs)
+  bus.PublishRaw(kRun.feature, junk, sizeof(junk));           // random bytes
+  bus.Publish(kRun.feature, lcmt_mrvs_arm_state{});           // wrong type (fingerprint differs)
   lcmt_mrvs_feature f{};
   f.reason = "x";
-  std::vector<uint8_t> buf(static_cast<size_t>(f.getEncodedSize()));
-  f.encode(buf.data(), 0, static_cast<int>(buf.size()));
-  bus.PublishRaw(kFeatureChannel, buf.data(), static_cast<int>(buf.size()) - 3);  // truncated
-  bus.PublishRaw(kFeatureChannel, buf.data(), static_cast<int>(buf.size()));      // good
-  for (int i = 0; i < 4; ++i) EXPECT_TRUE(bus.HandleFor(100));
+  const std::vector<uint8_t> buf = Encode(f);
+  bus.PublishRaw(kRun.feature, buf.data(), static_cast<int>(buf.size()) - 3);  // truncated
+  bus.PublishRaw(kRun.feature, buf.data(), static_cast<int>(buf.size()));      // good
+  lcmt_mrvs_run_control c{};
+  const std::vector<uint8_t> cbuf = Encode(c);
+  bus.PublishRaw(kRun.control, cbuf.data(), static_cast<int>(cbuf.size()));  // good
+  bus.PublishRaw(kRun.control, cbuf.data(), 30);                                 // 30 bytes of it
+  for (int i = 0; i < 6; ++i) EXPECT_TRUE(bus.HandleFor(100));
   EXPECT_EQ(good, 1);
-  EXPECT_EQ(bus.bad_messages(), 3);
-  EXPECT_EQ(bus.last_bad_message(), "MRVS_FEATURE (" + std::to_string(buf.size() - 3) + " bytes)");
+  EXPECT_EQ(control, 1);
+  EXPECT_EQ(bus.bad_messages(), 4);
+  EXPECT_EQ(bus.bad_messages_by_channel().at(kRun.feature), 3);
+  EXPECT_EQ(bus.bad_messages_by_channel().at(kRun.control), 1);
+  EXPECT_EQ(bus.last_bad_message(), kRun.control + " (30 bytes)");
+}
+
+// The lengths inside a message are hostile input: lcm-gen's decode trusts them (a string length of 0
+// throws std::length_error inside LCM's dispatch, INT32_MIN overflows and reads out of bounds), so the
+// wire check refuses them before decode, and the message is only counted.
+TEST(Bus, HostileLengthsAreRefusedBeforeDecode) {
+  Bus bus("memq://");
+  int good = 0;
+  bus.Subscribe<lcmt_mrvs_run_control>(kRun.control, [&](const lcmt_mrvs_run_control&) { ++good; });
+  bus.Subscribe<lcmt_mrvs_camera_offer>(kCameraOfferChannel, [&](const lcmt_mrvs_camera_offer&) { ++good; });
+  lcmt_mrvs_run_control c{};
+  c.run_id = "abc123";
+  c.text = "hello";
+  const std::vector<uint8_t> buf = Encode(c);
+  for (int32_t len : {0, -1, std::numeric_limits<int32_t>::min(), std::numeric_limits<int32_t>::max(), 3}) {
+    const auto bad = WithInt32At(buf, 8, len);  // 3: shorter than "abc123" + NUL, so the walk misaligns
+    bus.PublishRaw(kRun.control, bad.data(), static_cast<int>(bad.size()));
+  }
+  auto nul = buf;
+  nul[12 + 2] = 0;  // a NUL inside run_id: its encoding would not round-trip
+  bus.PublishRaw(kRun.control, nul.data(), static_cast<int>(nul.size()));
+  auto trailing = buf;
+  trailing.push_back(0);  // a byte after the end
+  bus.PublishRaw(kRun.control, trailing.data(), static_cast<int>(trailing.size()));
+
+  lcmt_mrvs_camera_offer o{};
+  o.keys = {"a=1", "b=2"};
+  o.num_keys = 2;
+  const std::vector<uint8_t> obuf = Encode(o);
+  // num_keys sits after the fingerprint, run_id (4 + 1), seq (8), kind (1), three empty strings (3 x 5).
+  const size_t at_num_keys = 8 + 5 + 8 + 1 + 15;
+  for (int32_t n : {-1, std::numeric_limits<int32_t>::min(), std::numeric_limits<int32_t>::max(), 3}) {
+    const auto bad = WithInt32At(obuf, at_num_keys, n);
+    bus.PublishRaw(kCameraOfferChannel, bad.data(), static_cast<int>(bad.size()));
+  }
+  bus.PublishRaw(kCameraOfferChannel, obuf.data(), static_cast<int>(obuf.size()));  // good
+  bus.PublishRaw(kRun.control, buf.data(), static_cast<int>(buf.size()));           // good
+  while (bus.HandleFor(50)) {
+  }
+  EXPECT_EQ(good, 2);
+  EXPECT_EQ(bus.bad_messages(), 11);
+}
+
+TEST(Bus, PublishRefusesAMessageThatDoesNotEncodeWhole) {
+  Bus bus("memq://");
+  lcmt_mrvs_run_control c{};
+  c.text = std::string("a\0b", 3);  // LCM encodes strings up to the first NUL: 2 bytes short
+  try {
+    bus.Publish(kRun.control, c);
+    FAIL() << "no error";
+  } catch (const RunError& e) {
+    EXPECT_STREQ(e.what(), ("cannot encode a lcmt_mrvs_run_control message for " + kRun.control +
+                            " (a text field holds a NUL byte?)")
+                               .c_str());
+  }
+}
+
+// What a subscriber throws never unwinds through LCM's C code: HandleFor rethrows it, and the bus goes on.
+TEST(Bus, ASubscriberExceptionIsRethrownByHandleFor) {
+  Bus bus("memq://");
+  int calls = 0;
+  bus.Subscribe<lcmt_mrvs_run_control>(kRun.control, [&](const lcmt_mrvs_run_control& m) {
+    ++calls;
+    if (m.text == "throw") throw RunError("subscriber failed");
+  });
+  lcmt_mrvs_run_control c{};
+  c.text = "throw";
+  bus.Publish(kRun.control, c);
+  EXPECT_THROW(bus.HandleFor(100), RunError);
+  c.text = "ok";
+  bus.Publish(kRun.control, c);
+  EXPECT_TRUE(bus.HandleFor(100));
+  EXPECT_EQ(calls, 2);
+}
+
+TEST(Bus, OtherRunsTrafficIsCountedAsForeignAndNeverDelivered) {
+  Bus bus("memq://");
+  int mine = 0;
+  bus.Subscribe<lcmt_mrvs_feature>(kRun.feature, [&](const lcmt_mrvs_feature&) { ++mine; });
+  bus.CountForeignExcept(kRun.prefix);
+  const RunChannels other = ChannelsFor("zz9");
+  bus.Publish(other.feature, lcmt_mrvs_feature{});
+  bus.Publish(other.control, lcmt_mrvs_run_control{});
+  bus.Publish("MRVS_FEATURE", lcmt_mrvs_feature{});  // an older release's shared channel
+  bus.Publish(kCameraCallChannel, lcmt_mrvs_camera_call{});  // discovery: not foreign
+  bus.Publish("OTHER_PROJECT", lcmt_mrvs_feature{});         // not this project's: not seen at all
+  bus.Publish(kRun.feature, lcmt_mrvs_feature{});
+  while (bus.HandleFor(50)) {
+  }
+  EXPECT_EQ(mine, 1);
+  EXPECT_EQ(bus.foreign_messages(), 3);
+  bus.NoteForeign();
+  EXPECT_EQ(bus.foreign_messages(), 4);
+  bus.CountForeignExcept("");  // stops counting
+  bus.Publish(other.feature, lcmt_mrvs_feature{});
+  while (bus.HandleFor(50)) {
+  }
+  EXPECT_EQ(bus.foreign_messages(), 4);
+}
+
+TEST(Bus, UnsubscribeStopsDelivery) {
+  Bus bus("memq://");
+  int n = 0;
+  const int token = bus.Subscribe<lcmt_mrvs_feature>(kRun.feature, [&](const lcmt_mrvs_feature&) { ++n; });
+  bus.Publish(kRun.feature, lcmt_mrvs_feature{});
+  EXPECT_TRUE(bus.HandleFor(100));
+  bus.Unsubscribe(token);
+  bus.Publish(kRun.feature, lcmt_mrvs_feature{});
+  EXPECT_FALSE(bus.HandleFor(50));
+  EXPECT_EQ(n, 1);
 }
 
 TEST(Bus, BadUrlIsARunError) { EXPECT_THROW(Bus("nonsense://x"), RunError); }
+
+TEST(Bus, CheckUrlAcceptsOnlyMulticastOrTheDefault) {
+  EXPECT_NO_THROW(CheckUrl(""));
+  EXPECT_NO_THROW(CheckUrl("udpm://239.255.76.67:7667?ttl=1"));
+  try {
+    CheckUrl("memq://");
+    FAIL();
+  } catch (const UserError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("--lcm-url memq://: memq:// carries messages only inside one process"));
+  }
+  try {
+    CheckUrl("garbage://x");
+    FAIL();
+  } catch (const UserError& e) {
+    EXPECT_STREQ(e.what(), "--lcm-url garbage://x: unsupported; use udpm://GROUP:PORT?ttl=N (UDP multicast) or "
+                           "leave it out for LCM's default");
+  }
+}
+
+TEST(Channels, EachRunHasItsOwnChannels) {
+  const RunChannels c = ChannelsFor("3fa9c01b22de");
+  EXPECT_EQ(c.prefix, "MRVS_3fa9c01b22de_");
+  EXPECT_EQ(c.capture, "MRVS_3fa9c01b22de_CAPTURE");
+  EXPECT_EQ(c.feature, "MRVS_3fa9c01b22de_FEATURE");
+  EXPECT_EQ(c.arm_state, "MRVS_3fa9c01b22de_ARM_STATE");
+  EXPECT_EQ(c.control, "MRVS_3fa9c01b22de_CONTROL");
+  EXPECT_TRUE(IsDiscoveryChannel(kCameraCallChannel));
+  EXPECT_FALSE(IsDiscoveryChannel(c.control));
+}
+
+TEST(Channels, RunIdsAreChannelSafe) {
+  for (const char* bad : {"", "ABC", "a.b", "a_b", "a*", "0123456789012345678901234567890123"}) {
+    EXPECT_FALSE(IsValidRunId(bad)) << bad;
+    EXPECT_THROW(CheckRunId(bad), UserError) << bad;
+  }
+  try {
+    CheckRunId("x.y");
+    FAIL();
+  } catch (const UserError& e) {
+    EXPECT_STREQ(e.what(), "--run-id 'x.y': must be 1 to 32 characters of a-z and 0-9");
+  }
+  std::set<std::string> ids;
+  for (int i = 0; i < 100; ++i) {
+    const std::string id = NewRunId();
+    EXPECT_EQ(id.size(), 12u);
+    EXPECT_TRUE(IsValidRunId(id)) << id;
+    ids.insert(id);
+  }
+  EXPECT_EQ(ids.size(), 100u);  // 48 random bits: a repeat among 100 has probability ~2e-11
+}
 
 }  // namespace
 }  // namespace mrvs::messaging

@@ -1,3 +1,3 @@
 mrvs_add_module(messaging
-  SOURCES bus.cc
+  SOURCES bus.cc channels.cc
   DEPS mrvs::common mrvs::lcmtypes PkgConfig::LCM)

@@ -1,57 +1,104 @@
 #include "mrvs/messaging/bus.h"
 
 #include <cerrno>
+#include <utility>
 
-#include "mrvs/common/error.h"
+#include "mrvs/messaging/channels.h"
 
 namespace mrvs::messaging {
 
 struct Bus::RawSub {
-  std::function<void(const void*, int)> fn;
+  Bus* bus = nullptr;
+  std::function<void(const char*, const void*, int)> fn;
   lcm_subscription_t* handle = nullptr;
-  static void Handle(const lcm_recv_buf_t* rbuf, const char* /*channel*/, void* user) {
-    static_cast<RawSub*>(user)->fn(rbuf->data, static_cast<int>(rbuf->data_size));
+  static void Handle(const lcm_recv_buf_t* rbuf, const char* channel, void* user) {
+    auto* self = static_cast<RawSub*>(user);
+    if (self->bus->pending_) return;  // the first failure wins; HandleFor rethrows it
+    try {
+      self->fn(channel, rbuf->data, static_cast<int>(rbuf->data_size));
+    } catch (...) {  // never into LCM's C code
+      self->bus->pending_ = std::current_exception();
+    }
   }
 };
 
 Bus::Bus(const std::string& url, int queue_capacity) : url_(url), queue_capacity_(queue_capacity) {
   lcm_ = lcm_create(url.empty() ? nullptr : url.c_str());
   if (!lcm_)
-    throw RunError("cannot start LCM on '" + (url.empty() ? std::string("the default URL") : url) +
-                   "' (for UDP multicast the loopback needs a route: ip route add 224.0.0.0/4 dev lo)");
+    throw RunError("cannot start LCM on " + url_text() +
+                   " (for UDP multicast the interface needs a route: ip route add 224.0.0.0/4 dev lo)");
 }
 
 Bus::~Bus() {
-  for (auto& s : subs_) lcm_unsubscribe(lcm_, s->handle);
+  for (auto& [token, s] : subs_) lcm_unsubscribe(lcm_, s->handle);
   lcm_destroy(lcm_);
 }
 
+std::string Bus::url_text() const { return url_.empty() ? std::string("the default LCM URL") : url_; }
+
 void Bus::PublishRaw(const std::string& channel, const void* data, int size) {
   if (lcm_publish(lcm_, channel.c_str(), data, static_cast<unsigned>(size)) != 0)
-    throw RunError("LCM could not publish on " + channel + " (" + url_ + ")");
+    throw RunError("LCM could not publish on " + channel + " (" + url_text() + ")");
 }
 
-void Bus::SubscribeRaw(const std::string& channel, std::function<void(const void*, int)> fn) {
+int Bus::SubscribeRaw(const std::string& channel, std::function<void(const char*, const void*, int)> fn) {
   auto sub = std::make_unique<RawSub>();
+  sub->bus = this;
   sub->fn = std::move(fn);
   sub->handle = lcm_subscribe(lcm_, channel.c_str(), &RawSub::Handle, sub.get());
   MRVS_CHECK(sub->handle != nullptr, "LCM subscribe failed for " + channel);
   lcm_subscription_set_queue_capacity(sub->handle, queue_capacity_);
-  subs_.push_back(std::move(sub));
+  const int token = next_token_++;
+  subs_[token] = std::move(sub);
+  return token;
+}
+
+void Bus::Unsubscribe(int token) {
+  auto it = subs_.find(token);
+  if (it == subs_.end()) return;
+  lcm_unsubscribe(lcm_, it->second->handle);
+  subs_.erase(it);
+}
+
+void Bus::CountForeignExcept(const std::string& own_prefix) {
+  own_prefix_ = own_prefix;
+  if (own_prefix.empty()) {
+    Unsubscribe(foreign_token_);
+    foreign_token_ = 0;
+    return;
+  }
+  if (foreign_token_ != 0) return;
+  // LCM matches a subscription's channel as an anchored regular expression: every project channel.
+  foreign_token_ = SubscribeRaw(std::string(kChannelPrefix) + ".*", [this](const char* ch, const void*, int) {
+    const std::string c(ch);
+    if (c.compare(0, own_prefix_.size(), own_prefix_) == 0 || IsDiscoveryChannel(c)) return;
+    ++foreign_messages_;
+  });
 }
 
 void Bus::NoteBad(const std::string& channel, int size) {
   ++bad_messages_;
+  ++bad_by_channel_[channel];
   last_bad_ = channel + " (" + std::to_string(size) + " bytes)";
 }
 
 bool Bus::HandleFor(int timeout_ms) {
   errno = 0;
   const int r = lcm_handle_timeout(lcm_, timeout_ms);
+  if (pending_) std::rethrow_exception(std::exchange(pending_, nullptr));
   if (r < 0 && errno == EINTR) return false;  // a signal (SIGINT/SIGTERM): the caller polls its stop flag
-  if (r < 0)
-    throw RunError("LCM failed while waiting for messages (" + (url_.empty() ? std::string("default URL") : url_) + ")");
+  if (r < 0) throw RunError("LCM failed while waiting for messages (" + url_text() + ")");
   return r > 0;
+}
+
+void CheckUrl(const std::string& url) {
+  if (url.empty() || url.rfind("udpm://", 0) == 0) return;
+  if (url.rfind("memq://", 0) == 0)
+    throw UserError("--lcm-url " + url +
+                    ": memq:// carries messages only inside one process, and a run's camera and controller are "
+                    "separate processes; use udpm://GROUP:PORT?ttl=N");
+  throw UserError("--lcm-url " + url + ": unsupported; use udpm://GROUP:PORT?ttl=N (UDP multicast) or leave it "
+                  "out for LCM's default");
 }
 
 }  // namespace mrvs::messaging

@@ -1,78 +1,116 @@
 #pragma once
-// A thin owner of one LCM instance for the pipeline's processes: typed publish, typed subscriptions that
-// decode by hand so that random bytes or a message of the wrong type on a channel are counted and ignored
-// (never a crash, never LCM's own stderr noise), and a bounded wait for messages.
+// A thin owner of one LCM instance for the pipeline's processes: typed publish (checked encode), typed
+// subscriptions that check each message's encoding before decoding it (wire_check.hpp) so that random
+// bytes, a truncated message, hostile lengths or a message of the wrong type are counted per channel and
+// ignored (never a crash, never LCM's own stderr noise), and a bounded wait for messages. Nothing a
+// subscriber throws reaches LCM's C code: it is kept and rethrown by HandleFor.
 //
 // LCM 1.3.1 queues at most `queue_capacity` undelivered messages per subscription and silently drops the
 // rest; the lockstep protocol keeps at most one message in flight per channel, so the default is ample.
+// Each run has channels of its own (channels.h), so other runs' traffic never reaches these queues.
 #include <cstdint>
+#include <exception>
 #include <functional>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include <lcm/lcm.h>
+#include <mrvs/wire_check.hpp>
+
+#include "mrvs/common/error.h"
 
 namespace mrvs::messaging {
-
-// Channel names of the pipeline (DESIGN.md, data flow of one frame).
-inline constexpr const char* kCaptureChannel = "MRVS_CAPTURE";    // lcmt_mrvs_capture_request
-inline constexpr const char* kFeatureChannel = "MRVS_FEATURE";    // lcmt_mrvs_feature
-inline constexpr const char* kArmStateChannel = "MRVS_ARM_STATE"; // lcmt_mrvs_arm_state
-inline constexpr const char* kControlChannel = "MRVS_CONTROL";    // lcmt_mrvs_run_control
 
 class Bus {
  public:
   /// Opens LCM on `url` ("" = LCM's default, $LCM_DEFAULT_URL or udpm://239.255.76.67:7667?ttl=0).
-  /// RunError if LCM cannot start (e.g. no multicast route).
+  /// RunError if LCM cannot start (apps check the URL with CheckUrl first).
   explicit Bus(const std::string& url, int queue_capacity = 64);
   ~Bus();
   Bus(const Bus&) = delete;
   Bus& operator=(const Bus&) = delete;
 
+  /// RunError if the message cannot be encoded whole (e.g. a string holding a NUL byte) or not sent.
   template <class Msg>
   void Publish(const std::string& channel, const Msg& msg) {
     const int n = msg.getEncodedSize();
     buffer_.resize(static_cast<size_t>(n));
-    msg.encode(buffer_.data(), 0, n);
+    if (msg.encode(buffer_.data(), 0, n) != n)
+      throw RunError("cannot encode a " + std::string(Msg::getTypeName()) + " message for " + channel +
+                     " (a text field holds a NUL byte?)");
     PublishRaw(channel, buffer_.data(), n);
   }
   void PublishRaw(const std::string& channel, const void* data, int size);
 
-  /// Calls `fn` with each message on `channel` that decodes as Msg; others are counted as bad.
+  /// Calls `fn` with each message on `channel` (an exact channel name) that passes the wire check and
+  /// decodes as Msg; others are counted as bad. Returns a token for Unsubscribe.
   template <class Msg>
-  void Subscribe(const std::string& channel, std::function<void(const Msg&)> fn) {
-    SubscribeRaw(channel, [this, fn = std::move(fn), channel](const void* data, int size) {
+  int Subscribe(const std::string& channel, std::function<void(const Msg&)> fn) {
+    return SubscribeRaw(channel, [this, fn = std::move(fn)](const char* ch, const void* data, int size) {
       Msg m;
-      if (m.decode(data, 0, size) != size) {
-        NoteBad(channel, size);
+      bool ok = wire::Check(static_cast<const Msg*>(nullptr), data, size);
+      if (ok) {
+        try {
+          ok = m.decode(data, 0, size) == size;
+        } catch (const std::exception&) {
+          ok = false;
+        }
+      }
+      if (!ok) {
+        NoteBad(ch, size);
         return;
       }
       fn(m);
     });
   }
+  void Unsubscribe(int token);
+
+  /// Counts, as foreign, every message on a channel of this project ("MRVS_...") that belongs to no
+  /// channel of `own_prefix` and is not a discovery channel: other runs' traffic on the same URL. Call
+  /// again with another prefix when the process starts serving another run; "" stops counting.
+  void CountForeignExcept(const std::string& own_prefix);
+  /// A message on one of this run's channels that names another run (counted with the above).
+  void NoteForeign() { ++foreign_messages_; }
 
   /// Waits up to timeout_ms for one message and dispatches it. Returns false on timeout.
-  /// RunError if LCM reports a failure.
+  /// RunError if LCM reports a failure; rethrows what a subscriber threw.
   bool HandleFor(int timeout_ms);
 
-  /// Messages on subscribed channels that did not decode (random bytes, wrong type, truncated).
+  /// Messages on subscribed channels that did not pass the check or decode (random bytes, wrong type,
+  /// truncated, hostile lengths), in all and per channel.
   int64_t bad_messages() const { return bad_messages_; }
+  const std::map<std::string, int64_t>& bad_messages_by_channel() const { return bad_by_channel_; }
   const std::string& last_bad_message() const { return last_bad_; }
+  /// Messages of other runs seen (see CountForeignExcept, NoteForeign).
+  int64_t foreign_messages() const { return foreign_messages_; }
   const std::string& url() const { return url_; }
+  /// The URL as a person reads it ("the default LCM URL" when empty).
+  std::string url_text() const;
 
  private:
   struct RawSub;
-  void SubscribeRaw(const std::string& channel, std::function<void(const void*, int)> fn);
+  int SubscribeRaw(const std::string& channel, std::function<void(const char*, const void*, int)> fn);
   void NoteBad(const std::string& channel, int size);
 
   std::string url_;
   int queue_capacity_;
   lcm_t* lcm_ = nullptr;  // LCM's C API: subscriptions call plain functions with our own context
-  std::vector<std::unique_ptr<RawSub>> subs_;
+  std::map<int, std::unique_ptr<RawSub>> subs_;
+  int next_token_ = 1;
+  int foreign_token_ = 0;
+  std::string own_prefix_;
   std::vector<uint8_t> buffer_;
   int64_t bad_messages_ = 0;
+  std::map<std::string, int64_t> bad_by_channel_;
   std::string last_bad_;
+  int64_t foreign_messages_ = 0;
+  std::exception_ptr pending_;  // thrown by a subscriber inside LCM's dispatch; rethrown by HandleFor
 };
+
+/// UserError unless `url` is empty (LCM's default) or a udpm:// URL: the pipeline's processes are
+/// separate, so memq:// (one process) cannot carry a run, and other providers are not supported.
+void CheckUrl(const std::string& url);
 
 }  // namespace mrvs::messaging

@@ -326,6 +326,10 @@ RunResult ControllerNode::Run(FrameSource& frames) {
   sum.Set("frame_wall_us", result.frames_done ? 1e6 * wall_sec / result.frames_done : 0.0);
   sum.Set("stage_sum_median_us", stage_sum);
   sum.Set("frame_retries", frames.retries()).Set("bad_messages", frames.bad_messages());
+  io::Json bad = io::Json::Object();
+  for (const auto& [channel, n] : frames.bad_messages_by_channel()) bad.Set(channel, n);
+  sum.Set("bad_messages_by_channel", bad).Set("foreign_messages", frames.foreign_messages());
+  sum.Set("unsound_answers", frames.unsound_answers()).Set("unsound_frames", frames.unsound_frames());
   sum.Set("arm_torque_saturated_steps", arm.saturated_steps())
       .Set("arm_near_singular_steps", arm.near_singular_steps());
   io::WriteJson(opt_.out_dir + "/summary.json", sum);

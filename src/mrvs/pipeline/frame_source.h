@@ -3,6 +3,8 @@
 // and gets the extracted feature back: over LCM from the camera process (LcmFrameSource, lockstep), or
 // from a CameraServer in the same process (DirectFrameSource; used by the pipeline benchmark to measure
 // the stages without the transport).
+#include <cstdint>
+#include <map>
 #include <string>
 
 #include "mrvs/messaging/messages.h"
@@ -21,6 +23,14 @@ class FrameSource {
   virtual int retries() const = 0;
   /// Messages received that did not decode (counted, ignored).
   virtual long bad_messages() const = 0;
+  /// The same, per channel.
+  virtual std::map<std::string, int64_t> bad_messages_by_channel() const { return {}; }
+  /// Messages of other runs seen (counted, ignored).
+  virtual int64_t foreign_messages() const { return 0; }
+  /// Answers of this run with unsound values (never used), and the frames they made invalid because no
+  /// sound answer followed.
+  virtual int64_t unsound_answers() const { return 0; }
+  virtual int64_t unsound_frames() const { return 0; }
 };
 
 }  // namespace mrvs::pipeline

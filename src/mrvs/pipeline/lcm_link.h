@@ -1,68 +1,133 @@
 #pragma once
-// The lockstep protocol over LCM between mrvs_controller and mrvs_camera (DESIGN.md, one frame):
-//   camera:     publishes READY (MRVS_CONTROL) every 100 ms until the first capture request arrives;
-//   controller: waits for the camera's READY, then per frame publishes MRVS_CAPTURE {seq = i} and waits
-//               for MRVS_FEATURE {seq = i}; no answer within pipeline.retry_interval_sec: the request is sent
-//               again (UDP can drop either message; the camera answers a repeated seq from its cache);
-//               no answer within pipeline.peer_timeout_sec: the run stops with a clear error;
-//   end:        the controller publishes STOP; the camera finalises camera.mp4 and answers DONE.
-// Either side publishes ERROR with the reason when it fails. Messages that do not decode are counted and
-// ignored; control messages of another run (run_id) are ignored.
+// The lockstep protocol over LCM between mrvs_controller and mrvs_camera, on the run's own channels
+// (messaging/channels.h: MRVS_<run>_CAPTURE, _FEATURE, _CONTROL, _ARM_STATE):
+//   start-up:   the camera publishes READY every 100 ms until the first capture request arrives; the
+//               controller waits for it. A camera started for the run (mrvs_run) has the run id on its
+//               command line; a camera that runs elsewhere (mrvs_camera serve without --run-id) is found
+//               on MRVS_CAMERA_CALL / MRVS_CAMERA_OFFER: the controller calls with its run id and the
+//               hash of its scenario's camera-relevant part, a free camera with the same hash accepts,
+//               one with another hash answers MISMATCH with its values, a busy one BUSY;
+//   per frame:  the controller publishes a capture request {seq = i} and waits for the feature answer
+//               {seq = i}; no answer within pipeline.retry_interval_sec: the request is sent again (UDP can
+//               drop either message; the camera answers a repeated seq from its cache); no answer within
+//               pipeline.peer_timeout_sec: the run stops with a clear error;
+//   end:        the controller publishes STOP; the camera finalises camera.mp4 and answers DONE with its
+//               summary (JSON) as the text.
+// Either side publishes ERROR with the reason when it fails. Messages that do not decode are counted per
+// channel and ignored; messages of other runs are counted as foreign and ignored; messages of this run
+// whose values are unsound (not finite, out of range, out of sequence) are counted and never used.
 #include <atomic>
+#include <chrono>
+#include <functional>
+#include <map>
 #include <string>
+#include <vector>
 
 #include "mrvs/messaging/bus.h"
+#include "mrvs/messaging/channels.h"
 #include "mrvs/pipeline/camera_server.h"
 #include "mrvs/pipeline/frame_source.h"
+#include "mrvs/scenario/camera_identity.h"
 #include "mrvs/scenario/scenario.h"
 
 namespace mrvs::pipeline {
 
+/// Why a feature answer to `request` cannot be used ("" when it is sound): values not finite, a valid
+/// centre outside the image, another capture time, an unknown validity flag.
+std::string CheckFeatureAnswer(const mrvs::lcmt_mrvs_feature& m, const mrvs::lcmt_mrvs_capture_request& request,
+                               const vision::CameraParams& camera);
+/// Why the camera must not render `request` ("" when it is sound), given the last seq it rendered (-1
+/// before the first): seq neither the last one (a re-request) nor the next, t_sec not seq Ty, a pose
+/// not finite or beyond the arm's reach, another depth.
+std::string CheckCaptureRequest(const mrvs::lcmt_mrvs_capture_request& m, int64_t last_seq,
+                                const scenario::Scenario& s);
+
 class LcmFrameSource : public FrameSource {
  public:
-  LcmFrameSource(messaging::Bus& bus, const scenario::PipelineParams& p, std::string run_id,
+  LcmFrameSource(messaging::Bus& bus, const scenario::Scenario& s, std::string run_id,
                  const std::atomic<bool>* stop_requested);
-  /// Blocks until the camera is READY. RunError after peer_timeout_sec (+ start-up allowance).
+  /// The camera started for this run (same run id): blocks until it is READY. RunError after
+  /// peer_timeout_sec (+ start-up allowance).
   void WaitForCamera(double startup_allowance_sec);
+  /// The camera runs elsewhere: calls for a free camera with the same camera-relevant scenario, then
+  /// waits for its READY. RunError when none accepts within peer_timeout_sec (+ allowance), naming both
+  /// hashes and the differing keys when only cameras of another scenario answered.
+  void FindCamera(double startup_allowance_sec);
   mrvs::lcmt_mrvs_feature Capture(const mrvs::lcmt_mrvs_capture_request& request) override;
   double last_transport_us() const override { return last_transport_us_; }
   int retries() const override { return retries_; }
   long bad_messages() const override { return static_cast<long>(bus_.bad_messages()); }
-  /// Tells the camera the run is over (kind STOP, or ERROR with text) and waits up to `wait_sec` for its
-  /// DONE. Returns whether DONE arrived.
-  bool Stop(bool error, const std::string& text, double wait_sec);
-  void Publish(const mrvs::lcmt_mrvs_arm_state& m);
+  std::map<std::string, int64_t> bad_messages_by_channel() const override { return bus_.bad_messages_by_channel(); }
+  int64_t foreign_messages() const override { return bus_.foreign_messages(); }
+  int64_t unsound_answers() const override { return unsound_answers_; }
+  int64_t unsound_frames() const override { return unsound_frames_; }
+  /// Tells the camera the run is over (kind STOP, or ERROR with text) at simulated time t_sec and waits
+  /// up to `wait_sec` for its DONE. Returns whether DONE arrived.
+  bool Stop(bool error, const std::string& text, double t_sec, double wait_sec);
+  void Publish(mrvs::lcmt_mrvs_arm_state m);
+
+  const std::string& run_id() const { return run_id_; }
+  const messaging::RunChannels& channels() const { return ch_; }
+  /// The camera's summary (JSON text of its DONE), "" before DONE.
+  const std::string& camera_report() const { return camera_report_; }
+  /// The camera that serves the run ("host:pid" of a camera found with FindCamera, else "").
+  const std::string& camera_id() const { return camera_id_; }
 
  private:
   void OnFeature(const mrvs::lcmt_mrvs_feature& m);
   void OnControl(const mrvs::lcmt_mrvs_run_control& m);
-  void SendControl(int8_t kind, const std::string& text);
+  void OnOffer(const mrvs::lcmt_mrvs_camera_offer& m);
+  void SendControl(int8_t kind, const std::string& text, double t_sec);
+  void WaitForReady(double limit_sec, const std::string& what);
 
   messaging::Bus& bus_;
-  scenario::PipelineParams p_;
+  const scenario::Scenario& s_;
   std::string run_id_;
+  messaging::RunChannels ch_;
   const std::atomic<bool>* stop_requested_;
   bool camera_ready_ = false, camera_done_ = false;
-  std::string camera_error_;
-  bool have_answer_ = false;
-  int64_t waiting_seq_ = -1;
-  mrvs::lcmt_mrvs_feature answer_;
+  std::string camera_error_, camera_report_, camera_id_;
+  // The frame being waited for.
+  mrvs::lcmt_mrvs_capture_request request_;
+  bool waiting_ = false, have_answer_ = false, have_unsound_ = false;
+  mrvs::lcmt_mrvs_feature answer_, unsound_;
+  std::chrono::steady_clock::time_point unsound_at_;
   double last_transport_us_ = 0;
   int retries_ = 0;
+  int64_t unsound_answers_ = 0, unsound_frames_ = 0;
   int64_t control_seq_ = 0;
+  // Camera discovery.
+  scenario::CameraIdentity identity_;
+  std::string accepted_by_;
+  std::vector<mrvs::lcmt_mrvs_camera_offer> mismatches_;
+  std::vector<std::string> busy_;
 };
 
 struct CameraServeResult {
   bool ok = false;
   std::string error;
+  std::string run_id;
   int frames = 0;
-  int64_t requests = 0, repeated_requests = 0, bad_messages = 0;
+  int64_t requests = 0, repeated_requests = 0, unsound_requests = 0;
+  int64_t bad_messages = 0, foreign_messages = 0;
+  std::map<std::string, int64_t> bad_messages_by_channel;
+  /// The camera's summary as camera_summary.json and the DONE text hold it.
+  std::string Json() const;
 };
 
-/// The camera's side of the protocol: answers capture requests with `server` until STOP (or SIGINT via
-/// `stop_requested`, or the controller going silent for peer_timeout_sec). Finalises the video, always.
-CameraServeResult ServeCamera(messaging::Bus& bus, CameraServer& server, const scenario::PipelineParams& p,
+/// The camera's side of one run (`run_id`): answers capture requests with `server` until STOP (or SIGINT
+/// via `stop_requested`, or the controller going silent for peer_timeout_sec). Finalises the video, always.
+CameraServeResult ServeCamera(messaging::Bus& bus, CameraServer& server, const scenario::Scenario& s,
                               const std::string& run_id, const std::atomic<bool>* stop_requested,
                               double startup_allowance_sec);
+
+/// mrvs_camera serve without a run id: waits on MRVS_CAMERA_CALL for controllers (mrvs_run --camera
+/// external), accepts the first whose camera-relevant scenario matches, serves its run into
+/// out_dir/<run id>/ (camera.mp4, camera_summary.json), then waits for the next (`once`: returns after
+/// one run). `log` gets one line per event. Returns when stopped (SIGINT/SIGTERM) or after `once`; the
+/// result is that of the last run (ok with no run when stopped while idle).
+CameraServeResult ServeCameras(messaging::Bus& bus, const scenario::Scenario& s, const std::string& out_dir,
+                               bool once, const std::atomic<bool>* stop_requested,
+                               const std::function<void(const std::string&)>& log);
 
 }  // namespace mrvs::pipeline

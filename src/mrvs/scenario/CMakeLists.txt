@@ -1,3 +1,3 @@
 mrvs_add_module(scenario
-  SOURCES loader.cc target.cc
+  SOURCES camera_identity.cc loader.cc target.cc
   DEPS mrvs::common mrvs::control mrvs::arm mrvs::vision Eigen3::Eigen yaml-cpp)

@@ -1,0 +1,216 @@
+#include "mrvs/common/process.h"
+
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <cstring>
+
+#include "mrvs/common/error.h"
+
+extern char** environ;
+
+namespace mrvs {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// "mrvs_camera: error: the controller ..." -> "the controller ...".
+std::string WithoutPrefix(const std::string& line, const std::string& name) {
+  for (const std::string& p : {name + ": error: ", name + ": "})
+    if (line.compare(0, p.size(), p) == 0) return line.substr(p.size());
+  return line;
+}
+
+void WriteAll(int fd, const char* data, size_t n) {
+  while (n > 0) {
+    const ssize_t w = ::write(fd, data, n);
+    if (w < 0 && errno == EINTR) continue;
+    if (w <= 0) return;  // our own stderr is gone: nothing better to do
+    data += w;
+    n -= static_cast<size_t>(w);
+  }
+}
+
+}  // namespace
+
+std::string SignalName(int sig) {
+  switch (sig) {
+    case SIGKILL: return "SIGKILL";
+    case SIGTERM: return "SIGTERM";
+    case SIGINT: return "SIGINT";
+    case SIGSEGV: return "SIGSEGV";
+    case SIGABRT: return "SIGABRT";
+    case SIGBUS: return "SIGBUS";
+    case SIGFPE: return "SIGFPE";
+    case SIGPIPE: return "SIGPIPE";
+    case SIGHUP: return "SIGHUP";
+    default: return "signal " + std::to_string(sig);
+  }
+}
+
+std::string ChildProcess::HowEnded() const {
+  if (!done) return "running";
+  if (signal) return "killed by " + SignalName(signal);
+  return "exit " + std::to_string(exit_code);
+}
+
+Supervisor::~Supervisor() {
+  for (auto& c : children_) {
+    if (!c->done && c->pid > 0) {
+      ::kill(c->pid, SIGKILL);
+      Reap(*c, true);
+    }
+    if (c->stderr_fd >= 0) ::close(c->stderr_fd);
+  }
+}
+
+ChildProcess& Supervisor::Start(const std::string& name, const std::vector<std::string>& argv,
+                                const std::string& stdout_path) {
+  int fds[2];
+  if (::pipe2(fds, O_CLOEXEC) != 0) throw RunError("cannot start " + name + ": pipe: " + std::strerror(errno));
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_adddup2(&fa, fds[1], STDERR_FILENO);
+  if (!stdout_path.empty())
+    posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, stdout_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawnattr_t attr;
+  posix_spawnattr_init(&attr);
+  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP | POSIX_SPAWN_SETSIGMASK | POSIX_SPAWN_SETSIGDEF);
+  posix_spawnattr_setpgroup(&attr, 0);
+  sigset_t none, def;
+  sigemptyset(&none);
+  posix_spawnattr_setsigmask(&attr, &none);
+  sigemptyset(&def);
+  sigaddset(&def, SIGINT);
+  sigaddset(&def, SIGTERM);
+  sigaddset(&def, SIGPIPE);
+  posix_spawnattr_setsigdefault(&attr, &def);
+  std::vector<char*> a;
+  for (const auto& s : argv) a.push_back(const_cast<char*>(s.c_str()));
+  a.push_back(nullptr);
+  pid_t pid = -1;
+  const int err = posix_spawn(&pid, a[0], &fa, &attr, a.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  posix_spawnattr_destroy(&attr);
+  ::close(fds[1]);
+  if (err != 0) {
+    ::close(fds[0]);
+    throw RunError("cannot start " + name + " (" + argv[0] + "): " + std::strerror(err));
+  }
+  ::fcntl(fds[0], F_SETFL, O_NONBLOCK);
+  auto c = std::make_unique<ChildProcess>();
+  c->name = name;
+  c->pid = pid;
+  c->stderr_fd = fds[0];
+  children_.push_back(std::move(c));
+  return *children_.back();
+}
+
+void Supervisor::Pump(int timeout_ms) {
+  std::vector<pollfd> p;
+  std::vector<ChildProcess*> who;
+  for (auto& c : children_)
+    if (c->stderr_fd >= 0) {
+      p.push_back({c->stderr_fd, POLLIN, 0});
+      who.push_back(c.get());
+    }
+  if (p.empty()) {
+    ::poll(nullptr, 0, timeout_ms);
+    return;
+  }
+  if (::poll(p.data(), p.size(), timeout_ms) <= 0) return;
+  char buf[4096];
+  for (size_t i = 0; i < p.size(); ++i) {
+    if (!(p[i].revents & (POLLIN | POLLHUP | POLLERR))) continue;
+    ChildProcess& c = *who[i];
+    while (true) {
+      const ssize_t n = ::read(c.stderr_fd, buf, sizeof(buf));
+      if (n < 0 && errno == EINTR) continue;
+      if (n < 0) break;  // EAGAIN: all read for now
+      if (n == 0) {      // the child (and whatever inherited its stderr) closed it
+        if (!c.partial.empty()) {
+          WriteAll(STDERR_FILENO, c.partial.data(), c.partial.size());
+          WriteAll(STDERR_FILENO, "\n", 1);
+          c.last_line = WithoutPrefix(c.partial, c.name);
+          c.partial.clear();
+        }
+        ::close(c.stderr_fd);
+        c.stderr_fd = -1;
+        break;
+      }
+      c.partial.append(buf, static_cast<size_t>(n));
+      size_t nl;
+      while ((nl = c.partial.find('\n')) != std::string::npos) {
+        const std::string line = c.partial.substr(0, nl);
+        WriteAll(STDERR_FILENO, c.partial.data(), nl + 1);
+        c.partial.erase(0, nl + 1);
+        if (line.find_first_not_of(" \t\r") != std::string::npos) c.last_line = WithoutPrefix(line, c.name);
+      }
+    }
+  }
+}
+
+bool Supervisor::Reap(ChildProcess& c, bool block) {
+  if (c.done) return true;
+  int st = 0;
+  pid_t r;
+  do {
+    r = ::waitpid(c.pid, &st, block ? 0 : WNOHANG);
+  } while (r < 0 && errno == EINTR);
+  if (r != c.pid) return false;
+  c.done = true;
+  if (WIFSIGNALED(st)) c.signal = WTERMSIG(st);
+  else c.exit_code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return true;
+}
+
+void Supervisor::Signal(ChildProcess& c, int sig) {
+  if (!c.done && c.pid > 0) ::kill(c.pid, sig);
+}
+
+void Supervisor::WaitAll(const std::vector<ChildProcess*>& children, double grace_sec, const std::atomic<bool>& stop,
+                         int (*stop_signal)()) {
+  bool forwarded = false, failed = false, termed = false;
+  Clock::time_point failed_at{};
+  while (true) {
+    Pump(20);
+    bool all = true;
+    for (ChildProcess* c : children) {
+      if (!Reap(*c, false)) all = false;
+      else if (!c->ok() && !failed) {
+        failed = true;
+        failed_at = Clock::now();
+      }
+    }
+    if (all) break;
+    if (stop.load() && !forwarded) {
+      const int sig = stop_signal ? stop_signal() : 0;
+      for (ChildProcess* c : children) Signal(*c, sig > 0 ? sig : SIGINT);
+      forwarded = true;
+      if (!failed) {
+        failed = true;
+        failed_at = Clock::now();
+      }
+    }
+    if (failed) {
+      const double since = std::chrono::duration<double>(Clock::now() - failed_at).count();
+      if (since > grace_sec && !termed) {
+        for (ChildProcess* c : children) Signal(*c, SIGTERM);
+        termed = true;
+      }
+      if (since > grace_sec + 5.0)
+        for (ChildProcess* c : children) Signal(*c, SIGKILL);
+    }
+  }
+  // What they wrote last (a grandchild may keep the pipe open: read what is there, do not wait for it).
+  for (int i = 0; i < 5; ++i) Pump(i == 0 ? 10 : 0);
+}
+
+}  // namespace mrvs

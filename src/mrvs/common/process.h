@@ -1,0 +1,63 @@
+#pragma once
+// Child processes started with an argument vector (posix_spawn: no shell, no quoting) and supervised
+// together: each child's stderr passes through a pipe, is forwarded line by line to this process's
+// stderr, and its last line is kept, so that a failure can be reported as "who, how and why" in one line.
+#include <sys/types.h>
+
+#include <atomic>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace mrvs {
+
+struct ChildProcess {
+  std::string name;
+  pid_t pid = -1;
+  bool done = false;
+  int exit_code = -1;  // when it exited
+  int signal = 0;      // when a signal ended it
+  std::string last_line;  // its last non-empty line on stderr, without the "name: error: " prefix
+
+  bool ok() const { return done && signal == 0 && exit_code == 0; }
+  /// "exit 1" / "killed by SIGKILL" / "running".
+  std::string HowEnded() const;
+  /// The shell's convention: the exit code, or 128 + the signal.
+  int status() const { return signal ? 128 + signal : exit_code; }
+
+  int stderr_fd = -1;
+  std::string partial;  // stderr read so far after its last newline
+};
+
+class Supervisor {
+ public:
+  Supervisor() = default;
+  ~Supervisor();  // kills what still runs
+  Supervisor(const Supervisor&) = delete;
+  Supervisor& operator=(const Supervisor&) = delete;
+
+  /// Starts argv[0] (an absolute path) with `argv`, in a process group of its own (a terminal's Ctrl-C
+  /// reaches only this process, which forwards it). stdout goes to `stdout_path` (truncated) if given,
+  /// else to this process's stdout; stderr is piped through this process. RunError if it cannot start.
+  ChildProcess& Start(const std::string& name, const std::vector<std::string>& argv,
+                      const std::string& stdout_path = "");
+
+  /// Waits for `children` (all started here). When one fails, or `stop` is set (the signal that
+  /// `stop_signal()` names is then forwarded; SIGINT if it names none), the others get `grace_sec` to notice and finish on their own
+  /// (they finalise their files), then SIGTERM, then 5 s later SIGKILL.
+  void WaitAll(const std::vector<ChildProcess*>& children, double grace_sec, const std::atomic<bool>& stop,
+               int (*stop_signal)());
+  /// Sends `sig` to a child that still runs.
+  void Signal(ChildProcess& c, int sig);
+
+ private:
+  void Pump(int timeout_ms);
+  bool Reap(ChildProcess& c, bool block);
+
+  std::vector<std::unique_ptr<ChildProcess>> children_;
+};
+
+/// "SIGKILL", "SIGTERM", ... ("signal N" for others).
+std::string SignalName(int sig);
+
+}  // namespace mrvs
