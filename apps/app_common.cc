@@ -5,11 +5,18 @@
 #include <system_error>
 
 #include "mrvs/common/error.h"
+#include "mrvs/common/yaml_reader.h"
 #include "mrvs/scenario/loader.h"
 
 namespace mrvs::apps {
 
-scenario::Scenario LoadScenario(const cli::Args& args) { return scenario::LoadScenario(args.config, args.sets); }
+scenario::Scenario LoadScenario(const cli::Args& args) {
+  if (args.out) {  // the same rule as output.dir, so that --check refuses what the run could not create
+    const std::string rule = scenario::OutputDirRule(*args.out);
+    if (!rule.empty()) throw UserError("--out " + ShortText(*args.out) + " " + rule);
+  }
+  return scenario::LoadScenario(args.config, args.sets);
+}
 
 std::string OutputDir(const cli::Args& args, const scenario::Scenario& s) {
   const std::string dir = args.out ? *args.out : s.output.dir;

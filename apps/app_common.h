@@ -8,7 +8,8 @@
 
 namespace mrvs::apps {
 
-/// Loads and validates the scenario of the command line (UserError on any problem).
+/// Loads and validates the scenario of the command line, and --out by the rule of output.dir (UserError
+/// on any problem).
 scenario::Scenario LoadScenario(const cli::Args& args);
 
 /// The output folder: --out, else the scenario's output.dir. Created (with parents); RunError if it cannot be.

@@ -59,13 +59,16 @@ int Run(const mrvs::cli::Args& args) {
     r = node.Run(source);
   } catch (const RunError& e) {
     r.error = e.what();
-    io::WriteJson(out + "/summary.json", io::Json::Object()
-                                             .Set("scenario", s.name)
-                                             .Set("scenario_hash", s.resolved_hash)
-                                             .Set("run_id", run_id)
-                                             .Set("complete", false)
-                                             .Set("error", r.error)
-                                             .Set("frames_done", 0));
+    try {  // a summary if it can still be written; the cause above is what gets reported
+      io::WriteJson(out + "/summary.json", io::Json::Object()
+                                               .Set("scenario", s.name)
+                                               .Set("scenario_hash", s.resolved_hash)
+                                               .Set("run_id", run_id)
+                                               .Set("complete", false)
+                                               .Set("error", r.error)
+                                               .Set("frames_done", 0));
+    } catch (const RunError&) {
+    }
   }
   source.Stop(!r.complete, r.error, r.frames_done * s.timing.output_period_sec, /*wait_sec=*/3.0);
   if (external && !source.camera_report().empty()) {
@@ -78,7 +81,11 @@ int Run(const mrvs::cli::Args& args) {
       cam.Set("error", std::string("unreadable camera report: ") + e.what());
     }
     cam.Set("camera_id", source.camera_id());
-    io::WriteJson(out + "/camera_summary.json", cam);
+    try {
+      io::WriteJson(out + "/camera_summary.json", cam);
+    } catch (const RunError&) {
+      if (r.complete) throw;  // otherwise the run's own failure is the one to report
+    }
   }
   if (!r.complete && r.frames_total == 0) throw RunError(r.error);  // before the first frame
   if (!r.complete) throw RunError(r.error + " (frames " + std::to_string(r.frames_done) + " of " +

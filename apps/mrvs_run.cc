@@ -7,6 +7,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -77,6 +78,7 @@ int Run(const mrvs::cli::Args& args) {
     if (fd < 0) throw UserError("--lcm-log " + lcm_log + ": cannot be written: " + std::strerror(errno));
     ::close(fd);
   }
+  messaging::CheckMulticastRoute(url);  // one line here, rather than one from each process
   const auto& stop = pipeline::InstallStopSignals();
   const std::string bin = SelfDir();
   const std::string run_id = messaging::NewRunId();  // its own channels on the bus (messaging/channels.h)
@@ -136,8 +138,10 @@ int Run(const mrvs::cli::Args& args) {
   } catch (const RunError&) {
   }
   bool ok = !stop.load();
-  std::string failure;  // "mrvs_controller: killed by SIGKILL (...); ..."
-  for (ChildProcess* c : run) {
+  std::string failure;  // "mrvs_controller killed by SIGKILL; mrvs_camera exit 1: ...", the first to end first
+  std::vector<ChildProcess*> by_end = run;
+  std::sort(by_end.begin(), by_end.end(), [](auto* a, auto* b) { return a->end_order < b->end_order; });
+  for (ChildProcess* c : by_end) {
     ok = ok && c->ok();
     if (c->ok()) continue;
     if (!failure.empty()) failure += "; ";
@@ -200,7 +204,12 @@ int Run(const mrvs::cli::Args& args) {
                         "errors_steady.png", "camera_summary.json"})
     if (fs::exists(fs::path(out) / f) || std::string(f) == "summary.json") files.Push(f);
   summary.Set("files", files);
-  io::WriteJson(summary_path, summary);
+  try {
+    io::WriteJson(summary_path, summary);
+  } catch (const RunError& e) {
+    failure += std::string(failure.empty() ? "" : "; ") + e.what();
+    ok = false;
+  }
 
   // One screen.
   std::printf("mrvs_run: %s (%s), %s\n", s.name.c_str(), control::ControllerTypeName(s.controller.type),
@@ -253,7 +262,7 @@ int Run(const mrvs::cli::Args& args) {
   if (logger) std::printf("  LCM log: %s\n", lcm_log.c_str());
   std::fflush(stdout);
   if (stop.load()) throw RunError(std::string(pipeline::StopReason()) + "; files so far are in " + out);
-  if (!ok) throw RunError(failure);
+  if (!ok) throw RunError(failure.empty() ? std::string("the run failed") : failure);
   return 0;
 }
 

@@ -10,3 +10,12 @@ if(MRVS_SANITIZE)
                                                  -fno-sanitize-recover=undefined)
   target_link_options(mrvs_warnings INTERFACE -fsanitize=address,undefined)
 endif()
+if(MRVS_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "MRVS_FUZZ needs clang (libFuzzer): use the fuzz preset")
+  endif()
+  # Coverage for libFuzzer in every project library; the targets link the fuzzer itself.
+  target_compile_options(mrvs_warnings INTERFACE -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                                                 -fno-sanitize-recover=undefined)
+  target_link_options(mrvs_warnings INTERFACE -fsanitize=address,undefined)
+endif()

@@ -14,4 +14,4 @@ if ip route get 239.255.76.67 2>/dev/null | grep -q " dev lo "; then
 fi
 # LCM's UDP multicast would leave through this machine's network interface: keep it on a private
 # loopback instead, inside a network namespace of our own (nothing leaves this machine).
-exec tests/e2e/netns.sh build/release/bin/mrvs_run --config "$config" "$@"
+exec scripts/netns.sh build/release/bin/mrvs_run --config "$config" "$@"

@@ -1,10 +1,26 @@
 #!/usr/bin/env bash
-# Set-up, configure, build (release preset, warnings as errors) and run every test.
-# Usage: scripts/test.sh [extra ctest arguments, e.g. -L unit or -R Loader]
+# Set-up, configure, build (release preset, warnings as errors) and run every test: ctest (unit, app,
+# e2e, and each fuzz target replaying its corpus and past crashes), then each fuzz target under libFuzzer
+# for a fixed number of inputs (scripts/fuzz.sh --runs). With --asan (what CI runs) the whole ctest runs
+# again on the asan preset (AddressSanitizer + UndefinedBehaviorSanitizer).
+# Usage: scripts/test.sh [--asan] [extra ctest arguments, e.g. -L unit or -R Loader; then no fuzzing]
 set -euo pipefail
 cd "$(dirname "$0")/.."
+asan=0
+if [ "${1:-}" = "--asan" ]; then
+  asan=1
+  shift
+fi
 bash scripts/setup.sh
+jobs=$(nproc 2>/dev/null || echo 2)
 cmake --preset release >/dev/null
 cmake --build --preset release
-jobs=$(nproc 2>/dev/null || echo 2)
 ctest --test-dir build/release --output-on-failure -j "$jobs" "$@"
+if [ $# -eq 0 ]; then
+  bash scripts/fuzz.sh --runs 3000
+fi
+if [ "$asan" -eq 1 ]; then
+  cmake --preset asan >/dev/null
+  cmake --build --preset asan
+  ctest --preset asan -j "$jobs" "$@"
+fi

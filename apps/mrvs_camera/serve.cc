@@ -4,6 +4,7 @@
 // external): it waits for them on the bus, serves one run at a time into DIR/<run id>/ and stays up for
 // the next (--once: exits after one run).
 #include <cstdio>
+#include <memory>
 
 #include "app_common.h"
 #include "mrvs/common/error.h"
@@ -38,10 +39,21 @@ int RunServe(const mrvs::cli::Args& args) {
   messaging::CheckRunId(run_id);
   const std::string out = apps::OutputDir(args, s);
   messaging::Bus bus(url);
-  pipeline::CameraServer server(s, s.output.video ? out + "/camera.mp4" : "");
+  std::unique_ptr<pipeline::CameraServer> server;
+  try {
+    server = std::make_unique<pipeline::CameraServer>(s, s.output.video ? out + "/camera.mp4" : "");
+  } catch (const RunError& e) {  // tell the controller at once rather than let it wait for READY
+    pipeline::ReportCameraFailure(bus, run_id, e.what());
+    throw;
+  }
   const pipeline::CameraServeResult r =
-      pipeline::ServeCamera(bus, server, s, run_id, &stop, /*startup_allowance_sec=*/10.0);
-  io::WriteJson(out + "/camera_summary.json", io::ParseJson(r.Json()));
+      pipeline::ServeCamera(bus, *server, s, run_id, &stop, /*startup_allowance_sec=*/10.0);
+  server.reset();
+  try {
+    io::WriteJson(out + "/camera_summary.json", io::ParseJson(r.Json()));
+  } catch (const RunError&) {
+    if (r.ok) throw;  // otherwise the run's own failure is the one to report
+  }
   if (!r.ok) throw RunError(r.error);
   return 0;
 }

@@ -12,4 +12,4 @@ endforeach()
 add_test(NAME app.bad_inputs COMMAND ${CMAKE_COMMAND}
          -DBIN=${PROJECT_BINARY_DIR}/bin -DSRC=${PROJECT_SOURCE_DIR}
          -P ${CMAKE_CURRENT_SOURCE_DIR}/bad_inputs.cmake)
-set_tests_properties(app.bad_inputs PROPERTIES LABELS app)
+set_tests_properties(app.bad_inputs PROPERTIES LABELS app TIMEOUT 300)

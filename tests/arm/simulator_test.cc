@@ -189,5 +189,17 @@ TEST(ArmSimulator, FrictionRaisesTheIntegratorSubsteps) {
   EXPECT_EQ(IntegratorSubsteps(p, kH), 50);  // a larger request is kept
 }
 
+TEST(ArmSimulator, FrictionTooStiffToIntegrateIsRefused) {
+  ArmParams p;
+  p.coulomb_friction_nm = {1.0, 1.0};
+  p.coulomb_smoothing_rad_per_sec = 1e-9;  // a slope of 1e9 N m s: about 1e8 substeps per period
+  const std::string e = DesignError(p);
+  EXPECT_NE(e.find("arm.coulomb_friction_nm / arm.coulomb_smoothing_rad_per_sec make the friction so stiff"),
+            std::string::npos)
+      << e;
+  EXPECT_NE(e.find("more than the limit of 1000"), std::string::npos) << e;
+  EXPECT_THROW(ArmSimulator(p, kH), UserError);
+}
+
 }  // namespace
 }  // namespace mrvs::arm

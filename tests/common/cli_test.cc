@@ -46,6 +46,38 @@ TEST(Cli, BadUsageIsAUserError) {
   EXPECT_EQ(P(sub, {"--config", "c", "--check"})->subcommand, "");
 }
 
+std::string UsageError(const AppSpec& spec, std::vector<const char*> argv) {
+  try {
+    P(spec, std::move(argv));
+  } catch (const UserError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST(Cli, FlagsWithOneValueAreGivenOnceAndNotEmpty) {
+  EXPECT_EQ(UsageError(Spec(), {"--config", "a.yaml", "--config", "b.yaml"}), "--config is given more than once; see --help");
+  EXPECT_EQ(UsageError(Spec(), {"--config", "a.yaml", "--out", "o", "--out=p"}), "--out is given more than once; see --help");
+  EXPECT_EQ(UsageError(Spec(), {"--config", "c", "--lcm-url", "u1", "--lcm-url=u2"}),
+            "--lcm-url is given more than once; see --help");
+  EXPECT_EQ(UsageError(Spec(), {"--config="}), "--config needs a non-empty value; see --help");
+  EXPECT_EQ(UsageError(Spec(), {"--config", "c", "--out", ""}), "--out needs a non-empty value; see --help");
+  // The next argument is another option, not the value.
+  EXPECT_EQ(UsageError(Spec(), {"--config", "--check"}), "--config needs a value; see --help");
+  EXPECT_EQ(UsageError(Spec(), {"--config", "c", "--set", "--check"}), "--set needs a value; see --help");
+  // Switches and --set may repeat.
+  EXPECT_EQ(P(Spec(), {"--config", "c", "--check", "--check", "--realtime", "--realtime", "--set", "a=1", "--set",
+                       "a=2"})->sets.size(),
+            2u);
+}
+
+TEST(Cli, ErrorsAreOneLine) {
+  const char* argv[] = {"app", "--config", "c"};
+  testing::internal::CaptureStderr();
+  EXPECT_EQ(RunApp(Spec(), 3, argv, [](const Args&) -> int { throw UserError("name = a\nb\r\x1b[31m is bad"); }), 2);
+  EXPECT_EQ(testing::internal::GetCapturedStderr(), "app: error: name = a\\nb\\r\\x1b[31m is bad\n");
+}
+
 TEST(Cli, HelpAndVersionExitZero) {
   testing::internal::CaptureStdout();
   EXPECT_FALSE(P(Spec(), {"--help"}));

@@ -299,7 +299,10 @@ def rogue_peer(ctx):
     check("foreign messages" in stdout and "bad messages" in stdout, "the summary does not show the counts")
 
 
-ISOLATION_SETS = ["duration_sec=2.0", "output.plots=false"]
+# A re-request interval of 2 s (0.25 s by default): four runs at once are 8 processes and 8 encoders on
+# this machine's 2 cores, and a frame slowed down by them is not what "no re-request" is about; an answer
+# that another run took or that got lost would still show, as it does at any interval.
+ISOLATION_SETS = ["duration_sec=2.0", "output.plots=false", "pipeline.retry_interval_sec=2.0"]
 
 
 @case
@@ -519,6 +522,135 @@ def sigint(ctx):
     for v in ("camera.mp4", "world.mp4"):
         codec, n = video_frames(os.path.join(out, v))
         check(codec == "h264" and n >= s["frames_done"] - 1, f"{v}: {n} frames for {s['frames_done']} done")
+
+
+def assert_whole_rows(path):
+    """Every line of a CSV ends with its newline and has the header's number of cells."""
+    data = open(path, "rb").read()
+    check(data.endswith(b"\n"), f"{path} ends mid-row")
+    read_csv(path)
+
+
+def wait_for_frames(out, min_bytes=2000, timeout=60):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline and not (os.path.exists(os.path.join(out, "frames.csv")) and
+                                               os.path.getsize(os.path.join(out, "frames.csv")) > min_bytes):
+        time.sleep(0.05)
+
+
+def process_of(name, out):
+    return [pid for pid in pids_of(name) if f"--out {out}" in open(f"/proc/{pid}/cmdline").read().replace("\0", " ")]
+
+
+@case
+def controller_killed(ctx):
+    # SIGKILL of the controller: its logs keep only whole rows, world.mp4 plays up to its last fragment,
+    # the camera notices and finalises camera.mp4, and the launcher names who failed, how and why, and
+    # writes the summary the controller could not.
+    out = ctx.out("controller_killed")
+    cmd = ctx.run_cmd("config/default.yaml", out, sets=["duration_sec=600", "output.plots=false",
+                                                        "pipeline.peer_timeout_sec=2.0"])
+    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    wait_for_frames(out, min_bytes=20000)
+    ctl = process_of("mrvs_controller", out)
+    check(len(ctl) == 1, f"found {len(ctl)} controller processes")
+    os.kill(ctl[0], signal.SIGKILL)
+    stdout, stderr = p.communicate(timeout=60)
+    print(stdout)
+    print(stderr, file=sys.stderr)
+    check(p.returncode == 1, f"mrvs_run exit {p.returncode} after the controller was killed")
+    last = stderr.strip().splitlines()[-1]
+    check(last.startswith("mrvs_run: error: mrvs_controller killed by SIGKILL; mrvs_camera exit 1: the controller "
+                          "sent no capture request"), f"unclear last line (the first to fail comes first): {last}")
+    for f in ("errors.csv", "frames.csv", "timing.csv"):
+        assert_whole_rows(os.path.join(out, f))
+    s = summary(out)
+    _, frame_rows = read_csv(os.path.join(out, "frames.csv"))
+    check(not s["complete"] and "SIGKILL" in s["error"], f"summary: complete {s['complete']}, error {s['error']}")
+    check(s["frames_done"] == len(frame_rows), f"summary says {s['frames_done']} frames, frames.csv has {len(frame_rows)}")
+    check("frames.csv" in s["files"] and "world.mp4" in s["files"], f"files: {s['files']}")
+    _, n = video_frames(os.path.join(out, "world.mp4"))
+    print(f"world.mp4: {n} frames readable of {len(frame_rows)} logged")
+    # The CSVs are flushed every 25 frames, the video keeps every complete 1 s (25-frame) fragment: either
+    # may be ahead of the other, by less than a second.
+    check(abs(n - len(frame_rows)) <= 25 + 1, f"world.mp4 has {n} readable frames for {len(frame_rows)} logged")
+    _, n = video_frames(os.path.join(out, "camera.mp4"))
+    check(n == s["camera"]["frames_rendered"], f"camera.mp4 has {n} frames, the camera rendered {s['camera']['frames_rendered']}")
+
+
+@case
+def sigterm(ctx):
+    # SIGTERM to the launcher is named as itself, forwarded, and every file is finalised.
+    out = ctx.out("sigterm")
+    p = subprocess.Popen(ctx.run_cmd("config/default.yaml", out, sets=["duration_sec=600", "output.plots=false"]),
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    wait_for_frames(out)
+    p.send_signal(signal.SIGTERM)
+    stdout, stderr = p.communicate(timeout=30)
+    print(stdout)
+    print(stderr, file=sys.stderr)
+    check(p.returncode == 1, f"exit {p.returncode} after SIGTERM")
+    check(stderr.strip().splitlines()[-1].startswith("mrvs_run: error: interrupted (SIGTERM)"),
+          f"last line: {stderr.strip().splitlines()[-1]}")
+    s = summary(out)
+    check(not s["complete"] and "SIGTERM" in s["error"], f"summary error: {s['error']}")
+    for f in ("errors.csv", "frames.csv"):
+        assert_whole_rows(os.path.join(out, f))
+    for v in ("camera.mp4", "world.mp4"):
+        _, n = video_frames(os.path.join(out, v))
+        check(n >= s["frames_done"] - 1, f"{v}: {n} frames for {s['frames_done']} done")
+
+
+@case
+def full_disk(ctx):
+    # The output folder on a 2 MB file system that fills up during the run (a private mount namespace
+    # and tmpfs made by the test): the run stops with exit 1 and one line naming the full disk; what was
+    # written stays whole (CSV rows, playable videos). The files are copied out of the namespace to be read.
+    out = ctx.out("full_disk")
+    copy = ctx.out("full_disk_copy")
+    os.makedirs(out)
+    os.makedirs(copy)
+    run = " ".join(f"'{a}'" for a in ctx.run_cmd("config/default.yaml", out, sets=["output.plots=false"]))
+    script = (f"mount -t tmpfs -o size=2m tmpfs '{out}' && {{ {run} > '{copy}/stdout' 2> '{copy}/stderr'; "
+              f"echo $? > '{copy}/rc'; cp -a '{out}/.' '{copy}/'; }}")
+    r = subprocess.run(["unshare", "--mount", "sh", "-c", script], capture_output=True, text=True, timeout=300)
+    check(r.returncode == 0, f"test set-up failed: {r.stderr}")
+    rc = int(open(os.path.join(copy, "rc")).read())
+    stderr = open(os.path.join(copy, "stderr")).read()
+    print(open(os.path.join(copy, "stdout")).read())
+    print(stderr, file=sys.stderr)
+    check(rc == 1, f"exit {rc} on a full disk")
+    last = stderr.strip().splitlines()[-1]
+    check(last.startswith("mrvs_run: error: ") and "No space left on device" in last, f"last line: {last}")
+    for f in ("errors.csv", "frames.csv", "timing.csv"):
+        if os.path.exists(os.path.join(copy, f)):
+            assert_whole_rows(os.path.join(copy, f))
+    for v in ("camera.mp4", "world.mp4"):
+        if os.path.exists(os.path.join(copy, v)) and os.path.getsize(os.path.join(copy, v)) > 0:
+            video_frames(os.path.join(copy, v))  # readable (fragmented MP4), however far it got
+    for j in ("summary.json", "camera_summary.json"):
+        if os.path.exists(os.path.join(copy, j)):
+            json.load(open(os.path.join(copy, j)))  # whole, or not there at all
+
+
+@case
+def unwritable_folder(ctx):
+    # An output folder the user cannot write (the run as user nobody, the folder root's): one line that
+    # names the file and the cause, exit 1.
+    out = ctx.out("unwritable")
+    os.makedirs(out)
+    os.chmod(out, 0o755)
+    r = subprocess.run(["setpriv", "--reuid=65534", "--regid=65534", "--clear-groups"] +
+                       ctx.run_cmd("config/default.yaml", out, sets=["output.plots=false", "duration_sec=1.0"]),
+                       capture_output=True, text=True, timeout=120)
+    print(r.stdout)
+    print(r.stderr, file=sys.stderr)
+    check(r.returncode == 1, f"exit {r.returncode}")
+    last = r.stderr.strip().splitlines()[-1]
+    # The camera is the first to create a file (camera.mp4); it tells the controller, which stops at once.
+    check(last.startswith("mrvs_run: error: mrvs_camera exit 1: cannot create " + os.path.join(out, "camera.mp4") +
+                          ": Permission denied"), f"last line does not name the file and the cause: {last}")
+    check("the camera failed: cannot create" in last, f"the controller did not hear why: {last}")
 
 
 @case

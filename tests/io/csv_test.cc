@@ -1,23 +1,29 @@
 #include "mrvs/io/csv.h"
 
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <sstream>
+#include <thread>
 
 #include <gtest/gtest.h>
 
+#include "io_test_util.h"
 #include "mrvs/common/error.h"
 
 namespace mrvs::io {
 namespace {
 
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using testing::ErrorOf;
+using testing::FreshDir;
+using testing::Slurp;
 
 TEST(Csv, WritesShortestRoundTripNumbersAndReadsThemBack) {
   const std::string path = (std::filesystem::temp_directory_path() / "mrvs_csv_test.csv").string();
@@ -41,6 +47,194 @@ TEST(Csv, BadFilesAreRunErrors) {
   const std::string path = (std::filesystem::temp_directory_path() / "mrvs_csv_bad.csv").string();
   std::ofstream(path) << "a,b\n1,2\n3\n";
   EXPECT_THROW(ReadCsv(path), RunError);
+}
+
+TEST(Csv, HeaderIsInTheFileAsSoonAsItIsOpen) {
+  const std::string path = FreshDir() + "/x.csv";
+  CsvWriter w(path, {"t_sec", "e_x"});
+  EXPECT_EQ(Slurp(path), "t_sec,e_x\n");
+  w.Row({1, 2});
+  EXPECT_EQ(Slurp(path), "t_sec,e_x\n");  // rows wait for Flush(), whole
+  w.Flush();
+  EXPECT_EQ(Slurp(path), "t_sec,e_x\n1,2\n");
+}
+
+TEST(Csv, TextCellsAreQuotedAsRfc4180SaysAndReadBack) {
+  const std::string path = FreshDir() + "/x.csv";
+  const std::vector<std::string> cells = {"plain", "a,b", "say \"hi\"", "two\nlines", "cr\r", "", "\"", "3.5"};
+  {
+    CsvWriter w(path, {"c1", "c2", "c3", "c4", "c5", "c6", "c7", "c8"});
+    w.TextRow(cells);
+    w.Row({1, 2, 3, 4, 5, 6, 7, 8});
+    w.Close();
+  }
+  EXPECT_EQ(Slurp(path),
+            "c1,c2,c3,c4,c5,c6,c7,c8\n"
+            "plain,\"a,b\",\"say \"\"hi\"\"\",\"two\nlines\",\"cr\r\",,\"\"\"\",3.5\n"
+            "1,2,3,4,5,6,7,8\n");
+  const CsvText text = ReadCsvText(path);
+  ASSERT_EQ(text.rows.size(), 2u);
+  EXPECT_EQ(text.rows[0], cells);
+  const CsvTable t = ReadCsv(path);  // the line break inside quotes does not start a row
+  ASSERT_EQ(t.rows.size(), 2u);
+  EXPECT_TRUE(std::isnan(t.rows[0][1]));
+  EXPECT_EQ(t.rows[0][7], 3.5);
+  EXPECT_EQ(t.rows[1][7], 8.0);
+  EXPECT_EQ(CsvCell("no quotes needed"), "no quotes needed");
+}
+
+TEST(Csv, ReadsCrLfLinesAndRejectsAnOpenQuote) {
+  const std::string path = FreshDir() + "/x.csv";
+  std::ofstream(path) << "a,b\r\n1,\"x\r\ny\"\r\n";
+  const CsvText t = ReadCsvText(path);
+  EXPECT_EQ(t.columns, (std::vector<std::string>{"a", "b"}));
+  ASSERT_EQ(t.rows.size(), 1u);
+  EXPECT_EQ(t.rows[0][1], "x\r\ny");
+  std::ofstream(path) << "a,b\n1,\"open\n";
+  EXPECT_EQ(ErrorOf([&] { ReadCsv(path); }), path + ":2: unterminated quoted cell");
+}
+
+// A writer killed at any moment of its own work leaves the header and whole rows only, each with its
+// newline and every cell, in order. The child writes rows as fast as it can; it is stopped (SIGSTOP) at
+// a different time each round and then killed, so that the kill lands wherever its code was, but not
+// inside the kernel's copy of a write(2): the kernel ends a killed process's write(2) at a page boundary
+// of the file, which no writer can prevent (see csv.h), and which this test would otherwise hit by chance.
+TEST(Csv, RowsStayWholeWhenTheWriterIsKilled) {
+  const std::string dir = FreshDir();
+  for (int attempt = 0; attempt < 20; ++attempt) {
+    const std::string path = dir + "/killed" + std::to_string(attempt) + ".csv";
+    std::fflush(nullptr);
+    const pid_t pid = ::fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      try {
+        CsvWriter w(path, {"i", "a", "b", "c", "d"});
+        for (long i = 0;; ++i) {
+          const double x = static_cast<double>(i);
+          w.Row({x, 0.1 * x, 1.0 / (x + 1), -x, 1e-9 * x});
+          if (i % 97 == 96) w.Flush();  // an odd period: flushes end anywhere in the file's pages
+        }
+      } catch (...) {
+        _exit(1);  // never back into the test's code
+      }
+    }
+    auto size = [&] {
+      std::error_code ec;
+      const auto bytes = std::filesystem::file_size(path, ec);
+      return ec ? 0 : bytes;  // not created yet
+    };
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+    while (size() == 0 && std::chrono::steady_clock::now() < deadline) std::this_thread::yield();
+    std::this_thread::sleep_for(std::chrono::microseconds(1000 + 1237 * attempt));
+    ::kill(pid, SIGSTOP);
+    int status = 0;
+    ASSERT_EQ(::waitpid(pid, &status, WUNTRACED), pid);
+    ASSERT_TRUE(WIFSTOPPED(status));
+    ::kill(pid, SIGKILL);
+    ::waitpid(pid, &status, 0);
+    ASSERT_TRUE(WIFSIGNALED(status));
+
+    const std::string text = Slurp(path);
+    ASSERT_FALSE(text.empty());
+    ASSERT_EQ(text.back(), '\n') << "the file ends inside a row (" << text.size() << " bytes)";
+    std::istringstream in(text);
+    std::string line;
+    std::getline(in, line);
+    ASSERT_EQ(line, "i,a,b,c,d");
+    long expected = 0;
+    while (std::getline(in, line)) {
+      ASSERT_EQ(std::count(line.begin(), line.end(), ','), 4) << "row " << expected << ": " << line;
+      ASSERT_EQ(std::stod(line.substr(0, line.find(','))), static_cast<double>(expected)) << "rows are consecutive";
+      ++expected;
+    }
+    EXPECT_EQ(expected % 97, 0) << "a flush reaches the file whole";
+  }
+}
+
+TEST(Csv, FullDeviceIsNamedAtOpen) {
+  // /dev/full answers every write with ENOSPC; the header is written at open.
+  EXPECT_EQ(ErrorOf([] { CsvWriter w("/dev/full", {"a", "b"}); }), "cannot write /dev/full: No space left on device");
+}
+
+TEST(Csv, UncreatableFileIsNamedWithTheReason) {
+  // A folder that is a regular file: refused to root too.
+  const std::string file = FreshDir() + "/not_a_folder";
+  std::ofstream(file) << "x";
+  EXPECT_EQ(ErrorOf([&] { CsvWriter w(file + "/errors.csv", {"a"}); }),
+            "cannot create " + file + "/errors.csv: Not a directory");
+  EXPECT_EQ(ErrorOf([] { CsvWriter w("/nonexistent/dir/x.csv", {"a"}); }),
+            "cannot create /nonexistent/dir/x.csv: No such file or directory");
+  if (::geteuid() != 0) {  // permissions hold for other users only
+    const std::string dir = FreshDir("_ro");
+    std::filesystem::permissions(dir, std::filesystem::perms::owner_read | std::filesystem::perms::owner_exec);
+    EXPECT_EQ(ErrorOf([&] { CsvWriter w(dir + "/errors.csv", {"a"}); }),
+              "cannot create " + dir + "/errors.csv: Permission denied");
+  }
+  const auto ro = testing::InOwnMount(testing::Mount::kReadOnly, 64, [](const std::string& dir) {
+    return ErrorOf([&] { CsvWriter w(dir + "/errors.csv", {"a"}); }) + "|" + dir;
+  });
+  if (ro) {
+    const std::string dir = ro->substr(ro->find('|') + 1);
+    EXPECT_EQ(ro->substr(0, ro->find('|')), "cannot create " + dir + "/errors.csv: Read-only file system");
+  }
+}
+
+// A write that stops part-way (here: files may not grow past 10 000 bytes, which root cannot escape
+// either) is named, and the file is cut back to its last whole row.
+TEST(Csv, PartialWriteIsNamedAndCutBackToWholeRows) {
+  const std::string path = FreshDir() + "/errors.csv";
+  const std::string error = testing::WithFileSizeLimit(10'000, [&] {
+    CsvWriter w(path, {"i", "x"});
+    return ErrorOf([&] {
+      for (long i = 0; i < 100'000; ++i) w.Row({static_cast<double>(i), 0.1 * static_cast<double>(i)});
+      w.Close();
+    });
+  });
+  EXPECT_EQ(error, "cannot write " + path + ": File too large");
+  const std::string text = Slurp(path);
+  ASSERT_GT(text.size(), 9'900u);  // the rows that fitted are kept
+  ASSERT_LE(text.size(), 10'000u);
+  EXPECT_EQ(text.back(), '\n');
+  EXPECT_EQ(ReadCsv(path).rows.size(), static_cast<size_t>(std::count(text.begin(), text.end(), '\n') - 1));
+}
+
+// A disk that fills up while rows are written: the error names the file and the reason, the file keeps
+// its header and ends with a whole row, and the writer stays failed.
+TEST(Csv, FullDiskIsNamedAndLeavesWholeRows) {
+  const auto result = testing::InOwnMount(testing::Mount::kSmall, 256, [](const std::string& dir) {
+    const std::string path = dir + "/errors.csv";
+    std::string first, again;
+    {
+      CsvWriter w(path, {"i", "x"});
+      first = ErrorOf([&] {
+        for (long i = 0; i < 10'000'000; ++i) w.Row({static_cast<double>(i), 0.1 * static_cast<double>(i)});
+      });
+      again = ErrorOf([&] { w.Flush(); });
+      w.Close();  // an error already thrown is not thrown again
+    }
+    const std::string text = Slurp(path);
+    size_t rows = 0, bad = 0;
+    std::istringstream in(text);
+    std::string line;
+    std::getline(in, line);
+    for (; std::getline(in, line); ++rows)
+      if (std::count(line.begin(), line.end(), ',') != 1) ++bad;
+    return first + "\n" + again + "\n" + path + "\n" + (text.back() == '\n' ? "ends whole" : "ends cut") + "\n" +
+           std::to_string(rows) + " rows, " + std::to_string(bad) + " bad";
+  });
+  if (!result) GTEST_SKIP() << "needs a mount namespace (root)";
+  std::istringstream in(*result);
+  std::string first, again, path, end, rows;
+  std::getline(in, first);
+  std::getline(in, again);
+  std::getline(in, path);
+  std::getline(in, end);
+  std::getline(in, rows);
+  EXPECT_EQ(first, "cannot write " + path + ": No space left on device");
+  EXPECT_EQ(again, first);
+  EXPECT_EQ(end, "ends whole");
+  EXPECT_NE(rows.find(" rows, 0 bad"), std::string::npos) << rows;
+  EXPECT_GT(std::stol(rows), 1000) << "the disk held rows before it filled up";
 }
 
 }  // namespace

@@ -1,12 +1,19 @@
 #include "mrvs/scenario/loader.h"
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
+
+#include <unistd.h>
+
+#include <algorithm>
 
 #include <gtest/gtest.h>
 
 #include "mrvs/common/error.h"
 #include "mrvs/common/format.h"
+#include "mrvs/common/yaml_reader.h"
 
 #include <cmath>
 
@@ -151,6 +158,199 @@ INSTANTIATE_TEST_SUITE_P(
                  "name = a b must use only letters, digits, '_', '-' and '.' (it names the output folder)"}),
     RuleName);
 
+// "[1, 2, ..., n]" as --set text.
+std::string Sequence(int n, int first = 1) {
+  std::string s = "[";
+  for (int i = 0; i < n; ++i) s += (i ? ", " : "") + std::to_string(first + i);
+  return s + "]";
+}
+
+// n harmonic terms of 1 mm each, as --set text.
+std::string Terms(int n) {
+  std::string s = "[";
+  for (int i = 0; i < n; ++i) s += std::string(i ? ", " : "") + "{k: " + std::to_string(i + 1) + ", amplitude_m: [0.001, 0]}";
+  return s + "]";
+}
+
+// The list as a message shows it: whole entries up to 60 characters, then "...".
+std::string Shown(const std::string& list) {
+  const YAML::Node node = YAML::Load(list);
+  return NodeText(node);
+}
+
+// Limits on every value whose consequence (memory, time, an int count, a file name) would be unbounded.
+INSTANTIATE_TEST_SUITE_P(
+    Limits, Rules,
+    testing::Values(
+        // The run's length, and the frame and arm-step counts (ints in the pipeline) far below INT32_MAX.
+        RuleCase{{"duration_sec=1e9"}, "duration_sec = 1e9 must be at most 3600"},
+        RuleCase{{"duration_sec=3600", "timing.arm_period_sec=0.0001"},
+                 "duration_sec = 3600 gives duration_sec / timing.arm_period_sec = 36000000 arm steps, more than the "
+                 "limit of 10000000"},
+        RuleCase{{"duration_sec=1", "timing.output_period_sec=1e-10", "timing.input_period_sec=1e-10",
+                  "timing.arm_period_sec=1e-10", "controller.type=single_rate"},
+                 "duration_sec = 1 gives duration_sec / timing.arm_period_sec = 10000000000 arm steps, more than the "
+                 "limit of 10000000"},
+        RuleCase{{"timing.arm_period_sec=1e-9"},
+                 "timing.arm_period_sec = 1e-9 gives output_period_sec / arm_period_sec = 40000000 arm steps per frame, "
+                 "more than the limit of 10000000"},
+        RuleCase{{"timing.input_period_sec=0.0004", "timing.arm_period_sec=0.0004"},
+                 "timing.input_period_sec = 0.0004 gives N = output_period_sec / input_period_sec = 100, more than the "
+                 "limit of 50"},
+        RuleCase{{"timing.input_period_sec=1e-300"},
+                 "timing.input_period_sec = 1e-300 gives N = output_period_sec / input_period_sec = 4e+298, more than "
+                 "the limit of 50"},
+        RuleCase{{"timing.mu=" + Sequence(1000)},
+                 "timing.mu = " + Shown(Sequence(1000)) +
+                     " must list 3 fractions of the output period (or be empty for uniform)"},
+        // The base period, and the Nyquist order that bounds the default Fig. 10 orders.
+        RuleCase{{"controller.base_period_sec=1e12"}, "controller.base_period_sec = 1e12 must be at most 60"},
+        RuleCase{{"controller.base_period_sec=60", "timing.output_period_sec=0.02"},
+                 "controller.base_period_sec = 60 gives the Nyquist order base_period_sec / (2 "
+                 "timing.output_period_sec) = 1500, more than the limit of 1000"},
+        RuleCase{{"controller.base_period_sec=~", "timing.output_period_sec=0.0004", "timing.input_period_sec=0.0002",
+                  "timing.arm_period_sec=0.0001"},
+                 "controller.base_period_sec = 1 gives the Nyquist order base_period_sec / (2 "
+                 "timing.output_period_sec) = 1250, more than the limit of 1000"},
+        // List lengths.
+        RuleCase{{"controller.harmonics=" + Sequence(51)},
+                 "controller.harmonics = " + Shown(Sequence(51)) + " must list at most 50 entries (it lists 51)"},
+        RuleCase{{"controller.observer_poles_rad_per_sec=" + Sequence(1001, -2000)},
+                 "controller.observer_poles_rad_per_sec = " + Shown(Sequence(1001, -2000)) +
+                     " must list at most 1000 entries (it lists 1001)"},
+        RuleCase{{"target.type=harmonics", "target.radius_m=~", "target.terms=" + Terms(101)},
+                 "target.terms = " + Shown(Terms(101)) + " must list at most 100 entries (it lists 101)"},
+        RuleCase{{"faults.drop_frames=" + Sequence(10001, 0)},
+                 "faults.drop_frames = " + Shown(Sequence(10001, 0)) + " must list at most 10000 entries (it lists 10001)"},
+        RuleCase{{"faults.drop_frames=[3, 250]"},
+                 "faults.drop_frames = [3, 250] must hold frame indices below the number of frames duration_sec / "
+                 "timing.output_period_sec = 250"},
+        RuleCase{{"analysis.error_ratio_orders=" + Sequence(1001)},
+                 "analysis.error_ratio_orders = " + Shown(Sequence(1001)) +
+                     " must list at most 1000 entries (it lists 1001)"},
+        // The length of one error-ratio run, and t_s.
+        RuleCase{{"analysis.settle_time_sec=1e9"}, "analysis.settle_time_sec = 1e9 must be at most 3600"},
+        RuleCase{{"controller.base_period_sec=60", "timing.input_period_sec=0.002", "analysis.error_ratio_orders=[1, 700]"},
+                 "analysis.error_ratio_orders = [1, 700] needs (analysis.settle_time_sec + k "
+                 "controller.base_period_sec) / timing.input_period_sec = 21001000 input periods of simulation for k "
+                 "= 700, more than the limit of 10000000"},
+        RuleCase{{"controller.base_period_sec=60", "timing.input_period_sec=0.002"},
+                 "analysis.error_ratio_orders = " + Shown(Sequence(749)) +
+                     " needs (analysis.settle_time_sec + k controller.base_period_sec) / timing.input_period_sec = "
+                     "22471000 input periods of simulation for k = 749, more than the limit of 10000000"},
+        RuleCase{{"analysis.frequency_points=100001"}, "analysis.frequency_points = 100001 must lie in [2, 100000]"},
+        // Names and folders.
+        RuleCase{{"name=" + std::string(101, 'a')},
+                 "name = " + std::string(60, 'a') +
+                     "... (101 characters) must be at most 100 characters long (it names the output folder)"},
+        RuleCase{{"name=" + std::string(100000, 'a')},
+                 "name = " + std::string(60, 'a') +
+                     "... (100000 characters) must be at most 100 characters long (it names the output folder)"},
+        RuleCase{{"output.dir=" + std::string(1025, 'd')},
+                 "output.dir = " + std::string(60, 'd') + "... (1025 characters) must be at most 1024 characters long"},
+        RuleCase{{"output.dir=out/" + std::string(256, 'd')},
+                 "output.dir = out/" + std::string(56, 'd') +
+                     "... (260 characters) must not hold a folder name longer than 255 characters"},
+        // Images.
+        RuleCase{{"camera.width_px=4097"}, "camera.width_px = 4097 must lie in [16, 4096]"},
+        RuleCase{{"camera.height_px=100000"}, "camera.height_px = 100000 must lie in [16, 4096]"},
+        RuleCase{{"camera.supersampling=9"}, "camera.supersampling = 9 must lie in [1, 8]"},
+        RuleCase{{"output.camera_video_width_px=4097"},
+                 "output.camera_video_width_px = 4097 must be 0 (the camera's width) or lie in [16, 4096]"}),
+    RuleName);
+
+TEST(Loader, LimitsLeaveRoomAboveTheShippedScenarios) {
+  // Each value at its limit loads.
+  EXPECT_EQ(ErrorWith({"duration_sec=3600"}), "");
+  EXPECT_EQ(ErrorWith({"duration_sec=1000", "timing.arm_period_sec=0.0001"}), "");  // 10^7 arm steps
+  EXPECT_EQ(ErrorWith({"timing.input_period_sec=0.0008", "timing.arm_period_sec=0.0008"}), "");  // N = 50
+  EXPECT_EQ(ErrorWith({"controller.base_period_sec=60"}), "");  // Nyquist order 750, default orders up to 749
+  EXPECT_EQ(ErrorWith({"controller.base_period_sec=40", "timing.output_period_sec=0.02"}), "");  // Nyquist order 1000
+  EXPECT_EQ(ErrorWith({"controller.base_period_sec=60", "controller.harmonics=" + Sequence(50)}), "");
+  EXPECT_EQ(ErrorWith({"name=" + std::string(100, 'a')}), "");
+  EXPECT_EQ(ErrorWith({"faults.drop_frames=[0, 249]"}), "");
+  EXPECT_EQ(ErrorWith({"analysis.settle_time_sec=3600"}), "");
+  EXPECT_EQ(ErrorWith({"output.dir=out/" + std::string(255, 'd')}), "");
+  EXPECT_EQ(ErrorWith({"target.type=harmonics", "target.radius_m=~", "target.center_m=[0.1, 0.4]",
+                       "target.terms=" + Terms(100)}),
+            "");
+}
+
+// Scenario files written by a test, removed at the end.
+class ScenarioFile : public testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() /
+           ("mrvs_loader_test_" + std::to_string(::getpid()) + "_" +
+            testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  std::string Write(const std::string& name, const std::string& text) {
+    const std::string path = (dir_ / name).string();
+    std::ofstream(path, std::ios::binary) << text;
+    return path;
+  }
+  static std::string Default() {
+    std::ifstream in(kDefault);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  }
+  std::filesystem::path dir_;
+};
+
+TEST_F(ScenarioFile, DuplicateKeysAreRefusedWithBothLines) {
+  // The default scenario with its plant section given twice, and a key repeated inside it.
+  std::string text = Default() + "plant:\n  kp: 1\n";
+  const int lines = static_cast<int>(std::count(text.begin(), text.end(), '\n'));
+  const std::string twice = Write("twice.yaml", text);
+  EXPECT_EQ(ErrorWith({}, twice), twice + ":" + std::to_string(lines - 1) +
+                                      ":1: duplicate key plant (first given at line 8, column 1)");
+  const std::string kp = Write("kp.yaml", "name: x\nplant:\n  kp: 900\n  kp: -5\n");
+  EXPECT_EQ(ErrorWith({}, kp), kp + ":4:3: duplicate key plant.kp (first given at line 3, column 3)");
+  // An override cannot hide the repeat: it changes the first entry, the file keeps both.
+  EXPECT_EQ(ErrorWith({"plant.kp=5"}, kp), kp + ":4:3: duplicate key plant.kp (first given at line 3, column 3)");
+}
+
+TEST_F(ScenarioFile, NonScalarKeyIsRefusedWithLineAndColumn) {
+  const std::string path = Write("key.yaml", "? [a, b]\n: 1\n");
+  EXPECT_EQ(ErrorWith({}, path), path + ":1:3: key [a, b] at the top level must be a scalar");
+}
+
+TEST_F(ScenarioFile, OverridePathThroughAValueIsRefused) {
+  EXPECT_EQ(ErrorWith({"plant.kp.x=1"}),
+            "config/default.yaml: --set plant.kp.x=1: plant.kp = 900.0 must be a map of keys to set plant.kp.x");
+  EXPECT_EQ(ErrorWith({"plant.kp.=900"}), "--set plant.kp.=900: the key path 'plant.kp.' ends with a dot");
+  const std::string list = Write("list.yaml", "- 1\n- 2\n");
+  EXPECT_EQ(ErrorWith({"a.b=1"}, list), list + ": --set a.b=1: the scenario must be a map of keys, not [1, 2]");
+  EXPECT_EQ(ErrorWith({}, list), list + ": the scenario must be a map of keys, not [1, 2]");
+}
+
+TEST_F(ScenarioFile, BigInputsAreRefusedQuickly) {
+  // Over the size limit: refused before it is parsed.
+  const std::string big = Write("big.yaml", Default() + "# " + std::string(1 << 20, 'x') + "\n");
+  const long long size = static_cast<long long>(std::filesystem::file_size(big));
+  EXPECT_EQ(ErrorWith({}, big), big + ": the scenario file has " + std::to_string(size) +
+                                    " bytes, more than the limit of 1048576 bytes (1 MiB)");
+  // Just under it: a 300,000-entry drop list, and 80,000 unknown keys. Parsing 1 MiB takes about
+  // 1 s in a release build; 30 s leaves room for sanitizers and a busy machine.
+  std::string drops = Default() + "faults:\n  drop_frames: [0";
+  while (drops.size() < (1 << 20) - 8) drops += ", 0";
+  const std::string drop_path = Write("drops.yaml", drops + "]\n");
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::string drop_error = ErrorWith({}, drop_path);
+  EXPECT_EQ(drop_error.rfind(drop_path + ": faults.drop_frames = [0, 0, 0, ", 0), 0u) << drop_error;
+  EXPECT_NE(drop_error.find(", ... must list at most 10000 entries (it lists "), std::string::npos) << drop_error;
+  std::string keys = Default();
+  for (int i = 0; keys.size() < (1 << 20) - 16; ++i) keys += "k" + std::to_string(i) + ": 1\n";
+  const std::string key_path = Write("keys.yaml", keys);
+  const std::string key_error = ErrorWith({}, key_path);
+  EXPECT_EQ(key_error.rfind(key_path + ": k0 is not a known key (known: ", 0), 0u) << key_error;
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 30.0);
+}
+
+
 TEST(Loader, TargetPathMustStayInReach) {
   // Reach with |sin q2| >= 0.05: |p| = sqrt(l1^2 + l2^2 +- 2 l1 l2 cos q2), cos q2 = sqrt(1 - 0.05^2).
   const double c = std::sqrt(1 - 0.05 * 0.05), l1 = 0.4, l2 = 0.3;
@@ -175,7 +375,7 @@ TEST(Loader, SyntaxErrorReportsFileLineColumn) {
   std::ofstream(path) << "name: x\nplant:\n  kp: [1, 2\n";
   const std::string e = ErrorWith({}, path.string());
   EXPECT_EQ(e.rfind(path.string() + ":4:1: YAML syntax error: ", 0), 0u) << e;
-  EXPECT_EQ(ErrorWith({}, "config/none.yaml"), "config/none.yaml: cannot open the scenario file");
+  EXPECT_EQ(ErrorWith({}, "config/none.yaml"), "config/none.yaml: cannot open the scenario file: No such file or directory");
 }
 
 TEST(Loader, HashIsFnv1a) {

@@ -20,6 +20,8 @@ constexpr double kMinDampingThreshold = 1e-3;  // floor of w_th, so that J^-1 st
 // RK4 is stable for h * rate < 2.78 on the negative real axis; at 0.5 its error on that mode is ~4e-4
 // per step relative, small against the friction's own modelling error.
 constexpr double kMaxFrictionRateTimesStep = 0.5;
+// As many substeps as arm.integrator_substeps may ask for (the loader's limit).
+constexpr int kMaxIntegratorSubsteps = 1000;
 
 }  // namespace
 
@@ -43,11 +45,15 @@ Eigen::Matrix2d JacobianInverse(const ArmParams& p, const Eigen::Vector2d& q, co
   return J.transpose() * (g_inv / (g(0, 0) * g(1, 1) - g(0, 1) * g(1, 0)));
 }
 
-int IntegratorSubsteps(const ArmParams& p, double h) {
+// RK4 substeps per arm period that the stiffest friction mode needs (a double: it can be huge).
+double NeededSubsteps(const ArmParams& p, double h) {
   const ArmModel truth = ArmModel::True(p);
   const double rate = truth.MaxFrictionSlope() / truth.MinInertia();  // fastest friction mode [1/s]
-  const int needed = static_cast<int>(std::ceil(rate * h / kMaxFrictionRateTimesStep - 1e-9));
-  return std::max(p.integrator_substeps, needed);
+  return std::ceil(rate * h / kMaxFrictionRateTimesStep - 1e-9);
+}
+
+int IntegratorSubsteps(const ArmParams& p, double h) {
+  return std::max(p.integrator_substeps, static_cast<int>(NeededSubsteps(p, h)));  // bounded by CheckArmDesign
 }
 
 void CheckArmDesign(const ArmParams& p, double h) {
@@ -55,6 +61,14 @@ void CheckArmDesign(const ArmParams& p, double h) {
     throw UserError("timing.arm_period_sec = " + FormatDouble(h) + " must be positive");
   if (p.integrator_substeps < 1)
     throw UserError("arm.integrator_substeps = " + std::to_string(p.integrator_substeps) + " must be at least 1");
+  // Stiff Coulomb friction (a large coulomb_friction_nm over a small coulomb_smoothing_rad_per_sec) needs
+  // ever more integrator substeps: beyond those of an explicit arm.integrator_substeps limit, the run would
+  // take practically forever.
+  const double needed = NeededSubsteps(p, h);
+  if (!(needed <= kMaxIntegratorSubsteps))
+    throw UserError("arm.coulomb_friction_nm / arm.coulomb_smoothing_rad_per_sec make the friction so stiff that the "
+                    "arm needs " + FormatDouble(needed) + " integrator substeps per period, more than the limit of " +
+                    std::to_string(kMaxIntegratorSubsteps) + " (raise arm.coulomb_smoothing_rad_per_sec)");
   const InnerLoopModel lin = LinearizedInnerLoop(p, h);
   const double radius = lin.A.eigenvalues().cwiseAbs().maxCoeff();
   if (!(radius < 1.0))

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <exception>
 #include <iostream>
+#include <set>
 #include <sstream>
 
 #include "mrvs/common/error.h"
@@ -15,6 +16,30 @@
 namespace mrvs::cli {
 
 const char* Version() { return MRVS_VERSION; }
+
+namespace {
+
+// A message on one line: control characters (a newline in a value or a file name) are written as
+// escapes, so that stderr gets exactly one line per error.
+std::string OneLine(const std::string& text) {
+  std::string out;
+  for (char c : text) {
+    const auto u = static_cast<unsigned char>(c);
+    if (c == '\n') out += "\\n";
+    else if (c == '\r') out += "\\r";
+    else if (c == '\t') out += "\\t";
+    else if (u < 0x20 || u == 0x7f) {
+      char buf[8];
+      std::snprintf(buf, sizeof(buf), "\\x%02x", u);
+      out += buf;
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
+}  // namespace
 
 std::string Args::Value(const std::string& flag, const std::string& fallback) const {
   auto it = values.find(flag);
@@ -79,9 +104,15 @@ std::optional<Args> Parse(const AppSpec& spec, int argc, const char* const* argv
     a.subcommand = rest[0];
     i = 1;
   }
+  // A value is the next argument, unless that is another option ("--config --check" lacks a file).
   auto need_value = [&](const std::string& flag) -> std::string {
-    if (i + 1 >= rest.size()) throw UserError(flag + " needs a value; see --help");
+    if (i + 1 >= rest.size() || rest[i + 1].rfind("--", 0) == 0) throw UserError(flag + " needs a value; see --help");
     return rest[++i];
+  };
+  // A flag with one value may be given once: a second one would silently win.
+  std::set<std::string> given;
+  auto once = [&](const std::string& flag) {
+    if (!given.insert(flag).second) throw UserError(flag + " is given more than once; see --help");
   };
   for (; i < rest.size(); ++i) {
     std::string s = rest[i];
@@ -96,10 +127,16 @@ std::optional<Args> Parse(const AppSpec& spec, int argc, const char* const* argv
       }
     }
     auto value = [&](const std::string& flag) { return has_inline ? inline_value : need_value(flag); };
+    auto path_value = [&](const std::string& flag) {
+      once(flag);
+      std::string v = value(flag);
+      if (v.empty()) throw UserError(flag + " needs a non-empty value; see --help");
+      return v;
+    };
     if (s == "--config") {
-      a.config = value(s);
+      a.config = path_value(s);
     } else if (s == "--out") {
-      a.out = value(s);
+      a.out = path_value(s);
     } else if (s == "--set") {
       a.sets.push_back(need_value(s));
     } else if (s.rfind("--set=", 0) == 0) {
@@ -116,6 +153,7 @@ std::optional<Args> Parse(const AppSpec& spec, int argc, const char* const* argv
         if (has_inline) throw UserError(s + " takes no value");
         a.switches[name] = true;
       } else {
+        once(s);
         a.values[name] = value(s);
       }
     } else {
@@ -133,13 +171,13 @@ int RunApp(const AppSpec& spec, int argc, const char* const* argv, const std::fu
     if (!args) return code;
     return main_fn(*args);
   } catch (const UserError& e) {
-    std::fprintf(stderr, "%s: error: %s\n", spec.name.c_str(), e.what());
+    std::fprintf(stderr, "%s: error: %s\n", spec.name.c_str(), OneLine(e.what()).c_str());
     return 2;
   } catch (const RunError& e) {
-    std::fprintf(stderr, "%s: error: %s\n", spec.name.c_str(), e.what());
+    std::fprintf(stderr, "%s: error: %s\n", spec.name.c_str(), OneLine(e.what()).c_str());
     return 1;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "%s: error: %s\n", spec.name.c_str(), e.what());
+    std::fprintf(stderr, "%s: error: %s\n", spec.name.c_str(), OneLine(e.what()).c_str());
     return 1;
   }
 }

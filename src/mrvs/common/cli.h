@@ -42,14 +42,17 @@ struct Args {
 /// Project version, from CMake.
 const char* Version();
 
-/// Parses argv. --help/--version print and return std::nullopt with *exit_code = 0; bad usage throws UserError.
+/// Parses argv. --help/--version print and return std::nullopt with *exit_code = 0; bad usage throws
+/// UserError: an unknown option, a missing value (the next argument is another option), an empty
+/// --config or --out, a flag with a value given twice.
 std::optional<Args> Parse(const AppSpec& spec, int argc, const char* const* argv, int* exit_code);
 
 /// Usage text of an app.
 std::string Usage(const AppSpec& spec);
 
 /// Runs main_fn(args) with the standard error handling: UserError -> exit 2, RunError and any other
-/// exception -> exit 1, each as one line "<app>: error: <what>" on stderr.
+/// exception -> exit 1, each as one line "<app>: error: <what>" on stderr (control characters in <what>
+/// are written as escapes such as \n).
 int RunApp(const AppSpec& spec, int argc, const char* const* argv, const std::function<int(const Args&)>& main_fn);
 
 /// Parses "x,y" into two finite doubles; UserError naming the flag otherwise.

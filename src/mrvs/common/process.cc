@@ -166,6 +166,7 @@ bool Supervisor::Reap(ChildProcess& c, bool block) {
   } while (r < 0 && errno == EINTR);
   if (r != c.pid) return false;
   c.done = true;
+  c.end_order = ++ended_;
   if (WIFSIGNALED(st)) c.signal = WTERMSIG(st);
   else c.exit_code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
   return true;

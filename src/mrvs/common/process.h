@@ -18,6 +18,7 @@ struct ChildProcess {
   int exit_code = -1;  // when it exited
   int signal = 0;      // when a signal ended it
   std::string last_line;  // its last non-empty line on stderr, without the "name: error: " prefix
+  int end_order = 0;      // 1 for the first child of its Supervisor to end, 2 for the next, ...
 
   bool ok() const { return done && signal == 0 && exit_code == 0; }
   /// "exit 1" / "killed by SIGKILL" / "running".
@@ -55,6 +56,7 @@ class Supervisor {
   bool Reap(ChildProcess& c, bool block);
 
   std::vector<std::unique_ptr<ChildProcess>> children_;
+  int ended_ = 0;
 };
 
 /// "SIGKILL", "SIGTERM", ... ("signal N" for others).

@@ -1,7 +1,16 @@
 #include "mrvs/common/yaml_reader.h"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cmath>
-#include <sstream>
+#include <cstring>
+#include <map>
+#include <optional>
+
+#include <yaml-cpp/depthguard.h>
 
 #include "mrvs/common/error.h"
 #include "mrvs/common/format.h"
@@ -85,19 +94,151 @@ bool Convert(const YAML::Node& n, std::array<double, 2>* out) {
   return true;
 }
 
+// Appends the flow text of `node` to *out, whole pieces only, while it stays within kFlowTextChars
+// characters; false once cut. The cut keeps messages short and bounds the work on nested aliases,
+// which are walked as often as they are referenced.
+constexpr size_t kFlowTextChars = 60;
+
+bool AppendText(const std::string& text, std::string* out) {
+  if (out->size() + text.size() > kFlowTextChars) return false;
+  *out += text;
+  return true;
+}
+
+bool AppendFlow(const YAML::Node& node, std::string* out) {
+  if (!node.IsDefined() || node.IsNull()) return AppendText("null", out);
+  if (node.IsScalar()) return AppendText(node.Scalar().empty() ? "''" : node.Scalar(), out);
+  const bool map = node.IsMap();
+  if (!AppendText(map ? "{" : "[", out)) return false;
+  bool first = true;
+  for (const auto& e : node) {
+    if (!first && !AppendText(", ", out)) return false;
+    first = false;
+    if (map) {
+      if (!AppendFlow(e.first, out) || !AppendText(": ", out) || !AppendFlow(e.second, out)) return false;
+    } else if (!AppendFlow(e, out)) {
+      return false;
+    }
+  }
+  return AppendText(map ? "}" : "]", out);
+}
+
+std::string MarkText(const YAML::Mark& mark) {
+  return std::to_string(mark.line + 1) + ":" + std::to_string(mark.column + 1);
+}
+
+// The first key of a tree that is not a scalar or repeats a key of its map; `what` names it by its
+// key path below `path`.
+struct KeyProblem {
+  YAML::Mark mark;   // the offending key
+  YAML::Mark first;  // a repeated key: its first occurrence (null mark otherwise)
+  std::string what;
+};
+
+class KeyChecker {
+ public:
+  std::optional<KeyProblem> Check(const YAML::Node& node, const std::string& path) {
+    if (!node.IsMap() && !node.IsSequence()) return std::nullopt;
+    // An alias is the anchored node itself: walk each node once, or nested aliases would multiply the work.
+    std::vector<YAML::Node>& same_place = seen_[{node.Mark().line, node.Mark().column}];
+    for (const YAML::Node& n : same_place)
+      if (n.is(node)) return std::nullopt;
+    same_place.push_back(node);
+    if (node.IsSequence()) {
+      size_t i = 0;
+      for (const auto& element : node)
+        if (auto p = Check(element, path + "[" + std::to_string(i++) + "]")) return p;
+      return std::nullopt;
+    }
+    std::map<std::string, YAML::Mark> keys;
+    for (const auto& kv : node) {
+      if (!kv.first.IsScalar())
+        return KeyProblem{kv.first.Mark(), YAML::Mark::null_mark(),
+                          "key " + ShortText(NodeText(kv.first)) + (path.empty() ? " at the top level" : " in " + path) +
+                              " must be a scalar"};
+      const std::string key_path = Join(path, kv.first.Scalar());
+      const auto [it, inserted] = keys.emplace(kv.first.Scalar(), kv.first.Mark());
+      if (!inserted) return KeyProblem{kv.first.Mark(), it->second, "duplicate key " + ShortText(key_path)};
+      if (auto p = Check(kv.second, key_path)) return p;
+    }
+    return std::nullopt;
+  }
+
+ private:
+  std::map<std::pair<int, int>, std::vector<YAML::Node>> seen_;
+};
+
+// "file: <reason>" for a path that is not a regular file.
+void CheckRegularFile(const std::string& path, const struct stat& st) {
+  if (S_ISREG(st.st_mode)) return;
+  const char* kind = S_ISDIR(st.st_mode)    ? "a directory"
+                     : S_ISFIFO(st.st_mode) ? "a FIFO"
+                     : S_ISCHR(st.st_mode)  ? "a character device"
+                     : S_ISBLK(st.st_mode)  ? "a block device"
+                     : S_ISSOCK(st.st_mode) ? "a socket"
+                                            : "not a plain file";
+  throw UserError(path + ": the scenario file must be a regular file, not " + kind);
+}
+
+[[noreturn]] void FailTooLarge(const std::string& path, const std::string& size) {
+  throw UserError(path + ": the scenario file has " + size + " bytes, more than the limit of " +
+                  std::to_string(kMaxYamlFileBytes) + " bytes (1 MiB)");
+}
+
+// Closes a file descriptor on every way out.
+struct FileDescriptor {
+  int fd;
+  ~FileDescriptor() {
+    if (fd >= 0) ::close(fd);
+  }
+};
+
+// The text of a scenario file: stat first (a directory, FIFO or device is refused without opening
+// it), then a non-blocking open and fstat (the path may have changed in between), then at most
+// kMaxYamlFileBytes + 1 bytes (a file can grow, and some report no size).
+std::string ReadYamlFile(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0)
+    throw UserError(path + ": cannot open the scenario file: " + std::strerror(errno));
+  CheckRegularFile(path, st);
+  if (st.st_size > kMaxYamlFileBytes) FailTooLarge(path, std::to_string(st.st_size));
+  const FileDescriptor file{::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC)};
+  if (file.fd < 0 || ::fstat(file.fd, &st) != 0)
+    throw UserError(path + ": cannot open the scenario file: " + std::strerror(errno));
+  CheckRegularFile(path, st);
+  std::string text;
+  char buf[65536];
+  while (static_cast<long long>(text.size()) <= kMaxYamlFileBytes) {
+    const ssize_t n = ::read(file.fd, buf, sizeof(buf));
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) throw UserError(path + ": cannot read the scenario file: " + std::strerror(errno));
+    if (n == 0) break;
+    text.append(buf, static_cast<size_t>(n));
+  }
+  if (static_cast<long long>(text.size()) > kMaxYamlFileBytes)
+    FailTooLarge(path, "more than " + std::to_string(kMaxYamlFileBytes));
+  return text;
+}
+
 }  // namespace
 
+std::string ShortText(const std::string& text) {
+  if (text.size() <= 80) return text;
+  return text.substr(0, 60) + "... (" + std::to_string(text.size()) + " characters)";
+}
+
 std::string NodeText(const YAML::Node& node) {
-  if (!node.IsDefined() || node.IsNull()) return "null";
-  if (node.IsScalar()) return node.Scalar();
-  YAML::Emitter e;
-  e << YAML::Flow << node;
-  return e.c_str();
+  if (node.IsDefined() && node.IsScalar()) return node.Scalar();
+  std::string text;
+  if (AppendFlow(node, &text)) return text;
+  // Cut: "[0, 1, 2, ..." whether the cut came before an entry or before its separator.
+  if (text.size() >= 2 && text.compare(text.size() - 2, 2, ", ") == 0) text.resize(text.size() - 2);
+  return text + (text.back() == '[' || text.back() == '{' ? "..." : ", ...");
 }
 
 std::string YamlSource::Text(const std::string& path) const {
   auto it = texts_.find(path);
-  return it == texts_.end() ? "?" : it->second;
+  return it == texts_.end() ? "?" : ShortText(it->second);
 }
 
 void YamlSource::Fail(const std::string& path, const std::string& rule) const {
@@ -107,58 +248,66 @@ void YamlSource::Fail(const std::string& path, const std::string& rule) const {
 void YamlSource::FailPlain(const std::string& message) const { throw UserError(file_ + ": " + message); }
 
 YAML::Node LoadYamlString(const std::string& text, const std::string& file) {
+  YAML::Node root;
   try {
-    return YAML::Load(text);
+    root = YAML::Load(text);
+  } catch (const YAML::DeepRecursion& e) {
+    throw UserError(file + ":" + MarkText(e.mark) + ": YAML syntax error: nested too deeply");
   } catch (const YAML::ParserException& e) {
-    throw UserError(file + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) +
-                    ": YAML syntax error: " + e.msg);
+    throw UserError(file + ":" + MarkText(e.mark) + ": YAML syntax error: " + e.msg);
   }
+  if (auto p = KeyChecker().Check(root, "")) {
+    throw UserError(file + ":" + MarkText(p->mark) + ": " + p->what +
+                    (p->first.is_null() ? "" : " (first given at line " + std::to_string(p->first.line + 1) +
+                                                   ", column " + std::to_string(p->first.column + 1) + ")"));
+  }
+  return root;
 }
 
-YAML::Node LoadYamlFile(const std::string& path) {
-  try {
-    return YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw UserError(path + ": cannot open the scenario file");
-  } catch (const YAML::ParserException& e) {
-    throw UserError(path + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) +
-                    ": YAML syntax error: " + e.msg);
-  }
-}
+YAML::Node LoadYamlFile(const std::string& path) { return LoadYamlString(ReadYamlFile(path), path); }
 
-void ApplyOverride(YAML::Node& root, const std::string& assignment) {
+void ApplyOverride(YAML::Node& root, const std::string& assignment, const std::string& file) {
+  const std::string where = "--set " + ShortText(assignment) + ": ";
   const auto eq = assignment.find('=');
-  if (eq == std::string::npos || eq == 0) {
-    throw UserError("--set " + assignment + ": expected key.path=value");
-  }
+  if (eq == std::string::npos || eq == 0) throw UserError(where + "expected key.path=value");
   const std::string path = assignment.substr(0, eq);
   const std::string text = assignment.substr(eq + 1);
+  if (path.front() == '.') throw UserError(where + "the key path '" + ShortText(path) + "' starts with a dot");
+  if (path.back() == '.') throw UserError(where + "the key path '" + ShortText(path) + "' ends with a dot");
   std::vector<std::string> keys;
-  std::stringstream ss(path);
-  for (std::string k; std::getline(ss, k, '.');) {
-    if (k.empty()) throw UserError("--set " + assignment + ": empty key in '" + path + "'");
-    keys.push_back(k);
+  for (size_t begin = 0;;) {
+    const size_t dot = path.find('.', begin);
+    keys.push_back(path.substr(begin, dot == std::string::npos ? std::string::npos : dot - begin));
+    if (keys.back().empty()) throw UserError(where + "empty key in '" + ShortText(path) + "'");
+    if (dot == std::string::npos) break;
+    begin = dot + 1;
   }
   YAML::Node value;
   try {
     value = YAML::Load(text);
   } catch (const YAML::ParserException& e) {
-    throw UserError("--set " + assignment + ": YAML syntax error in the value: " + e.msg);
+    throw UserError(where + "YAML syntax error in the value: " + e.msg);
   }
+  if (auto p = KeyChecker().Check(value, path)) throw UserError(where + p->what + " in the value");
   if (!root.IsDefined() || root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
-  // yaml-cpp nodes are handles: walk down by reassigning a handle, creating maps on the way.
+  if (!root.IsMap())
+    throw UserError(file + ": " + where + "the scenario must be a map of keys, not " + ShortText(NodeText(root)));
+  // yaml-cpp nodes are handles: walk down by reassigning a handle, creating maps on the way. Every
+  // node reached is a map: the root is, and each step checks the next one.
   YAML::Node cur = root;
+  std::string walked;
   for (size_t i = 0; i + 1 < keys.size(); ++i) {
-    if (!cur.IsMap()) throw UserError("--set " + assignment + ": '" + keys[i - 1] + "' is not a section");
+    walked = Join(walked, keys[i]);
     YAML::Node next = cur[keys[i]];
     if (!next.IsDefined() || next.IsNull()) {
       cur[keys[i]] = YAML::Node(YAML::NodeType::Map);
       next = cur[keys[i]];
     }
-    if (!next.IsMap()) throw UserError("--set " + assignment + ": '" + keys[i] + "' is not a section");
+    if (!next.IsMap())
+      throw UserError(file + ": " + where + ShortText(walked) + " = " + ShortText(NodeText(next)) +
+                      " must be a map of keys to set " + ShortText(path));
     cur.reset(next);
   }
-  if (!cur.IsMap()) throw UserError("--set " + assignment + ": the parent of '" + keys.back() + "' is not a section");
   cur[keys.back()] = value;
 }
 
@@ -169,7 +318,16 @@ YamlMap::YamlMap(const YAML::Node& node, YamlSource* source, std::string path)
       source_->FailPlain((path_.empty() ? std::string("the scenario") : path_) + " must be a map of keys, not " +
                          NodeText(node_));
     }
-    for (const auto& kv : node_) entries_.emplace_back(kv.first.as<std::string>(), kv.second);
+    // LoadYamlString refuses these with their line and column; a tree built another way gets them here.
+    std::set<std::string> keys;
+    for (const auto& kv : node_) {
+      if (!kv.first.IsScalar())
+        source_->FailPlain("key " + ShortText(NodeText(kv.first)) +
+                           (path_.empty() ? " at the top level" : " in " + path_) + " must be a scalar");
+      if (!keys.insert(kv.first.Scalar()).second)
+        source_->FailPlain("duplicate key " + ShortText(PathOf(kv.first.Scalar())));
+      entries_.emplace_back(kv.first.Scalar(), kv.second);
+    }
   }
 }
 
@@ -236,7 +394,8 @@ void YamlMap::Finish() const {
     if (read_.count(e.first) || e.second.IsNull()) continue;  // null: not given (`--set key=~` removes a key)
     std::string known;
     for (const auto& k : read_) known += (known.empty() ? "" : ", ") + k;
-    source_->FailPlain(PathOf(e.first) + " is not a known key" + (known.empty() ? "" : " (known: " + known + ")"));
+    source_->FailPlain(ShortText(PathOf(e.first)) + " is not a known key" +
+                       (known.empty() ? "" : " (known: " + known + ")"));
   }
 }
 
@@ -252,6 +411,15 @@ void YamlMap::CheckNonNegative(const std::string& key, double value) const {
 
 void YamlMap::CheckRange(const std::string& key, double value, double lo, double hi) const {
   if (!(value >= lo && value <= hi)) Fail(key, "must lie in [" + FormatDouble(lo) + ", " + FormatDouble(hi) + "]");
+}
+
+void YamlMap::CheckAtMost(const std::string& key, double value, double hi) const {
+  if (!(value <= hi)) Fail(key, "must be at most " + FormatDouble(hi));
+}
+
+void YamlMap::CheckLength(const std::string& key, size_t entries, size_t max_entries) const {
+  if (entries > max_entries)
+    Fail(key, "must list at most " + std::to_string(max_entries) + " entries (it lists " + std::to_string(entries) + ")");
 }
 
 }  // namespace mrvs

@@ -21,7 +21,9 @@ class YamlSource {
   const std::string& file() const { return file_; }
   /// Remembers the value of a key path as written (scalars) or in flow style (lists).
   void Record(const std::string& path, std::string text) { texts_[path] = std::move(text); }
-  /// The value of an already-read key path as written; "?" when it was never read.
+  /// Records the text of a default value used by a rule across sections, unless the path was read.
+  void RecordDefault(const std::string& path, std::string text) { texts_.emplace(path, std::move(text)); }
+  /// The value of an already-read key path as written (shortened by ShortText); "?" when it was never read.
   std::string Text(const std::string& path) const;
   /// Throws UserError "<file>: <path> = <text> <rule>".
   [[noreturn]] void Fail(const std::string& path, const std::string& rule) const;
@@ -33,15 +35,31 @@ class YamlSource {
   std::map<std::string, std::string> texts_;
 };
 
-/// Loads a YAML file; a syntax error becomes "<file>:<line>:<column>: YAML syntax error: <what>".
+/// The largest YAML file LoadYamlFile reads: 1 MiB. Parsing takes time and memory in proportion to the
+/// size (about 1 s and 170 MB for 1 MiB), and no scenario comes near it.
+inline constexpr long long kMaxYamlFileBytes = 1LL << 20;
+
+/// Loads a YAML file. The path must name a regular file (checked with stat before it is opened, and
+/// opened without blocking, so a directory, FIFO or device is refused at once) of at most
+/// kMaxYamlFileBytes; each problem is "<file>: <reason>". A syntax error becomes
+/// "<file>:<line>:<column>: YAML syntax error: <what>"; keys are checked as LoadYamlString does.
 YAML::Node LoadYamlFile(const std::string& path);
-/// Parses YAML text (file is only used in messages).
+/// Parses YAML text (file is only used in messages). Every map of the tree must have scalar keys, each
+/// given once: yaml-cpp keeps both entries of a repeated key and a lookup finds the first, so a repeat
+/// would be ignored silently. Errors: "<file>:<line>:<column>: duplicate key a.b (first given at line L,
+/// column C)" and "<file>:<line>:<column>: key [x, y] in a must be a scalar".
 YAML::Node LoadYamlString(const std::string& text, const std::string& file);
 
 /// Applies "--set a.b.c=value" to a loaded tree: the value is parsed as YAML (so "0.5", "[1, 3]",
-/// "true" and "opencv" all work) and placed at the key path, creating maps as needed. The loader then
-/// validates it like any value in the file. Bad syntax is a UserError naming the override.
-void ApplyOverride(YAML::Node& root, const std::string& assignment);
+/// "true" and "opencv" all work), its keys are checked like the file's, and it is placed at the key
+/// path, creating maps as needed. The loader then validates it like any value in the file. A malformed
+/// path (empty, an empty segment, a leading or trailing dot), bad syntax, or a path through a value that
+/// is not a map is a UserError naming the override (and `file` when the tree is at fault).
+void ApplyOverride(YAML::Node& root, const std::string& assignment, const std::string& file);
+
+/// A value as written, for messages: texts longer than 80 characters keep their first 60 and say how
+/// long they were ("aaaa... (100000 characters)").
+std::string ShortText(const std::string& text);
 
 class YamlMap {
  public:
@@ -81,6 +99,9 @@ class YamlMap {
   void CheckPositive(const std::string& key, double value) const;
   void CheckNonNegative(const std::string& key, double value) const;
   void CheckRange(const std::string& key, double value, double lo, double hi) const;  // lo <= v <= hi
+  void CheckAtMost(const std::string& key, double value, double hi) const;               // v <= hi
+  /// A list read from `key` holds at most max_entries entries: "must list at most <max> entries (it lists <n>)".
+  void CheckLength(const std::string& key, size_t entries, size_t max_entries) const;
 
   YamlSource* source() const { return source_; }
   const std::string& path() const { return path_; }
@@ -97,7 +118,8 @@ class YamlMap {
   std::set<std::string> read_;
 };
 
-/// Text of a node as written: a scalar's own text, a sequence in flow style.
+/// Text of a node as written, for messages: a scalar's own text; a list or map in flow style on one
+/// line, cut after 60 characters with "..." ("[0, 1, 2, 3, ...").
 std::string NodeText(const YAML::Node& node);
 
 }  // namespace mrvs

@@ -1,28 +1,61 @@
 #include "mrvs/io/csv.h"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
-#include <sstream>
 
 #include "mrvs/common/error.h"
 #include "mrvs/common/format.h"
 
 namespace mrvs::io {
 
-CsvWriter::CsvWriter(const std::string& path, std::vector<std::string> columns)
-    : path_(path), columns_(std::move(columns)) {
-  file_ = std::fopen(path.c_str(), "w");
-  if (!file_) throw RunError("cannot write " + path + ": " + std::strerror(errno));
-  TextRow(columns_);
-  rows_ = 0;
+namespace {
+
+// Rows wait here until a flush; a full buffer is written out between rows, never inside one.
+constexpr size_t kBufferBytes = 64 * 1024;
+
+}  // namespace
+
+std::string CsvCell(const std::string& text) {
+  if (text.find_first_of(",\"\r\n") == std::string::npos) return text;
+  std::string out = "\"";
+  for (char c : text) {
+    if (c == '"') out += '"';
+    out += c;
+  }
+  out += '"';
+  return out;
 }
 
-CsvWriter::~CsvWriter() { Close(); }
+CsvWriter::CsvWriter(const std::string& path, std::vector<std::string> columns)
+    : path_(path), columns_(columns.size()) {
+  fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+  if (fd_ < 0) throw RunError("cannot create " + path + ": " + std::strerror(errno));
+  try {
+    TextRow(columns);
+    rows_ = 0;
+    Flush();  // a file that exists names its columns, whatever happens later
+  } catch (const RunError&) {
+    ::close(fd_);
+    throw;
+  }
+}
+
+CsvWriter::~CsvWriter() {
+  try {
+    Close();
+  } catch (const RunError& e) {
+    std::fprintf(stderr, "%s\n", e.what());  // rows were lost: say so even without a Close() call
+  }
+}
 
 void CsvWriter::Row(const std::vector<double>& values) {
-  MRVS_CHECK(values.size() == columns_.size(), "CSV row size differs from the header of " + path_);
+  MRVS_CHECK(values.size() == columns_, "CSV row size differs from the header of " + path_);
   std::string line;
   line.reserve(values.size() * 12);
   for (size_t i = 0; i < values.size(); ++i) {
@@ -30,31 +63,77 @@ void CsvWriter::Row(const std::vector<double>& values) {
     line += FormatDouble(values[i]);
   }
   line += '\n';
-  std::fwrite(line.data(), 1, line.size(), file_);
+  Append(line);
   ++rows_;
 }
 
 void CsvWriter::TextRow(const std::vector<std::string>& cells) {
-  MRVS_CHECK(cells.size() == columns_.size(), "CSV row size differs from the header of " + path_);
+  MRVS_CHECK(cells.size() == columns_, "CSV row size differs from the header of " + path_);
   std::string line;
   for (size_t i = 0; i < cells.size(); ++i) {
     if (i) line += ',';
-    line += cells[i];
+    line += CsvCell(cells[i]);
   }
   line += '\n';
-  std::fwrite(line.data(), 1, line.size(), file_);
+  Append(line);
   ++rows_;
 }
 
+void CsvWriter::Append(const std::string& line) {
+  if (!error_.empty()) throw RunError(error_);
+  MRVS_CHECK(fd_ >= 0, "CSV row after Close() of " + path_);
+  if (!buffer_.empty() && buffer_.size() + line.size() > kBufferBytes) Flush();
+  buffer_ += line;
+}
+
 void CsvWriter::Flush() {
-  if (file_) std::fflush(file_);
+  if (!error_.empty()) throw RunError(error_);
+  if (fd_ < 0) return;
+  size_t done = 0;
+  while (done < buffer_.size()) {
+    const ssize_t n = ::write(fd_, buffer_.data() + done, buffer_.size() - done);
+    if (n > 0) {
+      done += static_cast<size_t>(n);
+      continue;
+    }
+    if (n < 0 && errno == EINTR) continue;
+    const std::string reason = n < 0 ? std::strerror(errno) : "short write";
+    // A write that stopped part-way (the disk filled up) is cut back to its last whole row, so the file
+    // still ends with a complete line. Where the file cannot be cut (a device), nothing more can be done.
+    const size_t last_newline = done ? buffer_.rfind('\n', done - 1) : std::string::npos;
+    const size_t keep = last_newline == std::string::npos ? 0 : last_newline + 1;
+    if (keep < done && ::ftruncate(fd_, static_cast<off_t>(file_bytes_ + keep)) != 0) {
+      // Not a regular file: the reason above is what matters.
+    }
+    Fail(reason);
+  }
+  file_bytes_ += buffer_.size();
+  buffer_.clear();
 }
 
 void CsvWriter::Close() {
-  if (file_) {
-    std::fclose(file_);
-    file_ = nullptr;
+  if (fd_ < 0) return;
+  const bool reported = !error_.empty();
+  if (!reported) {
+    try {
+      Flush();
+    } catch (const RunError&) {
+      ::close(fd_);
+      fd_ = -1;
+      throw;
+    }
   }
+  const int rc = ::close(fd_);
+  const int close_errno = errno;
+  fd_ = -1;
+  // Linux releases the descriptor even when close() reports EINTR; the data went through write(2).
+  if (rc != 0 && close_errno != EINTR && !reported) Fail(std::strerror(close_errno));
+}
+
+void CsvWriter::Fail(const std::string& reason) {
+  error_ = "cannot write " + path_ + ": " + reason;
+  buffer_.clear();
+  throw RunError(error_);
 }
 
 size_t CsvTable::Index(const std::string& name) const {
@@ -71,27 +150,93 @@ std::vector<double> CsvTable::Column(const std::string& name) const {
   return v;
 }
 
+namespace {
+
+// Reads CSV records one at a time (RFC 4180: a quoted cell may hold commas, doubled quotes and line
+// breaks). Lines may end in LF or CRLF.
+class CsvReader {
+ public:
+  explicit CsvReader(const std::string& path) : path_(path), in_(path) {
+    if (!in_) throw RunError("cannot read " + path + ": " + std::strerror(errno));
+  }
+
+  // The next record's cells; false at the end of the file. `first_line` is its line number (1-based).
+  bool Next(std::vector<std::string>* cells, size_t* first_line) {
+    std::string line;
+    if (!std::getline(in_, line)) {
+      if (in_.bad()) throw RunError("cannot read " + path_ + ": " + std::strerror(errno));
+      return false;
+    }
+    *first_line = ++line_;
+    cells->clear();
+    std::string cell;
+    bool quoted = false, cell_start = true;
+    size_t i = 0;
+    while (true) {
+      if (i == line.size()) {
+        if (!quoted) break;
+        // A line break inside quotes belongs to the cell.
+        if (!std::getline(in_, line))
+          throw RunError(path_ + ":" + std::to_string(*first_line) + ": unterminated quoted cell");
+        ++line_;
+        cell += '\n';
+        i = 0;
+        continue;
+      }
+      const char c = line[i++];
+      if (quoted) {
+        if (c != '"') {
+          cell += c;
+        } else if (i < line.size() && line[i] == '"') {
+          cell += '"';
+          ++i;
+        } else {
+          quoted = false;
+        }
+      } else if (c == '"' && cell_start) {
+        quoted = true;
+        cell_start = false;
+      } else if (c == ',') {
+        cells->push_back(std::move(cell));
+        cell.clear();
+        cell_start = true;
+      } else if (c == '\r' && i == line.size()) {
+        // CRLF line end
+      } else {
+        cell += c;
+        cell_start = false;
+      }
+    }
+    cells->push_back(std::move(cell));
+    return true;
+  }
+
+ private:
+  std::string path_;
+  std::ifstream in_;
+  size_t line_ = 0;
+};
+
+// Reads the header into `columns` and calls `row` with each record's cells (checked against the header).
+template <typename RowFn>
+void ReadRecords(const std::string& path, std::vector<std::string>* columns, RowFn row) {
+  CsvReader reader(path);
+  size_t line = 0;
+  if (!reader.Next(columns, &line)) throw RunError(path + ": empty CSV file");
+  std::vector<std::string> cells;
+  while (reader.Next(&cells, &line)) {
+    if (cells.size() != columns->size())
+      throw RunError(path + ":" + std::to_string(line) + ": " + std::to_string(cells.size()) + " cells, header has " +
+                     std::to_string(columns->size()));
+    row(cells);
+  }
+}
+
+}  // namespace
+
 CsvTable ReadCsv(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw RunError("cannot read " + path);
   CsvTable t;
-  std::string line;
-  auto split = [](const std::string& s) {
-    std::vector<std::string> cells;
-    std::stringstream ss(s);
-    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
-    if (!s.empty() && s.back() == ',') cells.push_back("");
-    return cells;
-  };
-  if (!std::getline(in, line)) throw RunError(path + ": empty CSV file");
-  t.columns = split(line);
-  size_t n = 1;
-  while (std::getline(in, line)) {
-    ++n;
-    auto cells = split(line);
-    if (cells.size() != t.columns.size())
-      throw RunError(path + ":" + std::to_string(n) + ": " + std::to_string(cells.size()) + " cells, header has " +
-                     std::to_string(t.columns.size()));
+  ReadRecords(path, &t.columns, [&](const std::vector<std::string>& cells) {
     std::vector<double> row;
     row.reserve(cells.size());
     for (const auto& c : cells) {
@@ -100,7 +245,13 @@ CsvTable ReadCsv(const std::string& path) {
       row.push_back((end && *end == '\0' && !c.empty()) ? v : std::nan(""));
     }
     t.rows.push_back(std::move(row));
-  }
+  });
+  return t;
+}
+
+CsvText ReadCsvText(const std::string& path) {
+  CsvText t;
+  ReadRecords(path, &t.columns, [&](const std::vector<std::string>& cells) { t.rows.push_back(cells); });
   return t;
 }
 

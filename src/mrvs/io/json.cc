@@ -1,8 +1,14 @@
 #include "mrvs/io/json.h"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 
@@ -162,16 +168,46 @@ std::string Json::Dump(int indent) const {
 }
 
 void WriteJson(const std::string& path, const Json& json) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp);
-    if (!out) throw RunError("cannot write " + path);
-    out << json.Dump() << "\n";
-    if (!out) throw RunError("cannot write " + path);
+  const std::string text = json.Dump() + "\n";
+  // The rename would put a regular file in place of whatever `path` is (a folder fails, a device such as
+  // /dev/full would be replaced).
+  struct stat target;
+  if (::stat(path.c_str(), &target) == 0 && !S_ISREG(target.st_mode))
+    throw RunError("cannot write " + path + ": not a regular file");
+  // A temporary file beside the target, renamed over it once complete and on disk: a reader (or a crash)
+  // sees the old file or the new one, never a part. The process id and a counter keep two writers of the
+  // same path (processes or threads) apart.
+  static std::atomic<unsigned> counter{0};
+  const std::string tmp = path + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+  if (fd < 0) throw RunError("cannot create " + path + ": " + std::strerror(errno));
+  auto fail = [&](const std::string& reason) {
+    ::close(fd);
+    ::unlink(tmp.c_str());
+    throw RunError("cannot write " + path + ": " + reason);
+  };
+  size_t done = 0;
+  while (done < text.size()) {
+    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+    if (n > 0) {
+      done += static_cast<size_t>(n);
+    } else if (n < 0 && errno == EINTR) {
+      continue;
+    } else {
+      fail(n < 0 ? std::strerror(errno) : "short write");
+    }
   }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw RunError("cannot write " + path + ": " + ec.message());
+  if (::fsync(fd) != 0) fail(std::strerror(errno));
+  if (::close(fd) != 0 && errno != EINTR) {
+    const int e = errno;
+    ::unlink(tmp.c_str());
+    throw RunError("cannot write " + path + ": " + std::strerror(e));
+  }
+  if (::rename(tmp.c_str(), path.c_str()) != 0) {
+    const int e = errno;
+    ::unlink(tmp.c_str());
+    throw RunError("cannot write " + path + ": " + std::strerror(e));
+  }
 }
 
 namespace {
@@ -290,7 +326,7 @@ Json ParseJson(const std::string& text) { return Parser(text).Parse(); }
 
 Json ReadJson(const std::string& path) {
   std::ifstream in(path);
-  if (!in) throw RunError("cannot read " + path);
+  if (!in) throw RunError("cannot read " + path + ": " + std::strerror(errno));
   std::stringstream ss;
   ss << in.rdbuf();
   try {

@@ -62,7 +62,10 @@ class Json {
   std::vector<std::pair<std::string, Json>> object_;
 };
 
-/// Writes `json.Dump()` and a newline to `path` atomically (temporary file + rename). RunError on failure.
+/// Writes `json.Dump()` and a newline to `path` atomically: a temporary file in the same folder, written,
+/// fsync'ed and renamed over `path`, so that `path` is always the old complete file or the new one.
+/// RunError "cannot create PATH: REASON" or "cannot write PATH: REASON" (ENOSPC, EACCES, ...); the
+/// temporary file is removed on failure.
 void WriteJson(const std::string& path, const Json& json);
 /// Parses JSON text; RunError with the offset of the first problem.
 Json ParseJson(const std::string& text);

@@ -1,6 +1,13 @@
 #include "mrvs/messaging/bus.h"
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
 #include <cerrno>
+#include <cstdlib>
+#include <cstring>
 #include <utility>
 
 #include "mrvs/messaging/channels.h"
@@ -23,6 +30,7 @@ struct Bus::RawSub {
 };
 
 Bus::Bus(const std::string& url, int queue_capacity) : url_(url), queue_capacity_(queue_capacity) {
+  CheckMulticastRoute(url);
   lcm_ = lcm_create(url.empty() ? nullptr : url.c_str());
   if (!lcm_)
     throw RunError("cannot start LCM on " + url_text() +
@@ -89,6 +97,31 @@ bool Bus::HandleFor(int timeout_ms) {
   if (r < 0 && errno == EINTR) return false;  // a signal (SIGINT/SIGTERM): the caller polls its stop flag
   if (r < 0) throw RunError("LCM failed while waiting for messages (" + url_text() + ")");
   return r > 0;
+}
+
+void CheckMulticastRoute(const std::string& url) {
+  std::string u = url;
+  if (u.empty()) {
+    const char* env = std::getenv("LCM_DEFAULT_URL");
+    u = env && *env ? env : "udpm://239.255.76.67:7667";
+  }
+  if (u.rfind("udpm://", 0) != 0) return;
+  const std::string rest = u.substr(7, u.find('?') == std::string::npos ? std::string::npos : u.find('?') - 7);
+  const size_t colon = rest.find(':');
+  const std::string group = rest.substr(0, colon);
+  const int port = colon == std::string::npos ? 7667 : std::atoi(rest.c_str() + colon + 1);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(static_cast<uint16_t>(port));
+  if (inet_pton(AF_INET, group.c_str(), &a.sin_addr) != 1) return;  // LCM reports a malformed URL itself
+  const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+  if (fd < 0) return;
+  const int r = ::connect(fd, reinterpret_cast<const sockaddr*>(&a), sizeof(a));  // a route lookup, nothing sent
+  const int err = errno;
+  ::close(fd);
+  if (r != 0 && (err == ENETUNREACH || err == EHOSTUNREACH))
+    throw RunError("no route to the multicast group " + group + " of " + (url.empty() ? "the default LCM URL" : url) +
+                   ": add one (ip route add 224.0.0.0/4 dev lo for this host alone), or run inside scripts/netns.sh");
 }
 
 void CheckUrl(const std::string& url) {

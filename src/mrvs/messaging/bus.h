@@ -109,6 +109,10 @@ class Bus {
   std::exception_ptr pending_;  // thrown by a subscriber inside LCM's dispatch; rethrown by HandleFor
 };
 
+/// RunError, in one line, when the multicast group of `url` ("" = LCM's default URL) has no route from
+/// this host: LCM would print a block of its own and fail. Other URLs pass.
+void CheckMulticastRoute(const std::string& url);
+
 /// UserError unless `url` is empty (LCM's default) or a udpm:// URL: the pipeline's processes are
 /// separate, so memq:// (one process) cannot carry a run, and other providers are not supported.
 void CheckUrl(const std::string& url);

@@ -34,7 +34,12 @@ CameraServer::CameraServer(const scenario::Scenario& s, const std::string& video
   }
 }
 
-CameraServer::~CameraServer() { Finish(); }
+CameraServer::~CameraServer() {
+  try {  // ServeCamera calls Finish and reports its failure; here only what is left is finalised
+    Finish();
+  } catch (const RunError&) {
+  }
+}
 
 bool CameraServer::Dropped(int64_t seq) const {
   const auto& f = s_.faults;

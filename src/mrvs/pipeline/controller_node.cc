@@ -27,13 +27,6 @@ using Clock = std::chrono::steady_clock;
 
 std::string FormatCell(double v) { return FormatDouble(v); }
 
-// Reasons go into a CSV cell: no commas, no line breaks.
-std::string SanitizeReason(std::string r) {
-  for (char& c : r)
-    if (c == ',' || c == '\n' || c == '\r') c = ';';
-  return r;
-}
-
 double MicrosSince(Clock::time_point t0) {
   return std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
 }
@@ -232,7 +225,7 @@ RunResult ControllerNode::Run(FrameSource& frames) {
       std::vector<std::string> cells;
       cells.reserve(frame_cols.size());
       for (double v : row) cells.push_back(std::isnan(v) ? "nan" : FormatCell(v));
-      cells.push_back(f.valid ? "" : SanitizeReason(f.reason));
+      cells.push_back(f.valid ? "" : f.reason);  // quoted by the writer where needed (RFC 4180)
       frames_csv.TextRow(cells);
       log_us += MicrosSince(tl);
 
@@ -263,10 +256,20 @@ RunResult ControllerNode::Run(FrameSource& frames) {
     result.error = e.what();
   }
   const double wall_sec = std::chrono::duration<double>(Clock::now() - wall_start).count();
-  errors_csv.Close();
-  frames_csv.Close();
-  timing_csv.Close();
-  if (world_video) world_video->Close();
+  // A write error found only now (the last flush, the encoder's end) still ends the run as failed and
+  // leaves the summary below.
+  auto close = [&](auto& w) {
+    try {
+      w.Close();
+    } catch (const RunError& e) {
+      if (result.error.empty()) result.error = e.what();
+      result.complete = false;
+    }
+  };
+  close(errors_csv);
+  close(frames_csv);
+  close(timing_csv);
+  if (world_video) close(*world_video);
 
   // Summary.
   const double sim_sec = result.frames_done * Ty;
@@ -332,7 +335,12 @@ RunResult ControllerNode::Run(FrameSource& frames) {
   sum.Set("unsound_answers", frames.unsound_answers()).Set("unsound_frames", frames.unsound_frames());
   sum.Set("arm_torque_saturated_steps", arm.saturated_steps())
       .Set("arm_near_singular_steps", arm.near_singular_steps());
-  io::WriteJson(opt_.out_dir + "/summary.json", sum);
+  try {
+    io::WriteJson(opt_.out_dir + "/summary.json", sum);
+  } catch (const RunError& e) {  // the run's own failure, if any, stays the one reported first
+    result.error += (result.error.empty() ? "" : "; ") + std::string(e.what());
+    result.complete = false;
+  }
   return result;
 }
 

@@ -87,6 +87,16 @@ std::string CheckCaptureRequest(const mrvs::lcmt_mrvs_capture_request& m, int64_
   return "";
 }
 
+CaptureRequestGate::Verdict CaptureRequestGate::Classify(const mrvs::lcmt_mrvs_capture_request& m) {
+  if (m.run_id != run_id_) return Verdict::kForeign;
+  if (m.seq < last_seq_) return Verdict::kStale;
+  if (!CheckCaptureRequest(m, last_seq_, s_).empty()) {
+    ++unsound_;
+    return Verdict::kUnsound;
+  }
+  return Verdict::kAccepted;
+}
+
 // ------------------------------------------------------------------------------------------------------
 // Controller side.
 
@@ -218,12 +228,16 @@ void LcmFrameSource::FindCamera(double startup_allowance_sec) {
                    FormatDouble(s_.pipeline.peer_timeout_sec) + " s");
 }
 
-mrvs::lcmt_mrvs_feature LcmFrameSource::Capture(const mrvs::lcmt_mrvs_capture_request& request) {
-  const auto t0 = Clock::now();
+void LcmFrameSource::Expect(const mrvs::lcmt_mrvs_capture_request& request) {
   request_ = request;
   request_.run_id = run_id_;
   waiting_ = true;
   have_answer_ = have_unsound_ = false;
+}
+
+mrvs::lcmt_mrvs_feature LcmFrameSource::Capture(const mrvs::lcmt_mrvs_capture_request& request) {
+  const auto t0 = Clock::now();
+  Expect(request);
   bus_.Publish(ch_.capture, request_);
   auto last_send = t0;
   while (!have_answer_) {
@@ -305,19 +319,13 @@ CameraServeResult ServeCamera(messaging::Bus& bus, CameraServer& server, const s
   bool started = false, stop = false;
   bool have_request = false;
   mrvs::lcmt_mrvs_capture_request request;
-  int64_t last_seq = -1;
+  CaptureRequestGate gate(s, run_id);
   double t_last = 0.0;
   const int capture_token =
       bus.Subscribe<mrvs::lcmt_mrvs_capture_request>(ch.capture, [&](const mrvs::lcmt_mrvs_capture_request& m) {
-        if (m.run_id != run_id) {
-          bus.NoteForeign();
-          return;
-        }
-        if (m.seq < last_seq) return;  // a late re-request of a frame already answered
-        if (!CheckCaptureRequest(m, last_seq, s).empty()) {
-          ++r.unsound_requests;
-          return;
-        }
+        const auto verdict = gate.Classify(m);
+        if (verdict == CaptureRequestGate::Verdict::kForeign) bus.NoteForeign();
+        if (verdict != CaptureRequestGate::Verdict::kAccepted) return;
         request = m;
         have_request = true;
       });
@@ -339,6 +347,7 @@ CameraServeResult ServeCamera(messaging::Bus& bus, CameraServer& server, const s
   auto last_ready = Clock::now() - std::chrono::seconds(1);
   auto finish = [&] {
     r.frames = server.frames_rendered();
+    r.unsound_requests = gate.unsound();
     r.bad_messages = bus.bad_messages() - bad0;
     r.foreign_messages = bus.foreign_messages() - foreign0;
     for (const auto& [channel, n] : bus.bad_messages_by_channel()) {
@@ -360,12 +369,12 @@ CameraServeResult ServeCamera(messaging::Bus& bus, CameraServer& server, const s
         started = true;
         last_heard = Clock::now();
         ++r.requests;
-        if (request.seq == last_seq) ++r.repeated_requests;
+        if (request.seq == gate.last_seq()) ++r.repeated_requests;
         const mrvs::lcmt_mrvs_feature& answer = server.Answer(request);
         mrvs::lcmt_mrvs_feature out = answer;
         out.run_id = run_id;
         bus.Publish(ch.feature, out);
-        last_seq = request.seq;
+        gate.Answered(request.seq);
         t_last = request.t_sec;
         server.EncodeLast();  // after answering, while the controller simulates the frame
         continue;
@@ -399,6 +408,14 @@ CameraServeResult ServeCamera(messaging::Bus& bus, CameraServer& server, const s
   bus.Unsubscribe(capture_token);
   bus.Unsubscribe(control_token);
   return r;
+}
+
+void ReportCameraFailure(messaging::Bus& bus, const std::string& run_id, const std::string& why) {
+  const messaging::RunChannels ch = messaging::ChannelsFor(run_id);
+  for (int i = 0; i < 3; ++i) {  // repeated: UDP can drop it, and the controller may still be starting
+    bus.Publish(ch.control, ControlMessage(run_id, i, Control::ERROR, "camera", 0.0, why));
+    bus.HandleFor(static_cast<int>(1000 * kReadyIntervalSec));
+  }
 }
 
 CameraServeResult ServeCameras(messaging::Bus& bus, const scenario::Scenario& s, const std::string& out_dir,
@@ -443,7 +460,12 @@ CameraServeResult ServeCameras(messaging::Bus& bus, const scenario::Scenario& s,
   CameraServeResult last;
   last.ok = true;
   while (true) {
-    if (stop_requested && stop_requested->load()) return last;
+    if (stop_requested && stop_requested->load()) {
+      if (once) return last;
+      CameraServeResult stopped;  // a server stopped between runs has done its job
+      stopped.ok = true;
+      return stopped;
+    }
     bus.HandleFor(kPollMs * 5);
     if (accepted.empty()) continue;
     serving = accepted;
@@ -453,11 +475,20 @@ CameraServeResult ServeCameras(messaging::Bus& bus, const scenario::Scenario& s,
     std::filesystem::create_directories(dir, ec);
     if (ec) throw RunError("cannot create the output folder " + dir + ": " + ec.message());
     log("run " + serving + " (" + accepted_from + "): writing " + dir + "/");
-    {
+    try {
       CameraServer server(s, s.output.video ? dir + "/camera.mp4" : "");
       last = ServeCamera(bus, server, s, serving, stop_requested, /*startup_allowance_sec=*/2.0);
+    } catch (const RunError& e) {  // this run's files cannot be made: the controller hears why
+      ReportCameraFailure(bus, serving, e.what());
+      last = CameraServeResult{};
+      last.run_id = serving;
+      last.error = e.what();
     }
-    io::WriteJson(dir + "/camera_summary.json", io::ParseJson(last.Json()));
+    try {
+      io::WriteJson(dir + "/camera_summary.json", io::ParseJson(last.Json()));
+    } catch (const RunError& e) {
+      log(std::string("run ") + serving + ": " + e.what());
+    }
     log("run " + serving + ": " + (last.ok ? "done" : "failed: " + last.error) + ", " + std::to_string(last.frames) +
         " frames rendered");
     serving.clear();

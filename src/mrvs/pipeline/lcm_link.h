@@ -42,6 +42,26 @@ std::string CheckFeatureAnswer(const mrvs::lcmt_mrvs_feature& m, const mrvs::lcm
 std::string CheckCaptureRequest(const mrvs::lcmt_mrvs_capture_request& m, int64_t last_seq,
                                 const scenario::Scenario& s);
 
+/// The camera's door for capture requests of one run (ServeCamera): decides what to do with each one
+/// that decoded, and counts what it refuses.
+class CaptureRequestGate {
+ public:
+  enum class Verdict { kForeign, kStale, kUnsound, kAccepted };
+  CaptureRequestGate(const scenario::Scenario& s, std::string run_id) : s_(s), run_id_(std::move(run_id)) {}
+  /// kForeign: another run's; kStale: a late re-request of a frame answered before the last one;
+  /// kUnsound: CheckCaptureRequest refuses it; kAccepted: render and answer it, then call Answered.
+  Verdict Classify(const mrvs::lcmt_mrvs_capture_request& m);
+  void Answered(int64_t seq) { last_seq_ = seq; }
+  int64_t last_seq() const { return last_seq_; }
+  int64_t unsound() const { return unsound_; }
+
+ private:
+  const scenario::Scenario& s_;
+  std::string run_id_;
+  int64_t last_seq_ = -1;
+  int64_t unsound_ = 0;
+};
+
 class LcmFrameSource : public FrameSource {
  public:
   LcmFrameSource(messaging::Bus& bus, const scenario::Scenario& s, std::string run_id,
@@ -68,6 +88,12 @@ class LcmFrameSource : public FrameSource {
 
   const std::string& run_id() const { return run_id_; }
   const messaging::RunChannels& channels() const { return ch_; }
+  /// The first half of Capture: from now on, answers to `request` are taken (neither sending it nor
+  /// blocking; the bus's HandleFor delivers them). `answered()` says whether a sound answer arrived,
+  /// `answer()` is it. For tests and fuzzing, which drive the bus themselves.
+  void Expect(const mrvs::lcmt_mrvs_capture_request& request);
+  bool answered() const { return have_answer_; }
+  const mrvs::lcmt_mrvs_feature& answer() const { return answer_; }
   /// The camera's summary (JSON text of its DONE), "" before DONE.
   const std::string& camera_report() const { return camera_report_; }
   /// The camera that serves the run ("host:pid" of a camera found with FindCamera, else "").
@@ -120,6 +146,10 @@ struct CameraServeResult {
 CameraServeResult ServeCamera(messaging::Bus& bus, CameraServer& server, const scenario::Scenario& s,
                               const std::string& run_id, const std::atomic<bool>* stop_requested,
                               double startup_allowance_sec);
+
+/// The camera of run `run_id` could not start (`why`): publishes ERROR on the run's control channel, so
+/// that its controller stops at once with the reason.
+void ReportCameraFailure(messaging::Bus& bus, const std::string& run_id, const std::string& why);
 
 /// mrvs_camera serve without a run id: waits on MRVS_CAMERA_CALL for controllers (mrvs_run --camera
 /// external), accepts the first whose camera-relevant scenario matches, serves its run into

@@ -17,6 +17,29 @@ namespace {
 
 using control::ControllerType;
 
+// Limits that keep the memory and time of every app bounded whatever the file says (docs/SCENARIO.md,
+// "Limits"); each lies far above the scenarios in config/.
+constexpr size_t kMaxNameChars = 100;             // name: the folder out/<name>
+constexpr size_t kMaxOutputDirChars = 1024;       // output.dir
+constexpr size_t kMaxFolderNameChars = 255;       // one folder name of output.dir (NAME_MAX)
+constexpr double kMaxDurationSec = 3600.0;        // duration_sec
+constexpr long kMaxArmSteps = 10000000;          // duration_sec / arm_period_sec, far below INT32_MAX
+constexpr long kMaxInputsPerFrame = 50;           // N = Ty / Tu: the design's time grows steeply with N
+constexpr double kMaxBasePeriodSec = 60.0;        // controller.base_period_sec
+constexpr long kMaxNyquistOrder = 1000;           // T0 / (2 Ty): bounds the default Fig. 10 orders
+constexpr size_t kMaxHarmonics = 50;              // controller.harmonics: two model states each
+constexpr size_t kMaxPoles = 1000;                // each *_poles_rad_per_sec list
+constexpr size_t kMaxTargetTerms = 100;           // target.terms: evaluated at every arm step
+constexpr size_t kMaxDropFrames = 10000;          // faults.drop_frames: looked up at every frame
+constexpr size_t kMaxErrorRatioOrders = 1000;     // analysis.error_ratio_orders
+constexpr double kMaxSettleTimeSec = 3600.0;      // analysis.settle_time_sec
+constexpr long kMaxErrorRatioInputPeriods = 10000000;  // one error-ratio run, (t_s + k T0) / Tu
+
+// A count computed from periods in decimal seconds, e.g. 3600 / 0.0001: the nearest integer, for messages.
+std::string CountText(double count) {
+  return count < 1e15 ? std::to_string(std::llround(count)) : FormatDouble(count);
+}
+
 // Ratio test for "a divides b": b / a within 1e-9 of an integer >= 1 (periods are given in decimal
 // seconds, so 0.04 / 0.01 is 4 only up to round-off).
 bool Divides(double a, double b) {
@@ -57,6 +80,18 @@ void ReadTiming(YamlMap m, control::TimingParams* t, ControllerType type) {
   m.Optional("nu", &t->nu);
   m.Finish();
   auto* src = m.source();
+  src->RecordDefault("timing.arm_period_sec", FormatDouble(t->arm_period_sec));
+  // The ratios are bounded before they are rounded to integers.
+  const double inputs_per_frame = t->output_period_sec / t->input_period_sec;
+  if (!(inputs_per_frame < kMaxInputsPerFrame + 0.5))
+    src->Fail("timing.input_period_sec", "gives N = output_period_sec / input_period_sec = " +
+                                             CountText(inputs_per_frame) + ", more than the limit of " +
+                                             std::to_string(kMaxInputsPerFrame));
+  const double steps_per_frame = t->output_period_sec / t->arm_period_sec;
+  if (!(steps_per_frame < kMaxArmSteps + 0.5))
+    src->Fail("timing.arm_period_sec", "gives output_period_sec / arm_period_sec = " + CountText(steps_per_frame) +
+                                           " arm steps per frame, more than the limit of " +
+                                           std::to_string(kMaxArmSteps));
   if (t->input_period_sec > t->output_period_sec || !Divides(t->input_period_sec, t->output_period_sec))
     src->Fail("timing.input_period_sec", "must divide timing.output_period_sec = " + src->Text("timing.output_period_sec"));
   if (t->arm_period_sec > t->input_period_sec || !Divides(t->arm_period_sec, t->input_period_sec))
@@ -76,6 +111,7 @@ void ReadTiming(YamlMap m, control::TimingParams* t, ControllerType type) {
 
 void ReadPoles(YamlMap& m, const std::string& key, std::vector<double>* poles) {
   if (!m.Optional(key, poles)) return;
+  m.CheckLength(key, poles->size(), kMaxPoles);
   if (poles->empty()) m.Fail(key, "must list at least one pole");
   for (double s : *poles)
     if (!(s < 0.0)) m.Fail(key, "must hold negative (stable) continuous-time poles [rad/s]");
@@ -95,10 +131,15 @@ void ReadController(YamlMap m, control::ControllerParams* c) {
   m.Required("type", &type);
   c->type = ParseControllerType(m, type);
   m.Optional("harmonics", &c->harmonics);
+  m.CheckLength("harmonics", c->harmonics.size(), kMaxHarmonics);
   m.Optional("include_constant", &c->include_constant);
   m.Optional("base_period_sec", &c->base_period_sec);
   m.CheckPositive("base_period_sec", c->base_period_sec);
+  m.CheckAtMost("base_period_sec", c->base_period_sec, kMaxBasePeriodSec);
   m.Optional("switch_time_sec", &c->switch_time_sec);
+  // Both take part in rules across sections, also when left at their defaults.
+  m.source()->RecordDefault(m.PathOf("base_period_sec"), FormatDouble(c->base_period_sec));
+  m.source()->RecordDefault(m.PathOf("switch_time_sec"), FormatDouble(c->switch_time_sec));
   ReadPoles(m, "regulator_poles_rad_per_sec", &c->regulator_poles_rad_per_sec);
   ReadPoles(m, "observer_poles_rad_per_sec", &c->observer_poles_rad_per_sec);
   ReadPoles(m, "estimator_poles_rad_per_sec", &c->estimator_poles_rad_per_sec);
@@ -224,7 +265,9 @@ void ReadTarget(YamlMap m, TargetParams* t) {
     m.Required("amplitude_m", &t->amplitude_m);
     m.Optional("phase_rad", &t->sine_phase_rad);
   } else {
-    for (YamlMap h : m.SectionList("terms", true)) {
+    const std::vector<YamlMap> terms = m.SectionList("terms", true);
+    m.CheckLength("terms", terms.size(), kMaxTargetTerms);
+    for (YamlMap h : terms) {
       HarmonicTerm term;
       h.Required("k", &term.k);
       if (term.k < 1) h.Fail("k", "must be a positive integer");
@@ -240,6 +283,7 @@ void ReadTarget(YamlMap m, TargetParams* t) {
 
 void ReadFaults(YamlMap m, FaultParams* f) {
   m.Optional("drop_frames", &f->drop_frames);
+  m.CheckLength("drop_frames", f->drop_frames.size(), kMaxDropFrames);
   for (int i : f->drop_frames)
     if (i < 0) m.Fail("drop_frames", "must hold non-negative frame indices");
   m.Optional("drop_every", &f->drop_every);
@@ -260,10 +304,12 @@ void ReadPipeline(YamlMap m, PipelineParams* p) {
 void ReadAnalysis(YamlMap m, AnalysisParams* a) {
   if (m.Optional("error_ratio_orders", &a->error_ratio_orders) && a->error_ratio_orders.empty())
     m.Fail("error_ratio_orders", "must list at least one order");
+  m.CheckLength("error_ratio_orders", a->error_ratio_orders.size(), kMaxErrorRatioOrders);
   for (int k : a->error_ratio_orders)
     if (k < 1) m.Fail("error_ratio_orders", "must hold positive integers");
   m.Optional("settle_time_sec", &a->settle_time_sec);
   m.CheckNonNegative("settle_time_sec", a->settle_time_sec);
+  m.CheckAtMost("settle_time_sec", a->settle_time_sec, kMaxSettleTimeSec);
   m.Optional("frequency_points", &a->frequency_points);
   if (a->frequency_points < 2 || a->frequency_points > 100000) m.Fail("frequency_points", "must lie in [2, 100000]");
   m.Optional("min_frequency_hz", &a->min_frequency_hz);
@@ -273,6 +319,8 @@ void ReadAnalysis(YamlMap m, AnalysisParams* a) {
 
 void ReadOutput(YamlMap m, OutputParams* o) {
   m.Optional("dir", &o->dir);
+  const std::string rule = OutputDirRule(o->dir);
+  if (!rule.empty()) m.Fail("dir", rule);
   m.Optional("video", &o->video);
   m.Optional("camera_video_width_px", &o->camera_video_width_px);
   if (o->camera_video_width_px != 0 && (o->camera_video_width_px < 16 || o->camera_video_width_px > 4096))
@@ -302,6 +350,18 @@ void CheckReach(const Scenario& s, YamlSource* src) {
 
 }  // namespace
 
+std::string OutputDirRule(const std::string& dir) {
+  if (dir.size() > kMaxOutputDirChars)
+    return "must be at most " + std::to_string(kMaxOutputDirChars) + " characters long";
+  for (size_t begin = 0; begin < dir.size();) {
+    const size_t slash = std::min(dir.find('/', begin), dir.size());
+    if (slash - begin > kMaxFolderNameChars)
+      return "must not hold a folder name longer than " + std::to_string(kMaxFolderNameChars) + " characters";
+    begin = slash + 1;
+  }
+  return "";
+}
+
 std::string HashText(const std::string& text) {
   uint64_t h = 14695981039346656037ULL;  // FNV-1a 64 offset basis
   for (unsigned char c : text) {
@@ -319,6 +379,8 @@ Scenario ReadScenario(const YAML::Node& root, const std::string& file) {
   Scenario s;
   s.file = file;
   m.Required("name", &s.name);
+  if (s.name.size() > kMaxNameChars)
+    m.Fail("name", "must be at most " + std::to_string(kMaxNameChars) + " characters long (it names the output folder)");
   const bool name_ok = !s.name.empty() && std::all_of(s.name.begin(), s.name.end(), [](char c) {
     return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '.' || c == '-';
   });
@@ -330,6 +392,7 @@ Scenario ReadScenario(const YAML::Node& root, const std::string& file) {
   s.seed = static_cast<uint64_t>(seed);
   m.Required("duration_sec", &s.duration_sec);
   m.CheckPositive("duration_sec", s.duration_sec);
+  m.CheckAtMost("duration_sec", s.duration_sec, kMaxDurationSec);
   ReadPlant(m.Section("plant", true), &s.plant);
   ReadController(m.Section("controller", true), &s.controller);
   ReadTiming(m.Section("timing", true), &s.timing, s.controller.type);
@@ -344,30 +407,57 @@ Scenario ReadScenario(const YAML::Node& root, const std::string& file) {
   ReadOutput(m.Section("output", false), &s.output);
   m.Finish();
 
-  // Rules across sections.
+  // Rules across sections. The run's frame and arm-step counts are ints (frames <= arm steps).
   const double Ty = s.timing.output_period_sec;
+  const double arm_steps = s.duration_sec / s.timing.arm_period_sec;
+  if (!(arm_steps < kMaxArmSteps + 0.5))
+    source.Fail("duration_sec", "gives duration_sec / timing.arm_period_sec = " + CountText(arm_steps) +
+                                    " arm steps, more than the limit of " + std::to_string(kMaxArmSteps));
   if (!Divides(Ty, s.duration_sec))
     source.Fail("duration_sec", "must be a whole number of frames of timing.output_period_sec = " +
                                     source.Text("timing.output_period_sec"));
+  const long frames = std::lround(s.duration_sec / Ty);
+  for (int i : s.faults.drop_frames)
+    if (i >= frames)
+      source.Fail("faults.drop_frames", "must hold frame indices below the number of frames duration_sec / "
+                                        "timing.output_period_sec = " + std::to_string(frames));
   const double nyquist_order = s.controller.base_period_sec / (2.0 * Ty);  // k w0 < pi / Ty
+  if (nyquist_order > kMaxNyquistOrder)
+    source.Fail("controller.base_period_sec",
+                "gives the Nyquist order base_period_sec / (2 timing.output_period_sec) = " +
+                    FormatDouble(nyquist_order) + ", more than the limit of " + std::to_string(kMaxNyquistOrder));
   for (int k : s.controller.harmonics)
     if (k >= nyquist_order)
       source.Fail("controller.harmonics",
                   "must lie below the Nyquist order of timing.output_period_sec: k < base_period_sec / (2 Ty) = " +
                       FormatDouble(nyquist_order) + " (k = " + std::to_string(k) + ")");
-  if (!(s.controller.switch_time_sec >= 0.0 && s.controller.switch_time_sec < s.duration_sec)) {
-    if (!m.Section("controller", true).Has("switch_time_sec"))
-      source.Record("controller.switch_time_sec", FormatDouble(s.controller.switch_time_sec));
+  if (!(s.controller.switch_time_sec >= 0.0 && s.controller.switch_time_sec < s.duration_sec))
     source.Fail("controller.switch_time_sec", "must lie inside the run [0, duration_sec = " +
                                                   source.Text("duration_sec") + ")");
+  if (s.analysis.error_ratio_orders.empty()) {
+    YAML::Node orders(YAML::NodeType::Sequence);  // for messages
+    for (int k = 1; k < nyquist_order; ++k) {
+      s.analysis.error_ratio_orders.push_back(k);
+      orders.push_back(k);
+    }
+    source.RecordDefault("analysis.error_ratio_orders", NodeText(orders));
   }
-  if (s.analysis.error_ratio_orders.empty())
-    for (int k = 1; k < nyquist_order; ++k) s.analysis.error_ratio_orders.push_back(k);
   for (int k : s.analysis.error_ratio_orders)
     if (k >= nyquist_order)
       source.Fail("analysis.error_ratio_orders",
                   "must lie below the Nyquist order of timing.output_period_sec: k < base_period_sec / (2 Ty) = " +
                       FormatDouble(nyquist_order) + " (k = " + std::to_string(k) + ")");
+  // mrvs_analyze error-ratio simulates t_s + k T0 for each order, input period by input period.
+  if (!s.analysis.error_ratio_orders.empty()) {
+    const int k = *std::max_element(s.analysis.error_ratio_orders.begin(), s.analysis.error_ratio_orders.end());
+    const double periods =
+        (s.analysis.settle_time_sec + k * s.controller.base_period_sec) / s.timing.input_period_sec;
+    if (periods > kMaxErrorRatioInputPeriods)
+      source.Fail("analysis.error_ratio_orders",
+                  "needs (analysis.settle_time_sec + k controller.base_period_sec) / timing.input_period_sec = " +
+                      CountText(periods) + " input periods of simulation for k = " + std::to_string(k) +
+                      ", more than the limit of " + std::to_string(kMaxErrorRatioInputPeriods));
+  }
   CheckReach(s, &source);
   try {  // the arm's 1 ms loop must be sound with these parameters (arm/simulator.h)
     arm::CheckArmDesign(s.arm, s.timing.arm_period_sec);
@@ -385,7 +475,7 @@ Scenario ReadScenario(const YAML::Node& root, const std::string& file) {
 
 Scenario LoadScenario(const std::string& file, const std::vector<std::string>& overrides) {
   YAML::Node root = LoadYamlFile(file);
-  for (const auto& o : overrides) ApplyOverride(root, o);
+  for (const auto& o : overrides) ApplyOverride(root, o, file);
   return ReadScenario(root, file);
 }
 

@@ -2,6 +2,8 @@
 // Strict loading and validation of scenario files. Every error is a UserError with one line naming the
 // file, the key path, the value and the rule, e.g.
 //   config/x.yaml: timing.input_period_sec = 0.015 must divide timing.output_period_sec = 0.04
+// Values whose consequence (memory, time, an int count, a file name) grows with them are bounded
+// (docs/SCENARIO.md, "Limits").
 #include <string>
 #include <vector>
 
@@ -16,6 +18,10 @@ Scenario LoadScenario(const std::string& file, const std::vector<std::string>& o
 
 /// Reads and validates an already parsed tree (`file` names it in messages).
 Scenario ReadScenario(const YAML::Node& root, const std::string& file);
+
+/// The rule an output folder path (output.dir, --out) breaks, "" when none: at most 1024 characters,
+/// and no folder name longer than 255 (what the system can create).
+std::string OutputDirRule(const std::string& dir);
 
 /// FNV-1a 64-bit hash of a text, as 16 hex digits.
 std::string HashText(const std::string& text);
