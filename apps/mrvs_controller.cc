@@ -3,6 +3,8 @@
 // With --run-id (as mrvs_run starts it) the camera is the one started for that run; with --camera
 // external, or without --run-id, it finds a camera server on the bus (mrvs_camera serve without
 // --run-id, on this host or another) whose camera-relevant scenario matches. See README.md.
+#include <unistd.h>
+
 #include <cstdio>
 
 #include "app_common.h"
@@ -40,9 +42,11 @@ int Run(const mrvs::cli::Args& args) {
   opt.out_dir = out;
   opt.video = s.output.video;
   opt.realtime = args.Has("realtime");
+  if (isatty(STDOUT_FILENO)) opt.progress = stdout;  // on a terminal only: logs and pipes get nothing extra
   opt.run_id = run_id;
   opt.stop_requested = &stop;
   opt.publish_arm_state = [&](const lcmt_mrvs_arm_state& m) { source.Publish(m); };
+  opt.publish_input = [&](const lcmt_mrvs_input& m) { source.Publish(m); };
   pipeline::ControllerNode node(s, opt);
 
   pipeline::RunResult r;

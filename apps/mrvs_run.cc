@@ -71,6 +71,15 @@ int Run(const mrvs::cli::Args& args) {
   const std::string lcm_log = args.Value("lcm-log");
   if (!lcm_log.empty() && !fs::exists("/usr/bin/lcm-logger"))
     throw UserError("--lcm-log needs lcm-logger (Debian package liblcm-bin)");
+  if (!lcm_log.empty()) {  // --check refuses a log that could not be written, too
+    const fs::path parent = fs::absolute(lcm_log).parent_path();
+    std::error_code ec;
+    if (!fs::is_directory(parent, ec))
+      throw UserError("--lcm-log " + lcm_log + ": cannot be written: no folder " + parent.string());
+    if (fs::is_directory(lcm_log, ec)) throw UserError("--lcm-log " + lcm_log + ": cannot be written: it is a folder");
+    if (::access(parent.c_str(), W_OK) != 0)
+      throw UserError("--lcm-log " + lcm_log + ": cannot be written: " + std::strerror(errno));
+  }
   if (apps::ReportCheck(args, s)) return 0;
   const std::string out = apps::OutputDir(args, s);
   if (!lcm_log.empty()) {  // lcm-logger only says "fopen failed" and exits: find out now

@@ -51,13 +51,10 @@ def main():
     fig.savefig(os.path.join(run_dir, "errors.png"), dpi=110)
     plt.close(fig)
 
-    # Steady state: the last base period.
+    # Steady state: the last base period, both axes, with the design's rejection points.
     t_end = t[-1]
     sel = t >= t_end - T0 - 1e-9
     lsel = lt >= lt[-1] - T0 - 1e-9
-    fig, ax = plt.subplots(figsize=(10, 4))
-    ax.plot(t[sel], 1e3 * ex[sel], lw=1.0, label="pipeline, X")
-    ax.plot(lt[lsel], 1e3 * lex[lsel], lw=1.0, ls="--", label="exact linear model, X")
     nu = timing["nu"]
     marks = []
     i0 = int(np.ceil((t_end - T0) / Ty - 1e-9))
@@ -68,16 +65,24 @@ def main():
             if tk <= t_end + 1e-9:
                 marks.append(tk)
     marks = np.array(marks)
-    if marks.size:
-        ax.plot(marks, 1e3 * np.interp(marks, t, ex), "o", ms=4, mfc="none", color="C3",
-                label="pipeline at the rejection points (every " + (f"Ty/{timing['M']})" if timing["M"] > 1 else "Ty)"))
-        ax.plot(marks, 1e3 * np.interp(marks, lt, lex), ".", ms=4, color="k",
-                label="linear model at the rejection points")
-    ax.set_xlabel("t [s]")
-    ax.set_ylabel("Xo - Xc [mm]")
-    ax.set_title("Steady state (last base period)")
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
+    every = f"Ty/{timing['M']}" if timing["M"] > 1 else "Ty"
+    fig, axes = plt.subplots(2, 1, figsize=(10, 6), sharex=True)
+    for ax, e, le, label in ((axes[0], ex, lex, "X"), (axes[1], ey, ley, "Y")):
+        ax.plot(t[sel], 1e3 * e[sel], lw=1.0, label="pipeline (rendered images, arm)")
+        ax.plot(lt[lsel], 1e3 * le[lsel], lw=1.0, ls="--", label="exact linear model")
+        if marks.size:
+            ax.plot(marks, 1e3 * np.interp(marks, t, e), "o", ms=4, mfc="none", color="C3",
+                    label="pipeline at the rejection points")
+            ax.plot(marks, 1e3 * np.interp(marks, lt, le), ".", ms=4, color="k",
+                    label="linear model at the rejection points")
+        ax.axhline(0.0, color="k", lw=0.5)
+        ax.set_ylabel(f"{label}o - {label}c [mm]")
+        ax.grid(True, alpha=0.3)
+    axes[0].legend(fontsize=8, loc="upper right")
+    axes[0].set_title(f"Steady state (last base period): markers at the rejection points t = i Ty + nu_k Ty "
+                      f"(every {every}), where the design's error is zero")
+    axes[0].title.set_fontsize(9)
+    axes[1].set_xlabel("t [s]")
     fig.tight_layout()
     fig.savefig(os.path.join(run_dir, "errors_steady.png"), dpi=110)
     plt.close(fig)

@@ -168,3 +168,29 @@ if(EXISTS ${tmp}/never/summary.json OR EXISTS ${tmp}/never/error_ratio.csv OR EX
   message(SEND_ERROR "a refused scenario still wrote outputs")
 endif()
 file(REMOVE ${tmp}/fifo.yaml)
+
+# The bus: URLs that cannot carry a run, bad run ids and camera modes, a log that cannot be written;
+# refused before anything runs, --check included.
+foreach(app mrvs_run mrvs_controller mrvs_camera)
+  set(sub "")
+  if(app STREQUAL "mrvs_camera")
+    set(sub serve)
+  endif()
+  expect(${app} 2 "^${app}: error: --lcm-url memq://: memq:// carries messages only inside one process"
+         ${sub} --config config/default.yaml --lcm-url memq:// --out ${tmp}/never)
+  expect(${app} 2 "^${app}: error: --lcm-url garbage://x: unsupported; use udpm://GROUP:PORT\\?ttl=N \\(UDP multicast\\) or leave it out for LCM's default$"
+         ${sub} --config config/default.yaml --lcm-url garbage://x --out ${tmp}/never)
+endforeach()
+expect(mrvs_controller 2 "^mrvs_controller: error: --run-id 'A.B': must be 1 to 32 characters of a-z and 0-9$"
+       --config config/default.yaml --run-id A.B --check)
+expect(mrvs_camera 2 "^mrvs_camera: error: --run-id 'x_y': must be 1 to 32 characters of a-z and 0-9$"
+       serve --config config/default.yaml --run-id x_y --out ${tmp}/never)
+expect(mrvs_run 2 "^mrvs_run: error: --camera remote: must be local or external$"
+       --config config/default.yaml --camera remote --check)
+expect(mrvs_run 2 "^mrvs_run: error: --lcm-log ${tmp}/no/such/folder/x.lcmlog: cannot be written: no folder ${tmp}/no/such/folder$"
+       --config config/default.yaml --lcm-log ${tmp}/no/such/folder/x.lcmlog --check)
+expect(mrvs_run 2 "^mrvs_run: error: --lcm-log ${tmp}: cannot be written: it is a folder$"
+       --config config/default.yaml --lcm-log ${tmp} --out ${tmp}/never)
+if(EXISTS ${tmp}/never/summary.json OR EXISTS ${tmp}/never/camera_summary.json)
+  message(SEND_ERROR "a refused run still wrote outputs")
+endif()

@@ -712,6 +712,41 @@ def realtime(ctx):
 
 
 @case
+def progress(ctx):
+    # On a terminal, one line rewritten while the run goes (simulated time, frames, |e|, real-time factor),
+    # erased before the summary; into a pipe or a file, nothing but the summary.
+    import pty
+    out = ctx.out("progress")
+    cmd = ctx.run_cmd("config/default.yaml", out, sets=["duration_sec=1.0", "output.plots=false", "output.video=false"],
+                      extra=["--realtime"])
+    master, slave = pty.openpty()
+    p = subprocess.Popen(cmd, stdout=slave, stderr=subprocess.PIPE)
+    os.close(slave)
+    chunks = []
+    while True:
+        try:
+            data = os.read(master, 4096)
+        except OSError:  # the terminal closed: every writer exited
+            break
+        if not data:
+            break
+        chunks.append(data)
+    p.wait(timeout=60)
+    os.close(master)
+    text = b"".join(chunks).decode(errors="replace")
+    updates = text.count("\r  t = ")
+    print(f"{updates} progress updates on the terminal; last: {text.split(chr(13))[-2] if updates else ''!r}")
+    check(p.returncode == 0, f"exit {p.returncode}")
+    check(updates >= 3, f"{updates} progress updates in a 1 s paced run (expected about 5)")
+    check("frame 25 of 25" in text and "x real time" in text, "the last update does not show the whole run")
+    check("\r\033[Kmrvs_run: default" in text, "the progress line is not erased before the summary")
+    r, _ = ctx.run("config/default.yaml", ctx.out("progress_pipe"),
+                   sets=["duration_sec=1.0", "output.plots=false", "output.video=false"])
+    check("\r" not in r.stdout and "\033" not in r.stdout and r.stdout.startswith("mrvs_run: default"),
+          f"output into a pipe is not only the summary: {r.stdout[:200]!r}")
+
+
+@case
 def lcm_log(ctx):
     # --lcm-log records every message in LCM's log file format: events of
     # [sync 0xEDA1DA01][event number int64][timestamp us int64][channel len int32][data len int32][channel][data].
@@ -734,11 +769,161 @@ def lcm_log(ctx):
     print("events per channel:", counts)
     s = summary(out)
     frames, run = s["frames_total"], f"MRVS_{s['run_id']}_"
-    check(set(counts) == {run + c for c in ("CAPTURE", "FEATURE", "ARM_STATE", "CONTROL")},
+    check(set(counts) == {run + c for c in ("CAPTURE", "FEATURE", "ARM_STATE", "INPUT", "CONTROL")},
           f"channels are not the run's own ({run}...): {sorted(counts)}")
     check(counts[run + "CAPTURE"] >= frames and counts[run + "FEATURE"] >= frames, f"log misses frames: {counts}")
-    check(counts[run + "ARM_STATE"] >= 20, "arm state not published at 25 Hz")
+    # The intersample signals: N = Ty / Tu inputs per frame, and the arm every Tu (the default period).
+    n_inputs = round(s["timing"]["output_period_sec"] / s["timing"]["input_period_sec"])
+    check(counts[run + "INPUT"] == frames * n_inputs, f"{counts[run + 'INPUT']} input messages for {frames} frames x N = {n_inputs}")
+    check(counts[run + "ARM_STATE"] == frames * n_inputs, f"{counts[run + 'ARM_STATE']} arm states, one per Tu expected")
     check(counts[run + "CONTROL"] >= 2, "no READY/STOP/DONE in the log")
+
+
+class Xvfb:
+    """A virtual X display on the first free display number (Xvfb -displayfd picks it), for the GUI tools;
+    windows open at (0, 0) without decorations, as there is no window manager."""
+    def __init__(self, log, size="1700x1000"):
+        import select
+        r, w = os.pipe()
+        with open(log, "w") as f:
+            self.proc = subprocess.Popen(["Xvfb", "-displayfd", str(w), "-screen", "0", size + "x24", "-nolisten", "tcp"],
+                                         pass_fds=(w,), stdout=f, stderr=subprocess.STDOUT)
+        os.close(w)
+        # Xvfb writes the number, then a newline, and gives up if the pipe is closed in between.
+        number, deadline = b"", time.monotonic() + 15
+        try:
+            while not number.endswith(b"\n") and time.monotonic() < deadline:
+                ready, _, _ = select.select([r], [], [], max(0.0, deadline - time.monotonic()))
+                chunk = os.read(r, 16) if ready else b""
+                if not chunk:
+                    break
+                number += chunk
+        finally:
+            os.close(r)
+        if not number.endswith(b"\n") or self.proc.poll() is not None:
+            self.close()
+            raise Failure(f"Xvfb did not start (is the xvfb package installed?): {open(log).read().strip()}")
+        number = number.decode().strip()
+        self.env = dict(os.environ, DISPLAY=":" + number)
+
+    def xdotool(self, *args):
+        return subprocess.run(["xdotool"] + [str(a) for a in args], env=self.env, capture_output=True, text=True,
+                              timeout=10)
+
+    def windows(self, name_regex):
+        """Visible windows whose name matches: {id: name}."""
+        found = {}
+        for wid in self.xdotool("search", "--onlyvisible", "--name", name_regex).stdout.split():
+            name = self.xdotool("getwindowname", wid).stdout.strip()
+            if name:
+                found[wid] = name
+        return found
+
+    def screenshot(self, path):
+        r = subprocess.run(["import", "-window", "root", path], env=self.env, capture_output=True, text=True,
+                           timeout=30)
+        check(r.returncode == 0 and os.path.getsize(path) > 0, f"no screenshot {path}: {r.stderr.strip()}")
+
+    def close(self):
+        if self.proc.poll() is None:
+            self.proc.kill()
+        self.proc.wait()
+
+
+def stop(p, timeout=10):
+    """Ends a process the test started: SIGTERM, then SIGKILL if it is still there after `timeout`."""
+    if p is None or p.poll() is not None:
+        return
+    p.terminate()
+    try:
+        p.wait(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        p.kill()
+        p.wait()
+
+
+@case
+def lcm_spy(ctx):
+    # scripts/lcm-spy.sh --join PID, the documented way to watch a run, against a --realtime run on a
+    # virtual display: the spy's window appears, its channel table lists the run's own channels, and a
+    # double-click on each row opens that channel's field view (lcm-spy's ObjectPanel, which needs
+    # jchart2d), a window named after the channel. Nothing the spy prints names an exception or error.
+    # The screenshot (lcm_spy.png in the case's folder) shows the table and the field views.
+    out = ctx.out("lcm_spy")
+    os.makedirs(out)
+    run_out = os.path.join(out, "run")
+    spy_log = os.path.join(out, "spy.log")
+    x = run = spy = None
+    try:
+        x = Xvfb(os.path.join(out, "xvfb.log"))
+        run = subprocess.Popen(ctx.run_cmd("config/default.yaml", run_out,
+                                           sets=["duration_sec=8", "output.plots=false", "output.video=false"],
+                                           extra=["--lcm-url", LCM_URL, "--realtime"]),
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        run_id = run_id_of(run_out)
+        prefix = f"MRVS_{run_id}_"
+        with open(spy_log, "w") as log:
+            spy = subprocess.Popen(["scripts/lcm-spy.sh", "--join", str(run.pid), "--lcm-url", LCM_URL],
+                                   stdout=log, stderr=subprocess.STDOUT, env=x.env)
+        deadline = time.monotonic() + 20
+        while not x.windows("^LCM Spy$"):
+            check(spy.poll() is None, f"lcm-spy.sh exited {spy.returncode}: {open(spy_log).read()}")
+            check(time.monotonic() < deadline, f"no 'LCM Spy' window after 20 s: {open(spy_log).read()}")
+            time.sleep(0.2)
+        main_window = next(iter(x.windows("^LCM Spy$")))
+
+        views = {}  # window id -> name of every field view opened so far
+
+        def open_field_views(required, timeout):
+            # Double-click every row of the channel table (rows of 16 px under a header of about 20 px; the
+            # window is at (0, 0), as there is no window manager), raising the table above the views first,
+            # until the views of the required channels are open and a pass opens no other; the new views
+            # are then moved right of the table.
+            deadline = time.monotonic() + timeout
+            while True:
+                for row in range(len(views) + 2):
+                    x.xdotool("windowraise", main_window)
+                    x.xdotool("mousemove", "--sync", 100, 28 + 16 * row, "click", "--repeat", 2, "--delay", 80, 1)
+                    time.sleep(0.15)
+                time.sleep(0.5)
+                new = {w: n for w, n in x.windows("^MRVS_").items() if w not in views}
+                for w, n in new.items():
+                    x.xdotool("windowmove", w, 820 + 40 * len(views), 20 + 60 * len(views))
+                    views[w] = n
+                check(spy.poll() is None, f"lcm-spy exited {spy.returncode}: {open(spy_log).read()}")
+                names = set(views.values())
+                if required <= names and not new:
+                    break
+                check(time.monotonic() < deadline,
+                      f"field views open: {sorted(names)}, expected at least {sorted(required)}; "
+                      f"spy output: {open(spy_log).read()}")
+            check(all(n.startswith(prefix) for n in names), f"channels of another run: {sorted(names)}")
+            return names
+
+        # While the run is on: the streaming channels (CONTROL carried READY before the spy started).
+        names = open_field_views({prefix + c for c in ("ARM_STATE", "CAPTURE", "FEATURE")}, 8)
+        print(f"field views during the run: {sorted(names)}")
+        x.screenshot(os.path.join(out, "lcm_spy_live.png"))
+        stdout, stderr = run.communicate(timeout=60)
+        print(stdout)
+        check(run.returncode == 0, f"the watched run failed: exit {run.returncode}: {stderr}")
+        # The run's end (STOP, DONE) on CONTROL adds its row.
+        names = open_field_views(names | {prefix + "CONTROL"}, 8)
+        time.sleep(0.3)
+        shot = os.path.join(out, "lcm_spy.png")
+        x.screenshot(shot)
+        print(f"field views after the run: {sorted(names)}; screenshot {shot}")
+        text = open(spy_log).read()
+        bad = [l for l in text.splitlines() if "Exception" in l or "Error" in l]
+        check(not bad, f"lcm-spy printed errors: {bad[:5]}")
+        import re
+        types = re.search(r"Found (\d+) LCM types", text)
+        check(types and int(types.group(1)) > 0, f"lcm-spy found none of the project's LCM types: {text}")
+    finally:
+        stop(spy)
+        stop(run)
+        if x is not None:
+            x.close()
 
 
 def main():

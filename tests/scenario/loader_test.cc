@@ -43,6 +43,16 @@ TEST(Loader, EveryConfigFileLoads) {
   EXPECT_GE(n, 4);
 }
 
+TEST(Loader, ArmStatesOnTheBusEveryInputPeriodByDefault) {
+  EXPECT_EQ(LoadScenario(kDefault).pipeline.arm_state_period_sec, 0.01);  // Tu of the file
+  EXPECT_EQ(LoadScenario(kDefault, {"timing.input_period_sec=0.02"}).pipeline.arm_state_period_sec, 0.02);
+  EXPECT_EQ(LoadScenario(kDefault, {"pipeline.arm_state_period_sec=0.001"}).pipeline.arm_state_period_sec, 0.001);
+  EXPECT_EQ(LoadScenario(kDefault, {"pipeline.arm_state_period_sec=0"}).pipeline.arm_state_period_sec, 0.0);
+  EXPECT_EQ(ErrorWith({"pipeline.arm_state_period_sec=0.0015"}),
+            "config/default.yaml: pipeline.arm_state_period_sec = 0.0015 must be 0 (none) or a whole multiple of "
+            "timing.arm_period_sec = 0.001");
+}
+
 TEST(Loader, DefaultScenarioValues) {
   const Scenario s = LoadScenario(kDefault);
   EXPECT_EQ(s.name, "default");

@@ -27,6 +27,7 @@ RunChannels ChannelsFor(const std::string& run_id) {
   c.capture = c.prefix + "CAPTURE";
   c.feature = c.prefix + "FEATURE";
   c.arm_state = c.prefix + "ARM_STATE";
+  c.input = c.prefix + "INPUT";
   c.control = c.prefix + "CONTROL";
   return c;
 }

@@ -21,6 +21,7 @@ struct RunChannels {
   std::string capture;    // lcmt_mrvs_capture_request, controller -> camera
   std::string feature;    // lcmt_mrvs_feature, camera -> controller
   std::string arm_state;  // lcmt_mrvs_arm_state, controller -> anyone watching
+  std::string input;      // lcmt_mrvs_input, controller -> anyone watching
   std::string control;    // lcmt_mrvs_run_control, both ways
 };
 

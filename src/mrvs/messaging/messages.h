@@ -6,5 +6,6 @@
 #include <mrvs/lcmt_mrvs_camera_offer.hpp>
 #include <mrvs/lcmt_mrvs_capture_request.hpp>
 #include <mrvs/lcmt_mrvs_feature.hpp>
+#include <mrvs/lcmt_mrvs_input.hpp>
 #include <mrvs/lcmt_mrvs_run_control.hpp>
 #include <mrvs/wire_check.hpp>

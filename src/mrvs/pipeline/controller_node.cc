@@ -93,9 +93,10 @@ RunResult ControllerNode::Run(FrameSource& frames) {
   int valid_frames = 0, dropped_frames = 0, invalid_frames = 0;
   double meas_err_sum2 = 0;  // |e_meas - e_true|^2 over valid frames: the measurement noise in metres
   double feature_err_sum2 = 0, feature_err_max = 0;
-  int64_t arm_state_seq = 0;
-  const int arm_state_every =
-      s_.pipeline.arm_state_rate_hz > 0 ? std::max(1, static_cast<int>(std::lround(1.0 / (s_.pipeline.arm_state_rate_hz * h)))) : 0;
+  int64_t arm_state_seq = 0, input_seq = 0;
+  const int arm_state_every = s_.pipeline.arm_state_period_sec > 0
+                                  ? std::max(1, static_cast<int>(std::lround(s_.pipeline.arm_state_period_sec / h)))
+                                  : 0;
 
   // Commands x_ref of the current frame's N slots, per axis; the pre slots of the next frame.
   Eigen::MatrixXd u_cur(2, N), u_next(2, N);
@@ -112,6 +113,7 @@ RunResult ControllerNode::Run(FrameSource& frames) {
   std::vector<double> row(frame_cols.size() - 1);
 
   const auto wall_start = Clock::now();
+  auto last_progress = wall_start;
   auto log_error_row = [&](double t, const Eigen::Vector2d& x_ref) {
     const arm::ArmState& st = arm.state();
     const Eigen::Vector2d p_WO = target.Position(t);
@@ -176,6 +178,18 @@ RunResult ControllerNode::Run(FrameSource& frames) {
         const auto tl = Clock::now();
         log_error_row(t, x_ref);
         log_us += MicrosSince(tl);
+        if (opt_.publish_input && k == slot_start[static_cast<size_t>(slot)]) {  // slot `slot` starts to act
+          mrvs::lcmt_mrvs_input m;
+          m.seq = input_seq++;
+          m.t_sec = t;
+          m.frame = i;
+          m.slot = slot + 1;
+          for (int a = 0; a < 2; ++a) {
+            m.x_ref_m[a] = x_ref[a];
+            m.d_hat_m[a] = axis[a]->disturbance_estimate();
+          }
+          opt_.publish_input(m);
+        }
         if (arm_state_every > 0 && opt_.publish_arm_state && (i * steps_per_frame + k) % arm_state_every == 0) {
           const arm::ArmState& a = arm.state();
           mrvs::lcmt_mrvs_arm_state m;
@@ -243,6 +257,14 @@ RunResult ControllerNode::Run(FrameSource& frames) {
                               arm_us, frames.last_transport_us(), log_us, world_us};
       for (int k = 0; k < 8; ++k) stage[k].push_back(vals[k]);
       result.frames_done = i + 1;
+      if (opt_.progress && (Clock::now() - last_progress > std::chrono::milliseconds(200) || i + 1 == frames_total)) {
+        last_progress = Clock::now();
+        const double wall = std::chrono::duration<double>(last_progress - wall_start).count();
+        const double sim = (i + 1) * Ty;
+        std::fprintf(opt_.progress, "\r  t = %.2f / %.2f s, frame %d of %d, |e| = %.3f mm, %.1fx real time\033[K",
+                     sim, s_.duration_sec, i + 1, frames_total, 1e3 * e_true.norm(), wall > 0 ? sim / wall : 0.0);
+        std::fflush(opt_.progress);
+      }
       if (i % 25 == 0) {  // a crash of this process loses at most one second of logs
         errors_csv.Flush();
         frames_csv.Flush();
@@ -256,6 +278,10 @@ RunResult ControllerNode::Run(FrameSource& frames) {
     result.error = e.what();
   }
   const double wall_sec = std::chrono::duration<double>(Clock::now() - wall_start).count();
+  if (opt_.progress) {  // the line goes: what follows is the summary
+    std::fprintf(opt_.progress, "\r\033[K");
+    std::fflush(opt_.progress);
+  }
   // A write error found only now (the last flush, the encoder's end) still ends the run as failed and
   // leaves the summary below.
   auto close = [&](auto& w) {

@@ -17,6 +17,7 @@
 // while running (a dead camera, SIGINT) still leaves flushed, parseable logs and a finalised video, and a
 // summary marked incomplete.
 #include <atomic>
+#include <cstdio>
 #include <functional>
 #include <string>
 
@@ -31,8 +32,13 @@ struct ControllerOptions {
   bool video = true;
   bool realtime = false;  // pace simulated time to the wall clock
   std::string run_id;
-  /// Called at pipeline.arm_state_rate_hz (simulated time), e.g. to publish MRVS_ARM_STATE.
+  /// Called every pipeline.arm_state_period_sec (simulated time), e.g. to publish MRVS_<run>_ARM_STATE.
   std::function<void(const mrvs::lcmt_mrvs_arm_state&)> publish_arm_state;
+  /// Called when each input command starts to act (every Tu), e.g. to publish MRVS_<run>_INPUT.
+  std::function<void(const mrvs::lcmt_mrvs_input&)> publish_input;
+  /// A terminal to show progress on: one line, rewritten about 5 times a second (simulated time, frames,
+  /// the error now, the real-time factor), erased at the end. nullptr: none.
+  std::FILE* progress = nullptr;
   /// Set (e.g. by a SIGINT handler) to stop the run at the next frame.
   const std::atomic<bool>* stop_requested = nullptr;
 };

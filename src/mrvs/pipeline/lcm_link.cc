@@ -288,6 +288,11 @@ void LcmFrameSource::Publish(mrvs::lcmt_mrvs_arm_state m) {
   bus_.Publish(ch_.arm_state, m);
 }
 
+void LcmFrameSource::Publish(mrvs::lcmt_mrvs_input m) {
+  m.run_id = run_id_;
+  bus_.Publish(ch_.input, m);
+}
+
 // ------------------------------------------------------------------------------------------------------
 // Camera side.
 

@@ -85,6 +85,7 @@ class LcmFrameSource : public FrameSource {
   /// up to `wait_sec` for its DONE. Returns whether DONE arrived.
   bool Stop(bool error, const std::string& text, double t_sec, double wait_sec);
   void Publish(mrvs::lcmt_mrvs_arm_state m);
+  void Publish(mrvs::lcmt_mrvs_input m);
 
   const std::string& run_id() const { return run_id_; }
   const messaging::RunChannels& channels() const { return ch_; }

@@ -296,8 +296,8 @@ void ReadPipeline(YamlMap m, PipelineParams* p) {
   m.CheckRange("peer_timeout_sec", p->peer_timeout_sec, 0.1, 600.0);
   m.Optional("retry_interval_sec", &p->retry_interval_sec);
   m.CheckRange("retry_interval_sec", p->retry_interval_sec, 0.001, 60.0);
-  m.Optional("arm_state_rate_hz", &p->arm_state_rate_hz);
-  m.CheckRange("arm_state_rate_hz", p->arm_state_rate_hz, 0.0, 1000.0);
+  if (m.Optional("arm_state_period_sec", &p->arm_state_period_sec))
+    m.CheckRange("arm_state_period_sec", p->arm_state_period_sec, 0.0, 3600.0);
   m.Finish();
 }
 
@@ -457,6 +457,12 @@ Scenario ReadScenario(const YAML::Node& root, const std::string& file) {
                   "needs (analysis.settle_time_sec + k controller.base_period_sec) / timing.input_period_sec = " +
                       CountText(periods) + " input periods of simulation for k = " + std::to_string(k) +
                       ", more than the limit of " + std::to_string(kMaxErrorRatioInputPeriods));
+  }
+  if (s.pipeline.arm_state_period_sec < 0) {
+    s.pipeline.arm_state_period_sec = s.timing.input_period_sec;  // the default: every input period
+  } else if (s.pipeline.arm_state_period_sec > 0 && !Divides(s.timing.arm_period_sec, s.pipeline.arm_state_period_sec)) {
+    source.Fail("pipeline.arm_state_period_sec", "must be 0 (none) or a whole multiple of timing.arm_period_sec = " +
+                                                     FormatDouble(s.timing.arm_period_sec));
   }
   CheckReach(s, &source);
   try {  // the arm's 1 ms loop must be sound with these parameters (arm/simulator.h)

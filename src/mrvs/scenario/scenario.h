@@ -46,7 +46,9 @@ struct FaultParams {
 struct PipelineParams {
   double peer_timeout_sec = 3.0;      // wall time without an answer before the run stops with an error
   double retry_interval_sec = 0.25;   // wall time before a capture request is sent again
-  double arm_state_rate_hz = 25.0;    // publication rate of MRVS_ARM_STATE (simulated time)
+  /// Simulated time between two arm states on the bus (MRVS_<run>_ARM_STATE): a whole multiple of the arm
+  /// period, 0 = none; not given in the file: Tu (timing.input_period_sec).
+  double arm_state_period_sec = -1.0;
 };
 
 /// Settings of mrvs_analyze (exact linear analysis; no effect on a pipeline run).
