@@ -636,21 +636,33 @@ def full_disk(ctx):
 @case
 def unwritable_folder(ctx):
     # An output folder the user cannot write (the run as user nobody, the folder root's): one line that
-    # names the file and the cause, exit 1.
-    out = ctx.out("unwritable")
-    os.makedirs(out)
-    os.chmod(out, 0o755)
-    r = subprocess.run(["setpriv", "--reuid=65534", "--regid=65534", "--clear-groups"] +
-                       ctx.run_cmd("config/default.yaml", out, sets=["output.plots=false", "duration_sec=1.0"]),
-                       capture_output=True, text=True, timeout=120)
-    print(r.stdout)
-    print(r.stderr, file=sys.stderr)
-    check(r.returncode == 1, f"exit {r.returncode}")
-    last = r.stderr.strip().splitlines()[-1]
-    # The camera is the first to create a file (camera.mp4); it tells the controller, which stops at once.
-    check(last.startswith("mrvs_run: error: mrvs_camera exit 1: cannot create " + os.path.join(out, "camera.mp4") +
-                          ": Permission denied"), f"last line does not name the file and the cause: {last}")
-    check("the camera failed: cannot create" in last, f"the controller did not hear why: {last}")
+    # names the file and the cause, exit 1. The binaries and the scenario are copied into a folder that
+    # nobody can reach, wherever this tree lies.
+    import tempfile
+    top = tempfile.mkdtemp(prefix="mrvs_unwritable_", dir="/tmp")
+    try:
+        os.chmod(top, 0o755)
+        os.makedirs(os.path.join(top, "bin"))
+        for b in ("mrvs_run", "mrvs_camera", "mrvs_controller", "mrvs_analyze"):
+            shutil.copy2(os.path.join(ctx.bin, b), os.path.join(top, "bin", b))
+        shutil.copy2("config/default.yaml", os.path.join(top, "default.yaml"))
+        out = os.path.join(top, "out")
+        os.makedirs(out)
+        os.chmod(out, 0o755)
+        r = subprocess.run(["setpriv", "--reuid=65534", "--regid=65534", "--clear-groups",
+                            os.path.join(top, "bin", "mrvs_run"), "--config", "default.yaml", "--out", out,
+                            "--set", "output.plots=false", "--set", "duration_sec=1.0"],
+                           capture_output=True, text=True, timeout=120, cwd=top)
+        print(r.stdout)
+        print(r.stderr, file=sys.stderr)
+        check(r.returncode == 1, f"exit {r.returncode}")
+        last = r.stderr.strip().splitlines()[-1]
+        # The camera is the first to create a file (camera.mp4); it tells the controller, which stops at once.
+        check(last.startswith("mrvs_run: error: mrvs_camera exit 1: cannot create " + os.path.join(out, "camera.mp4") +
+                              ": Permission denied"), f"last line does not name the file and the cause: {last}")
+        check("the camera failed: cannot create" in last, f"the controller did not hear why: {last}")
+    finally:
+        shutil.rmtree(top, ignore_errors=True)
 
 
 @case
@@ -782,8 +794,10 @@ def lcm_log(ctx):
 class Xvfb:
     """A virtual X display on the first free display number (Xvfb -displayfd picks it), for the GUI tools;
     windows open at (0, 0) without decorations, as there is no window manager."""
-    def __init__(self, log, size="1700x1000"):
+    def __init__(self, log, size="2100x1200"):
         import select
+        for tool, package in (("Xvfb", "xvfb"), ("xdotool", "xdotool"), ("import", "imagemagick")):
+            check(shutil.which(tool), f"no {tool}: install {package} (scripts/setup.sh)")
         r, w = os.pipe()
         with open(log, "w") as f:
             self.proc = subprocess.Popen(["Xvfb", "-displayfd", str(w), "-screen", "0", size + "x24", "-nolisten", "tcp"],
@@ -853,7 +867,15 @@ def lcm_spy(ctx):
     os.makedirs(out)
     run_out = os.path.join(out, "run")
     spy_log = os.path.join(out, "spy.log")
+    shot = os.path.join(out, "lcm_spy.png")
     x = run = spy = None
+
+    def spy_said():
+        """What the spy printed that names an exception or error (else its last lines), for a message."""
+        lines = open(spy_log).read().splitlines()
+        bad = [l.strip() for l in lines if "Exception" in l or "Error" in l]
+        return " | ".join(bad[:3] if bad else lines[-5:]) + f" (all of it: {spy_log})"
+
     try:
         x = Xvfb(os.path.join(out, "xvfb.log"))
         run = subprocess.Popen(ctx.run_cmd("config/default.yaml", run_out,
@@ -867,18 +889,19 @@ def lcm_spy(ctx):
                                    stdout=log, stderr=subprocess.STDOUT, env=x.env)
         deadline = time.monotonic() + 20
         while not x.windows("^LCM Spy$"):
-            check(spy.poll() is None, f"lcm-spy.sh exited {spy.returncode}: {open(spy_log).read()}")
-            check(time.monotonic() < deadline, f"no 'LCM Spy' window after 20 s: {open(spy_log).read()}")
+            check(spy.poll() is None, f"lcm-spy.sh exited {spy.returncode}: {spy_said()}")
+            check(time.monotonic() < deadline, f"no 'LCM Spy' window after 20 s: {spy_said()}")
             time.sleep(0.2)
         main_window = next(iter(x.windows("^LCM Spy$")))
 
         views = {}  # window id -> name of every field view opened so far
+        tiles = [(805, 0), (1450, 0), (0, 605), (645, 605), (1290, 605)]  # 640 x 590 views around the table
 
         def open_field_views(required, timeout):
             # Double-click every row of the channel table (rows of 16 px under a header of about 20 px; the
-            # window is at (0, 0), as there is no window manager), raising the table above the views first,
-            # until the views of the required channels are open and a pass opens no other; the new views
-            # are then moved right of the table.
+            # 800 x 600 window is at (0, 0), as there is no window manager), raising the table above the
+            # views first, until the views of the required channels are open and a pass opens no other;
+            # the new views are then tiled beside and under the table.
             deadline = time.monotonic() + timeout
             while True:
                 for row in range(len(views) + 2):
@@ -888,15 +911,18 @@ def lcm_spy(ctx):
                 time.sleep(0.5)
                 new = {w: n for w, n in x.windows("^MRVS_").items() if w not in views}
                 for w, n in new.items():
-                    x.xdotool("windowmove", w, 820 + 40 * len(views), 20 + 60 * len(views))
+                    k = len(views)
+                    left, top = tiles[k] if k < len(tiles) else (1290 + 30 * (k - 4), 605 + 30 * (k - 4))
+                    x.xdotool("windowsize", w, 640, 590)
+                    x.xdotool("windowmove", w, left, top)
                     views[w] = n
-                check(spy.poll() is None, f"lcm-spy exited {spy.returncode}: {open(spy_log).read()}")
+                check(spy.poll() is None, f"lcm-spy exited {spy.returncode}: {spy_said()}")
                 names = set(views.values())
                 if required <= names and not new:
                     break
                 check(time.monotonic() < deadline,
                       f"field views open: {sorted(names)}, expected at least {sorted(required)}; "
-                      f"spy output: {open(spy_log).read()}")
+                      f"spy output: {spy_said()}")
             check(all(n.startswith(prefix) for n in names), f"channels of another run: {sorted(names)}")
             return names
 
@@ -910,16 +936,19 @@ def lcm_spy(ctx):
         # The run's end (STOP, DONE) on CONTROL adds its row.
         names = open_field_views(names | {prefix + "CONTROL"}, 8)
         time.sleep(0.3)
-        shot = os.path.join(out, "lcm_spy.png")
         x.screenshot(shot)
         print(f"field views after the run: {sorted(names)}; screenshot {shot}")
         text = open(spy_log).read()
-        bad = [l for l in text.splitlines() if "Exception" in l or "Error" in l]
-        check(not bad, f"lcm-spy printed errors: {bad[:5]}")
+        check("Exception" not in text and "Error" not in text, f"lcm-spy printed errors: {spy_said()}")
         import re
         types = re.search(r"Found (\d+) LCM types", text)
         check(types and int(types.group(1)) > 0, f"lcm-spy found none of the project's LCM types: {text}")
     finally:
+        if x is not None and not os.path.exists(shot):
+            try:
+                x.screenshot(shot)  # what the display showed when the case failed
+            except (Failure, OSError, subprocess.SubprocessError):
+                pass
         stop(spy)
         stop(run)
         if x is not None:

@@ -108,26 +108,40 @@ void CameraServer::EncodeLast() {
   }
   const double k = video_scale_;  // image pixels -> video pixels (pixel centres: (u + 0.5) k - 0.5)
   auto to_video = [k](double u, double v) { return cv::Point2d((u + 0.5) * k - 0.5, (v + 0.5) * k - 0.5); };
-  // True centre (camera model): green circle; detected centre: red cross; status text.
+  // True centre (camera model): green circle; detected centre: red cross; principal point: blue cross;
+  // 2 px wide so that they stay visible at 640 px; a legend and the status line.
   const cv::Point2d truth = to_video(last_.u_true_px, last_.v_true_px);
   constexpr int kShift = 4;  // sub-pixel drawing: coordinates in 1/16 px
   auto fixed = [](const cv::Point2d& p) { return cv::Point(cvRound(p.x * 16), cvRound(p.y * 16)); };
-  cv::circle(annotated_, fixed(truth), 6 * 16, cv::Scalar(0, 200, 0), 1, cv::LINE_AA, kShift);
+  const cv::Scalar kTrue(0, 200, 0), kDetected(0, 0, 255), kPrincipal(255, 160, 0);
+  cv::circle(annotated_, fixed(truth), 9 * 16, kTrue, 2, cv::LINE_AA, kShift);
   if (last_.valid) {
     const cv::Point2d c = to_video(last_.u_px, last_.v_px);
-    cv::line(annotated_, fixed(c + cv::Point2d(-8, 0)), fixed(c + cv::Point2d(8, 0)), cv::Scalar(0, 0, 255), 1,
-             cv::LINE_AA, kShift);
-    cv::line(annotated_, fixed(c + cv::Point2d(0, -8)), fixed(c + cv::Point2d(0, 8)), cv::Scalar(0, 0, 255), 1,
-             cv::LINE_AA, kShift);
+    cv::line(annotated_, fixed(c + cv::Point2d(-12, 0)), fixed(c + cv::Point2d(12, 0)), kDetected, 2, cv::LINE_AA,
+             kShift);
+    cv::line(annotated_, fixed(c + cv::Point2d(0, -12)), fixed(c + cv::Point2d(0, 12)), kDetected, 2, cv::LINE_AA,
+             kShift);
   }
   char text[160];
   std::snprintf(text, sizeof(text), "t = %6.3f s  frame %lld  %s", last_.t_capture_sec,
                 static_cast<long long>(last_.seq), last_.valid ? "feature ok" : last_.reason.c_str());
   cv::putText(annotated_, text, {8, 18}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 255, 255), 2, cv::LINE_AA);
   cv::putText(annotated_, text, {8, 18}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(20, 20, 20), 1, cv::LINE_AA);
-  // Principal point.
   const cv::Point2d pp = to_video(s_.camera.principal_point_px[0], s_.camera.principal_point_px[1]);
-  cv::drawMarker(annotated_, cv::Point(cvRound(pp.x), cvRound(pp.y)), cv::Scalar(255, 160, 0), cv::MARKER_CROSS, 10, 1);
+  cv::drawMarker(annotated_, cv::Point(cvRound(pp.x), cvRound(pp.y)), kPrincipal, cv::MARKER_CROSS, 14, 2);
+  // Legend, bottom left.
+  const int y0 = annotated_.rows - 54;
+  cv::rectangle(annotated_, {4, y0 - 4}, {214, annotated_.rows - 4}, cv::Scalar(255, 255, 255), cv::FILLED);
+  cv::line(annotated_, {10, y0 + 8}, {24, y0 + 8}, kDetected, 2, cv::LINE_AA);
+  cv::line(annotated_, {17, y0 + 1}, {17, y0 + 15}, kDetected, 2, cv::LINE_AA);
+  cv::putText(annotated_, "detected centre", {32, y0 + 12}, cv::FONT_HERSHEY_SIMPLEX, 0.38, cv::Scalar(20, 20, 20), 1,
+              cv::LINE_AA);
+  cv::circle(annotated_, {17, y0 + 24}, 6, kTrue, 2, cv::LINE_AA);
+  cv::putText(annotated_, "true centre (camera model)", {32, y0 + 28}, cv::FONT_HERSHEY_SIMPLEX, 0.38,
+              cv::Scalar(20, 20, 20), 1, cv::LINE_AA);
+  cv::drawMarker(annotated_, {17, y0 + 40}, kPrincipal, cv::MARKER_CROSS, 12, 2);
+  cv::putText(annotated_, "principal point", {32, y0 + 44}, cv::FONT_HERSHEY_SIMPLEX, 0.38, cv::Scalar(20, 20, 20), 1,
+              cv::LINE_AA);
   video_->Write(annotated_);
   last_encode_us_ = MicrosSince(t0);
 }

@@ -15,7 +15,7 @@ constexpr int kShift = 4;            // sub-pixel drawing
 constexpr int kTraceHeight = 120;    // px, bottom panel
 constexpr double kTraceWindowSec = 3.0;
 const cv::Scalar kBg(250, 250, 250), kGrid(225, 225, 225), kLink(90, 60, 30), kJoint(40, 40, 40),
-    kFov(230, 150, 40), kTarget(30, 30, 200), kPath(150, 150, 230), kCamera(40, 160, 40), kText(30, 30, 30);
+    kFov(230, 150, 40), kTarget(30, 30, 200), kPath(150, 150, 230), kCamera(40, 160, 40), kText(30, 30, 30), kGridText(120, 120, 120);
 }  // namespace
 
 WorldView::WorldView(const scenario::Scenario& s) : s_(s), image_(kHeight, kWidth, CV_8UC3) {
@@ -90,8 +90,50 @@ const cv::Mat& WorldView::Draw(const WorldFrame& f) {
   cv::circle(image_, ToPixel(base), 7 * 16, kJoint, cv::FILLED, cv::LINE_AA, kShift);
   cv::circle(image_, ToPixel(elbow), 5 * 16, kJoint, cv::FILLED, cv::LINE_AA, kShift);
   cv::circle(image_, ToPixel(f.p_WC_m), 4 * 16, kCamera, cv::FILLED, cv::LINE_AA, kShift);
-  // Text.
+  // Axis units: the world coordinates of the grid lines, every 0.2 m, along the left and bottom edges.
   char text[200];
+  for (double x = std::ceil(origin_m_.x() * 5) / 5; x < origin_m_.x() + kWidth / px_per_m_; x += 0.2) {
+    const cv::Point a = ToPixel({x, origin_m_.y()});
+    std::snprintf(text, sizeof(text), "%.1f", std::fabs(x) < 1e-9 ? 0.0 : x);
+    cv::putText(image_, text, {a.x / 16 + 2, top_h - 6}, cv::FONT_HERSHEY_SIMPLEX, 0.35, kGridText, 1, cv::LINE_AA);
+  }
+  for (double y = std::floor(origin_m_.y() * 5) / 5; y > origin_m_.y() - top_h / px_per_m_; y -= 0.2) {
+    const cv::Point a = ToPixel({origin_m_.x(), y});
+    if (a.y / 16 < 90 || a.y / 16 > top_h - 20) continue;  // clear of the text above and the x labels
+    std::snprintf(text, sizeof(text), "%.1f", std::fabs(y) < 1e-9 ? 0.0 : y);
+    cv::putText(image_, text, {3, a.y / 16 - 3}, cv::FONT_HERSHEY_SIMPLEX, 0.35, kGridText, 1, cv::LINE_AA);
+  }
+  cv::putText(image_, "world x, y [m], grid 0.1 m", {10, 58}, cv::FONT_HERSHEY_SIMPLEX, 0.38, kGridText, 1,
+              cv::LINE_AA);
+  // Scale bar: 0.1 m.
+  {
+    const int len = cvRound(0.1 * px_per_m_), x0 = 14, yb = 72;
+    cv::line(image_, {x0, yb}, {x0 + len, yb}, kText, 2);
+    cv::line(image_, {x0, yb - 4}, {x0, yb + 4}, kText, 1);
+    cv::line(image_, {x0 + len, yb - 4}, {x0 + len, yb + 4}, kText, 1);
+    cv::putText(image_, "0.1 m", {x0 + len + 6, yb + 4}, cv::FONT_HERSHEY_SIMPLEX, 0.4, kText, 1, cv::LINE_AA);
+  }
+  // Legend.
+  {
+    struct Item {
+      const char* label;
+      cv::Scalar colour;
+      int kind;  // 0 line, 1 dot
+    };
+    const Item items[] = {{"target", kTarget, 1},           {"target path", kPath, 0}, {"camera field of view", kFov, 0},
+                          {"camera (end effector)", kCamera, 1}, {"camera trail", kCamera, 0}, {"arm", kLink, 0}};
+    const int x0 = kWidth - 170, w = 162, h = 16 * 6 + 8;
+    cv::rectangle(image_, {x0, 8}, {x0 + w, 8 + h}, cv::Scalar(255, 255, 255), cv::FILLED);
+    cv::rectangle(image_, {x0, 8}, {x0 + w, 8 + h}, kGrid, 1);
+    int y = 22;
+    for (const Item& it : items) {
+      if (it.kind == 1) cv::circle(image_, {x0 + 14, y - 4}, 4, it.colour, cv::FILLED, cv::LINE_AA);
+      else cv::line(image_, {x0 + 6, y - 4}, {x0 + 22, y - 4}, it.colour, 2, cv::LINE_AA);
+      cv::putText(image_, it.label, {x0 + 30, y}, cv::FONT_HERSHEY_SIMPLEX, 0.38, kText, 1, cv::LINE_AA);
+      y += 16;
+    }
+  }
+  // Text.
   const double e = (f.p_WO_m - f.p_WC_m).norm();
   std::snprintf(text, sizeof(text), "t = %6.3f s  |e| = %7.3f mm%s%s", f.t_sec, 1e3 * e,
                 f.feature_valid ? "" : "  (no feature)", f.switched ? "  (switched)" : "");
@@ -113,8 +155,19 @@ const cv::Mat& WorldView::Draw(const WorldFrame& f) {
     }
     cv::polylines(image_, pts, false, kTarget, 1, cv::LINE_AA, kShift);
   }
-  std::snprintf(text, sizeof(text), "|e| over the last %.0f s (full scale %.3g mm)", kTraceWindowSec, 1e3 * trace_max_m_);
+  std::snprintf(text, sizeof(text), "true error |e| = |p_WO - p_WC| [mm] over the last %.0f s of simulated time",
+                kTraceWindowSec);
   cv::putText(image_, text, {10, y0 + 16}, cv::FONT_HERSHEY_SIMPLEX, 0.45, kText, 1, cv::LINE_AA);
+  // Its axes: 0 and full scale (the largest |e| in the window) on the left, the time span below.
+  const int y_full = y1 - (y1 - y0 - 25);
+  cv::line(image_, {10, y1}, {kWidth - 10, y1}, kGrid, 1);
+  cv::line(image_, {10, y_full}, {kWidth - 10, y_full}, kGrid, 1);
+  std::snprintf(text, sizeof(text), "%.3g mm", 1e3 * trace_max_m_);
+  cv::putText(image_, text, {kWidth - 90, y_full + 12}, cv::FONT_HERSHEY_SIMPLEX, 0.38, kGridText, 1, cv::LINE_AA);
+  cv::putText(image_, "0", {kWidth - 20, y1 - 3}, cv::FONT_HERSHEY_SIMPLEX, 0.38, kGridText, 1, cv::LINE_AA);
+  std::snprintf(text, sizeof(text), "t - %.0f s", kTraceWindowSec);
+  cv::putText(image_, text, {10, kHeight - 5}, cv::FONT_HERSHEY_SIMPLEX, 0.38, kGridText, 1, cv::LINE_AA);
+  cv::putText(image_, "t", {kWidth - 16, kHeight - 5}, cv::FONT_HERSHEY_SIMPLEX, 0.38, kGridText, 1, cv::LINE_AA);
   return image_;
 }
 
