@@ -8,6 +8,7 @@ PACKAGES=(
   libvisp-dev libopencv-dev libeigen3-dev libyaml-cpp-dev
   libosmesa6-dev libgl-dev
   liblcm-dev liblcm-bin liblcm-java default-jdk-headless
+  default-jre libjchart2d-java xvfb xdotool imagemagick
   libgtest-dev libgmock-dev libbenchmark-dev
   ffmpeg python3 python3-matplotlib python3-numpy
   iproute2 util-linux

@@ -927,14 +927,15 @@ def lcm_spy(ctx):
             return names
 
         # While the run is on: the streaming channels (CONTROL carried READY before the spy started).
-        names = open_field_views({prefix + c for c in ("ARM_STATE", "CAPTURE", "FEATURE")}, 8)
+        # (30 s: a pass over the rows costs about 0.3 s a row with xdotool on a busy 2-core machine)
+        names = open_field_views({prefix + c for c in ("ARM_STATE", "CAPTURE", "FEATURE")}, 30)
         print(f"field views during the run: {sorted(names)}")
         x.screenshot(os.path.join(out, "lcm_spy_live.png"))
         stdout, stderr = run.communicate(timeout=60)
         print(stdout)
         check(run.returncode == 0, f"the watched run failed: exit {run.returncode}: {stderr}")
         # The run's end (STOP, DONE) on CONTROL adds its row.
-        names = open_field_views(names | {prefix + "CONTROL"}, 8)
+        names = open_field_views(names | {prefix + "CONTROL"}, 30)
         time.sleep(0.3)
         x.screenshot(shot)
         print(f"field views after the run: {sorted(names)}; screenshot {shot}")
