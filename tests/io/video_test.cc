@@ -19,6 +19,7 @@
 
 #include "io_test_util.h"
 #include "mrvs/common/error.h"
+#include "mrvs/common/process.h"
 #include "mrvs/common/format.h"
 
 namespace mrvs::io {
@@ -44,14 +45,11 @@ std::string WriteClip(const std::string& name, int frames) {
 
 // Frames that ffprobe decodes from the file (-1 when it cannot read it at all).
 int FfprobeFrames(const std::string& path) {
-  const std::string cmd = "/usr/bin/ffprobe -v quiet -count_frames -select_streams v:0 -show_entries "
-                          "stream=nb_read_frames -of csv=p=0 " + ShellQuote(path) + " 2>/dev/null";
-  std::FILE* p = ::popen(cmd.c_str(), "r");
-  if (!p) return -1;
-  char buf[64] = {};
-  const bool got = std::fgets(buf, sizeof(buf), p) != nullptr;
-  const int status = ::pclose(p);
-  return got && status == 0 && buf[0] >= '0' && buf[0] <= '9' ? std::atoi(buf) : -1;
+  std::string out;
+  const ChildProcess c = RunCaptured("ffprobe", {"/usr/bin/ffprobe", "-v", "quiet", "-count_frames", "-select_streams",
+                                                 "v:0", "-show_entries", "stream=nb_read_frames", "-of", "csv=p=0", path},
+                                     &out);
+  return c.ok() && !out.empty() && out[0] >= '0' && out[0] <= '9' ? std::atoi(out.c_str()) : -1;
 }
 
 // Polls until `done()` or `seconds` have passed.

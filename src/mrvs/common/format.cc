@@ -22,13 +22,4 @@ std::string FormatList(const std::vector<double>& values) {
   return s + "]";
 }
 
-std::string ShellQuote(const std::string& text) {
-  std::string q = "'";
-  for (char c : text) {
-    if (c == '\'') q += "'\\''";
-    else q += c;
-  }
-  return q + "'";
-}
-
 }  // namespace mrvs

@@ -9,7 +9,5 @@ namespace mrvs {
 std::string FormatDouble(double value);
 /// "[a, b, c]" with FormatDouble for each element.
 std::string FormatList(const std::vector<double>& values);
-/// A word for /bin/sh: 'text', with embedded single quotes escaped.
-std::string ShellQuote(const std::string& text);
 
 }  // namespace mrvs

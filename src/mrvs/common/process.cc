@@ -9,6 +9,8 @@
 
 #include <cerrno>
 #include <chrono>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 
 #include "mrvs/common/error.h"
@@ -72,7 +74,7 @@ Supervisor::~Supervisor() {
 }
 
 ChildProcess& Supervisor::Start(const std::string& name, const std::vector<std::string>& argv,
-                                const std::string& stdout_path) {
+                                const std::string& stdout_path, bool forward_stderr) {
   int fds[2];
   if (::pipe2(fds, O_CLOEXEC) != 0) throw RunError("cannot start " + name + ": pipe: " + std::strerror(errno));
   posix_spawn_file_actions_t fa;
@@ -109,6 +111,7 @@ ChildProcess& Supervisor::Start(const std::string& name, const std::vector<std::
   c->name = name;
   c->pid = pid;
   c->stderr_fd = fds[0];
+  c->forward = forward_stderr;
   children_.push_back(std::move(c));
   return *children_.back();
 }
@@ -136,8 +139,10 @@ void Supervisor::Pump(int timeout_ms) {
       if (n < 0) break;  // EAGAIN: all read for now
       if (n == 0) {      // the child (and whatever inherited its stderr) closed it
         if (!c.partial.empty()) {
-          WriteAll(STDERR_FILENO, c.partial.data(), c.partial.size());
-          WriteAll(STDERR_FILENO, "\n", 1);
+          if (c.forward) {
+            WriteAll(STDERR_FILENO, c.partial.data(), c.partial.size());
+            WriteAll(STDERR_FILENO, "\n", 1);
+          }
           c.last_line = WithoutPrefix(c.partial, c.name);
           c.partial.clear();
         }
@@ -149,7 +154,7 @@ void Supervisor::Pump(int timeout_ms) {
       size_t nl;
       while ((nl = c.partial.find('\n')) != std::string::npos) {
         const std::string line = c.partial.substr(0, nl);
-        WriteAll(STDERR_FILENO, c.partial.data(), nl + 1);
+        if (c.forward) WriteAll(STDERR_FILENO, c.partial.data(), nl + 1);
         c.partial.erase(0, nl + 1);
         if (line.find_first_not_of(" \t\r") != std::string::npos) c.last_line = WithoutPrefix(line, c.name);
       }
@@ -212,6 +217,33 @@ void Supervisor::WaitAll(const std::vector<ChildProcess*>& children, double grac
   }
   // What they wrote last (a grandchild may keep the pipe open: read what is there, do not wait for it).
   for (int i = 0; i < 5; ++i) Pump(i == 0 ? 10 : 0);
+}
+
+ChildProcess RunCaptured(const std::string& name, const std::vector<std::string>& argv, std::string* out) {
+  char path[] = "/tmp/mrvs_capture_XXXXXX";
+  const int fd = ::mkstemp(path);
+  if (fd < 0) throw RunError("cannot start " + name + ": no temporary file: " + std::strerror(errno));
+  ::close(fd);
+  ChildProcess result;
+  {
+    Supervisor s;
+    ChildProcess& c = s.Start(name, argv, path, /*forward_stderr=*/false);
+    const std::atomic<bool> never{false};
+    s.WaitAll({&c}, 1e9, never, nullptr);
+    result = c;
+    result.stderr_fd = -1;  // closed with the Supervisor
+  }
+  if (out) {
+    out->clear();
+    if (std::FILE* f = std::fopen(path, "rb")) {
+      char buf[4096];
+      size_t n;
+      while ((n = std::fread(buf, 1, sizeof(buf), f)) > 0) out->append(buf, n);
+      std::fclose(f);
+    }
+  }
+  ::unlink(path);
+  return result;
 }
 
 }  // namespace mrvs

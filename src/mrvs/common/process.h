@@ -27,6 +27,7 @@ struct ChildProcess {
   int status() const { return signal ? 128 + signal : exit_code; }
 
   int stderr_fd = -1;
+  bool forward = true;
   std::string partial;  // stderr read so far after its last newline
 };
 
@@ -39,9 +40,10 @@ class Supervisor {
 
   /// Starts argv[0] (an absolute path) with `argv`, in a process group of its own (a terminal's Ctrl-C
   /// reaches only this process, which forwards it). stdout goes to `stdout_path` (truncated) if given,
-  /// else to this process's stdout; stderr is piped through this process. RunError if it cannot start.
+  /// else to this process's stdout; stderr is piped through this process (and forwarded to its stderr
+  /// unless `forward_stderr` is false; its last line is kept either way). RunError if it cannot start.
   ChildProcess& Start(const std::string& name, const std::vector<std::string>& argv,
-                      const std::string& stdout_path = "");
+                      const std::string& stdout_path = "", bool forward_stderr = true);
 
   /// Waits for `children` (all started here). When one fails, or `stop` is set (the signal that
   /// `stop_signal()` names is then forwarded; SIGINT if it names none), the others get `grace_sec` to notice and finish on their own
@@ -58,6 +60,10 @@ class Supervisor {
   std::vector<std::unique_ptr<ChildProcess>> children_;
   int ended_ = 0;
 };
+
+/// Runs argv (no shell) to its end with stdout and stderr captured; returns the child with its exit and
+/// last stderr line, and stdout's text in *out if given. RunError if it cannot start.
+ChildProcess RunCaptured(const std::string& name, const std::vector<std::string>& argv, std::string* out = nullptr);
 
 /// "SIGKILL", "SIGTERM", ... ("signal N" for others).
 std::string SignalName(int sig);
