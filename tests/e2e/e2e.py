@@ -207,11 +207,8 @@ def camera_killed(ctx):
                                                         "pipeline.peer_timeout_sec=2.0"])
     p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     # Wait until frames are being logged, then kill the camera process hard.
-    deadline = time.monotonic() + 60
-    while time.monotonic() < deadline and not (os.path.exists(os.path.join(out, "frames.csv")) and
-                                               os.path.getsize(os.path.join(out, "frames.csv")) > 2000):
-        time.sleep(0.05)
-    cams = [pid for pid in pids_of("mrvs_camera serve") if f"--out {out}" in open(f"/proc/{pid}/cmdline").read().replace("\0", " ")]
+    wait_for_frames(out)
+    cams = process_of("mrvs_camera serve", out)
     check(len(cams) == 1, f"found {len(cams)} camera processes")
     os.kill(cams[0], signal.SIGKILL)
     t_kill = time.monotonic()
@@ -502,10 +499,7 @@ def sigint(ctx):
     out = ctx.out("sigint")
     cmd = ctx.run_cmd("config/default.yaml", out, sets=["duration_sec=600", "output.plots=false"])
     p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    deadline = time.monotonic() + 60
-    while time.monotonic() < deadline and not (os.path.exists(os.path.join(out, "frames.csv")) and
-                                               os.path.getsize(os.path.join(out, "frames.csv")) > 2000):
-        time.sleep(0.05)
+    wait_for_frames(out)
     p.send_signal(signal.SIGINT)
     stdout, stderr = p.communicate(timeout=30)
     print(stdout)
@@ -513,9 +507,7 @@ def sigint(ctx):
     check(p.returncode != 0, "mrvs_run exited 0 after SIGINT")
     check("interrupted" in stderr, f"no clear message: {stderr}")
     time.sleep(0.2)
-    check(not [pid for pid in pids_of("mrvs_camera serve|mrvs_controller")
-               if f"--out {out}" in open(f"/proc/{pid}/cmdline").read().replace("\0", " ")],
-          "child processes still running after SIGINT")
+    check(not process_of("mrvs_camera serve|mrvs_controller", out), "child processes still running after SIGINT")
     s = summary(out)
     check(not s["complete"], "summary not marked incomplete")
     assert_logs_parse(out, frames_min=10)
@@ -539,7 +531,15 @@ def wait_for_frames(out, min_bytes=2000, timeout=60):
 
 
 def process_of(name, out):
-    return [pid for pid in pids_of(name) if f"--out {out}" in open(f"/proc/{pid}/cmdline").read().replace("\0", " ")]
+    """PIDs of the processes matching `name` that write into `out`."""
+    found = []
+    for pid in pids_of(name):
+        try:
+            if f"--out {out}" in open(f"/proc/{pid}/cmdline").read().replace("\0", " "):
+                found.append(pid)
+        except OSError:  # it ended in between
+            pass
+    return found
 
 
 @case
