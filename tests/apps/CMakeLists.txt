@@ -1,4 +1,4 @@
-# Every app answers --help, --version and --check on the default scenario (STYLE.md 9).
+# Every app answers --help, --version and --check on the default scenario.
 foreach(app mrvs_analyze mrvs_camera mrvs_controller mrvs_run)
   add_test(NAME app.${app}.help COMMAND ${app} --help)
   set_tests_properties(app.${app}.help PROPERTIES PASS_REGULAR_EXPRESSION "usage: ${app}" LABELS app)

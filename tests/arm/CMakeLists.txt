@@ -3,7 +3,7 @@ mrvs_add_gtest(arm_test
           response_test.cc params_test.cc
   DEPS mrvs::arm mrvs::scenario)
 
-# The app itself, for real, on the default scenario (STYLE.md 9).
+# The app itself, for real, on the default scenario.
 add_test(NAME app.mrvs_analyze.arm_response COMMAND ${CMAKE_COMMAND}
          -DBIN=${PROJECT_BINARY_DIR}/bin -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/arm_response_out
          -P ${CMAKE_CURRENT_SOURCE_DIR}/arm_response_app.cmake)

@@ -1,4 +1,4 @@
-// Controller::Step() must not allocate (STYLE.md 3). Every heap allocation of the process is counted:
+// Controller::Step() must not allocate. Every heap allocation of the process is counted:
 // with AddressSanitizer through its allocation hook, otherwise by interposing malloc (glibc), which
 // catches operator new and Eigen's aligned allocations alike.
 #include <atomic>

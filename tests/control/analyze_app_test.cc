@@ -1,4 +1,4 @@
-// mrvs_analyze's control subcommands run for real on the paper scenarios (STYLE.md 9): their files, the
+// mrvs_analyze's control subcommands run for real on the paper scenarios: their files, the
 // exact columns, and numbers checked against the library (an independent path: the library is called
 // here directly, the app through its command line and files).
 #include <cmath>

@@ -1,5 +1,5 @@
 #pragma once
-// The three kinds of failure (STYLE.md 5):
+// The three kinds of failure:
 //  - programming errors: assert();
 //  - broken invariants at run time: MRVS_CHECK, always on, aborts with a message;
 //  - bad user input (scenario, flags, messages): throw UserError, which the app turns into one line on

@@ -1,5 +1,5 @@
 #pragma once
-// Strict YAML reading for parameter structs (STYLE.md 4): one reader per map, every key read through it;
+// Strict YAML reading for parameter structs: one reader per map, every key read through it;
 // unknown keys, missing required keys and wrong types are UserErrors whose one-line message names the
 // file, the key path, the value as written and the rule broken, e.g.
 //   config/x.yaml: timing.input_period_sec = 0.015 must divide timing.output_period_sec = 0.04
