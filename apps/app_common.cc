@@ -10,6 +10,22 @@
 
 namespace mrvs::apps {
 
+namespace {
+
+// One argument as a reader would retype it in a POSIX shell (for the comment in scenario.yaml only;
+// nothing is ever run from this text).
+std::string Quoted(const std::string& arg) {
+  const bool plain = !arg.empty() && arg.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                                           "0123456789_-.,/=:+@%") == std::string::npos;
+  if (plain) return arg;
+  std::string q = "'";
+  for (char c : arg) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+
+}  // namespace
+
 scenario::Scenario LoadScenario(const cli::Args& args) {
   if (args.out) {  // the same rule as output.dir, so that --check refuses what the run could not create
     const std::string rule = scenario::OutputDirRule(*args.out);
@@ -28,9 +44,41 @@ std::string OutputDir(const cli::Args& args, const scenario::Scenario& s) {
 }
 
 bool ReportCheck(const cli::Args& args, const scenario::Scenario& s) {
+  if (args.print_scenario) {
+    std::fputs(scenario::ResolvedYaml(s, args.out ? *args.out : s.output.dir).c_str(), stdout);
+    return true;
+  }
   if (!args.check) return false;
   std::printf("%s: ok (%s, hash %s)\n", s.file.c_str(), s.name.c_str(), s.resolved_hash.c_str());
   return true;
+}
+
+void WriteScenarioFile(const std::string& dir, const cli::Args& args, const scenario::Scenario& s) {
+  std::string command;
+  for (size_t i = 0; i < args.argv.size(); ++i)
+    command += (i ? " " : "") + Quoted(i == 0 ? std::filesystem::path(args.argv[0]).filename().string() : args.argv[i]);
+  std::string sets;
+  for (const auto& set : args.sets) sets += (sets.empty() ? "" : " ") + Quoted(set);
+  std::string header = "# The resolved scenario of this run: every key with the value it used, defaults included.\n";
+  header += "# mrvs " + std::string(cli::Version()) +
+            (*cli::GitDescribe() ? std::string(" (git ") + cli::GitDescribe() + ")" : std::string()) + "\n";
+  header += "# command: " + cli::OneLine(command) + "\n";
+  header += "# from: " + cli::OneLine(args.config) + (sets.empty() ? "" : " with --set " + cli::OneLine(sets)) + "\n";
+  header += "# scenario hash: " + s.resolved_hash + "\n";
+  io::WriteFileAtomic(dir + "/scenario.yaml", scenario::ResolvedYaml(s, dir, header));
+}
+
+io::Json Provenance(const cli::Args& args, const scenario::Scenario& s) {
+  io::Json command = io::Json::Array(), sets = io::Json::Array();
+  for (const auto& a : args.argv) command.Push(a);
+  for (const auto& set : args.sets) sets.Push(set);
+  return io::Json::Object()
+      .Set("mrvs_version", cli::Version())
+      .Set("git_describe", cli::GitDescribe())
+      .Set("command", command)
+      .Set("scenario_file", args.config)
+      .Set("overrides", sets)
+      .Set("scenario_hash", s.resolved_hash);
 }
 
 }  // namespace mrvs::apps

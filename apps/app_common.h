@@ -1,9 +1,10 @@
 #pragma once
-// What every app does first: load the scenario named by --config with the --set overrides, and
-// answer --check.
+// What every app does first: load the scenario named by --config with the --set overrides, answer
+// --check and --print-scenario; and what every app that makes a run folder records in it.
 #include <string>
 
 #include "mrvs/common/cli.h"
+#include "mrvs/io/json.h"
 #include "mrvs/scenario/scenario.h"
 
 namespace mrvs::apps {
@@ -15,7 +16,17 @@ scenario::Scenario LoadScenario(const cli::Args& args);
 /// The output folder: --out, else the scenario's output.dir. Created (with parents); RunError if it cannot be.
 std::string OutputDir(const cli::Args& args, const scenario::Scenario& s);
 
-/// For --check: prints "<file>: ok (<name>, hash <hash>)" and returns true when --check was given.
+/// --check prints "<file>: ok (<name>, hash <hash>)"; --print-scenario prints the resolved scenario (as
+/// scenario.yaml would hold it). Returns true when either was given: the app then exits 0.
 bool ReportCheck(const cli::Args& args, const scenario::Scenario& s);
+
+/// Writes DIR/scenario.yaml (atomically): the resolved scenario with output.dir = DIR, after comment
+/// lines that record the version, the command line, the scenario file and its overrides, and the hash.
+/// `--config DIR/scenario.yaml` repeats the run.
+void WriteScenarioFile(const std::string& dir, const cli::Args& args, const scenario::Scenario& s);
+
+/// How a run was made, for summary.json: mrvs version, git describe (when built from a checkout), the
+/// command line, the scenario file, the overrides and the resolved scenario's hash.
+io::Json Provenance(const cli::Args& args, const scenario::Scenario& s);
 
 }  // namespace mrvs::apps

@@ -33,6 +33,7 @@ int Run(const mrvs::cli::Args& args) {
   messaging::CheckRunId(run_id);
   if (apps::ReportCheck(args, s)) return 0;
   const std::string out = apps::OutputDir(args, s);
+  if (!args.Has("quiet")) apps::WriteScenarioFile(out, args, s);  // started by hand (mrvs_run writes its own)
   const auto& stop = pipeline::InstallStopSignals();
   const bool external = camera == "external";
 
@@ -58,6 +59,10 @@ int Run(const mrvs::cli::Args& args) {
       std::fflush(stdout);
       source.FindCamera(/*startup_allowance_sec=*/0.0);
     } else {
+      if (!args.Has("quiet"))
+        std::printf("mrvs_controller: run %s: waiting for its camera (mrvs_camera serve --run-id %s) on %s\n",
+                    run_id.c_str(), run_id.c_str(), bus.url_text().c_str());
+      std::fflush(stdout);
       source.WaitForCamera(/*startup_allowance_sec=*/10.0);
     }
     r = node.Run(source);
@@ -108,6 +113,7 @@ int main(int argc, char** argv) {
                 {"camera", "local|external",
                  "external: find a camera server on the bus (mrvs_camera serve without --run-id); the default "
                  "without --run-id"},
-                {"realtime", "", "pace simulated time to the wall clock"}};
+                {"realtime", "", "pace simulated time to the wall clock"},
+                {"quiet", "", "no start line (mrvs_run, which starts it, prints its own)"}};
   return mrvs::cli::RunApp(spec, argc, argv, Run);
 }

@@ -1,9 +1,10 @@
 // mrvs_run: the product as a user meets it. Loads and validates the scenario, makes the output folder,
 // starts mrvs_camera serve and mrvs_controller on the same scenario, LCM URL and a new run id (and
 // lcm-logger with --lcm-log), waits for both (with --camera external only the controller, which finds a
-// camera server on the bus), draws the plots beside the exact linear counterpart (mrvs_analyze simulate),
+// camera server on the bus), draws the plots beside the exact linear counterpart (computed here),
 // prints a one-screen summary, and exits non-zero if either process failed (stopping the other).
 #include <fcntl.h>
+#include <sys/resource.h>
 #include <signal.h>
 #include <unistd.h>
 
@@ -25,6 +26,8 @@
 #include "mrvs/io/plot.h"
 #include "mrvs/messaging/bus.h"
 #include "mrvs/messaging/channels.h"
+#include "mrvs/control/design.h"
+#include "mrvs/pipeline/linear_counterpart.h"
 #include "mrvs/pipeline/metrics.h"
 #include "mrvs/pipeline/plant_model.h"
 #include "mrvs/pipeline/signals.h"
@@ -53,12 +56,30 @@ long CompleteRows(const std::string& path) {
   return lines > 0 ? lines - 1 : 0;
 }
 
+// Removes what an earlier run left at `path` (a file, or the linear/ folder); RunError naming it if that fails.
+void RemoveEarlier(const fs::path& path) {
+  std::error_code ec;
+  fs::remove_all(path, ec);
+  if (ec) throw mrvs::RunError("cannot remove " + path.string() + " of an earlier run: " + ec.message());
+}
+
 double Num(const mrvs::io::Json& j, const std::string& k) { return j.Has(k) ? j[k].AsNumber() : std::nan(""); }
 
 }  // namespace
 
+// CPU seconds (user + system) of a rusage.
+double CpuSec(const struct rusage& r) {
+  return static_cast<double>(r.ru_utime.tv_sec + r.ru_stime.tv_sec) +
+         1e-6 * static_cast<double>(r.ru_utime.tv_usec + r.ru_stime.tv_usec);
+}
+
+mrvs::io::Json Usage(double cpu_sec, long max_rss_kb) {
+  return mrvs::io::Json::Object().Set("cpu_sec", cpu_sec).Set("peak_rss_mb", static_cast<double>(max_rss_kb) / 1024.0);
+}
+
 int Run(const mrvs::cli::Args& args) {
   using namespace mrvs;
+  const auto t_start = Clock::now();
   const auto s = apps::LoadScenario(args);
   // The visual controller's design is part of the scenario's validity (a bad design: exit 2, now).
   pipeline::MakeVisualAxisController(s, 0);
@@ -92,7 +113,7 @@ int Run(const mrvs::cli::Args& args) {
   const std::string bin = SelfDir();
   const std::string run_id = messaging::NewRunId();  // its own channels on the bus (messaging/channels.h)
 
-  std::vector<std::string> common = {"--config", args.config, "--out", out, "--run-id", run_id};
+  std::vector<std::string> common = {"--config", args.config, "--out", out, "--run-id", run_id, "--quiet"};
   for (const auto& set : args.sets) {
     common.push_back("--set");
     common.push_back(set);
@@ -103,8 +124,11 @@ int Run(const mrvs::cli::Args& args) {
   }
   // Remove what a previous run left, so that no stale file passes for this run's output.
   for (const char* f : {"errors.csv", "frames.csv", "timing.csv", "summary.json", "camera_summary.json", "camera.mp4",
-                        "world.mp4", "errors.png", "errors_steady.png"})
-    fs::remove(fs::path(out) / f);
+                        "world.mp4", "errors.png", "errors_steady.png", "report.html"})
+    RemoveEarlier(fs::path(out) / f);
+  RemoveEarlier(fs::path(out) / "linear");
+  RemoveEarlier(fs::path(out) / "linear.log");  // what earlier versions wrote
+  apps::WriteScenarioFile(out, args, s);
 
   const auto t0 = Clock::now();
   Supervisor procs;
@@ -171,6 +195,7 @@ int Run(const mrvs::cli::Args& args) {
     }
   }
   summary.Set("run_wall_sec", wall);
+  summary.Set("provenance", apps::Provenance(args, s));
   io::Json exit_status = io::Json::Object();
   for (ChildProcess* c : run) exit_status.Set(c->name == "mrvs_camera" ? "camera" : "controller", c->status());
   summary.Set("exit_status", exit_status);
@@ -180,16 +205,19 @@ int Run(const mrvs::cli::Args& args) {
     ok = false;
   }
   std::string plot_note;
-  if (ok && s.output.plots) {
+  double linear_sec = 0.0;  // the linear counterpart's wall time, in this process
+  if (ok && (s.output.plots || s.output.linear)) {
+    // In this process: the design is the run's, and no second process starts.
     const std::string linear = out + "/linear";
-    std::vector<std::string> an = {bin + "/mrvs_analyze", "simulate", "--config", args.config, "--out", linear};
-    for (const auto& set : args.sets) {
-      an.push_back("--set");
-      an.push_back(set);
-    }
-    ChildProcess& analyze = procs.Start("mrvs_analyze", an, out + "/linear.log");
-    procs.WaitAll({&analyze}, 120.0, stop, &pipeline::StopSignal);
-    if (analyze.ok() && fs::exists(linear + "/errors.csv")) {
+    try {
+      const auto t_linear = Clock::now();
+      fs::create_directories(linear);
+      apps::WriteScenarioFile(linear, args, s);
+      io::Json lin_summary = pipeline::SimulateLinearCounterpart(
+          s, control::DesignController(s.plant, s.timing, s.controller), linear);
+      lin_summary.Set("provenance", apps::Provenance(args, s));
+      io::WriteJson(linear + "/summary.json", lin_summary);
+      linear_sec = std::chrono::duration<double>(Clock::now() - t_linear).count();
       const auto lin = pipeline::ComputeErrorMetrics(pipeline::ReadErrorSamples(linear + "/errors.csv"),
                                                      s.controller.base_period_sec, s.timing.output_period_sec, -1);
       summary.Set("linear", io::Json::Object()
@@ -198,26 +226,58 @@ int Run(const mrvs::cli::Args& args) {
                                 .Set("steady_max_m", lin.steady_max_m));
       const double run_rms = summary.Has("errors") ? Num(summary["errors"], "steady_rms_m") : std::nan("");
       summary.Set("steady_rms_vs_linear", run_rms / lin.steady_rms_m);
-      try {
-        io::RunPlotScript("run_errors.py", {out, linear + "/errors.csv"});
-      } catch (const RunError& e) {
-        plot_note = e.what();
-      }
-    } else {
-      plot_note = "mrvs_analyze simulate failed (see " + out + "/linear.log)";
+    } catch (const std::exception& e) {
+      plot_note = std::string("the exact linear counterpart failed: ") + e.what();
     }
   }
-  if (!plot_note.empty()) summary.Set("plot_error", plot_note);
-  io::Json files = io::Json::Array();
-  for (const char* f : {"errors.csv", "frames.csv", "timing.csv", "summary.json", "camera.mp4", "world.mp4", "errors.png",
-                        "errors_steady.png", "camera_summary.json"})
-    if (fs::exists(fs::path(out) / f) || std::string(f) == "summary.json") files.Push(f);
-  summary.Set("files", files);
+  auto list_files = [&] {
+    io::Json files = io::Json::Array();
+    for (const char* f : {"scenario.yaml", "errors.csv", "frames.csv", "timing.csv", "summary.json", "camera.mp4",
+                          "world.mp4", "errors.png", "errors_steady.png", "camera_summary.json", "report.html"})
+      if (fs::exists(fs::path(out) / f) || std::string(f) == "summary.json") files.Push(f);
+    summary.Set("files", files);
+  };
+  list_files();
+  // What the whole command cost, start to exit: each process as it ended (wait4: with the processes it
+  // waited for, e.g. a video's ffmpeg), this one, and all together (this process and every child and
+  // grandchild it reaped: plots included).
+  auto resources = [&] {
+    struct rusage self {}, children {};
+    ::getrusage(RUSAGE_SELF, &self);
+    ::getrusage(RUSAGE_CHILDREN, &children);
+    io::Json r = io::Json::Object();
+    for (ChildProcess* c : run) r.Set(c->name == "mrvs_camera" ? "camera" : "controller", Usage(c->cpu_sec, c->max_rss_kb));
+    r.Set("linear_wall_sec", linear_sec);
+    r.Set("launcher", Usage(CpuSec(self), self.ru_maxrss));
+    r.Set("total_cpu_sec", CpuSec(self) + CpuSec(children));
+    summary.Set("resources", r);
+    summary.Set("command_wall_sec", std::chrono::duration<double>(Clock::now() - t_start).count());
+  };
+  resources();
   try {
     io::WriteJson(summary_path, summary);
   } catch (const RunError& e) {
     failure += std::string(failure.empty() ? "" : "; ") + e.what();
     ok = false;
+  }
+  // The plots, then the page a person opens (every figure, plot and video of the folder; also for a failed
+  // run, whose page says what failed), both by one Python process (scripts/plot/run_errors.py --report,
+  // or scripts/plot/report.py alone). Then the summary once more: its files and the resources, these
+  // processes included.
+  std::string report_note;
+  const bool plots = ok && s.output.plots && plot_note.empty() && summary.Has("linear");
+  try {
+    if (plots) io::RunPlotScript("run_errors.py", {out, out + "/linear/errors.csv", "--report"});
+    else io::RunPlotScript("report.py", {"run", out});
+  } catch (const RunError& e) {
+    (plots ? plot_note : report_note) = e.what();
+  }
+  if (!plot_note.empty()) summary.Set("plot_error", plot_note);
+  list_files();
+  resources();
+  try {
+    if (fs::exists(summary_path)) io::WriteJson(summary_path, summary);
+  } catch (const RunError&) {
   }
 
   // One screen.
@@ -241,10 +301,14 @@ int Run(const mrvs::cli::Args& args) {
     std::printf("  frames: %.0f of %.0f done, %.0f valid, %.0f dropped, %.0f invalid; feature error RMS %.3f px\n",
                 Num(summary, "frames_done"), Num(summary, "frames_total"), Num(summary, "frames_valid"),
                 Num(summary, "frames_dropped"), Num(summary, "frames_invalid"), Num(summary, "feature_error_rms_px"));
-  if (summary.Has("realtime_factor"))
+  if (summary.Has("realtime_factor")) {
     std::printf("  speed: %.2f s simulated in %.2f s (%.1fx real time); median frame %.0f us, stages sum %.0f us\n",
                 Num(summary, "simulated_sec"), Num(summary, "wall_sec"), Num(summary, "realtime_factor"),
                 Num(summary, "frame_wall_us"), Num(summary, "stage_sum_median_us"));
+    const double whole = Num(summary, "command_wall_sec");
+    std::printf("  whole command: %.2f s (%.1fx real time), %.2f CPU seconds over all its processes\n", whole,
+                Num(summary, "simulated_sec") / whole, Num(summary["resources"], "total_cpu_sec"));
+  }
   if (summary.Has("bad_messages") || summary.Has("camera")) {
     const bool cam = summary.Has("camera") && summary["camera"].type() == io::Json::Type::kObject;
     std::printf("  bus: run %s, %.0f re-requests; bad messages %.0f (controller), %.0f (camera); foreign messages "
@@ -263,9 +327,10 @@ int Run(const mrvs::cli::Args& args) {
       std::printf("  camera: %s\n", summary["camera"]["error"].AsString().c_str());
   }
   if (!plot_note.empty()) std::printf("  plots: %s\n", plot_note.c_str());
+  if (!report_note.empty()) std::printf("  report: %s\n", report_note.c_str());
   std::string listed;
-  for (const char* f : {"errors.csv", "frames.csv", "timing.csv", "summary.json", "camera.mp4", "world.mp4", "errors.png",
-                        "errors_steady.png"})
+  for (const char* f : {"report.html", "scenario.yaml", "errors.csv", "frames.csv", "timing.csv", "summary.json",
+                        "camera.mp4", "world.mp4", "errors.png", "errors_steady.png"})
     if (fs::exists(fs::path(out) / f)) listed += std::string(" ") + f;
   std::printf("  outputs in %s/:%s\n", fs::absolute(out).lexically_normal().string().c_str(), listed.c_str());
   if (logger) std::printf("  LCM log: %s\n", lcm_log.c_str());

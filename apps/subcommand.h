@@ -38,7 +38,7 @@ inline int RunSubcommandApp(cli::AppSpec spec, int argc, const char* const* argv
     }
   }
   return cli::RunApp(spec, argc, argv, [](const cli::Args& args) {
-    if (args.check) {  // --check, with or without a subcommand: validate the scenario only
+    if (args.check || args.print_scenario) {  // with or without a subcommand: the scenario only
       ReportCheck(args, LoadScenario(args));
       return 0;
     }

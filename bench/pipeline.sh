@@ -2,7 +2,10 @@
 # Pipeline benchmark: runs the default scenario end to end (both videos) RUNS times with mrvs_run, and
 # each stage of a frame alone (mrvs_bench_stages), in one session, inside a private network namespace.
 # Reports the real-time factor and the ratio of the pipeline's wall time per frame to the sum of the
-# stages measured alone (medians over the runs).
+# stages measured alone (medians over the runs); then the whole command as a user waits for it (plots,
+# the linear counterpart and report.html included), RUNS times: its wall time, real-time factor, the
+# ratio whole command / loop, and the CPU seconds and peak memory of each process (summary.json
+# "resources", from wait4 and getrusage).
 #   usage: bench/pipeline.sh [config/default.yaml] [RUNS=3]   (after scripts/test.sh or a release build)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -18,6 +21,9 @@ tests/e2e/netns.sh bash -c '
     "$bin/mrvs_run" --config "$config" --out "$out/run$i" --set output.plots=false >/dev/null
   done
   "$bin/mrvs_bench_stages" --config "$config" > "$out/stages.json"
+  for i in $(seq 1 "$runs"); do
+    "$bin/mrvs_run" --config "$config" --out "$out/whole$i" >/dev/null
+  done
 ' netns "$bin" "$config" "$runs" "$out"
 /usr/bin/python3 - "$out" "$runs" <<'PY'
 import json, statistics, sys
@@ -34,5 +40,15 @@ for k in ("render_us", "extract_us", "encode_us", "control_us", "arm_us", "round
     print(f"    {k[:-3]:12s} {stages[k]:9.1f}")
 print(f"    {'sum':12s} {stages['sum_us']:9.1f}")
 print(f"  pipeline / sum of stages alone: {frame / stages['sum_us']:.3f}")
+w = [json.load(open(f"{out}/whole{i}/summary.json")) for i in range(1, runs + 1)]
+med = lambda f: statistics.median(f(x) for x in w)
+whole = med(lambda x: x["command_wall_sec"])
+print(f"whole command ({runs} runs, both videos, plots, linear counterpart, report.html), medians:")
+print(f"  {whole:.2f} s for {w[0]['simulated_sec']:.1f} s simulated: {w[0]['simulated_sec'] / whole:.2f}x real time;"
+      f" whole command / loop {med(lambda x: x['command_wall_sec'] / x['wall_sec']):.2f}")
+print(f"  CPU seconds, all processes: {med(lambda x: x['resources']['total_cpu_sec']):.2f}")
+for p in ("camera", "controller", "launcher"):
+    print(f"    {p:10s} {med(lambda x: x['resources'][p]['cpu_sec']):6.2f} CPU s, peak "
+          f"{med(lambda x: x['resources'][p]['peak_rss_mb']):6.1f} MB")
 PY
 rm -rf "$out"

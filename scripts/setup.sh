@@ -13,6 +13,8 @@ PACKAGES=(
   ffmpeg python3 python3-matplotlib python3-numpy
   iproute2 util-linux
   clang-14 libclang-rt-14-dev
+  slurm-wlm munge
+  chromium python3-websocket python3-yaml
 )
 
 missing=()

@@ -93,6 +93,7 @@ io::Json AxisModelJson(const arm::AxisModel& m) {
 int Run(const cli::Args& args) {
   const scenario::Scenario s = LoadScenario(args);
   const std::string dir = OutputDir(args, s);
+  WriteScenarioFile(dir, args, s);
   const double h = s.timing.arm_period_sec;
   const double f_max = 1.0 / (2.0 * s.timing.input_period_sec);  // Nyquist frequency of Tu
   const std::vector<int> periods = arm::ResponsePeriodsSteps(h, kMinFrequencyHz, f_max, kPoints);
@@ -156,6 +157,7 @@ int Run(const cli::Args& args) {
 
   io::Json root = io::Json::Object();
   root.Set("scenario", s.name);
+  root.Set("provenance", Provenance(args, s));
   root.Set("arm_period_sec", h);
   root.Set("input_period_sec", s.timing.input_period_sec);
   root.Set("nyquist_hz", f_max);

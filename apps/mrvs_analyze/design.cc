@@ -21,11 +21,13 @@ int Run(const cli::Args& args) {
   const scenario::Scenario s = LoadScenario(args);
   const control::ControllerDesign d = DesignFor(s, s.controller);
   const std::string dir = OutputDir(args, s);
+  WriteScenarioFile(dir, args, s);
   const double Ty = s.timing.output_period_sec;
   const control::ObserverFeedbackDesign& fb = d.feedforward ? d.feedforward->c2 : *d.feedback;
 
   io::Json root = io::Json::Object();
   root.Set("scenario", s.name).Set("scenario_file", s.file).Set("scenario_hash", s.resolved_hash);
+  root.Set("provenance", Provenance(args, s));
   root.Set("controller", control::ControllerTypeName(s.controller.type));
   const control::ContinuousSystem e = control::AxisErrorSystem(s.plant);
   io::Json plant = io::Json::Object();

@@ -30,6 +30,7 @@ double ErFor(const scenario::Scenario& s, control::ControllerType type, int k) {
 int Run(const cli::Args& args) {
   const scenario::Scenario s = LoadScenario(args);
   const std::string dir = OutputDir(args, s);
+  WriteScenarioFile(dir, args, s);
   io::CsvWriter csv(dir + "/error_ratio.csv", {"k", "multirate", "single_rate"});
   io::Json rows = io::Json::Array();
   std::printf("%s: E_R(k) of eq (28), t_s = %g s, window k T0\n", s.name.c_str(), s.analysis.settle_time_sec);
@@ -44,6 +45,7 @@ int Run(const cli::Args& args) {
   csv.Close();
   io::Json root = io::Json::Object();
   root.Set("scenario", s.name).Set("scenario_file", s.file).Set("scenario_hash", s.resolved_hash);
+  root.Set("provenance", Provenance(args, s));
   root.Set("settle_time_sec", s.analysis.settle_time_sec).Set("base_period_sec", s.controller.base_period_sec);
   root.Set("multirate_controller", "multirate_feedback_repetitive").Set("rows", rows);
   io::WriteJson(dir + "/error_ratio.json", root);

@@ -36,6 +36,7 @@ int Run(const cli::Args& args) {
   curves.push_back({"feedforward", control::CloseLoop(s.plant, DesignFor(s, WithType(s, ControllerType::kMultirateFeedforwardRepetitive)))});
   curves.push_back({"single_rate", control::CloseLoop(s.plant, DesignFor(s, WithType(s, ControllerType::kSingleRate)))});
   const std::string dir = OutputDir(args, s);
+  WriteScenarioFile(dir, args, s);
 
   const double Ty = s.timing.output_period_sec, T0 = s.controller.base_period_sec;
   const double nyquist_hz = 1.0 / (2.0 * Ty);
@@ -63,6 +64,7 @@ int Run(const cli::Args& args) {
 
   io::Json root = io::Json::Object();
   root.Set("scenario", s.name).Set("scenario_file", s.file).Set("scenario_hash", s.resolved_hash);
+  root.Set("provenance", Provenance(args, s));
   root.Set("definition", "S = e / X_o and T = X_c / X_o at t = i Ty in steady state for X_o = exp(j w t)");
   root.Set("nyquist_hz", nyquist_hz).Set("points", static_cast<int>(grid.size()));
   io::Json h = io::Json::Array();

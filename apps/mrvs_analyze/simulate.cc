@@ -1,27 +1,17 @@
-// mrvs_analyze simulate: the exact linear counterpart of a pipeline run of the same scenario. Per
-// workspace axis, the plant (26) starts at rest at the camera's initial position (forward kinematics of
-// arm.initial_joint_rad), the target's true motion p_WO(t) is the disturbance, the scenario's controller
-// gets y[i] = e(i Ty) (no images; frames listed in faults are missing, as in the pipeline), and the plant
-// is solved exactly between input changes.
+// mrvs_analyze simulate: the exact linear counterpart of a pipeline run of the same scenario
+// (pipeline/linear_counterpart.h).
 // Writes DIR/errors.csv (t_sec, p_WO_x, p_WO_y, p_WC_x, p_WC_y, e_x, e_y at the arm period, e = p_WO - p_WC),
 // DIR/summary.json (the steady-state RMS error over the last base period, exact and from the samples,
 // and the transient figures) and DIR/errors.png.
-#include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <memory>
-#include <set>
 #include <string>
-#include <vector>
 
 #include "control_common.h"
-#include "mrvs/arm/kinematics.h"
-#include "mrvs/control/analysis.h"
 #include "mrvs/control/controller.h"
-#include "mrvs/io/csv.h"
 #include "mrvs/io/json.h"
 #include "mrvs/io/plot.h"
-#include "mrvs/scenario/target.h"
+#include "mrvs/pipeline/linear_counterpart.h"
 #include "subcommand.h"
 
 namespace mrvs::apps {
@@ -31,94 +21,18 @@ int Run(const cli::Args& args) {
   const scenario::Scenario s = LoadScenario(args);
   const control::ControllerDesign design = DesignFor(s, s.controller);
   const std::string dir = OutputDir(args, s);
-  const double Ty = s.timing.output_period_sec, h = s.timing.arm_period_sec, T0 = s.controller.base_period_sec;
-  const double duration = s.duration_sec;
-  const scenario::TargetTrajectory traj(s.target);
-  const Eigen::Vector2d q0(s.arm.initial_joint_rad[0], s.arm.initial_joint_rad[1]);
-  const Eigen::Vector2d p_WC0 = arm::ForwardKinematics(s.arm, q0);
-
-  const int frames = static_cast<int>(std::lround(duration / Ty));
-  std::set<int> missing(s.faults.drop_frames.begin(), s.faults.drop_frames.end());
-  if (s.faults.drop_every > 0)
-    for (int i = s.faults.drop_every; i < frames; i += s.faults.drop_every) missing.insert(i);
-
-  std::vector<std::unique_ptr<control::AxisSimulation>> sims;
-  std::vector<std::unique_ptr<control::Controller>> ctrls;
-  for (int a = 0; a < 2; ++a) {
-    control::AxisTarget target{[&traj, a](double t) { return traj.Position(t)[a]; },
-                               [&traj, a](double t) { return traj.Velocity(t)[a]; }};
-    sims.push_back(std::make_unique<control::AxisSimulation>(s.plant, target, p_WC0[a]));
-    sims.back()->missing_frames = missing;
-    ctrls.push_back(control::MakeController(design));
-    sims.back()->Run(ctrls.back().get(), duration);
-  }
-
-  // Samples at the arm period, the pipeline's errors.csv columns.
-  const int steps = static_cast<int>(std::lround(duration / h));
-  io::CsvWriter csv(dir + "/errors.csv", {"t_sec", "p_WO_x", "p_WO_y", "p_WC_x", "p_WC_y", "e_x", "e_y"});
-  double peak = 0.0, initial = 0.0, steady_max = 0.0, steady_sum2 = 0.0;
-  int steady_n = 0;
-  for (int k = 0; k <= steps; ++k) {
-    const double t = k * h;
-    const Eigen::Vector2d p_WO = traj.Position(t);
-    const Eigen::Vector2d p_WC(sims[0]->PlantState(t)[0], sims[1]->PlantState(t)[0]);
-    const Eigen::Vector2d e = p_WO - p_WC;
-    csv.Row({t, p_WO.x(), p_WO.y(), p_WC.x(), p_WC.y(), e.x(), e.y()});
-    const double n = e.norm();
-    if (k == 0) initial = n;
-    peak = std::max(peak, n);
-    if (t >= duration - T0 - 1e-9) {
-      steady_max = std::max(steady_max, n);
-      steady_sum2 += n * n;
-      ++steady_n;
-    }
-  }
-  csv.Close();
-
-  // Exact steady-state RMS over [t_end - T0, t_end], and the error at the design's rejection points.
-  const double t1 = duration, t0 = std::max(0.0, duration - T0);
-  const double ix = sims[0]->SquaredErrorIntegral(t0, t1), iy = sims[1]->SquaredErrorIntegral(t0, t1);
-  const control::ObserverFeedbackDesign& fb = design.feedforward ? design.feedforward->c2 : *design.feedback;
-  double at_points = 0.0;
-  for (int i = static_cast<int>(std::ceil(t0 / Ty - 1e-9)); i < frames; ++i)
-    for (double nu : fb.timing.nu)
-      at_points = std::max(at_points, std::hypot(sims[0]->Error((i + nu) * Ty), sims[1]->Error((i + nu) * Ty)));
-
-  io::Json sum = io::Json::Object();
-  sum.Set("scenario", s.name).Set("scenario_file", s.file).Set("scenario_hash", s.resolved_hash);
-  sum.Set("kind", "exact linear model (mrvs_analyze simulate)");
-  sum.Set("controller", control::ControllerTypeName(s.controller.type));
-  sum.Set("timing", io::Json::Object()
-                        .Set("output_period_sec", Ty)
-                        .Set("input_period_sec", s.timing.input_period_sec)
-                        .Set("arm_period_sec", h)
-                        .Set("measurement_delay_sec", s.timing.measurement_delay_sec)
-                        .Set("N", fb.N())
-                        .Set("M", fb.timing.M())
-                        .Set("nu", io::Json::Numbers(fb.timing.nu))
-                        .Set("base_period_sec", T0));
-  sum.Set("initial_p_WC_m", io::Json::Numbers({p_WC0.x(), p_WC0.y()}));
-  io::Json missing_json = io::Json::Array();
-  for (int i : missing) missing_json.Push(i);
-  sum.Set("missing_frames", missing_json);
-  io::Json err = io::Json::Object();
-  err.Set("steady_window_sec", io::Json::Numbers({t0, t1}));
-  err.Set("steady_rms_m", std::sqrt((ix + iy) / (t1 - t0)));
-  err.Set("steady_rms_x_m", std::sqrt(ix / (t1 - t0)));
-  err.Set("steady_rms_y_m", std::sqrt(iy / (t1 - t0)));
-  err.Set("steady_rms_sampled_m", steady_n ? std::sqrt(steady_sum2 / steady_n) : 0.0);
-  err.Set("steady_max_m", steady_max);
-  err.Set("steady_max_at_rejection_points_m", at_points);
-  err.Set("initial_error_m", initial).Set("peak_error_m", peak);
-  if (design.feedforward) err.Set("switch_instant_sec", design.feedforward->switch_frame * Ty);
-  sum.Set("errors", err);
+  WriteScenarioFile(dir, args, s);
+  io::Json sum = pipeline::SimulateLinearCounterpart(s, design, dir);
+  sum.Set("provenance", Provenance(args, s));
   io::WriteJson(dir + "/summary.json", sum);
 
+  const io::Json& err = sum["errors"];
   std::printf("%s: %s, exact linear model, %g s\n", s.name.c_str(), control::ControllerTypeName(s.controller.type),
-              duration);
+              s.duration_sec);
   std::printf("steady state (last %g s): RMS %.4g m (x %.4g, y %.4g), max %.4g m, max at the rejection points %.3g m\n",
-              t1 - t0, std::sqrt((ix + iy) / (t1 - t0)), std::sqrt(ix / (t1 - t0)), std::sqrt(iy / (t1 - t0)),
-              steady_max, at_points);
+              err["steady_window_sec"][1].AsNumber() - err["steady_window_sec"][0].AsNumber(),
+              err["steady_rms_m"].AsNumber(), err["steady_rms_x_m"].AsNumber(), err["steady_rms_y_m"].AsNumber(),
+              err["steady_max_m"].AsNumber(), err["steady_max_at_rejection_points_m"].AsNumber());
   if (s.output.plots) io::RunPlotScript("simulate_errors.py", {dir});
   std::printf("wrote %s/errors.csv, summary.json%s\n", dir.c_str(), s.output.plots ? ", errors.png" : "");
   return 0;

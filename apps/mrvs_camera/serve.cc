@@ -46,6 +46,12 @@ int RunServe(const mrvs::cli::Args& args) {
     pipeline::ReportCameraFailure(bus, run_id, e.what());
     throw;
   }
+  if (!args.Has("quiet")) {
+    std::printf("mrvs_camera: run %s: serving scenario %s on %s into %s/; waiting for its controller "
+                "(mrvs_controller --run-id %s)\n",
+                run_id.c_str(), s.name.c_str(), bus.url_text().c_str(), out.c_str(), run_id.c_str());
+    std::fflush(stdout);
+  }
   const pipeline::CameraServeResult r =
       pipeline::ServeCamera(bus, *server, s, run_id, &stop, /*startup_allowance_sec=*/10.0);
   server.reset();
@@ -64,7 +70,8 @@ MRVS_SUBCOMMAND({"serve",
                  "one run at a time into DIR/<run id>/",
                  {{"lcm-url", "URL", "LCM URL (default: LCM's default)"},
                   {"run-id", "ID", "serve only this run (a-z, 0-9; mrvs_run passes it)"},
-                  {"once", "", "without --run-id: exit after one run"}},
+                  {"once", "", "without --run-id: exit after one run"},
+                  {"quiet", "", "with --run-id: no start line (mrvs_run, which starts it, prints its own)"}},
                  RunServe});
 
 }  // namespace

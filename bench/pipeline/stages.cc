@@ -68,7 +68,6 @@ int Run(const mrvs::cli::Args& args) {
     auto ax = pipeline::MakeVisualAxisController(s, 0);
     auto ay = pipeline::MakeVisualAxisController(s, 1);
     arm::ArmSimulator arm(s.arm, h);
-    const Eigen::Vector2d p0 = arm.state().p_WC_m;
     io::CsvWriter errors(tmp + "/errors.csv", {"t_sec", "p_WO_x", "p_WO_y", "p_WC_x", "p_WC_y", "e_x", "e_y", "x_ref_x",
                                                "x_ref_y", "q1_rad", "q2_rad", "tau1_nm", "tau2_nm", "d1", "d2"});
     io::CsvWriter frames_csv(tmp + "/frames.csv", std::vector<std::string>(22, "c"));
@@ -84,7 +83,7 @@ int Run(const mrvs::cli::Args& args) {
       const auto ta = Clock::now();
       for (int k = 0; k < steps; ++k) {
         const int slot = std::min<int>(static_cast<int>(ux.size()) - 1, k * static_cast<int>(ux.size()) / steps);
-        arm.Step(p0 + Eigen::Vector2d(ux[slot], uy[slot]));
+        arm.Step(Eigen::Vector2d(ux[slot], uy[slot]));  // the controllers' commands start at p_WC(0) (Reset)
       }
       arm_us.push_back(Us(ta));
       const auto tl = Clock::now();

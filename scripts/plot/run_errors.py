@@ -1,8 +1,9 @@
 """Plots of a pipeline run (paper Fig. 9 style), beside its exact linear counterpart.
 
-usage: run_errors.py RUN_DIR LINEAR_ERRORS_CSV
+usage: run_errors.py RUN_DIR LINEAR_ERRORS_CSV [--report]
 writes RUN_DIR/errors.png (error over the whole run, Fig. 9a) and RUN_DIR/errors_steady.png (the last base
-period, with markers at the rejection points t = i Ty + nu_k Ty, Fig. 9b).
+period, with markers at the rejection points t = i Ty + nu_k Ty, Fig. 9b); with --report, then
+RUN_DIR/report.html (report.py run RUN_DIR) in the same process.
 """
 import json
 import os
@@ -16,14 +17,22 @@ import numpy as np  # noqa: E402
 
 
 def load(path):
-    data = np.genfromtxt(path, delimiter=",", names=True)
-    return data["t_sec"], data["e_x"], data["e_y"]
+    # Only the three columns plotted (named in the header), read by loadtxt: ten times faster than
+    # genfromtxt on the 1 ms logs.
+    with open(path) as f:
+        header = f.readline().strip().split(",")
+    cols = [header.index(c) for c in ("t_sec", "e_x", "e_y")]
+    data = np.loadtxt(path, delimiter=",", skiprows=1, usecols=cols, ndmin=2)
+    return data[:, 0], data[:, 1], data[:, 2]
 
 
 def main():
-    if len(sys.argv) != 3:
+    args = sys.argv[1:]
+    report = "--report" in args
+    args = [a for a in args if a != "--report"]
+    if len(args) != 2:
         sys.exit(__doc__)
-    run_dir, linear_csv = sys.argv[1], sys.argv[2]
+    run_dir, linear_csv = args
     with open(os.path.join(run_dir, "summary.json")) as f:
         summary = json.load(f)
     t, ex, ey = load(os.path.join(run_dir, "errors.csv"))
@@ -86,6 +95,11 @@ def main():
     fig.tight_layout()
     fig.savefig(os.path.join(run_dir, "errors_steady.png"), dpi=110)
     plt.close(fig)
+    if report:  # the run's page, in this process (one Python start for all of a run's figures)
+        sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+        import report as report_page  # noqa: E402
+
+        sys.exit(report_page.main(["report.py", "run", run_dir]))
 
 
 if __name__ == "__main__":

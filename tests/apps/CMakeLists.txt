@@ -1,4 +1,4 @@
-# Every app answers --help, --version and --check on the default scenario.
+# Every app answers --help, --version, --check and --print-scenario on the default scenario.
 foreach(app mrvs_analyze mrvs_camera mrvs_controller mrvs_run)
   add_test(NAME app.${app}.help COMMAND ${app} --help)
   set_tests_properties(app.${app}.help PROPERTIES PASS_REGULAR_EXPRESSION "usage: ${app}" LABELS app)
@@ -7,6 +7,20 @@ foreach(app mrvs_analyze mrvs_camera mrvs_controller mrvs_run)
   add_test(NAME app.${app}.check COMMAND ${app} --config config/default.yaml --check
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(app.${app}.check PROPERTIES PASS_REGULAR_EXPRESSION "config/default.yaml: ok \\(default, hash [0-9a-f]+\\)" LABELS app)
+  # The override and a default the file leaves out (tests/scenario/resolved_test.cc checks the values).
+  add_test(NAME app.${app}.print_scenario COMMAND ${app} --config config/default.yaml --set seed=9 --print-scenario
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(app.${app}.print_scenario PROPERTIES
+                       PASS_REGULAR_EXPRESSION "^name: \"default\"\nseed: 9\n.*\n  blur_sigma_px: 0\n" LABELS app)
+endforeach()
+# The apps that take folders rather than one scenario: --help and --version, and bad usage is exit 2.
+foreach(app mrvs_sweep mrvs_compare)
+  add_test(NAME app.${app}.help COMMAND ${app} --help)
+  set_tests_properties(app.${app}.help PROPERTIES PASS_REGULAR_EXPRESSION "usage: ${app}" LABELS app)
+  add_test(NAME app.${app}.version COMMAND ${app} --version)
+  set_tests_properties(app.${app}.version PROPERTIES PASS_REGULAR_EXPRESSION "^${app} ${PROJECT_VERSION}" LABELS app)
+  add_test(NAME app.${app}.no_arguments COMMAND sh -c "\"$0\"; test $? -eq 2" $<TARGET_FILE:${app}>)
+  set_tests_properties(app.${app}.no_arguments PROPERTIES LABELS app)
 endforeach()
 # Bad usage and bad scenarios: exit code 2, one line naming the problem (the checker runs the app).
 add_test(NAME app.bad_inputs COMMAND ${CMAKE_COMMAND}

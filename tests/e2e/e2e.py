@@ -201,6 +201,399 @@ def repeatable(ctx):
 
 
 @case
+def reproduce(ctx):
+    # A run folder reproduces itself: scenario.yaml is the resolved scenario (every key, defaults included,
+    # after --set), and `--config DIR/scenario.yaml` gives byte-identical logs and videos. Seeded image
+    # noise and an override make the check depend on the seed and the override being recorded.
+    sets = ["duration_sec=2.0", "camera.noise_stddev=3", "seed=5", "output.plots=false"]
+    a = ctx.out("reproduce_a")
+    ctx.run("config/default.yaml", a, sets=sets)
+    scenario = os.path.join(a, "scenario.yaml")
+    text = open(scenario).read()
+    header = [l for l in text.splitlines() if l.startswith("#")]
+    check(any(l.startswith("# command: mrvs_run --config config/default.yaml --out ") and "--set seed=5" in l
+              for l in header), f"scenario.yaml does not record the command line: {header}")
+    check(any(l.startswith("# mrvs ") for l in header), f"scenario.yaml does not record the version: {header}")
+    for key in ("  noise_stddev: 3\n", "seed: 5\n", "duration_sec: 2\n", "  blur_sigma_px: 0\n",
+                "  dir: \"" + a + "\"\n", "  plots: false\n"):
+        check(key in text, f"scenario.yaml lacks {key!r}")
+    s = summary(a)
+    prov = s["provenance"]
+    check(prov["overrides"] == sets, f"summary.json provenance overrides: {prov['overrides']}")
+    check(prov["scenario_hash"] == s["scenario_hash"], "provenance and summary disagree on the hash")
+    check(prov["mrvs_version"] != "", "no version in the provenance")
+    # --print-scenario prints the same resolved scenario (without the comment header) and exits 0.
+    r = subprocess.run([os.path.join(ctx.bin, "mrvs_run"), "--config", "config/default.yaml", "--out", a,
+                        "--print-scenario"] + sum([["--set", x] for x in sets], []),
+                       capture_output=True, text=True, timeout=60)
+    check(r.returncode == 0, f"--print-scenario: exit {r.returncode}: {r.stderr}")
+    body = "\n".join(l for l in text.splitlines() if not l.startswith("#")) + "\n"
+    check(r.stdout == body, "--print-scenario differs from scenario.yaml")
+    b = ctx.out("reproduce_b")
+    ctx.run(scenario, b)
+    same_files(a, b, ["errors.csv", "frames.csv", "camera.mp4", "world.mp4"])
+    check(summary(b)["scenario_hash"] == s["scenario_hash"], "the reproduced run has another scenario hash")
+    # Its own scenario.yaml is the same scenario (the folder aside).
+    text_b = open(os.path.join(b, "scenario.yaml")).read()
+    strip = lambda t: [l for l in t.splitlines() if not l.startswith("#") and not l.startswith("  dir: ")]
+    check(strip(text) == strip(text_b), "the reproduced run's scenario.yaml differs")
+
+
+def check_page(page):
+    """Loads a page in headless Chromium (tests/e2e/check_page.py): no console error or exception, every
+    image decoded (natural width > 0), every video at readyState 4 and playing (currentTime advances),
+    every local link to an existing file."""
+    r = subprocess.run(["/usr/bin/python3", os.path.join(os.path.dirname(os.path.abspath(__file__)), "check_page.py"),
+                        page, "--timeout", "90"], capture_output=True, text=True, timeout=180)
+    print(r.stdout, r.stderr)
+    check(r.returncode == 0, f"{page}: {r.stdout.strip().splitlines()[-1] if r.stdout.strip() else r.stderr}")
+    return r.stdout
+
+
+@case
+def report(ctx):
+    # report.html of a run: self-contained (no network: every image inline, videos and files by relative
+    # path), loads in headless Chromium without a console error, its images decode, both videos play; the
+    # figures it shows are the summary's. A run without videos and plots says so instead of breaking.
+    out = ctx.out("report")
+    ctx.run("config/default.yaml", out, sets=["duration_sec=2.0"])
+    page = os.path.join(out, "report.html")
+    check(os.path.exists(page), "no report.html")
+    html = open(page, encoding="utf-8").read()
+    for bad in ("http://", "https://", "//cdn"):
+        check(bad not in html, f"report.html refers to the network ({bad})")
+    check('<video' in html and 'src="camera.mp4"' in html and 'src="world.mp4"' in html, "the videos are not on the page")
+    check(html.count("data:image/png;base64,") >= 2, "the plots are not inline")
+    s = summary(out)
+    rms_mm = 1e3 * s["errors"]["steady_rms_m"]
+    lin_mm = 1e3 * s["linear"]["steady_rms_m"]
+    for v in (rms_mm, lin_mm):
+        text = f"{v:.4g}"
+        check(text in html, f"the page does not show {text} mm")
+    for f in ("scenario.yaml", "errors.csv", "frames.csv", "summary.json"):
+        check(f'href="{f}"' in html, f"no link to {f}")
+    out_text = check_page(page)
+    for v in ("camera.mp4", "world.mp4"):
+        check(any(l.startswith(f"ok    video {v}: readyState 4") and " plays " in l for l in out_text.splitlines()),
+              f"{v} was not seen playing")
+    # The checker itself fails on a broken page (a missing image, a missing video, a script error).
+    broken = os.path.join(out, "broken.html")
+    with open(broken, "w") as f:
+        f.write(html.replace('src="world.mp4"', 'src="no_such.mp4"', 1)
+                .replace("</body>", '<img src="no_such.png"><script>null.x()</script></body>', 1))
+    r = subprocess.run(["/usr/bin/python3", os.path.join(os.path.dirname(os.path.abspath(__file__)), "check_page.py"),
+                        broken, "--timeout", "90"], capture_output=True, text=True, timeout=180)
+    check(r.returncode == 1 and "FAILED" in r.stdout, f"check_page passed a broken page: {r.stdout}")
+    os.remove(broken)
+    # Without videos and plots.
+    bare = ctx.out("report_bare")
+    ctx.run("config/default.yaml", bare, sets=["duration_sec=1.0", "output.video=false", "output.plots=false"])
+    html = open(os.path.join(bare, "report.html"), encoding="utf-8").read()
+    check("<video" not in html and "output.video" in html, "a run without videos does not say so")
+    check_page(os.path.join(bare, "report.html"))
+
+
+@case
+def by_hand(ctx):
+    # The two processes started by hand with one run id, as docs/ARCHITECTURE.md shows: each says in one
+    # line what it is doing, and the run completes; under mrvs_run they print no such line.
+    out = ctx.out("by_hand")
+    common = ["--config", "config/default.yaml", "--out", out, "--run-id", "byhand1", "--set", "duration_sec=1.0",
+              "--lcm-url", LCM_URL]
+    cam = subprocess.Popen([os.path.join(ctx.bin, "mrvs_camera"), "serve"] + common, stdout=subprocess.PIPE,
+                           stderr=subprocess.PIPE, text=True)
+    ctl = subprocess.run([os.path.join(ctx.bin, "mrvs_controller")] + common, capture_output=True, text=True,
+                         timeout=120)
+    cam_out, cam_err = cam.communicate(timeout=60)
+    print(ctl.stdout, ctl.stderr, cam_out, cam_err)
+    check(ctl.returncode == 0 and cam.returncode == 0, f"exit {ctl.returncode} (controller), {cam.returncode} (camera)")
+    first = lambda t: t.splitlines()[0] if t.strip() else ""
+    check(first(cam_out).startswith("mrvs_camera: run byhand1: serving scenario default on ")
+          and "waiting for its controller" in first(cam_out), f"camera's first line: {first(cam_out)!r}")
+    check(first(ctl.stdout).startswith("mrvs_controller: run byhand1: waiting for its camera"),
+          f"controller's first line: {first(ctl.stdout)!r}")
+    check(summary(out)["complete"], "the run is not complete")
+    check("seed: 1\n" in open(os.path.join(out, "scenario.yaml")).read(), "the controller wrote no scenario.yaml")
+    r, _ = ctx.run("config/default.yaml", ctx.out("by_hand_run"), sets=["duration_sec=1.0", "output.plots=false"])
+    check("waiting for its" not in r.stdout, "mrvs_run's children print their start lines")
+
+
+def run_on_terminal(cmd, timeout=600):
+    """Runs cmd with its stdout on a pseudo-terminal (as a user's shell would); returns (exit, text)."""
+    import pty
+    master, slave = pty.openpty()
+    p = subprocess.Popen(cmd, stdout=slave, stderr=subprocess.PIPE)
+    os.close(slave)
+    chunks = []
+    while True:
+        try:
+            data = os.read(master, 4096)
+        except OSError:  # the terminal closed: every writer exited
+            break
+        if not data:
+            break
+        chunks.append(data)
+    p.wait(timeout=timeout)
+    os.close(master)
+    return p.returncode, b"".join(chunks).decode(errors="replace")
+
+
+def write_sweep(ctx, name, text):
+    path = os.path.join(ctx.work, name + ".yaml")
+    with open(path, "w") as f:
+        f.write(text)
+    return path
+
+
+def sweep_cmd(ctx, *args):
+    return [os.path.join(ctx.bin, "mrvs_sweep")] + list(args)
+
+
+SWEEP_SMALL = """base: {base}
+set:
+  duration_sec: 1.0
+  pipeline.retry_interval_sec: 2.0
+grid:
+  camera.noise_stddev: [0, 3]
+  controller.type: [multirate_feedforward_repetitive, single_rate]
+repeats:
+  seeds: [1, 2]
+"""
+
+
+def sweep_rows(path):
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+@case
+def sweep(ctx):
+    # mrvs_sweep run on one machine: 8 points (a 2 x 2 grid x 2 seeds) two at a time; sweep.csv against
+    # each point's own summary.json; a resumed sweep skips finished points; a failed point is recorded and
+    # the sweep goes on (exit 1, listed at the end); a bad point is refused before anything runs.
+    base = os.path.abspath("config/default.yaml")
+    spec = write_sweep(ctx, "sweep_small", SWEEP_SMALL.format(base=base))
+    out = ctx.out("sweep_small")
+    r = subprocess.run(sweep_cmd(ctx, "run", spec, "--out", out, "--jobs", "2"), capture_output=True, text=True,
+                       timeout=600)
+    print(r.stdout, r.stderr)
+    check(r.returncode == 0, f"mrvs_sweep run: exit {r.returncode}")
+    check("8 points: 8 done, 0 failed" in r.stdout, "no final count")
+    check(len([l for l in r.stdout.splitlines() if " done in " in l]) == 8, "not one line per finished point")
+    plan = json.load(open(os.path.join(out, "sweep.json")))
+    check(plan["swept_keys"] == ["camera.noise_stddev", "controller.type", "seed"], f"keys {plan['swept_keys']}")
+    rows = sweep_rows(os.path.join(out, "sweep.csv"))
+    check(len(rows) == 8, f"{len(rows)} rows")
+    names = [p["name"] for p in plan["points"]]
+    check(len(set(names)) == 8 and all(n.startswith(f"p{i:03d}-") for i, n in enumerate(names)), f"names {names}")
+    combos = set()
+    for row, p in zip(rows, plan["points"]):
+        check(row["point"] == p["name"] and row["status"] == "done", f"row {row['point']}: {row['status']}")
+        pdir = os.path.join(out, "points", p["name"])
+        s = summary(pdir)
+        # The point ran what its values say: its resolved scenario holds them.
+        sc = open(os.path.join(pdir, "scenario.yaml")).read()
+        check(f"  noise_stddev: {row['camera.noise_stddev']}\n" in sc and f"\nseed: {row['seed']}\n" in sc
+              and f'  type: "{row["controller.type"]}"' in sc, f"{p['name']}: scenario.yaml lacks its values")
+        check(s["controller"] == row["controller.type"], f"{p['name']} ran {s['controller']}")
+        for col, value in (("steady_rms_m", s["errors"]["steady_rms_m"]), ("frames_valid", s["frames_valid"]),
+                           ("linear_steady_rms_m", s["linear"]["steady_rms_m"]),
+                           ("steady_rms_vs_linear", s["steady_rms_vs_linear"])):
+            check(float(row[col]) == float(value), f"{p['name']}: {col} {row[col]} vs summary {value}")
+        check(not os.path.exists(os.path.join(pdir, "camera.mp4")), "videos are off by default in a sweep")
+        combos.add((row["camera.noise_stddev"], row["controller.type"], row["seed"]))
+    check(len(combos) == 8, "points repeat a combination")
+    # The seed matters where there is noise, not without it (frames rendered without noise are the same).
+    by = {(r["camera.noise_stddev"], r["controller.type"], r["seed"]): r for r in rows}
+    t = "single_rate"
+    check(by[("3", t, "1")]["feature_error_rms_px"] != by[("3", t, "2")]["feature_error_rms_px"],
+          "two seeds with noise gave the same feature error")
+    pngs = [f for f in os.listdir(out) if f.endswith(".png")]
+    check("steady_rms_m_vs_camera_noise_stddev.png" in pngs, f"plots: {pngs}")
+    check(os.path.exists(os.path.join(out, "sweep.html")), "no sweep.html")
+    sweep_html = open(os.path.join(out, "sweep.html"), encoding="utf-8").read()
+    for n in names:
+        check(f'href="points/{n}/report.html"' in sweep_html, f"sweep.html does not link {n}'s report")
+    check_page(os.path.join(out, "sweep.html"))
+
+    # Resumed: nothing to run.
+    r = subprocess.run(sweep_cmd(ctx, "run", spec, "--out", out), capture_output=True, text=True, timeout=600)
+    check(r.returncode == 0 and "8 already done" in r.stdout, f"resume: {r.returncode} {r.stdout}")
+    check(" done in " not in r.stdout, "a finished point was run again")
+    # --force runs every point again, here on a terminal: one line updated in place, no line per point.
+    rc, text = run_on_terminal(sweep_cmd(ctx, "run", spec, "--out", out, "--force", "--jobs", "2"))
+    check(rc == 0, f"--force: exit {rc}")
+    check("already done" not in text and " done in " not in text, "--force skipped points, or printed a line each")
+    check("\r\033[Kmrvs_sweep: 8/8 done, 0 failed, 0 running" in text and " ETA " in text,
+          f"no progress line on the terminal: {text[-300:]!r}")
+
+    # One point fails at run time: its camera process crashes (the binaries run from a copy whose
+    # mrvs_camera exits 1 for that point's folder). It is recorded, the others stay, exit 1.
+    import tempfile
+    bin_copy = tempfile.mkdtemp(prefix="mrvs_sweep_bin_")
+    try:
+        for b in ("mrvs_sweep", "mrvs_run", "mrvs_controller", "mrvs_camera"):
+            shutil.copy2(os.path.join(ctx.bin, b), os.path.join(bin_copy, b + ("_real" if b == "mrvs_camera" else "")))
+        with open(os.path.join(bin_copy, "mrvs_camera"), "w") as f:
+            f.write(f"""#!/bin/sh
+case "$*" in *{names[5]}*) echo "mrvs_camera: error: crashed on purpose" >&2; exit 1;; esac
+exec "$(dirname "$0")/mrvs_camera_real" "$@"
+""")
+        os.chmod(os.path.join(bin_copy, "mrvs_camera"), 0o755)
+        broken = os.path.join(out, "points", names[5])
+        os.remove(os.path.join(broken, "summary.json"))
+        r = subprocess.run([os.path.join(bin_copy, "mrvs_sweep"), "run", spec, "--out", out], capture_output=True,
+                           text=True, timeout=600)
+    finally:
+        shutil.rmtree(bin_copy, ignore_errors=True)
+    print(r.stdout, r.stderr)
+    check(r.returncode == 1, f"a failed point: exit {r.returncode}")
+    last = r.stdout.strip().splitlines()[-1]
+    check(last.startswith(f"  failed: {names[5]}: ") and "mrvs_camera exit 1: crashed on purpose" in last,
+          f"last line: {last}")
+    rows = sweep_rows(os.path.join(out, "sweep.csv"))
+    check(rows[5]["status"] == "failed" and "crashed on purpose" in rows[5]["error"],
+          f"row 5: {rows[5]['status']} {rows[5]['error']}")
+    check(rows[5]["steady_rms_m"] == "", "a failed point has figures")
+    check(all(r["status"] == "done" for i, r in enumerate(rows) if i != 5), "other points lost")
+    st = subprocess.run(sweep_cmd(ctx, "status", out), capture_output=True, text=True, timeout=60)
+    check(st.returncode == 1 and "7 done, 1 failed" in st.stdout, f"status: {st.returncode} {st.stdout}")
+
+    # Bad points are refused before anything runs: exit 2, one line naming the point, key, value and rule.
+    bad = write_sweep(ctx, "sweep_bad", SWEEP_SMALL.format(base=base).replace("[0, 3]", "[0, 3, 99]"))
+    bad_out = ctx.out("sweep_bad")
+    r = subprocess.run(sweep_cmd(ctx, "run", bad, "--out", bad_out), capture_output=True, text=True, timeout=60)
+    check(r.returncode == 2, f"bad point: exit {r.returncode}")
+    err = r.stderr.strip()
+    check(len(err.splitlines()) == 1 and "point p008-" in err and "camera.noise_stddev = 99 must lie in [0, 64]" in err,
+          f"bad point message: {err}")
+    check(not os.path.exists(os.path.join(bad_out, "points")), "a point was made before all were validated")
+    for text, needle in (("base: /nonexistent.yaml\n", "no such file"),
+                         (SWEEP_SMALL.format(base=base) + "zip:\n  seed: [1]\n", "set or swept twice"),
+                         (SWEEP_SMALL.format(base=base) + "colour: red\n", "colour is not a known key"),
+                         ("base: " + base + "\nzip:\n  seed: [1, 2]\n  duration_sec: [1]\n", "zip lists go together")):
+        path = write_sweep(ctx, "sweep_bad2", text)
+        r = subprocess.run(sweep_cmd(ctx, "run", path, "--out", bad_out), capture_output=True, text=True, timeout=60)
+        check(r.returncode == 2 and needle in r.stderr and len(r.stderr.strip().splitlines()) == 1,
+              f"{needle}: exit {r.returncode}: {r.stderr}")
+    r = subprocess.run(sweep_cmd(ctx, "collect", ctx.work), capture_output=True, text=True, timeout=60)
+    check(r.returncode == 2 and "not a sweep folder" in r.stderr, f"collect of a non-sweep: {r.stderr}")
+
+
+@case
+def sweep_interrupted(ctx):
+    # SIGINT stops the pool cleanly: finished points stay complete, running ones end as interrupted (their
+    # files finalised), and the same command later runs only what is left.
+    base = os.path.abspath("config/default.yaml")
+    spec = write_sweep(ctx, "sweep_int", SWEEP_SMALL.format(base=base).replace("duration_sec: 1.0", "duration_sec: 3.0"))
+    out = ctx.out("sweep_int")
+    p = subprocess.Popen(sweep_cmd(ctx, "run", spec, "--out", out, "--jobs", "2"), stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 120
+    first = None
+    while time.monotonic() < deadline and first is None:
+        line = p.stdout.readline()
+        if " done in " in line:
+            first = line
+    check(first is not None, "no point finished")
+    p.send_signal(signal.SIGINT)
+    t0 = time.monotonic()
+    stdout, stderr = p.communicate(timeout=60)
+    print(first + stdout, stderr)
+    check(time.monotonic() - t0 < 20, "the pool took long to stop")
+    check(p.returncode == 130, f"exit {p.returncode} after SIGINT")
+    check("stopped (SIGINT)" in stdout and "run the same command to go on" in stdout, "no clear stop line")
+    plan = json.load(open(os.path.join(out, "sweep.json")))
+    done = [q["name"] for q in plan["points"] if os.path.exists(os.path.join(out, "points", q["name"], "summary.json"))
+            and summary(os.path.join(out, "points", q["name"])).get("complete")]
+    check(1 <= len(done) < 8, f"{len(done)} points complete after the stop")
+    for q in plan["points"]:
+        pdir = os.path.join(out, "points", q["name"])
+        if os.path.exists(os.path.join(pdir, "errors.csv")):
+            assert_whole_rows(os.path.join(pdir, "errors.csv"))
+    r = subprocess.run(sweep_cmd(ctx, "run", spec, "--out", out, "--jobs", "2"), capture_output=True, text=True,
+                       timeout=600)
+    print(r.stdout, r.stderr)
+    check(r.returncode == 0, f"resumed sweep: exit {r.returncode}")
+    check(f"{len(done)} already done" in r.stdout, "the resumed sweep did not skip the finished points")
+    check(len([l for l in r.stdout.splitlines() if " done in " in l]) == 8 - len(done), "points run twice or not at all")
+    rows = sweep_rows(os.path.join(out, "sweep.csv"))
+    check(all(r["status"] == "done" for r in rows), "not every point done after the resume")
+
+
+@case
+def sweep_slurm(ctx):
+    # The Slurm backend on a real one-node cluster (tests/slurm/cluster.sh: slurmctld, slurmd and munged of
+    # Debian's slurm-wlm and munge, inside this test's network namespace): a 6-point sweep submitted with
+    # sbatch as one job array, followed with `status`, gathered with `collect`; its sweep.csv equals the
+    # local backend's in every deterministic column.
+    import tempfile
+    base = os.path.abspath("config/default.yaml")
+    spec = write_sweep(ctx, "sweep_slurm", f"""base: {base}
+set:
+  duration_sec: 1.0
+  pipeline.retry_interval_sec: 2.0
+grid:
+  controller.type: [multirate_feedforward_repetitive, multirate_feedback_repetitive, single_rate]
+  camera.noise_stddev: [0, 2]
+""")
+    # Without sbatch: one line naming the package.
+    r = subprocess.run(sweep_cmd(ctx, "run", spec, "--out", ctx.out("sweep_nosbatch"), "--backend", "slurm"),
+                       capture_output=True, text=True, timeout=60, env=dict(os.environ, PATH="/nonexistent"))
+    check(r.returncode == 2 and "sbatch" in r.stderr and "slurm-client" in r.stderr, f"no sbatch: {r.stderr}")
+    local = ctx.out("sweep_local")
+    r = subprocess.run(sweep_cmd(ctx, "run", spec, "--out", local, "--jobs", "2"), capture_output=True, text=True,
+                       timeout=600)
+    check(r.returncode == 0, f"local sweep: exit {r.returncode}: {r.stdout} {r.stderr}")
+    state = tempfile.mkdtemp(prefix="mrvs_slurm_")  # munged needs every folder above its own searchable
+    os.chmod(state, 0o755)
+    cluster = os.path.abspath("tests/slurm/cluster.sh")
+    try:
+        r = subprocess.run(["bash", cluster, "start", state], capture_output=True, text=True, timeout=120)
+        check(r.returncode == 0, f"cluster start: {r.stdout} {r.stderr}")
+        env = dict(os.environ, SLURM_CONF=os.path.join(state, "slurm.conf"))
+        out = ctx.out("sweep_slurm")
+        r = subprocess.run(sweep_cmd(ctx, "run", spec, "--out", out, "--backend", "slurm", "--max-parallel", "2",
+                                     "--time", "10"), capture_output=True, text=True, timeout=120, env=env)
+        print(r.stdout, r.stderr)
+        check(r.returncode == 0 and "submitted 6 points as Slurm job" in r.stdout, f"submit: exit {r.returncode}")
+        job = open(os.path.join(out, "slurm", "job_id")).read().strip()
+        script = open(os.path.join(out, "slurm", "array.sbatch")).read()
+        check("#SBATCH --array=0-5%2" in script and "#SBATCH --time=10" in script, f"array.sbatch:\n{script}")
+        deadline = time.monotonic() + 400
+        while True:
+            st = subprocess.run(sweep_cmd(ctx, "status", out), capture_output=True, text=True, timeout=60, env=env)
+            print(st.stdout.strip())
+            check(f"Slurm job {job}:" in st.stdout, "status does not follow the job")
+            if "6 done" in st.stdout and "finished" in st.stdout:
+                break
+            check(" 0 failed" in st.stdout, f"a point failed under Slurm: {st.stdout}")
+            check(time.monotonic() < deadline, "the Slurm sweep did not finish in time")
+            time.sleep(3)
+        r = subprocess.run(sweep_cmd(ctx, "collect", out), capture_output=True, text=True, timeout=300, env=env)
+        check(r.returncode == 0, f"collect: exit {r.returncode}: {r.stdout} {r.stderr}")
+        hosts = {json.load(open(os.path.join(out, "points", n, "point.json")))["host"]
+                 for n in os.listdir(os.path.join(out, "points"))}
+        print("ran on", hosts)
+    finally:
+        subprocess.run(["bash", cluster, "stop", state], capture_output=True, text=True, timeout=120)
+        shutil.rmtree(state, ignore_errors=True)
+    a, b = sweep_rows(os.path.join(local, "sweep.csv")), sweep_rows(os.path.join(out, "sweep.csv"))
+    check(len(a) == len(b) == 6, f"{len(a)} and {len(b)} rows")
+    plan = json.load(open(os.path.join(out, "sweep.json")))
+    speed = {"realtime_factor", "wall_sec"}
+    compared = 0
+    for ra, rb in zip(a, b):
+        for col in ra:
+            if col in speed:
+                continue
+            check(ra[col] == rb[col], f"{ra['point']}: {col} is {ra[col]} locally, {rb[col]} under Slurm")
+            compared += 1
+    check(all(r["status"] == "done" for r in b), "not every point done under Slurm")
+    print(f"{compared} cells equal; speed columns {sorted(speed)} aside; metrics {plan['metrics']}")
+
+
+@case
 def camera_killed(ctx):
     out = ctx.out("camera_killed")
     cmd = ctx.run_cmd("config/default.yaml", out, sets=["duration_sec=600", "output.plots=false",
@@ -656,11 +1049,11 @@ def unwritable_folder(ctx):
         print(r.stdout)
         print(r.stderr, file=sys.stderr)
         check(r.returncode == 1, f"exit {r.returncode}")
-        last = r.stderr.strip().splitlines()[-1]
-        # The camera is the first to create a file (camera.mp4); it tells the controller, which stops at once.
-        check(last.startswith("mrvs_run: error: mrvs_camera exit 1: cannot create " + os.path.join(out, "camera.mp4") +
-                              ": Permission denied"), f"last line does not name the file and the cause: {last}")
-        check("the camera failed: cannot create" in last, f"the controller did not hear why: {last}")
+        last = r.stderr.strip().splitlines()
+        # The launcher is the first to create a file (scenario.yaml), before any process starts.
+        check(last == ["mrvs_run: error: cannot create " + os.path.join(out, "scenario.yaml") + ": Permission denied"],
+              f"not one line that names the file and the cause: {last}")
+        check(os.listdir(out) == [], f"files left in the unwritable folder: {os.listdir(out)}")
     finally:
         shutil.rmtree(top, ignore_errors=True)
 
@@ -727,28 +1120,13 @@ def realtime(ctx):
 def progress(ctx):
     # On a terminal, one line rewritten while the run goes (simulated time, frames, |e|, real-time factor),
     # erased before the summary; into a pipe or a file, nothing but the summary.
-    import pty
     out = ctx.out("progress")
     cmd = ctx.run_cmd("config/default.yaml", out, sets=["duration_sec=1.0", "output.plots=false", "output.video=false"],
                       extra=["--realtime"])
-    master, slave = pty.openpty()
-    p = subprocess.Popen(cmd, stdout=slave, stderr=subprocess.PIPE)
-    os.close(slave)
-    chunks = []
-    while True:
-        try:
-            data = os.read(master, 4096)
-        except OSError:  # the terminal closed: every writer exited
-            break
-        if not data:
-            break
-        chunks.append(data)
-    p.wait(timeout=60)
-    os.close(master)
-    text = b"".join(chunks).decode(errors="replace")
+    rc, text = run_on_terminal(cmd, timeout=60)
     updates = text.count("\r  t = ")
     print(f"{updates} progress updates on the terminal; last: {text.split(chr(13))[-2] if updates else ''!r}")
-    check(p.returncode == 0, f"exit {p.returncode}")
+    check(rc == 0, f"exit {rc}")
     check(updates >= 3, f"{updates} progress updates in a 1 s paced run (expected about 5)")
     check("frame 25 of 25" in text and "x real time" in text, "the last update does not show the whole run")
     check("\r\033[Kmrvs_run: default" in text, "the progress line is not erased before the summary")
@@ -954,6 +1332,144 @@ def lcm_spy(ctx):
         stop(run)
         if x is not None:
             x.close()
+
+
+@case
+def compare(ctx):
+    """mrvs_compare on two short Fig. 9 runs (multirate feedback, single rate): compare.csv and compare.json
+    hold each run's summary.json values, the plots are PNGs of a natural size, the printed table names the
+    runs; runs of another Ty, folders that are not runs and wrong --labels are refused (exit 2, one line)."""
+    tool = os.path.join(ctx.bin, "mrvs_compare")
+    short = ["duration_sec=2", "output.video=false"]
+    fb, sr = ctx.out("compare_feedback"), ctx.out("compare_single_rate")
+    ctx.run("config/paper_fig9_feedback.yaml", fb, sets=short)
+    ctx.run("config/paper_fig9_single_rate.yaml", sr, sets=short)
+
+    def compare_cmd(dirs, out, extra=()):
+        t0 = time.monotonic()
+        r = subprocess.run([tool, *dirs, "--out", out, *extra], capture_output=True, text=True, timeout=300)
+        return r, time.monotonic() - t0
+
+    def refused(dirs, extra, wanted, out=None):
+        out = out or ctx.out("compare_refused")
+        r, _ = compare_cmd(dirs, out, extra)
+        lines = r.stderr.splitlines()
+        check(r.returncode == 2, f"mrvs_compare {dirs} {extra}: exit {r.returncode}, expected 2: {r.stderr}")
+        check(len(lines) == 1 and lines[0].startswith("mrvs_compare: error: ") and wanted in lines[0],
+              f"mrvs_compare {dirs} {extra}: expected one line with '{wanted}', got {lines}")
+        check(not os.path.exists(os.path.join(out, "compare.csv")), f"a refused comparison wrote {out}/compare.csv")
+        print(f"refused: {lines[0]}")
+
+    def png_size(path):
+        with open(path, "rb") as f:
+            head = f.read(24)
+        check(head[:8] == b"\x89PNG\r\n\x1a\n" and head[12:16] == b"IHDR", f"{path} is not a PNG")
+        return int.from_bytes(head[16:20], "big"), int.from_bytes(head[20:24], "big")
+
+    def at(s, path):
+        for k in path.split("."):
+            if not isinstance(s, dict) or k not in s:
+                return None
+            s = s[k]
+        return s
+
+    out = ctx.out("compare_out")
+    r, wall = compare_cmd([fb, sr], out)
+    sys.stdout.write(r.stdout)
+    sys.stderr.write(r.stderr)
+    check(r.returncode == 0, f"mrvs_compare: exit {r.returncode}: {r.stderr}")
+    print(f"mrvs_compare on two runs: {wall:.2f} s")
+    labels = ["paper_fig9_feedback", "paper_fig9_single_rate"]
+    sums = [summary(fb), summary(sr)]
+    # compare.csv: one column per run, each value the summary's (read here independently).
+    header, rows = read_csv(os.path.join(out, "compare.csv"))
+    check(header == ["metric"] + labels, f"compare.csv header {header}")
+    where = {m: "errors." + m for m in ("steady_rms_m", "steady_rms_x_m", "steady_rms_y_m", "steady_max_m",
+                                        "initial_error_m", "peak_error_m", "settle_time_sec")}
+    where.update({m: m for m in ("frames_valid", "frames_dropped", "frames_invalid", "feature_error_rms_px",
+                                 "steady_rms_vs_linear", "realtime_factor")})
+    where["linear_steady_rms_m"] = "linear.steady_rms_m"
+    table = {row[0]: row[1:] for row in rows}
+    check(set(where) <= set(table), f"compare.csv lacks {sorted(set(where) - set(table))}")
+    check("switch_instant_sec" not in table, "switch figures for runs without a switch")
+    for metric, path in where.items():
+        for label, s, cell in zip(labels, sums, table[metric]):
+            want = at(s, path)
+            if want is None:
+                check(cell == "", f"compare.csv {metric} ({label}) = '{cell}', summary.json has none")
+            else:
+                check(cell != "" and float(cell) == float(want),
+                      f"compare.csv {metric} ({label}) = '{cell}', summary.json {path} = {want}")
+    # compare.json: the runs and the same metrics.
+    with open(os.path.join(out, "compare.json")) as f:
+        cj = json.load(f)
+    check([r_["label"] for r_ in cj["runs"]] == labels, f"compare.json labels {[r_['label'] for r_ in cj['runs']]}")
+    for run, d, s in zip(cj["runs"], (fb, sr), sums):
+        check(run["dir"] == os.path.abspath(d), f"compare.json dir {run['dir']}, expected {os.path.abspath(d)}")
+        for k in ("scenario", "controller", "scenario_hash"):
+            check(run[k] == s[k], f"compare.json {run['label']} {k} = {run[k]}, summary.json {s[k]}")
+    for metric, path in where.items():
+        for label, s in zip(labels, sums):
+            check(cj["metrics"][metric][label] == at(s, path), f"compare.json {metric} ({label})")
+    # The plots and the page.
+    for png in ("compare_errors.png", "compare_steady.png"):
+        p = os.path.join(out, png)
+        check(os.path.isfile(p) and os.path.getsize(p) > 10000, f"{png} missing or empty")
+        w, h = png_size(p)
+        print(f"{png}: {w} x {h} px")
+        check(400 <= w <= 4000 and 300 <= h <= 4000 and w >= h, f"{png}: {w} x {h} px")
+    page = open(os.path.join(out, "compare.html")).read()
+    for d in (fb, sr):
+        check(os.path.relpath(os.path.join(d, "report.html"), out) in page, f"compare.html does not link {d}'s report")
+    check_page(os.path.join(out, "compare.html"))
+    # The printed table: both labels on its header line, lengths in mm.
+    lines = r.stdout.splitlines()
+    check(any(all(l_ in line for l_ in labels) and line.split()[0] == "metric" for line in lines),
+          f"no table header naming {labels}: {r.stdout}")
+    rms_line = [line.split() for line in lines if line.split()[:2] == ["steady_rms", "[mm]"]]
+    check(len(rms_line) == 1 and len(rms_line[0]) == 4, f"no steady_rms [mm] row: {r.stdout}")
+    for shown, s in zip(rms_line[0][2:], sums):
+        mm = 1e3 * s["errors"]["steady_rms_m"]
+        check(abs(float(shown) - mm) <= 1e-3 * mm, f"steady RMS printed {shown} mm, summary.json {mm} mm")
+
+    # --labels, and labels made unique for two runs of one scenario (a copy of a run folder).
+    out2 = ctx.out("compare_labels")
+    r, _ = compare_cmd([fb, sr], out2, ["--labels", "multirate,single_rate", "--no-plots"])
+    check(r.returncode == 0, f"--labels: exit {r.returncode}: {r.stderr}")
+    check(read_csv(os.path.join(out2, "compare.csv"))[0] == ["metric", "multirate", "single_rate"], "--labels ignored")
+    check(not os.path.exists(os.path.join(out2, "compare_errors.png")), "--no-plots drew plots")
+    copy = ctx.out("compare_feedback_copy")
+    shutil.copytree(fb, copy)
+    r, _ = compare_cmd([fb, copy], out2, ["--no-plots"])
+    check(r.returncode == 0, f"two runs of one scenario: exit {r.returncode}: {r.stderr}")
+    h2 = read_csv(os.path.join(out2, "compare.csv"))[0]
+    check(len(set(h2[1:])) == 2 and all(h.startswith("paper_fig9_feedback") for h in h2[1:]),
+          f"labels of two runs of one scenario: {h2}")
+
+    # Refusals.
+    for bad in ("a", "a,b,c", "a,a", "a,", ""):
+        refused([fb, sr], ["--labels", bad], "labels" if bad else "needs a non-empty value")
+    refused([fb], [], "at least two run folders")
+    refused([fb, sr], ["--bogus"], "unknown option")
+    empty = ctx.out("compare_not_a_run")
+    os.makedirs(empty)
+    refused([fb, empty], [], f"{empty} is not a run folder (no summary.json)")
+    shutil.copy(os.path.join(fb, "summary.json"), empty)
+    refused([fb, empty], [], f"{empty} is not a run folder (no errors.csv)")
+    refused([fb, os.path.join(empty, "nothing")], [], "is not a run folder")
+    ty = ctx.out("compare_ty")
+    ctx.run("config/paper_fig9_feedback.yaml", ty,
+            sets=short + ["output.plots=false", "timing.output_period_sec=0.02", "timing.input_period_sec=0.01"])
+    refused([fb, ty], [], "runs differ in timing: timing.output_period_sec = 0.04 (paper_fig9_feedback@compare_feedback)"
+                          " vs 0.02 (paper_fig9_feedback@compare_ty)")
+    # A run that stopped early (its errors.csv cut to its first second): another time axis.
+    cut = ctx.out("compare_cut")
+    shutil.copytree(fb, cut)
+    with open(os.path.join(cut, "errors.csv")) as f:
+        text = f.read().splitlines(keepends=True)
+    with open(os.path.join(cut, "errors.csv"), "w") as f:
+        f.writelines(text[:1002])
+    refused([fb, cut], ["--labels", "a,b"], "runs differ in timing: errors.csv t_sec = 0 to 2 s (a) vs 0 to 1 s (b)")
 
 
 def main():

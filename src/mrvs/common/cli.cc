@@ -17,10 +17,6 @@ namespace mrvs::cli {
 
 const char* Version() { return MRVS_VERSION; }
 
-namespace {
-
-// A message on one line: control characters (a newline in a value or a file name) are written as
-// escapes, so that stderr gets exactly one line per error.
 std::string OneLine(const std::string& text) {
   std::string out;
   for (char c : text) {
@@ -38,8 +34,6 @@ std::string OneLine(const std::string& text) {
   }
   return out;
 }
-
-}  // namespace
 
 std::string Args::Value(const std::string& flag, const std::string& fallback) const {
   auto it = values.find(flag);
@@ -64,7 +58,8 @@ std::string Usage(const AppSpec& spec) {
     << "  --config FILE         scenario file (YAML), e.g. config/default.yaml\n"
     << "  --out DIR             output folder (default: the scenario's output.dir)\n"
     << "  --set KEY.PATH=VALUE  override one scenario value (repeatable), validated like the file\n"
-    << "  --check               validate the scenario and exit\n";
+    << "  --check               validate the scenario and exit\n"
+    << "  --print-scenario      print the resolved scenario (every key, defaults included) and exit\n";
   for (const auto& f : spec.flags) {
     std::string left = "--" + f.name + (f.value_name.empty() ? "" : " " + f.value_name);
     o << "  " << left << std::string(left.size() < 22 ? 22 - left.size() : 1, ' ') << f.help << "\n";
@@ -78,6 +73,7 @@ std::string Usage(const AppSpec& spec) {
 std::optional<Args> Parse(const AppSpec& spec, int argc, const char* const* argv, int* exit_code) {
   *exit_code = 0;
   Args a;
+  a.argv.assign(argv, argv + argc);
   std::vector<std::string> rest(argv + 1, argv + argc);
   for (const auto& s : rest) {
     if (s == "--help" || s == "-h") {
@@ -85,13 +81,14 @@ std::optional<Args> Parse(const AppSpec& spec, int argc, const char* const* argv
       return std::nullopt;
     }
     if (s == "--version") {
-      std::cout << spec.name << " " << Version() << "\n";
+      std::cout << spec.name << " " << Version() << (*GitDescribe() ? std::string(" (") + GitDescribe() + ")" : "")
+                << "\n";
       return std::nullopt;
     }
   }
   size_t i = 0;
   bool check_only = false;
-  for (const auto& s : rest) check_only |= (s == "--check");
+  for (const auto& s : rest) check_only |= (s == "--check" || s == "--print-scenario");
   if (!spec.subcommands.empty() && !(check_only && (rest.empty() || rest[0].rfind("--", 0) == 0))) {
     if (rest.empty() || rest[0].rfind("--", 0) == 0) {
       std::string list;
@@ -143,6 +140,8 @@ std::optional<Args> Parse(const AppSpec& spec, int argc, const char* const* argv
       a.sets.push_back(s.substr(6));
     } else if (s == "--check") {
       a.check = true;
+    } else if (s == "--print-scenario") {
+      a.print_scenario = true;
     } else if (s.rfind("--", 0) == 0) {
       const std::string name = s.substr(2);
       const FlagSpec* f = nullptr;
@@ -164,22 +163,25 @@ std::optional<Args> Parse(const AppSpec& spec, int argc, const char* const* argv
   return a;
 }
 
-int RunApp(const AppSpec& spec, int argc, const char* const* argv, const std::function<int(const Args&)>& main_fn) {
+int RunGuarded(const std::string& app, const std::function<int()>& fn) {
   try {
+    return fn();
+  } catch (const UserError& e) {
+    std::fprintf(stderr, "%s: error: %s\n", app.c_str(), OneLine(e.what()).c_str());
+    return 2;
+  } catch (const std::exception& e) {  // RunError and anything else
+    std::fprintf(stderr, "%s: error: %s\n", app.c_str(), OneLine(e.what()).c_str());
+    return 1;
+  }
+}
+
+int RunApp(const AppSpec& spec, int argc, const char* const* argv, const std::function<int(const Args&)>& main_fn) {
+  return RunGuarded(spec.name, [&] {
     int code = 0;
     auto args = Parse(spec, argc, argv, &code);
     if (!args) return code;
     return main_fn(*args);
-  } catch (const UserError& e) {
-    std::fprintf(stderr, "%s: error: %s\n", spec.name.c_str(), OneLine(e.what()).c_str());
-    return 2;
-  } catch (const RunError& e) {
-    std::fprintf(stderr, "%s: error: %s\n", spec.name.c_str(), OneLine(e.what()).c_str());
-    return 1;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "%s: error: %s\n", spec.name.c_str(), OneLine(e.what()).c_str());
-    return 1;
-  }
+  });
 }
 
 double ParseNumber(const std::string& flag, const std::string& text) {

@@ -1,6 +1,7 @@
 #pragma once
 // The command line every mrvs app shares:
-//   APP [SUBCOMMAND] --config FILE [--out DIR] [--set key.path=value]... [--check] [--help] [--version]
+//   APP [SUBCOMMAND] --config FILE [--out DIR] [--set key.path=value]... [--check] [--print-scenario]
+//       [--help] [--version]
 // plus app-specific flags declared by the app. Exit codes: 0 success, 2 bad usage or bad scenario,
 // 1 failure while running. RunApp() turns every exception into one line on stderr.
 #include <functional>
@@ -32,6 +33,8 @@ struct Args {
   std::optional<std::string> out;         // --out
   std::vector<std::string> sets;          // --set, in order
   bool check = false;                     // --check
+  bool print_scenario = false;            // --print-scenario
+  std::vector<std::string> argv;          // the whole command line, argv[0] first
   std::map<std::string, std::string> values;  // app-specific flags with a value
   std::map<std::string, bool> switches;       // app-specific switches given
 
@@ -39,8 +42,10 @@ struct Args {
   std::string Value(const std::string& flag, const std::string& fallback = "") const;
 };
 
-/// Project version, from CMake.
+/// Project version, from CMake ("0.1.0").
 const char* Version();
+/// `git describe --always --dirty` of the source tree at build time; "" when not built from a checkout.
+const char* GitDescribe();
 
 /// Parses argv. --help/--version print and return std::nullopt with *exit_code = 0; bad usage throws
 /// UserError: an unknown option, a missing value (the next argument is another option), an empty
@@ -54,6 +59,13 @@ std::string Usage(const AppSpec& spec);
 /// exception -> exit 1, each as one line "<app>: error: <what>" on stderr (control characters in <what>
 /// are written as escapes such as \n).
 int RunApp(const AppSpec& spec, int argc, const char* const* argv, const std::function<int(const Args&)>& main_fn);
+
+/// RunApp's error handling around `fn`, for apps that parse their own arguments (mrvs_sweep, mrvs_compare).
+int RunGuarded(const std::string& app, const std::function<int()>& fn);
+
+/// A message on one line: control characters (a newline in a value or a file name) are written as
+/// escapes (\n, \r, \t, \xNN), so that stderr gets exactly one line per error.
+std::string OneLine(const std::string& text);
 
 /// Parses "x,y" into two finite doubles; UserError naming the flag otherwise.
 std::pair<double, double> ParsePair(const std::string& flag, const std::string& text);

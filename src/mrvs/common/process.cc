@@ -4,6 +4,7 @@
 #include <poll.h>
 #include <signal.h>
 #include <spawn.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -165,16 +166,25 @@ void Supervisor::Pump(int timeout_ms) {
 bool Supervisor::Reap(ChildProcess& c, bool block) {
   if (c.done) return true;
   int st = 0;
+  struct rusage ru {};
   pid_t r;
   do {
-    r = ::waitpid(c.pid, &st, block ? 0 : WNOHANG);
+    r = ::wait4(c.pid, &st, block ? 0 : WNOHANG, &ru);
   } while (r < 0 && errno == EINTR);
   if (r != c.pid) return false;
   c.done = true;
+  c.cpu_sec = static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
+              1e-6 * static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+  c.max_rss_kb = ru.ru_maxrss;
   c.end_order = ++ended_;
   if (WIFSIGNALED(st)) c.signal = WTERMSIG(st);
   else c.exit_code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
   return true;
+}
+
+void Supervisor::Poll(int timeout_ms) {
+  Pump(timeout_ms);
+  for (auto& c : children_) Reap(*c, false);
 }
 
 void Supervisor::Signal(ChildProcess& c, int sig) {

@@ -19,6 +19,10 @@ struct ChildProcess {
   int signal = 0;      // when a signal ended it
   std::string last_line;  // its last non-empty line on stderr, without the "name: error: " prefix
   int end_order = 0;      // 1 for the first child of its Supervisor to end, 2 for the next, ...
+  // Its resources when it ended (wait4): user + system CPU seconds of it and the descendants it waited
+  // for, and the largest resident set among them.
+  double cpu_sec = 0.0;
+  long max_rss_kb = 0;
 
   bool ok() const { return done && signal == 0 && exit_code == 0; }
   /// "exit 1" / "killed by SIGKILL" / "running".
@@ -50,6 +54,9 @@ class Supervisor {
   /// (they finalise their files), then SIGTERM, then 5 s later SIGKILL.
   void WaitAll(const std::vector<ChildProcess*>& children, double grace_sec, const std::atomic<bool>& stop,
                int (*stop_signal)());
+  /// Waits up to `timeout_ms` for output or an end (forwarding stderr meanwhile), then marks every child
+  /// that has ended as done: a pool of children polls this and looks at `done`.
+  void Poll(int timeout_ms);
   /// Sends `sig` to a child that still runs.
   void Signal(ChildProcess& c, int sig);
 

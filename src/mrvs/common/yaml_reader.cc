@@ -4,11 +4,13 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
 #include <map>
 #include <optional>
+#include <stdexcept>
 
 #include <yaml-cpp/depthguard.h>
 
@@ -86,6 +88,20 @@ bool ConvertList(const YAML::Node& n, std::vector<T>* out) {
 }
 bool Convert(const YAML::Node& n, std::vector<double>* out) { return ConvertList(n, out); }
 bool Convert(const YAML::Node& n, std::vector<int>* out) { return ConvertList(n, out); }
+ResolvedNode ToResolved(double v) { return ResolvedNode::Scalar(FormatDouble(v)); }
+ResolvedNode ToResolved(int v) { return ResolvedNode::Scalar(std::to_string(v)); }
+ResolvedNode ToResolved(bool v) { return ResolvedNode::Scalar(v ? "true" : "false"); }
+ResolvedNode ToResolved(const std::string& v) { return ResolvedNode::Text(v); }
+template <class Range>
+ResolvedNode ToResolvedList(const Range& values) {
+  std::vector<ResolvedNode> items;
+  for (const auto& x : values) items.push_back(ToResolved(x));
+  return ResolvedNode::List(std::move(items));
+}
+ResolvedNode ToResolved(const std::vector<double>& v) { return ToResolvedList(v); }
+ResolvedNode ToResolved(const std::vector<int>& v) { return ToResolvedList(v); }
+ResolvedNode ToResolved(const std::array<double, 2>& v) { return ToResolvedList(v); }
+
 bool Convert(const YAML::Node& n, std::array<double, 2>* out) {
   std::vector<double> v;
   if (!ConvertList(n, &v) || v.size() != 2) return false;
@@ -236,6 +252,100 @@ std::string NodeText(const YAML::Node& node) {
   return text + (text.back() == '[' || text.back() == '{' ? "..." : ", ...");
 }
 
+ResolvedNode ResolvedNode::List(std::vector<ResolvedNode> items) {
+  ResolvedNode n(Kind::kList, "");
+  for (auto& i : items) n.items_.push_back(std::make_unique<ResolvedNode>(std::move(i)));
+  return n;
+}
+
+ResolvedNode ResolvedNode::Clone() const {
+  ResolvedNode n(kind_, text_);
+  for (const auto& [key, value] : entries_) n.entries_.emplace_back(key, std::make_unique<ResolvedNode>(value->Clone()));
+  for (const auto& i : items_) n.items_.push_back(std::make_unique<ResolvedNode>(i->Clone()));
+  return n;
+}
+
+ResolvedNode& ResolvedNode::Child(const std::string& key) {
+  if (kind_ != Kind::kMap) *this = ResolvedNode();
+  for (auto& e : entries_)
+    if (e.first == key) return *e.second;
+  entries_.emplace_back(key, std::make_unique<ResolvedNode>());
+  return *entries_.back().second;
+}
+
+ResolvedNode& ResolvedNode::Append() {
+  if (kind_ != Kind::kList) *this = List({});
+  items_.push_back(std::make_unique<ResolvedNode>());
+  return *items_.back();
+}
+
+ResolvedNode* ResolvedNode::Find(const std::string& path) {
+  ResolvedNode* n = this;
+  for (size_t begin = 0; n && begin <= path.size();) {
+    const size_t dot = std::min(path.find('.', begin), path.size());
+    const std::string key = path.substr(begin, dot - begin);
+    ResolvedNode* next = nullptr;
+    if (n->kind_ == Kind::kMap)
+      for (auto& e : n->entries_)
+        if (e.first == key) next = e.second.get();
+    n = next;
+    begin = dot + 1;
+  }
+  return n;
+}
+
+void ResolvedNode::Erase(const std::string& path) {
+  const size_t dot = path.rfind('.');
+  ResolvedNode* parent = dot == std::string::npos ? this : Find(path.substr(0, dot));
+  if (!parent || parent->kind_ != Kind::kMap) return;
+  const std::string key = dot == std::string::npos ? path : path.substr(dot + 1);
+  auto& es = parent->entries_;
+  es.erase(std::remove_if(es.begin(), es.end(), [&](const auto& e) { return e.first == key; }), es.end());
+}
+
+void ResolvedNode::Emit(void* emitter) const {
+  auto& e = *static_cast<YAML::Emitter*>(emitter);
+  switch (kind_) {
+    case Kind::kScalar:
+      e << text_;
+      break;
+    case Kind::kText:
+      e << YAML::DoubleQuoted << text_;
+      break;
+    case Kind::kList: {
+      const bool flow = std::all_of(items_.begin(), items_.end(),
+                                    [](const auto& i) { return i->kind_ == Kind::kScalar || i->kind_ == Kind::kText; });
+      if (flow) e << YAML::Flow;
+      e << YAML::BeginSeq;
+      for (const auto& i : items_) i->Emit(&e);
+      e << YAML::EndSeq;
+      break;
+    }
+    case Kind::kMap:
+      if (entries_.empty()) e << YAML::Flow;
+      e << YAML::BeginMap;
+      for (const auto& [key, value] : entries_) {
+        e << YAML::Key << key << YAML::Value;
+        value->Emit(&e);
+      }
+      e << YAML::EndMap;
+      break;
+  }
+}
+
+std::string ResolvedNode::Yaml() const {
+  YAML::Emitter e;
+  Emit(&e);
+  return std::string(e.c_str()) + "\n";
+}
+
+void YamlSource::Resolve(const std::string& path, ResolvedNode value) {
+  const size_t dot = path.rfind('.');
+  ResolvedNode* parent = dot == std::string::npos ? resolved_.get() : resolved_->Find(path.substr(0, dot));
+  if (!parent) throw std::logic_error("Resolve: no section read for " + path);
+  parent->Child(dot == std::string::npos ? path : path.substr(dot + 1)) = std::move(value);
+}
+
 std::string YamlSource::Text(const std::string& path) const {
   auto it = texts_.find(path);
   return it == texts_.end() ? "?" : ShortText(it->second);
@@ -311,8 +421,8 @@ void ApplyOverride(YAML::Node& root, const std::string& assignment, const std::s
   cur[keys.back()] = value;
 }
 
-YamlMap::YamlMap(const YAML::Node& node, YamlSource* source, std::string path)
-    : node_(node), source_(source), path_(std::move(path)) {
+YamlMap::YamlMap(const YAML::Node& node, YamlSource* source, std::string path, ResolvedNode* resolved)
+    : node_(node), source_(source), path_(std::move(path)), resolved_(resolved ? resolved : source->resolved().get()) {
   if (node_.IsDefined() && !node_.IsNull()) {
     if (!node_.IsMap()) {
       source_->FailPlain((path_.empty() ? std::string("the scenario") : path_) + " must be a map of keys, not " +
@@ -348,10 +458,12 @@ bool YamlMap::Read(const std::string& key, T* out, bool required) {
   const std::string path = PathOf(key);
   if (!n || n->IsNull()) {
     if (required) source_->FailPlain(path + " is required (missing)");
+    resolved_->Child(key) = ToResolved(*out);
     return false;
   }
   source_->Record(path, NodeText(*n));
   if (!Convert(*n, out)) source_->Fail(path, std::string("must be ") + TypeName(out));
+  resolved_->Child(key) = ToResolved(*out);
   return true;
 }
 
@@ -360,11 +472,11 @@ YamlMap YamlMap::Section(const std::string& key, bool required) {
   const YAML::Node* n = Find(key);
   if (!n || n->IsNull()) {
     if (required) source_->FailPlain(PathOf(key) + " is required (missing section)");
-    return YamlMap(YAML::Node(), source_, PathOf(key));
+    return YamlMap(YAML::Node(), source_, PathOf(key), &resolved_->Child(key));
   }
   source_->Record(PathOf(key), NodeText(*n));
   if (!n->IsMap()) source_->Fail(PathOf(key), "must be a map of keys");
-  return YamlMap(*n, source_, PathOf(key));
+  return YamlMap(*n, source_, PathOf(key), &resolved_->Child(key));
 }
 
 std::vector<YamlMap> YamlMap::SectionList(const std::string& key, bool required) {
@@ -377,6 +489,8 @@ std::vector<YamlMap> YamlMap::SectionList(const std::string& key, bool required)
   }
   source_->Record(PathOf(key), NodeText(*n));
   if (!n->IsSequence()) source_->Fail(PathOf(key), "must be a list of maps");
+  ResolvedNode& list = resolved_->Child(key);
+  list = ResolvedNode::List({});
   for (size_t i = 0; i < n->size(); ++i) {
     const std::string p = PathOf(key) + "[" + std::to_string(i) + "]";
     const YAML::Node e = (*n)[i];
@@ -384,7 +498,7 @@ std::vector<YamlMap> YamlMap::SectionList(const std::string& key, bool required)
       source_->Record(p, NodeText(e));
       source_->Fail(p, "must be a map of keys");
     }
-    out.emplace_back(e, source_, p);
+    out.emplace_back(e, source_, p, &list.Append());
   }
   return out;
 }

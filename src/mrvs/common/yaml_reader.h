@@ -14,10 +14,45 @@
 
 namespace mrvs {
 
+/// The resolved tree: every key a reader asked for, with the value it ended up with (the file's, or the
+/// default when absent), in the order the keys were read. Written back as YAML, it is a file that the same
+/// reader reads to the same values, so a run folder can say exactly what ran (scenario.yaml).
+class ResolvedNode {
+ public:
+  enum class Kind { kMap, kList, kScalar, kText };  // kScalar: number or bool (plain); kText: a string (quoted)
+
+  ResolvedNode() = default;
+  static ResolvedNode Scalar(std::string text) { return ResolvedNode(Kind::kScalar, std::move(text)); }
+  static ResolvedNode Text(std::string text) { return ResolvedNode(Kind::kText, std::move(text)); }
+  static ResolvedNode List(std::vector<ResolvedNode> items);
+
+  Kind kind() const { return kind_; }
+  ResolvedNode Clone() const;
+  /// The entry of a map, added at the end when new (a node that was something else becomes a map).
+  ResolvedNode& Child(const std::string& key);
+  /// Appends an element to a list (a node that was something else becomes a list).
+  ResolvedNode& Append();
+  /// The node at a dotted path of map keys ("output.dir"); nullptr when absent.
+  ResolvedNode* Find(const std::string& path);
+  /// Removes the entry at a dotted path, if present.
+  void Erase(const std::string& path);
+  /// Block-style YAML: maps one key per line, lists of scalars in flow style, strings double-quoted.
+  std::string Yaml() const;
+
+ private:
+  ResolvedNode(Kind kind, std::string text) : kind_(kind), text_(std::move(text)) {}
+  void Emit(void* emitter) const;
+
+  Kind kind_ = Kind::kMap;
+  std::string text_;
+  std::vector<std::pair<std::string, std::unique_ptr<ResolvedNode>>> entries_;
+  std::vector<std::unique_ptr<ResolvedNode>> items_;
+};
+
 /// Where values came from, and the text of every scalar read so far (for messages across sections).
 class YamlSource {
  public:
-  explicit YamlSource(std::string file) : file_(std::move(file)) {}
+  explicit YamlSource(std::string file) : file_(std::move(file)), resolved_(std::make_shared<ResolvedNode>()) {}
   const std::string& file() const { return file_; }
   /// Remembers the value of a key path as written (scalars) or in flow style (lists).
   void Record(const std::string& path, std::string text) { texts_[path] = std::move(text); }
@@ -29,10 +64,16 @@ class YamlSource {
   [[noreturn]] void Fail(const std::string& path, const std::string& rule) const;
   /// Throws UserError "<file>: <message>".
   [[noreturn]] void FailPlain(const std::string& message) const;
+  /// The resolved tree of everything read so far (its root is the root map).
+  const std::shared_ptr<ResolvedNode>& resolved() const { return resolved_; }
+  /// Sets the resolved value of a key path that a rule across sections derived (e.g. a default computed
+  /// from other keys); its map must have been read.
+  void Resolve(const std::string& path, ResolvedNode value);
 
  private:
   std::string file_;
   std::map<std::string, std::string> texts_;
+  std::shared_ptr<ResolvedNode> resolved_;
 };
 
 /// The largest YAML file LoadYamlFile reads: 1 MiB. Parsing takes time and memory in proportion to the
@@ -63,8 +104,9 @@ std::string ShortText(const std::string& text);
 
 class YamlMap {
  public:
-  /// `node` must be a map (or null, read as empty); `path` is its key path ("" for the root).
-  YamlMap(const YAML::Node& node, YamlSource* source, std::string path);
+  /// `node` must be a map (or null, read as empty); `path` is its key path ("" for the root). The values
+  /// read go into `resolved` (default: the source's root).
+  YamlMap(const YAML::Node& node, YamlSource* source, std::string path, ResolvedNode* resolved = nullptr);
 
   bool Has(const std::string& key) const;
   /// Full key path of a key in this map ("timing.input_period_sec").
@@ -114,6 +156,7 @@ class YamlMap {
   YAML::Node node_;
   YamlSource* source_;
   std::string path_;
+  ResolvedNode* resolved_;
   std::vector<std::pair<std::string, YAML::Node>> entries_;
   std::set<std::string> read_;
 };

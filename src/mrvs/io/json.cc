@@ -167,8 +167,9 @@ std::string Json::Dump(int indent) const {
   return s;
 }
 
-void WriteJson(const std::string& path, const Json& json) {
-  const std::string text = json.Dump() + "\n";
+void WriteJson(const std::string& path, const Json& json) { WriteFileAtomic(path, json.Dump() + "\n"); }
+
+void WriteFileAtomic(const std::string& path, const std::string& text) {
   // The rename would put a regular file in place of whatever `path` is (a folder fails, a device such as
   // /dev/full would be replaced).
   struct stat target;

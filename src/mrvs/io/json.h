@@ -67,6 +67,8 @@ class Json {
 /// RunError "cannot create PATH: REASON" or "cannot write PATH: REASON" (ENOSPC, EACCES, ...); the
 /// temporary file is removed on failure.
 void WriteJson(const std::string& path, const Json& json);
+/// Writes `text` to `path` the same way (atomically, with the same errors).
+void WriteFileAtomic(const std::string& path, const std::string& text);
 /// Parses JSON text; RunError with the offset of the first problem.
 Json ParseJson(const std::string& text);
 /// Reads and parses a file.

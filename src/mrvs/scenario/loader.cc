@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <algorithm>
 #include <cctype>
+#include <stdexcept>
 
 #include "mrvs/common/error.h"
 #include "mrvs/common/format.h"
@@ -326,6 +327,7 @@ void ReadOutput(YamlMap m, OutputParams* o) {
   if (o->camera_video_width_px != 0 && (o->camera_video_width_px < 16 || o->camera_video_width_px > 4096))
     m.Fail("camera_video_width_px", "must be 0 (the camera's width) or lie in [16, 4096]");
   m.Optional("plots", &o->plots);
+  m.Optional("linear", &o->linear);
   m.Finish();
 }
 
@@ -441,6 +443,12 @@ Scenario ReadScenario(const YAML::Node& root, const std::string& file) {
       orders.push_back(k);
     }
     source.RecordDefault("analysis.error_ratio_orders", NodeText(orders));
+    source.Resolve("analysis.error_ratio_orders",
+                   ResolvedNode::List([&] {
+                     std::vector<ResolvedNode> items;
+                     for (int k : s.analysis.error_ratio_orders) items.push_back(ResolvedNode::Scalar(std::to_string(k)));
+                     return items;
+                   }()));
   }
   for (int k : s.analysis.error_ratio_orders)
     if (k >= nyquist_order)
@@ -460,6 +468,7 @@ Scenario ReadScenario(const YAML::Node& root, const std::string& file) {
   }
   if (s.pipeline.arm_state_period_sec < 0) {
     s.pipeline.arm_state_period_sec = s.timing.input_period_sec;  // the default: every input period
+    source.Resolve("pipeline.arm_state_period_sec", ResolvedNode::Scalar(FormatDouble(s.pipeline.arm_state_period_sec)));
   } else if (s.pipeline.arm_state_period_sec > 0 && !Divides(s.timing.arm_period_sec, s.pipeline.arm_state_period_sec)) {
     source.Fail("pipeline.arm_state_period_sec", "must be 0 (none) or a whole multiple of timing.arm_period_sec = " +
                                                      FormatDouble(s.timing.arm_period_sec));
@@ -470,13 +479,25 @@ Scenario ReadScenario(const YAML::Node& root, const std::string& file) {
   } catch (const UserError& e) {
     source.FailPlain(e.what());
   }
-  if (s.output.dir.empty()) s.output.dir = "out/" + s.name;
+  if (s.output.dir.empty()) {
+    s.output.dir = "out/" + s.name;
+    source.Resolve("output.dir", ResolvedNode::Text(s.output.dir));
+  }
 
-  YAML::Emitter e;
-  e << root;
-  s.resolved_yaml = e.c_str();
-  s.resolved_hash = HashText(s.resolved_yaml);
+  const auto& tree = source.resolved();
+  s.resolved_yaml = tree->Yaml();
+  ResolvedNode what = tree->Clone();  // the hash: what the run computes, not where its files go
+  what.Erase("output.dir");
+  s.resolved_hash = HashText(what.Yaml());
+  s.resolved_tree = tree;
   return s;
+}
+
+std::string ResolvedYaml(const Scenario& s, const std::string& output_dir, const std::string& header) {
+  if (!s.resolved_tree) throw std::logic_error("ResolvedYaml: the scenario was not loaded");
+  ResolvedNode tree = s.resolved_tree->Clone();
+  tree.Child("output").Child("dir") = ResolvedNode::Text(output_dir);
+  return header + tree.Yaml();
 }
 
 Scenario LoadScenario(const std::string& file, const std::vector<std::string>& overrides) {

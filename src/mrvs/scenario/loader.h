@@ -23,6 +23,11 @@ Scenario ReadScenario(const YAML::Node& root, const std::string& file);
 /// and no folder name longer than 255 (what the system can create).
 std::string OutputDirRule(const std::string& dir);
 
+/// The resolved scenario as YAML with output.dir set to `output_dir` (where the run's files really went,
+/// e.g. --out): the text of scenario.yaml in a run folder, after `header` (comment lines, each starting
+/// with "# "). `--config` on it loads the same values, and so the same run.
+std::string ResolvedYaml(const Scenario& s, const std::string& output_dir, const std::string& header = "");
+
 /// FNV-1a 64-bit hash of a text, as 16 hex digits.
 std::string HashText(const std::string& text);
 

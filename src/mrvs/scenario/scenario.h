@@ -2,12 +2,17 @@
 // One scenario describes one run, for every app (config/*.yaml). Loaded and validated by loader.h.
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "mrvs/arm/params.h"
 #include "mrvs/control/params.h"
 #include "mrvs/vision/params.h"
+
+namespace mrvs {
+class ResolvedNode;  // common/yaml_reader.h
+}
 
 namespace mrvs::scenario {
 
@@ -64,6 +69,7 @@ struct OutputParams {
   bool video = true;      // camera.mp4 and world.mp4
   int camera_video_width_px = 640;  // camera.mp4's width (frames scaled down, aspect kept); 0: the camera's
   bool plots = true;      // PNG plots (matplotlib)
+  bool linear = true;     // the exact linear counterpart in summary.json (linear, steady_rms_vs_linear)
 };
 
 struct Scenario {
@@ -82,9 +88,13 @@ struct Scenario {
   PipelineParams pipeline;
   AnalysisParams analysis;
   OutputParams output;
-  /// The resolved scenario (file plus overrides) as canonical YAML, and its FNV-1a 64-bit hash.
+  /// The resolved scenario: every key with the value it ended up with (the file's, an override's or the
+  /// default), as YAML that the loader reads back to the same values (docs/SCENARIO.md, "The resolved
+  /// scenario"). Its hash (FNV-1a, 64 bits) covers every resolved value but output.dir, which says where
+  /// a run's files go, not what it computes.
   std::string resolved_yaml;
   std::string resolved_hash;
+  std::shared_ptr<const ResolvedNode> resolved_tree;
 };
 
 }  // namespace mrvs::scenario

@@ -1,0 +1,464 @@
+// mrvs_compare: compares finished run folders (made by mrvs_run) of the same timing.
+//   mrvs_compare RUN_DIR RUN_DIR... --out DIR [--labels a,b,...] [--no-plots]
+// Reads each run's summary.json, errors.csv (and scenario.yaml's duration_sec), refuses runs whose time
+// axes differ, and writes DIR/compare.csv (one row per metric, one column per run), DIR/compare.json, the
+// overlays of the runs' errors (scripts/plot/compare.py: compare_errors.png over the whole run and
+// compare_steady.png over the last base period, as the paper's Fig. 9) and DIR/compare.html
+// (scripts/plot/report.py compare DIR), and prints the table.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <yaml-cpp/yaml.h>
+
+#include "mrvs/common/cli.h"
+#include "mrvs/common/error.h"
+#include "mrvs/common/format.h"
+#include "mrvs/io/csv.h"
+#include "mrvs/io/json.h"
+#include "mrvs/io/plot.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using mrvs::RunError;
+using mrvs::UserError;
+using mrvs::io::Json;
+
+constexpr const char* kUsage =
+    "usage: mrvs_compare RUN_DIR RUN_DIR... --out DIR [--labels A,B,...] [--no-plots]\n"
+    "\n"
+    "Compares two or more finished run folders of mrvs_run (each holds summary.json and errors.csv). The runs\n"
+    "must share their time axis: the same Ty, Tu, arm period, Td and duration (else exit 2, naming the two\n"
+    "runs and the values).\n"
+    "\n"
+    "writes  DIR/compare.csv         one row per metric (SI units, as summary.json), one column per run\n"
+    "        DIR/compare.json        the runs (label, folder, scenario, controller, hash) and the metrics\n"
+    "        DIR/compare_errors.png  e_x and e_y of every run over the whole run (paper Fig. 9)\n"
+    "        DIR/compare_steady.png  the same over the last base period T0 (steady state)\n"
+    "        DIR/compare.html        the page: table, plots, links to each run's report.html\n"
+    "and prints the table (lengths in mm).\n"
+    "\n"
+    "options:\n"
+    "  --out DIR         output folder (required; created)\n"
+    "  --labels A,B,...  one non-empty, unique label per run, in order (default: each run's scenario name,\n"
+    "                    with its folder's name where two are equal)\n"
+    "  --no-plots        no PNG overlays (the CSV, JSON and page only)\n"
+    "  --help            this text\n"
+    "  --version         print the version\n"
+    "\n"
+    "exit codes: 0 success, 2 bad usage or a folder that is not a run folder or runs of different timing,\n"
+    "1 failure while running (an unwritable output folder)\n";
+
+struct Options {
+  std::vector<std::string> dirs;
+  std::string out;
+  std::string labels;
+  bool has_labels = false;
+  bool no_plots = false;
+};
+
+Options ParseArgs(const std::vector<std::string>& argv) {
+  Options o;
+  bool has_out = false, options_end = false;
+  for (size_t i = 0; i < argv.size(); ++i) {
+    std::string s = argv[i];
+    if (options_end || s.size() < 2 || s[0] != '-') {
+      o.dirs.push_back(s);
+      continue;
+    }
+    if (s == "--") {
+      options_end = true;
+      continue;
+    }
+    std::string value;
+    bool inline_value = false;
+    if (const size_t eq = s.find('='); s.rfind("--", 0) == 0 && eq != std::string::npos) {
+      value = s.substr(eq + 1);
+      s = s.substr(0, eq);
+      inline_value = true;
+    }
+    if (s == "--no-plots") {
+      if (inline_value) throw UserError("--no-plots takes no value");
+      o.no_plots = true;
+    } else if (s == "--out" || s == "--labels") {
+      if (!inline_value) {
+        if (i + 1 >= argv.size() || argv[i + 1].rfind("--", 0) == 0) throw UserError(s + " needs a value; see --help");
+        value = argv[++i];
+      }
+      bool& given = s == "--out" ? has_out : o.has_labels;
+      if (given) throw UserError(s + " is given more than once; see --help");
+      given = true;
+      if (value.empty()) throw UserError(s + " needs a non-empty value; see --help");
+      (s == "--out" ? o.out : o.labels) = value;
+    } else {
+      throw UserError("unknown option '" + s + "'; see --help");
+    }
+  }
+  if (!has_out) throw UserError("--out DIR is required; see --help");
+  if (o.dirs.size() < 2)
+    throw UserError("at least two run folders are needed, " + std::to_string(o.dirs.size()) + " given; see --help");
+  return o;
+}
+
+struct RunInfo {
+  std::string dir;      // as given
+  std::string abs_dir;  // absolute, normalised
+  std::string label;
+  Json summary;
+  double t_first = 0, t_last = 0;  // errors.csv's time span
+  double duration_sec = std::nan("");  // scenario.yaml's duration_sec; NaN when not readable
+};
+
+std::string Str(const Json& j, const std::string& key) {
+  return j.Has(key) && j[key].type() == Json::Type::kString ? j[key].AsString() : "";
+}
+
+// A number of summary.json at a dotted path; NaN when absent, null or not a number.
+double Num(const Json& j, const std::string& path) {
+  const Json* node = &j;
+  size_t begin = 0;
+  while (true) {
+    const size_t dot = path.find('.', begin);
+    const std::string key = path.substr(begin, dot == std::string::npos ? std::string::npos : dot - begin);
+    if (!node->Has(key)) return std::nan("");
+    node = &(*node)[key];
+    if (dot == std::string::npos) break;
+    begin = dot + 1;
+  }
+  return node->type() == Json::Type::kNumber ? node->AsNumber() : std::nan("");
+}
+
+RunInfo ReadRun(const std::string& dir) {
+  RunInfo r;
+  r.dir = dir;
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) throw UserError(dir + " is not a run folder (no such folder)");
+  r.abs_dir = fs::absolute(dir).lexically_normal().string();
+  if (r.abs_dir.size() > 1 && r.abs_dir.back() == '/') r.abs_dir.pop_back();
+  for (const char* f : {"summary.json", "errors.csv"})
+    if (!fs::is_regular_file(fs::path(dir) / f, ec)) throw UserError(dir + " is not a run folder (no " + f + ")");
+  try {
+    r.summary = mrvs::io::ReadJson(dir + "/summary.json");
+  } catch (const RunError& e) {
+    throw UserError(e.what());
+  }
+  if (r.summary.type() != Json::Type::kObject) throw UserError(dir + "/summary.json: not a JSON object");
+  if (!r.summary.Has("timing") || r.summary["timing"].type() != Json::Type::kObject) {
+    const std::string why = Str(r.summary, "error");
+    throw UserError(dir + "/summary.json has no timing (the run did not finish" + (why.empty() ? "" : ": " + why) + ")");
+  }
+  for (const char* k : {"output_period_sec", "input_period_sec", "arm_period_sec", "measurement_delay_sec"})
+    if (!std::isfinite(Num(r.summary["timing"], k)))
+      throw UserError(dir + "/summary.json: timing." + k + " is missing or not a number");
+  mrvs::io::CsvTable errors;
+  try {
+    errors = mrvs::io::ReadCsv(dir + "/errors.csv");
+  } catch (const RunError& e) {
+    throw UserError(e.what());
+  }
+  for (const char* c : {"t_sec", "e_x", "e_y"})
+    if (std::find(errors.columns.begin(), errors.columns.end(), c) == errors.columns.end())
+      throw UserError(dir + "/errors.csv has no column " + c);
+  if (errors.rows.empty()) throw UserError(dir + "/errors.csv has no rows");
+  const size_t it = errors.Index("t_sec");
+  r.t_first = errors.rows.front()[it];
+  r.t_last = errors.rows.back()[it];
+  if (!std::isfinite(r.t_first) || !std::isfinite(r.t_last))
+    throw UserError(dir + "/errors.csv: t_sec is not a number in its first or last row");
+  // The duration the run was asked for (a run that stopped early has a shorter errors.csv).
+  try {
+    const YAML::Node y = YAML::LoadFile(dir + "/scenario.yaml");
+    if (y.IsMap() && y["duration_sec"] && y["duration_sec"].IsScalar()) r.duration_sec = y["duration_sec"].as<double>();
+  } catch (const YAML::Exception&) {
+    // No scenario.yaml or no readable duration: errors.csv's span is compared alone.
+  }
+  return r;
+}
+
+bool Same(double a, double b, double tol) { return std::fabs(a - b) <= tol; }
+
+// Refuses runs whose time axes differ, naming the first run, the other and the values.
+//
+// What is compared: Ty, Tu, the arm period, Td (summary.json timing) and the duration (scenario.yaml's
+// duration_sec, and errors.csv's time span, which a run that stopped early makes shorter). Tu is part of
+// the refusal: the paper's Fig. 9b compares the multirate controller with the single-rate one, and
+// config/paper_fig9_single_rate.yaml keeps input_period_sec = 0.01 s like the multirate scenarios (the
+// single-rate controller holds its input for the whole Ty, but the arm's command period is still Tu, and
+// its summary.json records Tu = 0.01 s with M = 1), so the two figures' runs agree on Tu and a run of
+// another Tu is another experiment. T0 is not compared: it is the controller's model of the target, not
+// the time axis (the steady-state plot then uses the longest T0).
+void CheckSameTiming(const std::vector<RunInfo>& runs) {
+  const RunInfo& a = runs.front();
+  const Json& ta = a.summary["timing"];
+  for (size_t i = 1; i < runs.size(); ++i) {
+    const RunInfo& b = runs[i];
+    const Json& tb = b.summary["timing"];
+    auto refuse = [&](const std::string& what, const std::string& va, const std::string& vb) {
+      throw UserError("runs differ in timing: " + what + " = " + va + " (" + a.label + ") vs " + vb + " (" + b.label + ")");
+    };
+    for (const char* k : {"output_period_sec", "input_period_sec", "arm_period_sec", "measurement_delay_sec"}) {
+      const double x = Num(ta, k), y = Num(tb, k);
+      if (!Same(x, y, 1e-9 * std::max(std::fabs(x), std::fabs(y))))
+        refuse(std::string("timing.") + k, mrvs::FormatDouble(x), mrvs::FormatDouble(y));
+    }
+    if (std::isfinite(a.duration_sec) && std::isfinite(b.duration_sec) &&
+        !Same(a.duration_sec, b.duration_sec, 1e-9 * std::max(a.duration_sec, b.duration_sec)))
+      refuse("duration_sec", mrvs::FormatDouble(a.duration_sec), mrvs::FormatDouble(b.duration_sec));
+    const double h = Num(ta, "arm_period_sec");
+    auto span = [](const RunInfo& r) {
+      std::string s = mrvs::FormatDouble(r.t_first) + " to " + mrvs::FormatDouble(r.t_last) + " s";
+      if (r.summary.Has("complete") && r.summary["complete"].type() == Json::Type::kBool && !r.summary["complete"].AsBool())
+        s += ", an incomplete run";
+      return s;
+    };
+    if (!Same(a.t_first, b.t_first, 0.5 * h) || !Same(a.t_last, b.t_last, 0.5 * h))
+      refuse("errors.csv t_sec", span(a), span(b));
+  }
+}
+
+void AssignLabels(std::vector<RunInfo>& runs, const Options& o) {
+  if (o.has_labels) {
+    std::vector<std::string> labels;
+    for (size_t begin = 0;;) {
+      const size_t comma = o.labels.find(',', begin);
+      labels.push_back(o.labels.substr(begin, comma == std::string::npos ? std::string::npos : comma - begin));
+      if (comma == std::string::npos) break;
+      begin = comma + 1;
+    }
+    if (labels.size() != runs.size())
+      throw UserError("--labels " + o.labels + ": " + std::to_string(labels.size()) + " label" +
+                      (labels.size() == 1 ? "" : "s") + " for " + std::to_string(runs.size()) + " runs");
+    std::set<std::string> seen;
+    for (size_t i = 0; i < labels.size(); ++i) {
+      const std::string& l = labels[i];
+      if (l.empty()) throw UserError("--labels " + o.labels + ": label " + std::to_string(i + 1) + " is empty");
+      for (unsigned char c : l)
+        if (c < 0x20 || c == 0x7f) throw UserError("--labels: label " + std::to_string(i + 1) + " holds a control character");
+      if (!seen.insert(l).second) throw UserError("--labels " + o.labels + ": '" + l + "' is given twice");
+      runs[i].label = l;
+    }
+    return;
+  }
+  // Default: the scenario name; the folder's name added where two runs have the same scenario; the
+  // run's position added where even that is not unique.
+  std::map<std::string, int> count;
+  for (auto& r : runs) {
+    r.label = Str(r.summary, "scenario");
+    if (r.label.empty()) r.label = fs::path(r.abs_dir).filename().string();
+    ++count[r.label];
+  }
+  for (auto& r : runs)
+    if (count[r.label] > 1) r.label += "@" + fs::path(r.abs_dir).filename().string();
+  std::map<std::string, int> again;
+  for (const auto& r : runs) ++again[r.label];
+  for (size_t i = 0; i < runs.size(); ++i)
+    if (again[runs[i].label] > 1) runs[i].label += "#" + std::to_string(i + 1);
+}
+
+struct Metric {
+  std::string name;
+  std::string path;  // in summary.json
+};
+
+std::vector<Metric> Metrics(const std::vector<RunInfo>& runs) {
+  std::vector<Metric> m;
+  for (const char* k : {"steady_rms_m", "steady_rms_x_m", "steady_rms_y_m", "steady_max_m", "initial_error_m",
+                        "peak_error_m", "settle_time_sec"})
+    m.push_back({k, std::string("errors.") + k});
+  // The feedforward controller's switch: only when a run has one.
+  for (const char* k : {"switch_instant_sec", "error_at_switch_m", "peak_after_switch_m", "settle_after_switch_sec"}) {
+    const bool any = std::any_of(runs.begin(), runs.end(), [&](const RunInfo& r) {
+      return r.summary.Has("errors") && r.summary["errors"].Has(k);
+    });
+    if (any) m.push_back({k, std::string("errors.") + k});
+  }
+  for (const char* k : {"frames_valid", "frames_dropped", "frames_invalid", "feature_error_rms_px"}) m.push_back({k, k});
+  m.push_back({"linear_steady_rms_m", "linear.steady_rms_m"});
+  m.push_back({"steady_rms_vs_linear", "steady_rms_vs_linear"});
+  m.push_back({"realtime_factor", "realtime_factor"});
+  return m;
+}
+
+bool EndsWith(const std::string& s, const std::string& tail) {
+  return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
+}
+
+// One cell of the printed table: lengths in mm, counts as integers, the rest with 4 significant digits.
+std::string Shown(const std::string& metric, double v) {
+  if (!std::isfinite(v)) return "-";
+  char buf[64];
+  if (EndsWith(metric, "_m")) std::snprintf(buf, sizeof(buf), "%.4g", 1e3 * v);
+  else if (metric.rfind("frames_", 0) == 0) std::snprintf(buf, sizeof(buf), "%.0f", v);
+  else std::snprintf(buf, sizeof(buf), "%.4g", v);
+  return buf;
+}
+
+std::string ShownName(const std::string& metric) {
+  if (EndsWith(metric, "_m")) return metric.substr(0, metric.size() - 2) + " [mm]";
+  if (EndsWith(metric, "_sec")) return metric.substr(0, metric.size() - 4) + " [s]";
+  if (EndsWith(metric, "_px")) return metric.substr(0, metric.size() - 3) + " [px]";
+  return metric;
+}
+
+// Display width of UTF-8 text (code points; labels are mostly ASCII).
+size_t Width(const std::string& s) {
+  size_t n = 0;
+  for (unsigned char c : s) n += (c & 0xC0) != 0x80;
+  return n;
+}
+
+std::string Pad(const std::string& s, size_t width, bool right) {
+  const size_t w = Width(s);
+  const std::string fill(w < width ? width - w : 0, ' ');
+  return right ? fill + s : s + fill;
+}
+
+int Main(int argc, char** argv) {
+  const std::vector<std::string> args(argv + 1, argv + argc);
+  for (const auto& s : args) {
+    if (s == "--") break;
+    if (s == "--help" || s == "-h") {
+      std::printf("mrvs_compare %s - compares finished run folders of the same timing\n\n%s", mrvs::cli::Version(), kUsage);
+      return 0;
+    }
+    if (s == "--version") {
+      std::printf("mrvs_compare %s%s\n", mrvs::cli::Version(),
+                  *mrvs::cli::GitDescribe() ? (std::string(" (") + mrvs::cli::GitDescribe() + ")").c_str() : "");
+      return 0;
+    }
+  }
+  const Options o = ParseArgs(args);
+  std::vector<RunInfo> runs;
+  std::set<std::string> seen;
+  for (const auto& d : o.dirs) {
+    runs.push_back(ReadRun(d));
+    if (!seen.insert(runs.back().abs_dir).second) throw UserError(d + " is given twice");
+  }
+  AssignLabels(runs, o);
+  CheckSameTiming(runs);
+
+  const std::string out = o.out;
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec || !fs::is_directory(out)) throw RunError("cannot create the output folder " + out + ": " +
+                                                   (ec ? ec.message() : "not a directory"));
+  // What an earlier comparison left: no stale plot passes for this one.
+  for (const char* f : {"compare.csv", "compare.json", "compare_errors.png", "compare_steady.png", "compare.html"})
+    fs::remove(fs::path(out) / f, ec);
+
+  const std::vector<Metric> metrics = Metrics(runs);
+  std::string csv = "metric";
+  for (const auto& r : runs) csv += "," + mrvs::io::CsvCell(r.label);
+  csv += "\n";
+  Json mj = Json::Object();
+  for (const auto& m : metrics) {
+    csv += m.name;
+    Json per = Json::Object();
+    for (const auto& r : runs) {
+      const double v = Num(r.summary, m.path);
+      csv += "," + (std::isfinite(v) ? mrvs::FormatDouble(v) : std::string());
+      per.Set(r.label, std::isfinite(v) ? Json(v) : Json(nullptr));
+    }
+    csv += "\n";
+    mj.Set(m.name, per);
+  }
+  Json rj = Json::Array();
+  std::string name;
+  double t0_max = 0;
+  for (const auto& r : runs) {
+    const bool complete = r.summary.Has("complete") && r.summary["complete"].type() == Json::Type::kBool &&
+                          r.summary["complete"].AsBool();
+    rj.Push(Json::Object()
+                .Set("label", r.label)
+                .Set("dir", r.abs_dir)
+                .Set("scenario", Str(r.summary, "scenario"))
+                .Set("controller", Str(r.summary, "controller"))
+                .Set("scenario_hash", Str(r.summary, "scenario_hash"))
+                .Set("complete", complete));
+    name += (name.empty() ? "" : " vs ") + r.label;
+    const double t0 = Num(r.summary, "timing.base_period_sec");
+    if (std::isfinite(t0)) t0_max = std::max(t0_max, t0);
+  }
+  const Json& timing = runs.front().summary["timing"];
+  Json json = Json::Object();
+  json.Set("name", name).Set("runs", rj);
+  json.Set("timing", Json::Object()
+                         .Set("output_period_sec", Num(timing, "output_period_sec"))
+                         .Set("input_period_sec", Num(timing, "input_period_sec"))
+                         .Set("arm_period_sec", Num(timing, "arm_period_sec"))
+                         .Set("measurement_delay_sec", Num(timing, "measurement_delay_sec"))
+                         .Set("t_first_sec", runs.front().t_first)
+                         .Set("t_last_sec", runs.front().t_last)
+                         .Set("steady_window_sec", t0_max > 0 ? Json(t0_max) : Json(nullptr)));
+  json.Set("metrics", mj);
+  mrvs::io::WriteFileAtomic(out + "/compare.csv", csv);
+  mrvs::io::WriteJson(out + "/compare.json", json);
+
+  std::string plot_note, report_note;
+  if (!o.no_plots) {
+    try {
+      mrvs::io::RunPlotScript("compare.py", {out});
+    } catch (const RunError& e) {
+      plot_note = e.what();
+      json.Set("plot_error", plot_note);
+      mrvs::io::WriteJson(out + "/compare.json", json);
+    }
+  }
+  try {
+    mrvs::io::RunPlotScript("report.py", {"compare", out});
+  } catch (const RunError& e) {
+    report_note = e.what();
+  }
+
+  // The table.
+  std::printf("mrvs_compare: %zu runs, Ty %s s, Tu %s s, arm %s s, Td %s s, t %s to %s s\n", runs.size(),
+              mrvs::FormatDouble(Num(timing, "output_period_sec")).c_str(),
+              mrvs::FormatDouble(Num(timing, "input_period_sec")).c_str(),
+              mrvs::FormatDouble(Num(timing, "arm_period_sec")).c_str(),
+              mrvs::FormatDouble(Num(timing, "measurement_delay_sec")).c_str(),
+              mrvs::FormatDouble(runs.front().t_first).c_str(), mrvs::FormatDouble(runs.front().t_last).c_str());
+  for (const auto& r : runs) {
+    std::printf("  %s: %s (%s), %s%s\n", r.label.c_str(), Str(r.summary, "scenario").c_str(),
+                Str(r.summary, "controller").c_str(), r.abs_dir.c_str(),
+                r.summary.Has("complete") && r.summary["complete"].type() == Json::Type::kBool &&
+                        !r.summary["complete"].AsBool()
+                    ? "  [incomplete run]"
+                    : "");
+  }
+  std::vector<std::vector<std::string>> table;
+  table.push_back({"metric"});
+  for (const auto& r : runs) table.back().push_back(r.label);
+  for (const auto& m : metrics) {
+    table.push_back({ShownName(m.name)});
+    for (const auto& r : runs) table.back().push_back(Shown(m.name, Num(r.summary, m.path)));
+  }
+  std::vector<size_t> width(runs.size() + 1, 0);
+  for (const auto& row : table)
+    for (size_t c = 0; c < row.size(); ++c) width[c] = std::max(width[c], Width(row[c]));
+  std::printf("\n");
+  for (const auto& row : table) {
+    std::string line = " ";
+    for (size_t c = 0; c < row.size(); ++c) line += " " + Pad(row[c], width[c], c > 0) + (c + 1 < row.size() ? " " : "");
+    std::printf("%s\n", line.c_str());
+  }
+  std::printf("\n");
+  if (!plot_note.empty()) std::printf("  plots: %s\n", plot_note.c_str());
+  if (!report_note.empty()) std::printf("  report: %s\n", report_note.c_str());
+  std::string listed;
+  for (const char* f : {"compare.html", "compare.csv", "compare.json", "compare_errors.png", "compare_steady.png"})
+    if (fs::exists(fs::path(out) / f)) listed += std::string(" ") + f;
+  std::printf("  outputs in %s/:%s\n", fs::absolute(out).lexically_normal().string().c_str(), listed.c_str());
+  std::fflush(stdout);
+  return 0;
+}
+
+
+}  // namespace
+
+int main(int argc, char** argv) { return mrvs::cli::RunGuarded("mrvs_compare", [&] { return Main(argc, argv); }); }

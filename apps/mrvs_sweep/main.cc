@@ -1,0 +1,678 @@
+// mrvs_sweep: parameter sweeps (docs/SWEEP.md).
+//   mrvs_sweep run FILE --out DIR [--jobs N] [--force] [--lcm-url URL]
+//              [--backend local|slurm] [--partition P] [--max-parallel K] [--time MIN]
+//   mrvs_sweep run-point DIR INDEX [--force]   one point (what each Slurm array task runs)
+//   mrvs_sweep collect DIR                      sweep.csv, sweep.json, plots, sweep.html
+//   mrvs_sweep status DIR                       done / running / failed, with squeue for a Slurm sweep
+// Every point is resolved and validated before anything runs (a bad point: exit 2, naming it). Points run
+// as full mrvs_run commands, each with its own run id, so that any number share one LCM URL.
+#include <fcntl.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "mrvs/common/cli.h"
+#include "mrvs/common/error.h"
+#include "mrvs/common/format.h"
+#include "mrvs/common/process.h"
+#include "mrvs/experiment/sweep.h"
+#include "mrvs/io/csv.h"
+#include "mrvs/io/json.h"
+#include "mrvs/io/plot.h"
+#include "mrvs/scenario/loader.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+using mrvs::RunError;
+using mrvs::UserError;
+using mrvs::io::Json;
+
+constexpr const char* kUsage =
+    "usage: mrvs_sweep run FILE --out DIR [--jobs N] [--force] [--lcm-url URL]\n"
+    "                  [--backend local|slurm] [--partition P] [--max-parallel K] [--time MIN]\n"
+    "       mrvs_sweep run-point DIR INDEX [--force]\n"
+    "       mrvs_sweep collect DIR\n"
+    "       mrvs_sweep status DIR\n"
+    "\n"
+    "run        resolves and validates every point of the sweep FILE, then runs them: locally N at once\n"
+    "           (--jobs, default: the number of cores), or as one Slurm job array (--backend slurm, which\n"
+    "           submits DIR/slurm/array.sbatch with sbatch and returns). A point whose folder already holds\n"
+    "           a complete summary of the same resolved scenario is skipped (--force reruns it). Locally,\n"
+    "           ends with collect.\n"
+    "run-point  runs point INDEX of a planned sweep DIR (each Slurm array task runs this).\n"
+    "collect    writes DIR/sweep.csv (one row per point: swept keys, then metrics), DIR/sweep.json, the\n"
+    "           plots (each metric against each numeric swept key) and DIR/sweep.html.\n"
+    "status     counts the points done, failed, running and pending (and asks squeue for a Slurm sweep).\n"
+    "\n"
+    "exit codes: 0 success, 2 bad usage or a bad sweep file or point, 1 a point failed or a run error\n";
+
+std::atomic<bool> g_stop{false};
+std::atomic<int> g_signal{0};
+
+void OnSignal(int sig) {
+  g_signal.store(sig);
+  g_stop.store(true);
+}
+
+void InstallSignals() {
+  struct sigaction sa {};
+  sa.sa_handler = OnSignal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
+int StopSignal() { return g_signal.load(); }
+
+std::string SelfDir() {
+  std::error_code ec;
+  const fs::path p = fs::read_symlink("/proc/self/exe", ec);
+  if (ec) throw RunError("cannot find the mrvs binaries (/proc/self/exe)");
+  return p.parent_path().string();
+}
+
+// Arguments: positional ones in order, and --flag [value] pairs.
+struct Args {
+  std::vector<std::string> positional;
+  std::map<std::string, std::string> values;
+  std::set<std::string> switches;
+  std::string Value(const std::string& k, const std::string& fallback = "") const {
+    auto it = values.find(k);
+    return it == values.end() ? fallback : it->second;
+  }
+};
+
+Args Parse(const std::vector<std::string>& argv, const std::set<std::string>& with_value,
+           const std::set<std::string>& switches) {
+  Args a;
+  for (size_t i = 0; i < argv.size(); ++i) {
+    std::string s = argv[i];
+    if (s.rfind("--", 0) != 0) {
+      a.positional.push_back(s);
+      continue;
+    }
+    std::string name = s.substr(2), value;
+    bool inline_value = false;
+    if (const size_t eq = name.find('='); eq != std::string::npos) {
+      value = name.substr(eq + 1);
+      name = name.substr(0, eq);
+      inline_value = true;
+    }
+    if (switches.count(name)) {
+      if (inline_value) throw UserError("--" + name + " takes no value");
+      a.switches.insert(name);
+    } else if (with_value.count(name)) {
+      if (!inline_value) {
+        if (i + 1 >= argv.size() || argv[i + 1].rfind("--", 0) == 0) throw UserError("--" + name + " needs a value");
+        value = argv[++i];
+      }
+      if (a.values.count(name)) throw UserError("--" + name + " is given more than once");
+      if (value.empty()) throw UserError("--" + name + " needs a non-empty value");
+      a.values[name] = value;
+    } else {
+      throw UserError("unknown option '--" + name + "'; see --help");
+    }
+  }
+  return a;
+}
+
+int PositiveInt(const std::string& flag, const std::string& text, int max) {
+  size_t pos = 0;
+  long v = -1;
+  try {
+    v = std::stol(text, &pos);
+  } catch (const std::exception&) {
+  }
+  if (pos != text.size() || v < 1 || v > max)
+    throw UserError("--" + flag + " " + text + ": expected an integer in [1, " + std::to_string(max) + "]");
+  return static_cast<int>(v);
+}
+
+std::string Duration(double sec) {
+  if (!std::isfinite(sec) || sec < 0) return "--:--";
+  const long s = std::lround(sec);
+  char buf[32];
+  if (s >= 3600) std::snprintf(buf, sizeof(buf), "%ld:%02ld:%02ld", s / 3600, s / 60 % 60, s % 60);
+  else std::snprintf(buf, sizeof(buf), "%02ld:%02ld", s / 60, s % 60);
+  return buf;
+}
+
+// ---- the plan: DIR/sweep.json and DIR/points/NAME/point.yaml ------------------------------------------
+
+struct Plan {
+  std::string dir;
+  Json json;  // sweep.json
+  size_t size() const { return json["points"].size(); }
+  const Json& point(size_t i) const { return json["points"][i]; }
+  std::string PointDir(size_t i) const { return dir + "/points/" + point(i)["name"].AsString(); }
+};
+
+Plan ReadPlan(const std::string& dir) {
+  const std::string path = dir + "/sweep.json";
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) throw UserError(dir + ": no such sweep folder");
+  if (!fs::is_regular_file(path, ec)) throw UserError(dir + ": not a sweep folder (no sweep.json; make one with mrvs_sweep run)");
+  Plan p;
+  p.dir = dir;
+  try {
+    p.json = mrvs::io::ReadJson(path);
+    if (!p.json.Has("points") || p.json["points"].type() != Json::Type::kArray || !p.json.Has("sweep_file"))
+      throw RunError("no points");
+    for (size_t i = 0; i < p.size(); ++i) (void)p.point(i)["name"].AsString();
+  } catch (const RunError& e) {
+    throw UserError(path + ": not a sweep plan written by mrvs_sweep run (" + e.what() + ")");
+  }
+  return p;
+}
+
+Json PlanJson(const mrvs::experiment::SweepSpec& spec, const std::vector<mrvs::experiment::SweepPoint>& points,
+              const std::string& lcm_url) {
+  Json keys = Json::Array(), metrics = Json::Array(), analysis = Json::Array(), ps = Json::Array();
+  for (const auto& k : mrvs::experiment::SweptKeys(spec)) keys.Push(k);
+  Json zip_keys = Json::Array();
+  for (const auto& k : spec.zip) zip_keys.Push(k.key);
+  for (const auto& m : mrvs::experiment::MetricNames(spec)) metrics.Push(m);
+  for (const auto& a : spec.analysis) analysis.Push(a);
+  for (const auto& p : points) {
+    Json values = Json::Object(), overrides = Json::Array();
+    for (const auto& [k, v] : p.values) values.Set(k, v);
+    for (const auto& o : p.overrides) overrides.Push(o);
+    ps.Push(Json::Object()
+                .Set("index", p.index)
+                .Set("name", p.name)
+                .Set("values", values)
+                .Set("overrides", overrides)
+                .Set("scenario_hash", p.scenario.resolved_hash));
+  }
+  return Json::Object()
+      .Set("sweep_file", fs::absolute(spec.file).lexically_normal().string())
+      .Set("base", fs::absolute(spec.base).lexically_normal().string())
+      .Set("mrvs_version", mrvs::cli::Version())
+      .Set("git_describe", mrvs::cli::GitDescribe())
+      .Set("lcm_url", lcm_url)
+      .Set("swept_keys", keys)
+      .Set("zip_keys", zip_keys)
+      .Set("metrics", metrics)
+      .Set("analysis", analysis)
+      .Set("points", ps);
+}
+
+// A point's status file, point.json: written by run-point when the point ends.
+Json PointStatus(const std::string& point_dir) {
+  try {
+    return mrvs::io::ReadJson(point_dir + "/point.json");
+  } catch (const RunError&) {
+    return Json();
+  }
+}
+
+bool Done(const Plan& plan, size_t i) {
+  mrvs::experiment::SweepPoint p;
+  p.dir = plan.PointDir(i);
+  p.scenario.resolved_hash = plan.point(i)["scenario_hash"].AsString();
+  return mrvs::experiment::PointIsDone(p);
+}
+
+// ---- run-point ---------------------------------------------------------------------------------------
+
+int RunPoint(const std::vector<std::string>& argv) {
+  const Args a = Parse(argv, {}, {"force"});
+  if (a.positional.size() != 2) throw UserError("run-point needs DIR and INDEX; see --help");
+  const Plan plan = ReadPlan(a.positional[0]);
+  size_t pos = 0;
+  long index = -1;
+  try {
+    index = std::stol(a.positional[1], &pos);
+  } catch (const std::exception&) {
+  }
+  if (pos != a.positional[1].size() || index < 0 || static_cast<size_t>(index) >= plan.size())
+    throw UserError("run-point: INDEX " + a.positional[1] + " is not a point of " + plan.dir + " (0 to " +
+                    std::to_string(plan.size() - 1) + ")");
+  const size_t i = static_cast<size_t>(index);
+  const std::string name = plan.point(i)["name"].AsString();
+  const std::string dir = plan.PointDir(i);
+  if (!a.switches.count("force") && Done(plan, i)) {
+    std::printf("mrvs_sweep: %s already done\n", name.c_str());
+    return 0;
+  }
+  InstallSignals();
+  // Everything the run prints goes to its folder's run.log.
+  const std::string log = dir + "/run.log";
+  const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw RunError("cannot create " + log + ": " + std::strerror(errno));
+  std::fflush(stdout);
+  std::fflush(stderr);
+  ::dup2(fd, STDOUT_FILENO);
+  ::dup2(fd, STDERR_FILENO);
+  ::close(fd);
+  std::vector<std::string> run = {SelfDir() + "/mrvs_run", "--config", dir + "/point.yaml", "--out", dir};
+  const std::string url = plan.json.Has("lcm_url") ? plan.json["lcm_url"].AsString() : "";
+  if (!url.empty()) {
+    run.push_back("--lcm-url");
+    run.push_back(url);
+  }
+  char host[256] = "";
+  ::gethostname(host, sizeof(host) - 1);
+  const auto t0 = Clock::now();
+  mrvs::Supervisor procs;
+  mrvs::ChildProcess& c = procs.Start("mrvs_run", run);
+  procs.WaitAll({&c}, 60.0, g_stop, &StopSignal);
+  const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
+  const bool ok = c.ok() && Done(plan, i);
+  std::string error;
+  if (!ok) error = g_stop.load() ? "interrupted" : c.last_line.empty() ? "mrvs_run " + c.HowEnded() : c.last_line;
+  mrvs::io::WriteJson(dir + "/point.json", Json::Object()
+                                               .Set("name", name)
+                                               .Set("index", static_cast<int>(i))
+                                               .Set("status", ok ? "done" : g_stop.load() ? "interrupted" : "failed")
+                                               .Set("exit_status", c.status())
+                                               .Set("error", error)
+                                               .Set("wall_sec", wall)
+                                               .Set("host", host));
+  return ok ? 0 : 1;
+}
+
+// ---- collect -----------------------------------------------------------------------------------------
+
+std::string Cell(double v) { return std::isfinite(v) ? mrvs::FormatDouble(v) : ""; }
+
+int Collect(const std::string& dir, bool quiet) {
+  const Plan plan = ReadPlan(dir);
+  mrvs::experiment::SweepSpec spec;
+  spec.file = plan.json["sweep_file"].AsString();
+  for (size_t i = 0; i < plan.json["analysis"].size(); ++i) spec.analysis.push_back(plan.json["analysis"][i].AsString());
+  std::vector<std::string> keys, metrics;
+  for (size_t i = 0; i < plan.json["swept_keys"].size(); ++i) keys.push_back(plan.json["swept_keys"][i].AsString());
+  metrics = mrvs::experiment::MetricNames(spec);  // this version's metrics, also for a folder planned before
+  std::vector<std::string> columns = {"point", "status"};
+  columns.insert(columns.end(), keys.begin(), keys.end());
+  columns.insert(columns.end(), metrics.begin(), metrics.end());
+  columns.push_back("error");
+  mrvs::io::CsvWriter csv(dir + "/sweep.csv", columns);
+  Json rows = Json::Array();
+  int done = 0, failed = 0, pending = 0;
+  std::vector<std::string> failures;
+  for (size_t i = 0; i < plan.size(); ++i) {
+    const Json& pj = plan.point(i);
+    const std::string pdir = plan.PointDir(i);
+    const bool ok = Done(plan, i);
+    const Json st = PointStatus(pdir);
+    std::string status = ok ? "done" : st.type() == Json::Type::kObject && st.Has("status") ? st["status"].AsString() : "pending";
+    if (status == "done" && !ok) status = "failed";  // its summary is gone or of another scenario
+    std::string error = !ok && st.type() == Json::Type::kObject && st.Has("error") ? st["error"].AsString() : "";
+    std::vector<std::string> cells = {pj["name"].AsString(), status};
+    Json values = Json::Object();
+    for (const auto& k : keys) {
+      const std::string v = pj["values"].Has(k) ? pj["values"][k].AsString() : "";
+      cells.push_back(v);
+      values.Set(k, v);
+    }
+    Json mj = Json::Object();
+    if (ok) {
+      ++done;
+      mrvs::experiment::SweepPoint p;
+      p.index = static_cast<int>(i);
+      p.name = pj["name"].AsString();
+      p.dir = pdir;
+      try {
+        p.scenario = mrvs::scenario::LoadScenario(pdir + "/point.yaml");
+        const auto m = mrvs::experiment::CollectPoint(spec, p, mrvs::io::ReadJson(pdir + "/summary.json"));
+        std::map<std::string, double> byname(m.values.begin(), m.values.end());
+        for (const auto& name : metrics) {
+          const double v = byname.count(name) ? byname[name] : std::nan("");
+          cells.push_back(Cell(v));
+          mj.Set(name, v);
+        }
+      } catch (const std::exception& e) {
+        error = std::string("cannot collect: ") + e.what();
+        for (size_t k = cells.size(); k < 2 + keys.size() + metrics.size(); ++k) cells.push_back("");
+      }
+    } else {
+      (status == "pending" || status == "running" ? pending : failed) += 1;
+      if (status != "pending") failures.push_back(pj["name"].AsString() + ": " + (error.empty() ? status : error));
+      for (size_t k = 0; k < metrics.size(); ++k) cells.push_back("");
+    }
+    cells.resize(2 + keys.size() + metrics.size());
+    cells.push_back(error);
+    csv.TextRow(cells);
+    rows.Push(Json::Object()
+                  .Set("name", pj["name"].AsString())
+                  .Set("index", static_cast<int>(i))
+                  .Set("status", status)
+                  .Set("error", error)
+                  .Set("values", values)
+                  .Set("metrics", mj));
+  }
+  csv.Close();
+  // fig10: E_R(k) through the pipeline beside the exact linear model, per controller type.
+  const bool fig10 = std::find(spec.analysis.begin(), spec.analysis.end(), "fig10") != spec.analysis.end();
+  if (fig10) {
+    std::map<int, std::map<std::string, std::pair<double, double>>> by_k;  // k -> type -> (analysis, pipeline)
+    for (size_t i = 0; i < rows.size(); ++i) {
+      const Json& r = rows[i];
+      if (r["status"].AsString() != "done") continue;
+      const int k = std::atoi(r["values"]["target.order"].AsString().c_str());
+      const std::string type = r["values"]["controller.type"].AsString();
+      by_k[k][type] = {r["metrics"]["error_ratio_analysis"].type() == Json::Type::kNumber
+                           ? r["metrics"]["error_ratio_analysis"].AsNumber() : std::nan(""),
+                       r["metrics"]["error_ratio_pipeline"].type() == Json::Type::kNumber
+                           ? r["metrics"]["error_ratio_pipeline"].AsNumber() : std::nan("")};
+    }
+    mrvs::io::CsvWriter f(dir + "/fig10_pipeline.csv",
+                          {"k", "analysis_multirate", "pipeline_multirate", "analysis_single_rate", "pipeline_single_rate"});
+    for (const auto& [k, types] : by_k) {
+      auto get = [&](const std::string& t) {
+        auto it = types.find(t);
+        return it == types.end() ? std::make_pair(std::nan(""), std::nan("")) : it->second;
+      };
+      const auto mr = get("multirate_feedback_repetitive"), sr = get("single_rate");
+      f.Row({static_cast<double>(k), mr.first, mr.second, sr.first, sr.second});
+    }
+    f.Close();
+  }
+  Json out = plan.json;
+  Json metric_list = Json::Array();
+  for (const auto& m : metrics) metric_list.Push(m);
+  out.Set("metrics", metric_list);
+  out.Set("results", rows);
+  out.Set("done", done).Set("failed", failed).Set("pending", pending);
+  mrvs::io::WriteJson(dir + "/sweep.json", out);
+  std::string plot_error;
+  try {
+    mrvs::io::RunPlotScript("sweep.py", {dir});
+    mrvs::io::RunPlotScript("report.py", {"sweep", dir});
+  } catch (const RunError& e) {
+    plot_error = e.what();
+  }
+  if (!quiet) {
+    std::printf("mrvs_sweep: %s: %zu points: %d done, %d failed, %d pending\n", dir.c_str(), plan.size(), done, failed,
+                pending);
+    std::printf("  wrote %s/sweep.csv, sweep.json%s%s\n", dir.c_str(), fig10 ? ", fig10_pipeline.csv" : "",
+                plot_error.empty() ? ", plots and sweep.html" : "");
+  }
+  if (!plot_error.empty()) std::printf("  plots: %s\n", plot_error.c_str());
+  for (const auto& f : failures) std::printf("  failed: %s\n", f.c_str());
+  return failed > 0 ? 1 : 0;
+}
+
+// ---- run ---------------------------------------------------------------------------------------------
+
+std::string FindOnPath(const std::string& program) {
+  const char* path = std::getenv("PATH");
+  std::string p = path ? path : "";
+  for (size_t begin = 0; begin <= p.size();) {
+    const size_t colon = std::min(p.find(':', begin), p.size());
+    const std::string d = p.substr(begin, colon - begin);
+    if (!d.empty()) {
+      const std::string f = d + "/" + program;
+      if (::access(f.c_str(), X_OK) == 0) return f;
+    }
+    begin = colon + 1;
+  }
+  return "";
+}
+
+// A value for a bash script, single-quoted.
+std::string BashQuoted(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+int SubmitSlurm(const Plan& plan, const Args& a, bool force) {
+  const std::string sbatch = FindOnPath("sbatch");
+  if (sbatch.empty()) throw UserError("--backend slurm needs sbatch on the PATH (Debian package slurm-client)");
+  const int max_parallel = a.values.count("max-parallel") ? PositiveInt("max-parallel", a.Value("max-parallel"), 100000) : 0;
+  const int minutes = a.values.count("time") ? PositiveInt("time", a.Value("time"), 525600) : 0;
+  const std::string sdir = plan.dir + "/slurm";
+  fs::create_directories(sdir);
+  const std::string dir = fs::absolute(plan.dir).lexically_normal().string();
+  std::string script = "#!/bin/bash\n";
+  script += "# One array task per point of the sweep in " + dir + " (written by mrvs_sweep run --backend slurm).\n";
+  script += "#SBATCH --job-name=mrvs_sweep\n";
+  script += "#SBATCH --array=0-" + std::to_string(plan.size() - 1) + (max_parallel ? "%" + std::to_string(max_parallel) : "") + "\n";
+  script += "#SBATCH --output=" + dir + "/slurm/task_%a.out\n";
+  script += "#SBATCH --ntasks=1\n#SBATCH --cpus-per-task=1\n";
+  if (a.values.count("partition")) script += "#SBATCH --partition=" + a.Value("partition") + "\n";
+  if (minutes) script += "#SBATCH --time=" + std::to_string(minutes) + "\n";
+  script += "exec " + BashQuoted(SelfDir() + "/mrvs_sweep") + " run-point " + BashQuoted(dir) +
+            " \"$SLURM_ARRAY_TASK_ID\"" + (force ? " --force" : "") + "\n";
+  mrvs::io::WriteFileAtomic(sdir + "/array.sbatch", script);
+  std::string out;
+  const mrvs::ChildProcess r = mrvs::RunCaptured("sbatch", {sbatch, "--parsable", sdir + "/array.sbatch"}, &out);
+  if (!r.ok()) throw RunError("sbatch " + r.HowEnded() + (r.last_line.empty() ? "" : ": " + r.last_line));
+  std::string job = out.substr(0, out.find_first_of(";\n"));
+  if (job.empty() || job.find_first_not_of("0123456789") != std::string::npos)
+    throw RunError("sbatch printed no job id: " + out);
+  mrvs::io::WriteFileAtomic(sdir + "/job_id", job + "\n");
+  std::printf("mrvs_sweep: submitted %zu points as Slurm job %s (%s/array.sbatch)\n", plan.size(), job.c_str(), sdir.c_str());
+  std::printf("  follow it: mrvs_sweep status %s; then: mrvs_sweep collect %s\n", plan.dir.c_str(), plan.dir.c_str());
+  std::fflush(stdout);
+  return 0;
+}
+
+int RunSweep(const std::vector<std::string>& argv) {
+  const Args a = Parse(argv, {"out", "jobs", "lcm-url", "backend", "partition", "max-parallel", "time"}, {"force"});
+  if (a.positional.size() != 1) throw UserError("run needs one sweep FILE; see --help");
+  if (!a.values.count("out")) throw UserError("run needs --out DIR; see --help");
+  const std::string backend = a.Value("backend", "local");
+  if (backend != "local" && backend != "slurm") throw UserError("--backend " + backend + ": must be local or slurm");
+  for (const char* f : {"partition", "max-parallel", "time"})
+    if (backend == "local" && a.values.count(f)) throw UserError(std::string("--") + f + " is for --backend slurm");
+  if (backend == "slurm" && a.values.count("jobs")) throw UserError("--jobs is for --backend local (Slurm: --max-parallel)");
+  const long cores = std::max(1L, ::sysconf(_SC_NPROCESSORS_ONLN));
+  const int jobs = a.values.count("jobs") ? PositiveInt("jobs", a.Value("jobs"), 1024) : static_cast<int>(cores);
+  const bool force = a.switches.count("force") > 0;
+  const std::string dir = a.Value("out");
+  const std::string url = a.Value("lcm-url");
+
+  const auto spec = mrvs::experiment::LoadSweep(a.positional[0]);
+  const auto points = mrvs::experiment::PlanSweep(spec, dir);  // every point valid, or exit 2 now
+  if (backend == "slurm" && FindOnPath("sbatch").empty())
+    throw UserError("--backend slurm needs sbatch on the PATH (Debian package slurm-client)");
+  std::error_code ec;
+  fs::create_directories(dir + "/points", ec);
+  if (ec) throw RunError("cannot create " + dir + "/points: " + ec.message());
+  if (fs::exists(dir + "/sweep.json")) {  // the same folder for another sweep would mix their points
+    try {
+      const Json old = mrvs::io::ReadJson(dir + "/sweep.json");
+      if (old.Has("sweep_file") && old["sweep_file"].AsString() != fs::absolute(spec.file).lexically_normal().string())
+        throw UserError(dir + " holds the sweep " + old["sweep_file"].AsString() + ", not " + spec.file +
+                        "; give another --out");
+    } catch (const RunError&) {
+    }
+  }
+  for (const auto& p : points) {
+    fs::create_directories(p.dir, ec);
+    if (ec) throw RunError("cannot create " + p.dir + ": " + ec.message());
+    std::string values;
+    for (const auto& [k, v] : p.values) values += "#   " + k + " = " + v + "\n";
+    mrvs::io::WriteFileAtomic(p.dir + "/point.yaml",
+                              mrvs::scenario::ResolvedYaml(p.scenario, p.dir,
+                                                           "# Point " + p.name + " of the sweep " + spec.file +
+                                                               " (base " + spec.base + "):\n" + values));
+  }
+  mrvs::io::WriteJson(dir + "/sweep.json", PlanJson(spec, points, url));
+  const Plan plan = ReadPlan(dir);
+  if (backend == "slurm") return SubmitSlurm(plan, a, force);
+
+  InstallSignals();
+  std::vector<size_t> todo;
+  for (size_t i = 0; i < plan.size(); ++i)
+    if (force || !Done(plan, i)) todo.push_back(i);
+  const size_t skipped = plan.size() - todo.size();
+  const bool tty = ::isatty(STDOUT_FILENO);
+  std::printf("mrvs_sweep: %zu points in %s, %d at once%s\n", plan.size(), dir.c_str(), jobs,
+              skipped ? (", " + std::to_string(skipped) + " already done (--force reruns them)").c_str() : "");
+  std::fflush(stdout);
+  const auto t0 = Clock::now();
+  mrvs::Supervisor procs;
+  std::vector<std::pair<mrvs::ChildProcess*, size_t>> running;
+  size_t next = 0, finished = 0, failed = 0;
+  std::vector<std::string> failures;
+  auto progress = [&](bool final) {
+    if (!tty) return;
+    const double elapsed = std::chrono::duration<double>(Clock::now() - t0).count();
+    const double eta = finished > 0 ? elapsed / finished * (todo.size() - finished) : std::nan("");
+    std::printf("\r\033[Kmrvs_sweep: %zu/%zu done, %zu failed, %zu running, %s elapsed, ETA %s", finished + skipped,
+                plan.size(), failed, running.size(), Duration(elapsed).c_str(), Duration(eta).c_str());
+    if (final) std::printf("\n");
+    std::fflush(stdout);
+  };
+  const std::string self = SelfDir() + "/mrvs_sweep";
+  while ((next < todo.size() && !g_stop.load()) || !running.empty()) {
+    while (!g_stop.load() && next < todo.size() && running.size() < static_cast<size_t>(jobs)) {
+      const size_t i = todo[next++];
+      std::vector<std::string> cmd = {self, "run-point", dir, std::to_string(i)};
+      if (force) cmd.push_back("--force");
+      running.emplace_back(&procs.Start(plan.point(i)["name"].AsString(), cmd, "", /*forward_stderr=*/false), i);
+    }
+    progress(false);
+    procs.Poll(200);
+    if (g_stop.load())
+      for (auto& [c, i] : running) procs.Signal(*c, SIGINT);
+    for (auto it = running.begin(); it != running.end();) {
+      mrvs::ChildProcess* c = it->first;
+      if (!c->done) {
+        ++it;
+        continue;
+      }
+      const size_t i = it->second;
+      const std::string name = plan.point(i)["name"].AsString();
+      const Json st = PointStatus(plan.PointDir(i));
+      const bool interrupted = st.type() == Json::Type::kObject && st.Has("status") && st["status"].AsString() == "interrupted";
+      if (!interrupted) {
+        ++finished;
+        std::string error;
+        if (!c->ok()) {
+          ++failed;
+          error = st.type() == Json::Type::kObject && st.Has("error") ? st["error"].AsString() : c->last_line;
+          if (error.empty()) error = "run-point " + c->HowEnded();
+          failures.push_back(name + ": " + error + " (" + plan.PointDir(i) + "/run.log)");
+        }
+        if (!tty) {
+          const double wall = st.type() == Json::Type::kObject && st.Has("wall_sec") ? st["wall_sec"].AsNumber() : 0.0;
+          std::printf("mrvs_sweep: [%zu/%zu] %s %s in %.1f s%s\n", finished + skipped, plan.size(), name.c_str(),
+                      c->ok() ? "done" : "FAILED", wall, error.empty() ? "" : (": " + error).c_str());
+          std::fflush(stdout);
+        }
+      }
+      it = running.erase(it);
+    }
+  }
+  progress(true);
+  const double elapsed = std::chrono::duration<double>(Clock::now() - t0).count();
+  if (g_stop.load()) {
+    std::printf("mrvs_sweep: stopped (%s) after %s: %zu of %zu points done; run the same command to go on\n",
+                g_signal.load() == SIGTERM ? "SIGTERM" : "SIGINT", Duration(elapsed).c_str(), finished + skipped - failed,
+                plan.size());
+    std::fflush(stdout);
+    Collect(dir, /*quiet=*/true);
+    return 130;
+  }
+  std::printf("mrvs_sweep: %zu points run in %s (%zu failed)\n", todo.size(), Duration(elapsed).c_str(), failed);
+  std::fflush(stdout);
+  const int rc = Collect(dir, false);
+  return failed > 0 || rc != 0 ? 1 : 0;
+}
+
+// ---- status ------------------------------------------------------------------------------------------
+
+int Status(const std::string& dir) {
+  const Plan plan = ReadPlan(dir);
+  int done = 0, failed = 0, interrupted = 0, pending = 0;
+  std::vector<std::string> failures;
+  for (size_t i = 0; i < plan.size(); ++i) {
+    if (Done(plan, i)) {
+      ++done;
+      continue;
+    }
+    const Json st = PointStatus(plan.PointDir(i));
+    const std::string s = st.type() == Json::Type::kObject && st.Has("status") ? st["status"].AsString() : "";
+    if (s == "failed" || s == "done") {
+      ++failed;
+      failures.push_back(plan.point(i)["name"].AsString() + ": " + (st.Has("error") ? st["error"].AsString() : s));
+    } else if (s == "interrupted") {
+      ++interrupted;
+    } else {
+      ++pending;
+    }
+  }
+  std::printf("mrvs_sweep: %s: %zu points: %d done, %d failed, %d interrupted, %d not done\n", dir.c_str(), plan.size(),
+              done, failed, interrupted, pending);
+  const std::string job_file = dir + "/slurm/job_id";
+  if (fs::exists(job_file)) {
+    std::string job;
+    if (std::FILE* f = std::fopen(job_file.c_str(), "r")) {
+      char buf[64] = "";
+      if (std::fgets(buf, sizeof(buf), f)) job = buf;
+      std::fclose(f);
+    }
+    job = job.substr(0, job.find('\n'));
+    const std::string squeue = FindOnPath("squeue");
+    if (squeue.empty()) {
+      std::printf("  Slurm job %s: squeue is not on the PATH (Debian package slurm-client)\n", job.c_str());
+    } else {
+      std::string out;
+      const mrvs::ChildProcess r = mrvs::RunCaptured("squeue", {squeue, "-h", "-r", "-j", job, "-o", "%T"}, &out);
+      std::map<std::string, int> states;
+      size_t begin = 0;
+      while (begin < out.size()) {
+        const size_t nl = std::min(out.find('\n', begin), out.size());
+        const std::string line = out.substr(begin, nl - begin);
+        if (!line.empty()) states[line] += 1;
+        begin = nl + 1;
+      }
+      std::string text;
+      for (const auto& [s, n] : states) text += (text.empty() ? "" : ", ") + std::to_string(n) + " " + s;
+      if (!r.ok() && out.empty()) text = "not in the queue (finished)";
+      std::printf("  Slurm job %s: %s\n", job.c_str(), text.empty() ? "no task in the queue (finished)" : text.c_str());
+    }
+  }
+  for (const auto& f : failures) std::printf("  failed: %s\n", f.c_str());
+  std::fflush(stdout);
+  return failed > 0 ? 1 : 0;
+}
+
+int Main(int argc, char** argv) {
+  std::vector<std::string> args(argv + 1, argv + argc);
+  for (const auto& s : args) {
+    if (s == "--help" || s == "-h") {
+      std::fputs(("mrvs_sweep " + std::string(mrvs::cli::Version()) + " - parameter sweeps of mrvs runs\n\n").c_str(), stdout);
+      std::fputs(kUsage, stdout);
+      return 0;
+    }
+    if (s == "--version") {
+      std::printf("mrvs_sweep %s\n", mrvs::cli::Version());
+      return 0;
+    }
+  }
+  if (args.empty()) throw UserError("a subcommand is required (one of: run, run-point, collect, status); see --help");
+  const std::string sub = args[0];
+  const std::vector<std::string> rest(args.begin() + 1, args.end());
+  if (sub == "run") return RunSweep(rest);
+  if (sub == "run-point") return RunPoint(rest);
+  if (sub == "collect" || sub == "status") {
+    const Args a = Parse(rest, {}, {});
+    if (a.positional.size() != 1) throw UserError(sub + " needs one sweep folder DIR; see --help");
+    return sub == "collect" ? Collect(a.positional[0], false) : Status(a.positional[0]);
+  }
+  throw UserError("unknown subcommand '" + sub + "'; see --help");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) { return mrvs::cli::RunGuarded("mrvs_sweep", [&] { return Main(argc, argv); }); }

@@ -1,0 +1,56 @@
+#!/usr/bin/env bash
+# Sweep benchmark: the same 8-point sweep (config/default.yaml, 2 s each, a 2 x 2 grid x 2 seeds) run
+# serially (--jobs 1) and two at a time (--jobs 2), RUNS times each, interleaved, in one session inside a
+# private network namespace. Reports the median wall time of each, their ratio, and the overhead per
+# point: a point's wall time (mrvs_sweep run-point, point.json) minus the loop of its run (summary.json
+# wall_sec), i.e. process starts, LCM set-up and teardown, the linear counterpart, summary and page.
+#   usage: bench/sweep.sh [RUNS=3]   (after scripts/test.sh or a release build)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+runs=${1:-3}
+bin=${MRVS_BIN:-build/release/bin}
+[ -x "$bin/mrvs_sweep" ] || { echo "build first: cmake --preset release && cmake --build --preset release" >&2; exit 2; }
+out=$(mktemp -d)
+cat > "$out/sweep.yaml" <<YAML
+base: $PWD/config/default.yaml
+set:
+  duration_sec: 2.0
+grid:
+  camera.noise_stddev: [0, 2]
+  controller.type: [multirate_feedforward_repetitive, single_rate]
+repeats:
+  seeds: [1, 2]
+YAML
+tests/e2e/netns.sh bash -c '
+  set -euo pipefail
+  bin=$1; runs=$2; out=$3
+  for i in $(seq 1 "$runs"); do
+    for jobs in 1 2; do
+      t0=$(date +%s.%N)
+      "$bin/mrvs_sweep" run "$out/sweep.yaml" --out "$out/j${jobs}_$i" --jobs "$jobs" >/dev/null
+      t1=$(date +%s.%N)
+      echo "$jobs $i $t0 $t1" >> "$out/times"
+    done
+  done
+' netns "$bin" "$runs" "$out"
+/usr/bin/python3 - "$out" <<'PY'
+import glob, json, os, statistics, sys
+out = sys.argv[1]
+wall = {1: [], 2: []}
+for line in open(os.path.join(out, "times")):
+    jobs, i, t0, t1 = line.split()
+    wall[int(jobs)].append(float(t1) - float(t0))
+overhead, point_wall, loop = [], [], []
+for d in glob.glob(os.path.join(out, "j1_*", "points", "*")):
+    p = json.load(open(os.path.join(d, "point.json")))
+    s = json.load(open(os.path.join(d, "summary.json")))
+    point_wall.append(p["wall_sec"])
+    loop.append(s["wall_sec"])
+    overhead.append(p["wall_sec"] - s["wall_sec"])
+s1, s2 = statistics.median(wall[1]), statistics.median(wall[2])
+print(f"sweep of 8 points (2 s each), {len(wall[1])} runs each, medians:")
+print(f"  --jobs 1: {s1:.2f} s   --jobs 2: {s2:.2f} s   ratio jobs 2 / jobs 1: {s2 / s1:.2f}")
+print(f"  per point (serial runs): {statistics.median(point_wall):.3f} s, of which the run's loop "
+      f"{statistics.median(loop):.3f} s; overhead {statistics.median(overhead):.3f} s")
+PY
+rm -rf "$out"

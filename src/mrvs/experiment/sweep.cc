@@ -1,0 +1,347 @@
+#include "mrvs/experiment/sweep.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <limits>
+#include <set>
+
+#include <yaml-cpp/yaml.h>
+
+#include "mrvs/common/error.h"
+#include "mrvs/common/yaml_reader.h"
+#include "mrvs/control/analysis.h"
+#include "mrvs/control/controller.h"
+#include "mrvs/control/design.h"
+#include "mrvs/io/csv.h"
+#include "mrvs/scenario/loader.h"
+
+namespace mrvs::experiment {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr size_t kMaxValues = 10000;  // one swept key's list
+
+std::string Flow(const YAML::Node& n) {
+  YAML::Emitter e;
+  e << YAML::Flow << n;
+  return e.c_str();
+}
+
+[[noreturn]] void Fail(const std::string& file, const std::string& message) { throw UserError(file + ": " + message); }
+
+// A map of swept keys: each key a scenario key path, each value a non-empty list.
+std::vector<SweptKey> ReadSwept(const std::string& file, const YAML::Node& node, const std::string& section) {
+  std::vector<SweptKey> out;
+  if (!node || node.IsNull()) return out;
+  if (!node.IsMap()) Fail(file, section + " must be a map of scenario keys to lists of values");
+  for (const auto& kv : node) {
+    const std::string key = kv.first.Scalar();
+    const std::string path = section + "." + key;
+    if (key.empty() || key.front() == '.' || key.back() == '.' || key.find("..") != std::string::npos)
+      Fail(file, path + " is not a key path such as camera.noise_stddev");
+    if (!kv.second.IsSequence()) Fail(file, path + " = " + ShortText(NodeText(kv.second)) + " must be a list of values");
+    if (kv.second.size() == 0) Fail(file, path + " must list at least one value");
+    if (kv.second.size() > kMaxValues)
+      Fail(file, path + " must list at most " + std::to_string(kMaxValues) + " values (it lists " +
+                     std::to_string(kv.second.size()) + ")");
+    SweptKey k{key, {}};
+    for (const auto& v : kv.second) {
+      if (v.IsNull()) Fail(file, path + " must not list an empty value");
+      k.values.push_back(Flow(v));
+    }
+    out.push_back(std::move(k));
+  }
+  return out;
+}
+
+std::string PadIndex(int i, size_t total) {
+  const size_t width = std::max<size_t>(3, std::to_string(total > 0 ? total - 1 : 0).size());
+  std::string s = std::to_string(i);
+  return std::string(width > s.size() ? width - s.size() : 0, '0') + s;
+}
+
+const std::vector<std::string>& BaseMetrics() {
+  static const std::vector<std::string> names = {
+      "steady_rms_m",        "steady_max_m",        "settle_time_sec",     "error_at_switch_m",
+      "peak_after_switch_m", "settle_after_switch_sec", "frames_done",     "frames_valid",
+      "frames_invalid",      "frames_dropped",      "feature_error_rms_px", "linear_steady_rms_m",
+      "steady_rms_vs_linear", "realtime_factor",    "wall_sec"};
+  return names;
+}
+
+double Number(const io::Json& j, const std::string& key) {
+  if (j.type() != io::Json::Type::kObject || !j.Has(key)) return std::nan("");
+  const io::Json& v = j[key];
+  return v.type() == io::Json::Type::kNumber ? v.AsNumber() : std::nan("");
+}
+
+const io::Json& Member(const io::Json& j, const std::string& key) {
+  static const io::Json null;
+  return j.type() == io::Json::Type::kObject && j.Has(key) ? j[key] : null;
+}
+
+}  // namespace
+
+SweepSpec LoadSweep(const std::string& file) {
+  const YAML::Node root = LoadYamlFile(file);
+  if (!root.IsMap()) Fail(file, "a sweep file must be a map with base, set, grid, zip, repeats, analysis");
+  SweepSpec spec;
+  spec.file = file;
+  static const std::set<std::string> known = {"base", "set", "grid", "zip", "repeats", "analysis"};
+  for (const auto& kv : root)
+    if (!known.count(kv.first.Scalar()))
+      Fail(file, ShortText(kv.first.Scalar()) + " is not a known key (known: analysis, base, grid, repeats, set, zip)");
+  const YAML::Node base = root["base"];
+  if (!base || base.IsNull()) Fail(file, "base is required (missing): the scenario file the points start from");
+  if (!base.IsScalar() || base.Scalar().empty()) Fail(file, "base must be the path of a scenario file");
+  const fs::path b(base.Scalar());
+  spec.base = b.is_absolute() ? b.string() : (fs::path(file).parent_path() / b).lexically_normal().string();
+  if (!fs::is_regular_file(spec.base)) Fail(file, "base = " + ShortText(base.Scalar()) + ": no such file " + spec.base);
+
+  std::set<std::string> swept;
+  auto claim = [&](const std::string& section, const std::string& key) {
+    if (!swept.insert(key).second) Fail(file, section + "." + key + " is set or swept twice");
+  };
+  if (const YAML::Node set = root["set"]; set && !set.IsNull()) {
+    if (!set.IsMap()) Fail(file, "set must be a map of scenario keys to values");
+    for (const auto& kv : set) {
+      claim("set", kv.first.Scalar());
+      spec.sets.push_back(kv.first.Scalar() + "=" + Flow(kv.second));
+    }
+  }
+  spec.grid = ReadSwept(file, root["grid"], "grid");
+  spec.zip = ReadSwept(file, root["zip"], "zip");
+  for (const auto& k : spec.grid) claim("grid", k.key);
+  for (const auto& k : spec.zip) claim("zip", k.key);
+  for (const auto& k : spec.zip)
+    if (k.values.size() != spec.zip.front().values.size())
+      Fail(file, "zip." + k.key + " lists " + std::to_string(k.values.size()) + " values, zip." + spec.zip.front().key +
+                     " lists " + std::to_string(spec.zip.front().values.size()) + ": zip lists go together");
+  if (const YAML::Node rep = root["repeats"]; rep && !rep.IsNull()) {
+    if (!rep.IsMap()) Fail(file, "repeats must be a map with seeds: [list] or count: N");
+    for (const auto& kv : rep)
+      if (kv.first.Scalar() != "seeds" && kv.first.Scalar() != "count")
+        Fail(file, "repeats." + ShortText(kv.first.Scalar()) + " is not a known key (known: count, seeds)");
+    if (rep["seeds"] && rep["count"]) Fail(file, "repeats takes seeds or count, not both");
+    claim("repeats", "seed");
+    if (const YAML::Node seeds = rep["seeds"]) {
+      if (!seeds.IsSequence() || seeds.size() == 0) Fail(file, "repeats.seeds must be a non-empty list of seeds");
+      for (const auto& s : seeds) {
+        int v = -1;
+        try {
+          v = s.as<int>();
+        } catch (const YAML::Exception&) {
+        }
+        if (v < 0) Fail(file, "repeats.seeds = " + ShortText(NodeText(seeds)) + " must hold non-negative integers");
+        if (std::find(spec.seeds.begin(), spec.seeds.end(), v) != spec.seeds.end())
+          Fail(file, "repeats.seeds must not repeat a seed (" + std::to_string(v) + ")");
+        spec.seeds.push_back(v);
+      }
+    } else if (const YAML::Node count = rep["count"]) {
+      int n = 0;
+      try {
+        n = count.as<int>();
+      } catch (const YAML::Exception&) {
+      }
+      if (n < 1 || static_cast<size_t>(n) > kMaxValues)
+        Fail(file, "repeats.count = " + ShortText(NodeText(count)) + " must lie in [1, " + std::to_string(kMaxValues) + "]");
+      for (int i = 1; i <= n; ++i) spec.seeds.push_back(i);
+    }
+  }
+  if (const YAML::Node an = root["analysis"]; an && !an.IsNull()) {
+    if (!an.IsSequence()) Fail(file, "analysis must be a list (known: error_ratio, fig10)");
+    for (const auto& a : an) {
+      const std::string name = a.IsScalar() ? a.Scalar() : NodeText(a);
+      if (name != "error_ratio" && name != "fig10")
+        Fail(file, "analysis = " + ShortText(NodeText(an)) + ": unknown analysis " + ShortText(name) +
+                       " (known: error_ratio, fig10)");
+      if (std::find(spec.analysis.begin(), spec.analysis.end(), name) == spec.analysis.end()) spec.analysis.push_back(name);
+    }
+    const bool fig10 = std::find(spec.analysis.begin(), spec.analysis.end(), "fig10") != spec.analysis.end();
+    if (fig10) {
+      if (std::find(spec.analysis.begin(), spec.analysis.end(), "error_ratio") == spec.analysis.end())
+        spec.analysis.insert(spec.analysis.begin(), "error_ratio");
+      if (!swept.count("target.order") || !swept.count("controller.type"))
+        Fail(file, "analysis fig10 needs target.order and controller.type among the swept keys");
+    }
+  }
+  // The number of points, bounded before any is made.
+  double n = 1;
+  for (const auto& k : spec.grid) n *= static_cast<double>(k.values.size());
+  if (!spec.zip.empty()) n *= static_cast<double>(spec.zip.front().values.size());
+  if (!spec.seeds.empty()) n *= static_cast<double>(spec.seeds.size());
+  if (n > static_cast<double>(kMaxPoints))
+    Fail(file, "the sweep has " + (n < 1e15 ? std::to_string(static_cast<long long>(n)) : std::string("over 1e15")) +
+                   " points, more than the limit of " + std::to_string(kMaxPoints));
+  return spec;
+}
+
+std::vector<std::string> SweptKeys(const SweepSpec& spec) {
+  std::vector<std::string> keys;
+  for (const auto& k : spec.grid) keys.push_back(k.key);
+  for (const auto& k : spec.zip) keys.push_back(k.key);
+  if (!spec.seeds.empty()) keys.push_back("seed");
+  return keys;
+}
+
+std::vector<SweepPoint> PlanSweep(const SweepSpec& spec, const std::string& out_dir) {
+  // Every combination: grid keys (the first slowest), then the zip index, then the seed.
+  std::vector<std::vector<std::pair<std::string, std::string>>> combos = {{}};
+  auto expand = [&](const std::vector<std::vector<std::pair<std::string, std::string>>>& choices) {
+    std::vector<std::vector<std::pair<std::string, std::string>>> next;
+    for (const auto& c : combos)
+      for (const auto& choice : choices) {
+        auto v = c;
+        v.insert(v.end(), choice.begin(), choice.end());
+        next.push_back(std::move(v));
+      }
+    combos = std::move(next);
+  };
+  for (const auto& k : spec.grid) {
+    std::vector<std::vector<std::pair<std::string, std::string>>> choices;
+    for (const auto& v : k.values) choices.push_back({{k.key, v}});
+    expand(choices);
+  }
+  if (!spec.zip.empty()) {
+    std::vector<std::vector<std::pair<std::string, std::string>>> choices(spec.zip.front().values.size());
+    for (const auto& k : spec.zip)
+      for (size_t i = 0; i < k.values.size(); ++i) choices[i].push_back({k.key, k.values[i]});
+    expand(choices);
+  }
+  if (!spec.seeds.empty()) {
+    std::vector<std::vector<std::pair<std::string, std::string>>> choices;
+    for (int s : spec.seeds) choices.push_back({{"seed", std::to_string(s)}});
+    expand(choices);
+  }
+  std::vector<SweepPoint> points;
+  // Sweeps run many points: videos and plots are off unless the sweep file's set turns them on.
+  const std::vector<std::string> defaults = {"output.video=false", "output.plots=false"};
+  for (size_t i = 0; i < combos.size(); ++i) {
+    SweepPoint p;
+    p.index = static_cast<int>(i);
+    p.values = combos[i];
+    p.overrides = defaults;
+    p.overrides.insert(p.overrides.end(), spec.sets.begin(), spec.sets.end());
+    std::string what;
+    for (const auto& [k, v] : p.values) {
+      p.overrides.push_back(k + "=" + v);
+      what += (what.empty() ? "" : "\n") + k + "=" + v;
+    }
+    p.name = "p" + PadIndex(p.index, combos.size()) + "-" + scenario::HashText(what).substr(0, 8);
+    p.dir = (fs::path(out_dir) / "points" / p.name).string();
+    std::vector<std::string> sets = p.overrides;
+    sets.push_back("output.dir=" + p.dir);
+    try {
+      p.scenario = scenario::LoadScenario(spec.base, sets);
+      p.scenario.file = spec.base;
+      // The design is part of a point's validity, as for mrvs_run.
+      control::DesignController(p.scenario.plant, p.scenario.timing, p.scenario.controller);
+    } catch (const UserError& e) {
+      std::string values;
+      for (const auto& [k, v] : p.values) values += (values.empty() ? "" : ", ") + k + "=" + v;
+      throw UserError(spec.file + ": point " + p.name + (values.empty() ? "" : " (" + values + ")") + ": " + e.what());
+    }
+    points.push_back(std::move(p));
+  }
+  return points;
+}
+
+std::vector<std::string> MetricNames(const SweepSpec& spec) {
+  std::vector<std::string> names = BaseMetrics();
+  if (std::find(spec.analysis.begin(), spec.analysis.end(), "error_ratio") != spec.analysis.end()) {
+    names.push_back("error_ratio_pipeline");
+    names.push_back("error_ratio_analysis");
+    names.push_back("error_ratio_floor");
+  }
+  return names;
+}
+
+bool IsDeterministicMetric(const std::string& name) { return name != "realtime_factor" && name != "wall_sec"; }
+
+double RunErrorRatio(const std::string& errors_csv, const std::array<double, 2>& center_m, double t0, double t1) {
+  const io::CsvTable t = io::ReadCsv(errors_csv);
+  const auto& time = t.Column("t_sec");
+  const auto& ex = t.Column("e_x");
+  const auto& ey = t.Column("e_y");
+  const auto& px = t.Column("p_WO_x");
+  const auto& py = t.Column("p_WO_y");
+  if (time.empty() || time.back() < t1 - 1e-9)
+    throw RunError(errors_csv + ": the run ends at " + (time.empty() ? std::string("0") : std::to_string(time.back())) +
+                   " s, before the end of the E_R window " + std::to_string(t1) + " s");
+  double ee = 0, xx = 0;
+  for (size_t i = 1; i < time.size(); ++i) {
+    if (time[i - 1] < t0 - 1e-9 || time[i] > t1 + 1e-9) continue;
+    const double dt = time[i] - time[i - 1];
+    auto e2 = [&](size_t j) { return ex[j] * ex[j] + ey[j] * ey[j]; };
+    auto x2 = [&](size_t j) {
+      const double dx = px[j] - center_m[0], dy = py[j] - center_m[1];
+      return dx * dx + dy * dy;
+    };
+    ee += 0.5 * dt * (e2(i - 1) + e2(i));
+    xx += 0.5 * dt * (x2(i - 1) + x2(i));
+  }
+  if (!(xx > 0)) throw RunError(errors_csv + ": the target does not move in the E_R window");
+  return std::sqrt(ee / xx);
+}
+
+PointMetrics CollectPoint(const SweepSpec& spec, const SweepPoint& point, const io::Json& summary) {
+  PointMetrics m;
+  const io::Json& e = Member(summary, "errors");
+  const io::Json& lin = Member(summary, "linear");
+  auto put = [&](const std::string& k, double v) { m.values.emplace_back(k, v); };
+  put("steady_rms_m", Number(e, "steady_rms_m"));
+  put("steady_max_m", Number(e, "steady_max_m"));
+  put("settle_time_sec", Number(e, "settle_time_sec"));
+  put("error_at_switch_m", Number(e, "error_at_switch_m"));
+  put("peak_after_switch_m", Number(e, "peak_after_switch_m"));
+  put("settle_after_switch_sec", Number(e, "settle_after_switch_sec"));
+  for (const char* k : {"frames_done", "frames_valid", "frames_invalid", "frames_dropped", "feature_error_rms_px"})
+    put(k, Number(summary, k));
+  put("linear_steady_rms_m", Number(lin, "steady_rms_m"));
+  put("steady_rms_vs_linear", Number(summary, "steady_rms_vs_linear"));
+  put("realtime_factor", Number(summary, "realtime_factor"));
+  put("wall_sec", Number(summary, "run_wall_sec"));
+  if (std::find(spec.analysis.begin(), spec.analysis.end(), "error_ratio") != spec.analysis.end()) {
+    const scenario::Scenario& s = point.scenario;
+    if (s.target.type != scenario::TargetType::kSine)
+      throw UserError(spec.file + ": analysis error_ratio needs a sine target (target.type: sine); point " + point.name +
+                      " has another");
+    const int k = s.target.order;
+    const double T0 = s.target.period_sec, t_s = s.analysis.settle_time_sec;
+    double pipeline = std::nan("");
+    try {
+      pipeline = RunErrorRatio(point.dir + "/errors.csv", s.target.center_m, t_s, t_s + k * T0);
+    } catch (const RunError&) {
+    }
+    // The exact linear model of the same controller (eq (28), as mrvs_analyze error-ratio computes it).
+    auto ctrl = control::MakeController(control::DesignController(s.plant, s.timing, s.controller));
+    const double analysis = control::ErrorRatio(s.plant, ctrl.get(), k * 2.0 * M_PI / T0, t_s, k * T0);
+    put("error_ratio_pipeline", pipeline);
+    put("error_ratio_analysis", analysis);
+    // What the feature error alone leaves: its RMS in metres on the target plane (pinhole, eq. (27):
+    // px * depth / focal) over the sine's RMS |A| / sqrt(2).
+    const double amplitude = std::hypot(s.target.amplitude_m[0], s.target.amplitude_m[1]);
+    put("error_ratio_floor", Number(summary, "feature_error_rms_px") * s.camera.depth_m / s.camera.focal_px /
+                                 (amplitude / std::sqrt(2.0)));
+  }
+  return m;
+}
+
+bool PointIsDone(const SweepPoint& point) {
+  const std::string path = point.dir + "/summary.json";
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) return false;
+  try {
+    const io::Json s = io::ReadJson(path);
+    return s.Has("complete") && s["complete"].type() == io::Json::Type::kBool && s["complete"].AsBool() &&
+           s.Has("scenario_hash") && s["scenario_hash"].type() == io::Json::Type::kString &&
+           s["scenario_hash"].AsString() == point.scenario.resolved_hash && s.Has("exit_status");
+  } catch (const RunError&) {
+    return false;
+  }
+}
+
+}  // namespace mrvs::experiment
