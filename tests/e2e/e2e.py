@@ -403,7 +403,7 @@ def sweep(ctx):
         check(not os.path.exists(os.path.join(pdir, "camera.mp4")), "videos are off by default in a sweep")
         combos.add((row["camera.noise_stddev"], row["controller.type"], row["seed"]))
     check(len(combos) == 8, "points repeat a combination")
-    # The seed matters where there is noise, not without it (frames rendered without noise are the same).
+    # The seed draws the image noise (and the background texture): two seeds with noise differ.
     by = {(r["camera.noise_stddev"], r["controller.type"], r["seed"]): r for r in rows}
     t = "single_rate"
     check(by[("3", t, "1")]["feature_error_rms_px"] != by[("3", t, "2")]["feature_error_rms_px"],
