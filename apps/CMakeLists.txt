@@ -10,7 +10,7 @@ mrvs_add_app(mrvs_analyze SOURCES ${MRVS_ANALYZE_SOURCES}
 
 file(GLOB MRVS_CAMERA_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mrvs_camera/*.cc)
 mrvs_add_app(mrvs_camera SOURCES ${MRVS_CAMERA_SOURCES}
-  DEPS mrvs_app_common mrvs::vision mrvs::render mrvs::messaging mrvs::io mrvs::pipeline opencv_imgcodecs)
+  DEPS mrvs_app_common mrvs::vision mrvs::render mrvs::messaging mrvs::io mrvs::pipeline)
 
 mrvs_add_app(mrvs_controller SOURCES mrvs_controller.cc
   DEPS mrvs_app_common mrvs::pipeline)

@@ -333,6 +333,9 @@ int Run(const mrvs::cli::Args& args) {
                         "camera.mp4", "world.mp4", "errors.png", "errors_steady.png"})
     if (fs::exists(fs::path(out) / f)) listed += std::string(" ") + f;
   std::printf("  outputs in %s/:%s\n", fs::absolute(out).lexically_normal().string().c_str(), listed.c_str());
+  if (fs::exists(fs::path(out) / "report.html"))
+    std::printf("  open in a browser: file://%s\n",
+                (fs::absolute(out).lexically_normal() / "report.html").string().c_str());
   if (logger) std::printf("  LCM log: %s\n", lcm_log.c_str());
   std::fflush(stdout);
   if (stop.load()) throw RunError(std::string(pipeline::StopReason()) + "; files so far are in " + out);

@@ -6,11 +6,11 @@
 #include <cstdio>
 #include <string>
 
-#include <opencv2/imgcodecs.hpp>
 
 #include "mrvs/common/cli.h"
 #include "mrvs/common/error.h"
 #include "mrvs/io/json.h"
+#include "mrvs/io/png.h"
 #include "mrvs/render/scene_renderer.h"
 #include "mrvs/vision/camera_model.h"
 #include "mrvs/vision/feature.h"
@@ -41,13 +41,7 @@ int Snapshot(const cli::Args& args) {
   const vision::Feature f = extractor->Extract(image);
   const Eigen::Vector2d uv_true = renderer.camera().Project(p_WC, theta, p_WO);
 
-  bool written = false;
-  try {
-    written = cv::imwrite(png, image);
-  } catch (const cv::Exception& e) {
-    throw RunError("cannot write " + png + ": " + e.what());
-  }
-  if (!written) throw RunError("cannot write " + png);
+  io::WritePng(png, image);
 
   io::Json j = io::Json::Object();
   j.Set("u_px", f.u_px)

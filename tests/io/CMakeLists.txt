@@ -1,1 +1,2 @@
-mrvs_add_gtest(io_test SOURCES csv_test.cc json_test.cc video_test.cc DEPS mrvs::io opencv_videoio)
+mrvs_add_gtest(io_test SOURCES csv_test.cc json_test.cc png_test.cc video_test.cc DEPS mrvs::io opencv_videoio
+  opencv_imgcodecs)

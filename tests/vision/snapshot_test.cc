@@ -111,7 +111,7 @@ TEST(Snapshot, UsageErrorsAreOneLineAndExitCode2) {
   EXPECT_EQ(r.err, "mrvs_camera: error: snapshot needs --out FILE.png (the rendered frame)\n");
   r = Snapshot("--p_WC 0.3,0.4 --p_WO 0.3,0.4 --out /proc/no/such/dir/x.png");
   EXPECT_EQ(r.exit_code, 1);
-  EXPECT_EQ(r.err.rfind("mrvs_camera: error: cannot write /proc/no/such/dir/x.png", 0), 0u) << r.err;
+  EXPECT_EQ(r.err.rfind("mrvs_camera: error: cannot create /proc/no/such/dir/x.png: No such file or directory", 0), 0u) << r.err;
 }
 
 }  // namespace
