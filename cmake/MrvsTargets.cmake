@@ -3,7 +3,10 @@ function(mrvs_add_module name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
   add_library(mrvs_${name} ${ARG_SOURCES})
   add_library(mrvs::${name} ALIAS mrvs_${name})
-  target_include_directories(mrvs_${name} PUBLIC ${PROJECT_SOURCE_DIR}/src)
+  set_target_properties(mrvs_${name} PROPERTIES EXPORT_NAME ${name})  # mrvs::NAME after find_package(mrvs)
+  set_property(GLOBAL APPEND PROPERTY MRVS_MODULES mrvs_${name})  # installed by cmake/MrvsInstall.cmake
+  target_include_directories(mrvs_${name} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src>
+                                                 $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(mrvs_${name} PUBLIC ${ARG_DEPS} PRIVATE mrvs_warnings)
 endfunction()
 

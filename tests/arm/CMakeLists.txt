@@ -1,7 +1,7 @@
 mrvs_add_gtest(arm_test
   SOURCES kinematics_test.cc model_test.cc integrator_test.cc simulator_test.cc inner_loop_model_test.cc
           response_test.cc params_test.cc
-  DEPS mrvs::arm mrvs::scenario)
+  DEPS mrvs_test_util mrvs::arm mrvs::scenario)
 
 # The app itself, for real, on the default scenario.
 add_test(NAME app.mrvs_analyze.arm_response COMMAND ${CMAKE_COMMAND}

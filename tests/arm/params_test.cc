@@ -9,18 +9,12 @@
 #include "mrvs/arm/simulator.h"
 #include "mrvs/common/error.h"
 #include "mrvs/scenario/loader.h"
+#include "mrvs/test/scenario_util.h"
 
 namespace mrvs::arm {
 namespace {
 
-std::string ErrorWith(const std::vector<std::string>& sets) {
-  try {
-    scenario::LoadScenario("config/default.yaml", sets);
-  } catch (const UserError& e) {
-    return e.what();
-  }
-  return "";
-}
+std::string ErrorWith(const std::vector<std::string>& sets) { return test::ScenarioError(sets); }
 
 TEST(ArmParams, DefaultScenarioArm) {
   const scenario::Scenario s = scenario::LoadScenario("config/default.yaml");

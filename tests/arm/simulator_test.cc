@@ -8,6 +8,7 @@
 #include <Eigen/Dense>
 #include <string>
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include "mrvs/arm/kinematics.h"
@@ -170,7 +171,7 @@ TEST(ArmSimulator, DesignChecksNameTheKeys) {
       << e;
   ArmParams heavy;
   heavy.nominal_inertia_scale = 9.0;  // the DOB loop's gain 1 - 9 exceeds its limit 2 / (1 - lambda)
-  EXPECT_NE(DesignError(heavy).find("is unstable"), std::string::npos);
+  EXPECT_THAT(DesignError(heavy), ::testing::HasSubstr("is unstable"));
   EXPECT_THROW(ArmSimulator(fast, kH), UserError);
 }
 
@@ -197,7 +198,7 @@ TEST(ArmSimulator, FrictionTooStiffToIntegrateIsRefused) {
   EXPECT_NE(e.find("arm.coulomb_friction_nm / arm.coulomb_smoothing_rad_per_sec make the friction so stiff"),
             std::string::npos)
       << e;
-  EXPECT_NE(e.find("more than the limit of 1000"), std::string::npos) << e;
+  EXPECT_THAT(e, ::testing::HasSubstr("more than the limit of 1000"));
   EXPECT_THROW(ArmSimulator(p, kH), UserError);
 }
 

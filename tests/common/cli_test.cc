@@ -1,5 +1,6 @@
 #include "mrvs/common/cli.h"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include "mrvs/common/error.h"
@@ -81,7 +82,7 @@ TEST(Cli, ErrorsAreOneLine) {
 TEST(Cli, HelpAndVersionExitZero) {
   testing::internal::CaptureStdout();
   EXPECT_FALSE(P(Spec(), {"--help"}));
-  EXPECT_NE(testing::internal::GetCapturedStdout().find("usage: app --config FILE"), std::string::npos);
+  EXPECT_THAT(testing::internal::GetCapturedStdout(), ::testing::HasSubstr("usage: app --config FILE"));
 }
 
 TEST(Cli, RunAppMapsErrorsToExitCodes) {

@@ -7,21 +7,16 @@
 #include <fstream>
 #include <functional>
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include "mrvs/common/error.h"
+#include "mrvs/test/test_util.h"
 
 namespace mrvs {
 namespace {
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const UserError& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+std::string ErrorOf(const std::function<void()>& f) { return test::ErrorOf(f, "(no error)"); }
 
 TEST(YamlReader, ReadsTypedValuesAndRejectsUnknownKeys) {
   YamlSource src("f.yaml");
@@ -148,7 +143,7 @@ TEST(YamlReader, NestedAliasesAreWalkedOnce) {
 TEST(YamlReader, DeepNestingIsASyntaxError) {
   const std::string e = ErrorOf([] { LoadYamlString(std::string(100000, '['), "f.yaml"); });
   EXPECT_EQ(e.rfind("f.yaml:1:", 0), 0u) << e;
-  EXPECT_NE(e.find(": YAML syntax error: nested too deeply"), std::string::npos) << e;
+  EXPECT_THAT(e, ::testing::HasSubstr(": YAML syntax error: nested too deeply"));
 }
 
 TEST(YamlReader, ValuesInMessagesAreOneShortLine) {
@@ -184,22 +179,10 @@ TEST(YamlReader, LongValuesAreShortenedInMessages) {
   EXPECT_EQ(src.Text("t.x"), "0.5");
 }
 
-// A scratch folder under the system's temporary directory, removed at the end.
-class YamlFile : public testing::Test {
+// A scratch folder of the test, removed at its end.
+class YamlFile : public test::ScratchDirTest {
  protected:
-  void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() /
-           ("mrvs_yaml_file_test_" + std::to_string(::getpid()) + "_" +
-            testing::UnitTest::GetInstance()->current_test_info()->name());
-    std::filesystem::create_directories(dir_);
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
-  std::string Write(const std::string& name, const std::string& text) {
-    const std::string path = (dir_ / name).string();
-    std::ofstream(path, std::ios::binary) << text;
-    return path;
-  }
-  std::filesystem::path dir_;
+  YamlFile() : ScratchDirTest("yaml_file_test") {}
 };
 
 TEST_F(YamlFile, MissingDirectoryFifoAndDeviceAreRefusedWithTheReason) {

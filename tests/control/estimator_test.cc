@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <Eigen/QR>
@@ -205,7 +206,7 @@ TEST(FeedforwardEstimator, TooEarlySwitchIsOneLine) {
     msg = e.what();
   }
   EXPECT_EQ(msg.find("controller.switch_time_sec = 0.2 is too early"), 0u) << msg;
-  EXPECT_EQ(msg.find('\n'), std::string::npos);
+  EXPECT_THAT(msg, ::testing::Not(::testing::HasSubstr("\n")));
   std::printf("%s\n", msg.c_str());
 }
 

@@ -13,6 +13,7 @@
 #include <sstream>
 #include <thread>
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include "io_test_util.h"
@@ -233,7 +234,7 @@ TEST(Csv, FullDiskIsNamedAndLeavesWholeRows) {
   EXPECT_EQ(first, "cannot write " + path + ": No space left on device");
   EXPECT_EQ(again, first);
   EXPECT_EQ(end, "ends whole");
-  EXPECT_NE(rows.find(" rows, 0 bad"), std::string::npos) << rows;
+  EXPECT_THAT(rows, ::testing::HasSubstr(" rows, 0 bad"));
   EXPECT_GT(std::stol(rows), 1000) << "the disk held rows before it filled up";
 }
 

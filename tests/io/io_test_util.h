@@ -23,18 +23,12 @@
 #include <gtest/gtest.h>
 
 #include "mrvs/common/error.h"
+#include "mrvs/test/test_util.h"
 
 namespace mrvs::io::testing {
 
 /// The message of the RunError that `fn` throws, or "no error".
-inline std::string ErrorOf(const std::function<void()>& fn) {
-  try {
-    fn();
-  } catch (const RunError& e) {
-    return e.what();
-  }
-  return "no error";
-}
+inline std::string ErrorOf(const std::function<void()>& fn) { return mrvs::test::ErrorOf<RunError>(fn, "no error"); }
 
 inline std::string Slurp(const std::string& path) {
   std::ifstream in(path, std::ios::binary);

@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <random>
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
@@ -70,7 +71,7 @@ TEST(SceneRenderer, RendersWithoutADisplay) {
   unsetenv("DISPLAY");  // OSMesa must not need an X server
   vision::CameraParams cam;
   SceneRenderer r(cam, 0.02, 1);
-  EXPECT_NE(r.gl_renderer().find("llvmpipe"), std::string::npos) << r.gl_renderer();
+  EXPECT_THAT(r.gl_renderer(), ::testing::HasSubstr("llvmpipe"));
   const cv::Mat& img = r.Render(kCamera, 0.0, kCamera);
   EXPECT_EQ(img.type(), CV_8UC1);
   EXPECT_EQ(img.cols, 640);

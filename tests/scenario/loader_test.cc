@@ -9,11 +9,13 @@
 
 #include <algorithm>
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include "mrvs/common/error.h"
 #include "mrvs/common/format.h"
 #include "mrvs/common/yaml_reader.h"
+#include "mrvs/test/scenario_util.h"
 
 #include <cmath>
 
@@ -23,13 +25,8 @@ namespace {
 const std::string kDefault = "config/default.yaml";
 
 // The error text of loading the default scenario with overrides ("" when it loads).
-std::string ErrorWith(std::vector<std::string> sets, const std::string& file = kDefault) {
-  try {
-    LoadScenario(file, sets);
-  } catch (const UserError& e) {
-    return e.what();
-  }
-  return "";
+std::string ErrorWith(const std::vector<std::string>& sets, const std::string& file = kDefault) {
+  return test::ScenarioError(sets, file);
 }
 
 TEST(Loader, EveryConfigFileLoads) {
@@ -287,20 +284,9 @@ TEST(Loader, LimitsLeaveRoomAboveTheShippedScenarios) {
 }
 
 // Scenario files written by a test, removed at the end.
-class ScenarioFile : public testing::Test {
+class ScenarioFile : public test::ScratchDirTest {
  protected:
-  void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() /
-           ("mrvs_loader_test_" + std::to_string(::getpid()) + "_" +
-            testing::UnitTest::GetInstance()->current_test_info()->name());
-    std::filesystem::create_directories(dir_);
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
-  std::string Write(const std::string& name, const std::string& text) {
-    const std::string path = (dir_ / name).string();
-    std::ofstream(path, std::ios::binary) << text;
-    return path;
-  }
+  ScenarioFile() : ScratchDirTest("loader_test") {}
   static std::string Default() {
     std::ifstream in(kDefault);
     std::stringstream ss;
@@ -351,7 +337,7 @@ TEST_F(ScenarioFile, BigInputsAreRefusedQuickly) {
   const auto t0 = std::chrono::steady_clock::now();
   const std::string drop_error = ErrorWith({}, drop_path);
   EXPECT_EQ(drop_error.rfind(drop_path + ": faults.drop_frames = [0, 0, 0, ", 0), 0u) << drop_error;
-  EXPECT_NE(drop_error.find(", ... must list at most 10000 entries (it lists "), std::string::npos) << drop_error;
+  EXPECT_THAT(drop_error, ::testing::HasSubstr(", ... must list at most 10000 entries (it lists "));
   std::string keys = Default();
   for (int i = 0; keys.size() < (1 << 20) - 16; ++i) keys += "k" + std::to_string(i) + ": 1\n";
   const std::string key_path = Write("keys.yaml", keys);

@@ -13,6 +13,7 @@
 #include "mrvs/common/format.h"
 #include "mrvs/common/yaml_reader.h"
 #include "mrvs/scenario/loader.h"
+#include "mrvs/test/test_util.h"
 
 namespace mrvs::scenario {
 namespace {
@@ -21,13 +22,9 @@ namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 using ::testing::Not;
 
-class Resolved : public ::testing::Test {
+class Resolved : public test::ScratchDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("mrvs_resolved_test_" + std::to_string(::getpid()));
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
+  Resolved() : ScratchDirTest("resolved_test") {}
 
   // Writes the resolved text of `s` (with a comment header, as scenario.yaml has) and loads it back.
   Scenario RoundTrip(const Scenario& s) {
@@ -35,8 +32,6 @@ class Resolved : public ::testing::Test {
     std::ofstream(file) << ResolvedYaml(s, s.output.dir, "# a header of comments\n# command: mrvs_run ...\n");
     return LoadScenario(file);
   }
-
-  fs::path dir_;
 };
 
 // Every value that decides what a run computes, compared field by field (an independent check of the

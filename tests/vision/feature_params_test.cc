@@ -7,19 +7,13 @@
 
 #include "mrvs/common/error.h"
 #include "mrvs/scenario/loader.h"
+#include "mrvs/test/scenario_util.h"
 #include "mrvs/vision/blob_census.h"
 
 namespace mrvs::vision {
 namespace {
 
-std::string ErrorWith(const std::vector<std::string>& sets) {
-  try {
-    scenario::LoadScenario("config/default.yaml", sets);
-  } catch (const UserError& e) {
-    return e.what();
-  }
-  return "";
-}
+std::string ErrorWith(const std::vector<std::string>& sets) { return test::ScenarioError(sets); }
 
 TEST(FeatureParams, MinContrastIsReadAndChecked) {
   EXPECT_EQ(scenario::LoadScenario("config/default.yaml").feature.min_contrast, 30.0);

@@ -19,7 +19,15 @@ std::string PlotPython() {
 
 std::string PlotScriptDir() {
   const char* env = std::getenv("MRVS_PLOT_DIR");
-  return env && *env ? env : std::string(MRVS_SOURCE_DIR) + "/scripts/plot";
+  if (env && *env) return env;
+  // Installed (cmake --install): <prefix>/bin/<app> beside <prefix>/share/mrvs/plot.
+  std::error_code ec;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const std::filesystem::path installed = exe.parent_path().parent_path() / "share" / "mrvs" / "plot";
+    if (std::filesystem::is_directory(installed, ec)) return installed.string();
+  }
+  return std::string(MRVS_SOURCE_DIR) + "/scripts/plot";  // a build tree
 }
 
 void RunPlotScript(const std::string& script, const std::vector<std::string>& args) {

@@ -8,7 +8,8 @@ namespace mrvs::io {
 
 /// The interpreter used for plots: $MRVS_PYTHON if set, else /usr/bin/python3.
 std::string PlotPython();
-/// Folder of the plot scripts: $MRVS_PLOT_DIR if set, else <source tree>/scripts/plot.
+/// Folder of the plot scripts: $MRVS_PLOT_DIR if set, else <the app's folder>/../share/mrvs/plot when it
+/// exists (an installed tree), else <source tree>/scripts/plot.
 std::string PlotScriptDir();
 
 /// Runs `<python> <PlotScriptDir()>/<script> args...`. RunError with the script's last line of output

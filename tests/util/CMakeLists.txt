@@ -1,0 +1,5 @@
+# What many tests share (mrvs/testing/test_util.h): the message of a thrown error, a scratch folder per
+# test, and a scenario's loader message. Header-only.
+add_library(mrvs_test_util INTERFACE)
+target_include_directories(mrvs_test_util INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(mrvs_test_util INTERFACE GTest::gtest mrvs::common)
