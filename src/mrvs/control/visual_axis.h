@@ -17,7 +17,8 @@
 
 namespace mrvs::control {
 
-/// Eq (26) for one axis, state [X_c, dX_c/dt]. Throws UserError for a plant model other than "continuous".
+/// The plant of one axis, state [X_c, dX_c/dt]: eq (26) for plant.model = "continuous", the continuous
+/// equivalent of the arm's sampled inner loop for "sampled_inner_loop"; UserError for another model.
 ContinuousSystem AxisPlant(const PlantParams& params);
 
 /// The error system (8)-(9) of one axis: state [e, de/dt], input u - d, output e.

@@ -63,25 +63,3 @@ class CameraServer {
 };
 
 }  // namespace mrvs::pipeline
-
-namespace mrvs::pipeline {
-
-/// Frames from a CameraServer in the same process (no transport): the stages without LCM, for the
-/// pipeline benchmark and for in-process runs.
-class DirectFrameSource : public FrameSource {
- public:
-  explicit DirectFrameSource(CameraServer& server) : server_(server) {}
-  mrvs::lcmt_mrvs_feature Capture(const mrvs::lcmt_mrvs_capture_request& request) override {
-    mrvs::lcmt_mrvs_feature f = server_.Answer(request);
-    server_.EncodeLast();
-    return f;
-  }
-  double last_transport_us() const override { return 0.0; }
-  int retries() const override { return 0; }
-  long bad_messages() const override { return 0; }
-
- private:
-  CameraServer& server_;
-};
-
-}  // namespace mrvs::pipeline

@@ -1,8 +1,7 @@
 #pragma once
 // Where the controller's frames come from. The controller process asks for the image taken at t = i Ty
-// and gets the extracted feature back: over LCM from the camera process (LcmFrameSource, lockstep), or
-// from a CameraServer in the same process (DirectFrameSource; used by the pipeline benchmark to measure
-// the stages without the transport).
+// and gets the extracted feature back: over LCM from the camera process (LcmFrameSource, lockstep; the
+// pipeline benchmark, bench/pipeline/stages.cc, measures each stage alone without one).
 #include <cstdint>
 #include <map>
 #include <string>
