@@ -305,6 +305,11 @@ int Run(const mrvs::cli::Args& args) {
     std::printf("  speed: %.2f s simulated in %.2f s (%.1fx real time); median frame %.0f us, stages sum %.0f us\n",
                 Num(summary, "simulated_sec"), Num(summary, "wall_sec"), Num(summary, "realtime_factor"),
                 Num(summary, "frame_wall_us"), Num(summary, "stage_sum_median_us"));
+    if (summary.Has("realtime_lateness_us")) {
+      const auto& l = summary["realtime_lateness_us"];
+      std::printf("  pacing: each arm step started after its wall-clock time by p50 %.0f us, p99 %.0f us, max %.0f us\n",
+                  Num(l, "p50"), Num(l, "p99"), Num(l, "max"));
+    }
     const double whole = Num(summary, "command_wall_sec");
     std::printf("  whole command: %.2f s (%.1fx real time), %.2f CPU seconds over all its processes\n", whole,
                 Num(summary, "simulated_sec") / whole, Num(summary["resources"], "total_cpu_sec"));

@@ -1114,6 +1114,15 @@ def realtime(ctx):
     check(s["realtime_paced"] and s["complete"], "run not paced or incomplete")
     check(s["wall_sec"] >= s["simulated_sec"] - s["timing"]["output_period_sec"],
           f"paced run took {s['wall_sec']} s for {s['simulated_sec']} s simulated")
+    # Every arm step is paced and its lateness recorded (figures, not bounds: a shared machine decides them).
+    late = s["realtime_lateness_us"]
+    steps = round(s["simulated_sec"] / s["timing"]["arm_period_sec"])
+    print(f"lateness of {late['steps']} arm steps: p50 {late['p50']:.0f} us, p99 {late['p99']:.0f} us, max {late['max']:.0f} us")
+    check(late["steps"] == steps, f"{late['steps']} steps paced of {steps}")
+    check(0 <= late["p50"] <= late["p99"] <= late["max"], f"percentiles out of order: {late}")
+    r, _ = ctx.run("config/default.yaml", ctx.out("realtime_lockstep"), sets=["duration_sec=1.0", "output.plots=false"])
+    check("realtime_lateness_us" not in summary(os.path.join(ctx.work, "realtime_lockstep")),
+          "a lockstep run reports pacing")
 
 
 @case

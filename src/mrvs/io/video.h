@@ -59,7 +59,10 @@ class VideoWriter {
   std::string error_;
   bool reported_ = false;  // error_ has been thrown once
   // Queue of frame buffers: `free_` ready to fill, `full_` waiting for the writer thread.
-  static constexpr int kQueue = 4;
+  // Deep enough to cover ffmpeg's own start-up (loading its libraries, about 0.3 s): with 4 buffers the
+  // fifth frame waited for it, and so did the run. Buffers are allocated at once but touched only when
+  // filled (32 x 0.9 MB at 640 x 480).
+  static constexpr int kQueue = 32;
   std::vector<cv::Mat> buffers_;
   std::deque<int> free_, full_;
   std::mutex mu_;

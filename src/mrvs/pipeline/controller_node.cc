@@ -1,9 +1,14 @@
 #include "mrvs/pipeline/controller_node.h"
 
+#include <time.h>
+
+#include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <memory>
 #include <thread>
+#include <vector>
 
 #include "mrvs/arm/simulator.h"
 #include "mrvs/common/error.h"
@@ -36,6 +41,19 @@ std::vector<int> SlotStartSteps(const std::vector<double>& mu, int steps_per_fra
   std::vector<int> start;
   for (size_t j = 0; j + 1 < mu.size(); ++j) start.push_back(static_cast<int>(std::lround(mu[j] * steps_per_frame)));
   return start;
+}
+
+// Sleeps until origin + t on the monotonic clock (an absolute deadline: no drift from the time spent
+// between calls), or returns at once when that time has passed.
+void PaceTo(std::chrono::steady_clock::time_point origin, double t_sec) {
+  const auto deadline = origin + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                         std::chrono::duration<double>(t_sec));
+  const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(deadline.time_since_epoch()).count();
+  struct timespec ts;
+  ts.tv_sec = static_cast<time_t>(ns / 1000000000);
+  ts.tv_nsec = static_cast<long>(ns % 1000000000);
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+  }
 }
 
 }  // namespace
@@ -114,6 +132,9 @@ RunResult ControllerNode::Run(FrameSource& frames) {
 
   const auto wall_start = Clock::now();
   auto last_progress = wall_start;
+  std::vector<float> lateness_us;  // --realtime: of every arm step against its deadline
+  Clock::time_point pace_origin = wall_start;  // --realtime: wall time of t = 0
+  if (opt_.realtime) lateness_us.reserve(static_cast<size_t>(frames_total) * static_cast<size_t>(steps_per_frame));
   auto log_error_row = [&](double t, const Eigen::Vector2d& x_ref) {
     const arm::ArmState& st = arm.state();
     const Eigen::Vector2d p_WO = target.Position(t);
@@ -131,7 +152,7 @@ RunResult ControllerNode::Run(FrameSource& frames) {
     for (int i = 0; i < frames_total; ++i) {
       if (opt_.stop_requested && opt_.stop_requested->load()) throw RunError(StopReason());
       const double t_i = i * Ty;
-      if (opt_.realtime) std::this_thread::sleep_until(wall_start + std::chrono::duration<double>(t_i));
+      if (opt_.realtime && i > 0) PaceTo(pace_origin, t_i);
       const arm::ArmState st = arm.state();
 
       // 1. Capture.
@@ -144,6 +165,9 @@ RunResult ControllerNode::Run(FrameSource& frames) {
       req.theta_rad = st.theta_rad;
       req.depth_m = s_.camera.depth_m;
       const mrvs::lcmt_mrvs_feature f = frames.Capture(req);
+      // The paced clock starts with the first image: what the camera's first render costs (its renderer
+      // compiles its shaders then) is start-up, not lateness.
+      if (i == 0) pace_origin = Clock::now();
       const Eigen::Vector2d e_true = target.Position(t_i) - st.p_WC_m;
       Eigen::Vector2d e_meas(std::nan(""), std::nan(""));
       if (f.valid) {
@@ -205,6 +229,10 @@ RunResult ControllerNode::Run(FrameSource& frames) {
             m.e_m[j] = target.Position(t)[j] - a.p_WC_m[j];
           }
           opt_.publish_arm_state(m);
+        }
+        if (opt_.realtime) {  // each arm step at its own wall-clock time: how late it starts
+          if (k > 0) PaceTo(pace_origin, t);
+          lateness_us.push_back(static_cast<float>(MicrosSince(pace_origin) - 1e6 * t));
         }
         const auto ta = Clock::now();
         arm.Step(x_ref);
@@ -342,6 +370,19 @@ RunResult ControllerNode::Run(FrameSource& frames) {
   sum.Set("simulated_sec", sim_sec).Set("wall_sec", wall_sec);
   sum.Set("realtime_factor", wall_sec > 0 ? sim_sec / wall_sec : 0.0);
   sum.Set("realtime_paced", opt_.realtime);
+  if (opt_.realtime && !lateness_us.empty()) {
+    // Nearest-rank percentiles of how late each arm step started against the wall clock.
+    std::vector<float> l = lateness_us;
+    std::sort(l.begin(), l.end());
+    auto rank = [&](double p) {
+      return static_cast<double>(l[std::min(l.size() - 1, static_cast<size_t>(std::ceil(p * l.size())) - 1)]);
+    };
+    sum.Set("realtime_lateness_us", io::Json::Object()
+                                        .Set("steps", static_cast<long>(l.size()))
+                                        .Set("p50", rank(0.50))
+                                        .Set("p99", rank(0.99))
+                                        .Set("max", static_cast<double>(l.back())));
+  }
   io::Json med = io::Json::Object();
   const char* names[8] = {"render_us", "extract_us", "encode_us", "control_us", "arm_us", "roundtrip_us", "log_us",
                           "world_video_us"};
