@@ -1054,6 +1054,30 @@ def unwritable_folder(ctx):
         check(last == ["mrvs_run: error: cannot create " + os.path.join(out, "scenario.yaml") + ": Permission denied"],
               f"not one line that names the file and the cause: {last}")
         check(os.listdir(out) == [], f"files left in the unwritable folder: {os.listdir(out)}")
+        # A camera server (user nobody) that cannot make a run's folder tells that run's controller at
+        # once, and stays up for the next run.
+        cam_out = os.path.join(top, "camera_out")
+        os.makedirs(cam_out)
+        server = subprocess.Popen(["setpriv", "--reuid=65534", "--regid=65534", "--clear-groups",
+                                   os.path.join(top, "bin", "mrvs_camera"), "serve", "--config", "default.yaml",
+                                   "--out", cam_out, "--lcm-url", LCM_URL], stdout=subprocess.PIPE,
+                                  stderr=subprocess.PIPE, text=True, cwd=top)
+        try:
+            ctl_out = ctx.out("unwritable_camera_run")
+            t0 = time.monotonic()
+            r, _ = ctx.run("config/default.yaml", ctl_out, sets=["duration_sec=1.0", "output.plots=false",
+                                                                 "pipeline.peer_timeout_sec=20"],
+                           extra=["--camera", "external", "--lcm-url", LCM_URL], expect_rc=1)
+            took = time.monotonic() - t0
+            last = r.stderr.strip().splitlines()[-1]
+            check("the camera failed: cannot create the output folder " + cam_out + "/" in last and
+                  "Permission denied" in last, f"the controller did not hear why: {last}")
+            check(took < 15, f"the controller took {took:.1f} s to hear it (its timeout is 20 s)")
+            check(server.poll() is None, "the camera server did not stay up")
+        finally:
+            server.send_signal(signal.SIGINT)
+            out_s, err_s = server.communicate(timeout=30)
+            print(out_s, err_s)
     finally:
         shutil.rmtree(top, ignore_errors=True)
 

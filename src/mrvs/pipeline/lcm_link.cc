@@ -476,11 +476,11 @@ CameraServeResult ServeCameras(messaging::Bus& bus, const scenario::Scenario& s,
     serving = accepted;
     accepted.clear();
     const std::string dir = out_dir + "/" + serving;
-    std::error_code ec;
-    std::filesystem::create_directories(dir, ec);
-    if (ec) throw RunError("cannot create the output folder " + dir + ": " + ec.message());
-    log("run " + serving + " (" + accepted_from + "): writing " + dir + "/");
-    try {
+    try {  // this run's folder and files: a failure is this run's, told to its controller
+      std::error_code ec;
+      std::filesystem::create_directories(dir, ec);
+      if (ec) throw RunError("cannot create the output folder " + dir + ": " + ec.message());
+      log("run " + serving + " (" + accepted_from + "): writing " + dir + "/");
       CameraServer server(s, s.output.video ? dir + "/camera.mp4" : "");
       last = ServeCamera(bus, server, s, serving, stop_requested, /*startup_allowance_sec=*/2.0);
     } catch (const RunError& e) {  // this run's files cannot be made: the controller hears why
