@@ -15,14 +15,14 @@ namespace {
 // One argument as a reader would retype it in a POSIX shell (for the comment in scenario.yaml only;
 // nothing is ever run from this text).
 std::string Quoted(const std::string& arg) {
-  const bool plain = !arg.empty() && arg.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
-                                                           "0123456789_-.,/=:+@%") == std::string::npos;
+  const bool plain = !arg.empty() && arg.find_first_not_of(
+                                         "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                         "0123456789_-.,/=:+@%") == std::string::npos;
   if (plain) return arg;
   std::string q = "'";
   for (char c : arg) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
   return q + "'";
 }
-
 
 }  // namespace
 

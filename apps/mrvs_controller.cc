@@ -25,8 +25,7 @@ int Run(const mrvs::cli::Args& args) {
   // The visual controller's design is part of the scenario's validity (a bad design: exit 2, now).
   pipeline::MakeVisualAxisController(s, 0);
   const std::string camera = args.Value("camera", args.Has("run-id") ? "local" : "external");
-  if (camera != "local" && camera != "external")
-    throw UserError("--camera " + camera + ": must be local or external");
+  if (camera != "local" && camera != "external") throw UserError("--camera " + camera + ": must be local or external");
   const std::string url = args.Value("lcm-url");
   messaging::CheckUrl(url);
   const std::string run_id = args.Has("run-id") ? args.Value("run-id") : messaging::NewRunId();
@@ -85,7 +84,8 @@ int Run(const mrvs::cli::Args& args) {
     io::Json cam = io::Json::Object();
     try {
       cam = io::ParseJson(source.camera_report());
-      if (cam.type() != io::Json::Type::kObject) cam = io::Json::Object().Set("error", "camera report is not an object");
+      if (cam.type() != io::Json::Type::kObject)
+        cam = io::Json::Object().Set("error", "camera report is not an object");
     } catch (const RunError& e) {
       cam.Set("error", std::string("unreadable camera report: ") + e.what());
     }
@@ -97,8 +97,9 @@ int Run(const mrvs::cli::Args& args) {
     }
   }
   if (!r.complete && r.frames_total == 0) throw RunError(r.error);  // before the first frame
-  if (!r.complete) throw RunError(r.error + " (frames " + std::to_string(r.frames_done) + " of " +
-                                  std::to_string(r.frames_total) + " logged in " + out + ")");
+  if (!r.complete)
+    throw RunError(r.error + " (frames " + std::to_string(r.frames_done) + " of " + std::to_string(r.frames_total) +
+                   " logged in " + out + ")");
   return 0;
 }
 

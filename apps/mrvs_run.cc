@@ -4,8 +4,8 @@
 // camera server on the bus), draws the plots beside the exact linear counterpart (computed here),
 // prints a one-screen summary, and exits non-zero if either process failed (stopping the other).
 #include <fcntl.h>
-#include <sys/resource.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -22,11 +22,11 @@
 #include "app_common.h"
 #include "mrvs/common/error.h"
 #include "mrvs/common/process.h"
+#include "mrvs/control/design.h"
 #include "mrvs/io/json.h"
 #include "mrvs/io/plot.h"
 #include "mrvs/messaging/bus.h"
 #include "mrvs/messaging/channels.h"
-#include "mrvs/control/design.h"
 #include "mrvs/pipeline/linear_counterpart.h"
 #include "mrvs/pipeline/metrics.h"
 #include "mrvs/pipeline/plant_model.h"
@@ -183,15 +183,17 @@ int Run(const mrvs::cli::Args& args) {
   if (!summary.Has("complete")) {
     summary.Set("scenario", s.name).Set("scenario_hash", s.resolved_hash).Set("run_id", run_id);
     summary.Set("complete", false)
-        .Set("error", controller.ok() ? "the controller wrote no summary" : "mrvs_controller " + controller.HowEnded() +
-                                                                              (controller.last_line.empty() ? "" : ": " + controller.last_line));
+        .Set("error", controller.ok() ? "the controller wrote no summary"
+                                      : "mrvs_controller " + controller.HowEnded() +
+                                            (controller.last_line.empty() ? "" : ": " + controller.last_line));
     summary.Set("frames_done", CompleteRows(out + "/frames.csv"));
   }
   if (fs::exists(out + "/camera_summary.json")) {
     try {
       summary.Set("camera", io::ReadJson(out + "/camera_summary.json"));
     } catch (const RunError& e) {
-      summary.Set("camera", io::Json::Object().Set("error", std::string("unreadable camera_summary.json: ") + e.what()));
+      summary.Set("camera",
+                  io::Json::Object().Set("error", std::string("unreadable camera_summary.json: ") + e.what()));
     }
   }
   summary.Set("run_wall_sec", wall);
@@ -213,8 +215,8 @@ int Run(const mrvs::cli::Args& args) {
       const auto t_linear = Clock::now();
       fs::create_directories(linear);
       apps::WriteScenarioFile(linear, args, s);
-      io::Json lin_summary = pipeline::SimulateLinearCounterpart(
-          s, control::DesignController(s.plant, s.timing, s.controller), linear);
+      io::Json lin_summary =
+          pipeline::SimulateLinearCounterpart(s, control::DesignController(s.plant, s.timing, s.controller), linear);
       lin_summary.Set("provenance", apps::Provenance(args, s));
       io::WriteJson(linear + "/summary.json", lin_summary);
       linear_sec = std::chrono::duration<double>(Clock::now() - t_linear).count();
@@ -242,11 +244,13 @@ int Run(const mrvs::cli::Args& args) {
   // waited for, e.g. a video's ffmpeg), this one, and all together (this process and every child and
   // grandchild it reaped: plots included).
   auto resources = [&] {
-    struct rusage self {}, children {};
+    struct rusage self {
+    }, children{};
     ::getrusage(RUSAGE_SELF, &self);
     ::getrusage(RUSAGE_CHILDREN, &children);
     io::Json r = io::Json::Object();
-    for (ChildProcess* c : run) r.Set(c->name == "mrvs_camera" ? "camera" : "controller", Usage(c->cpu_sec, c->max_rss_kb));
+    for (ChildProcess* c : run)
+      r.Set(c->name == "mrvs_camera" ? "camera" : "controller", Usage(c->cpu_sec, c->max_rss_kb));
     r.Set("linear_wall_sec", linear_sec);
     r.Set("launcher", Usage(CpuSec(self), self.ru_maxrss));
     r.Set("total_cpu_sec", CpuSec(self) + CpuSec(children));
@@ -267,8 +271,10 @@ int Run(const mrvs::cli::Args& args) {
   std::string report_note;
   const bool plots = ok && s.output.plots && plot_note.empty() && summary.Has("linear");
   try {
-    if (plots) io::RunPlotScript("run_errors.py", {out, out + "/linear/errors.csv", "--report"});
-    else io::RunPlotScript("report.py", {"run", out});
+    if (plots)
+      io::RunPlotScript("run_errors.py", {out, out + "/linear/errors.csv", "--report"});
+    else
+      io::RunPlotScript("report.py", {"run", out});
   } catch (const RunError& e) {
     (plots ? plot_note : report_note) = e.what();
   }
@@ -307,8 +313,9 @@ int Run(const mrvs::cli::Args& args) {
                 Num(summary, "frame_wall_us"), Num(summary, "stage_sum_median_us"));
     if (summary.Has("realtime_lateness_us")) {
       const auto& l = summary["realtime_lateness_us"];
-      std::printf("  pacing: each arm step started after its wall-clock time by p50 %.0f us, p99 %.0f us, max %.0f us\n",
-                  Num(l, "p50"), Num(l, "p99"), Num(l, "max"));
+      std::printf(
+          "  pacing: each arm step started after its wall-clock time by p50 %.0f us, p99 %.0f us, max %.0f us\n",
+          Num(l, "p50"), Num(l, "p99"), Num(l, "max"));
     }
     const double whole = Num(summary, "command_wall_sec");
     std::printf("  whole command: %.2f s (%.1fx real time), %.2f CPU seconds over all its processes\n", whole,
@@ -316,16 +323,19 @@ int Run(const mrvs::cli::Args& args) {
   }
   if (summary.Has("bad_messages") || summary.Has("camera")) {
     const bool cam = summary.Has("camera") && summary["camera"].type() == io::Json::Type::kObject;
-    std::printf("  bus: run %s, %.0f re-requests; bad messages %.0f (controller), %.0f (camera); foreign messages "
-                "%.0f (controller), %.0f (camera)\n",
-                run_id.c_str(), Num(summary, "frame_retries"), Num(summary, "bad_messages"),
-                cam ? Num(summary["camera"], "bad_messages") : 0.0, Num(summary, "foreign_messages"),
-                cam ? Num(summary["camera"], "foreign_messages") : 0.0);
+    std::printf(
+        "  bus: run %s, %.0f re-requests; bad messages %.0f (controller), %.0f (camera); foreign messages "
+        "%.0f (controller), %.0f (camera)\n",
+        run_id.c_str(), Num(summary, "frame_retries"), Num(summary, "bad_messages"),
+        cam ? Num(summary["camera"], "bad_messages") : 0.0, Num(summary, "foreign_messages"),
+        cam ? Num(summary["camera"], "foreign_messages") : 0.0);
     if (external && cam && summary["camera"].Has("camera_id"))
-      std::printf("  camera: %s (its camera.mp4 stays on its host)\n", summary["camera"]["camera_id"].AsString().c_str());
+      std::printf("  camera: %s (its camera.mp4 stays on its host)\n",
+                  summary["camera"]["camera_id"].AsString().c_str());
   }
   if (!ok) {
-    if (summary.Has("error") && summary["error"].type() == io::Json::Type::kString && !summary["error"].AsString().empty())
+    if (summary.Has("error") && summary["error"].type() == io::Json::Type::kString &&
+        !summary["error"].AsString().empty())
       std::printf("  error: %s\n", summary["error"].AsString().c_str());
     if (summary.Has("camera") && summary["camera"].Has("error") &&
         summary["camera"]["error"].type() == io::Json::Type::kString && !summary["camera"]["error"].AsString().empty())

@@ -53,5 +53,6 @@ inline int RunSubcommandApp(cli::AppSpec spec, int argc, const char* const* argv
 #define MRVS_SUBCOMMAND_CAT2(a, b) a##b
 #define MRVS_SUBCOMMAND_CAT(a, b) MRVS_SUBCOMMAND_CAT2(a, b)
 /// MRVS_SUBCOMMAND({"name", "help", {flags...}, fn});
-#define MRVS_SUBCOMMAND(...) \
-  static ::mrvs::apps::SubcommandRegistrar MRVS_SUBCOMMAND_CAT(mrvs_subcommand_, __LINE__)(::mrvs::apps::Subcommand __VA_ARGS__)
+#define MRVS_SUBCOMMAND(...)                                                     \
+  static ::mrvs::apps::SubcommandRegistrar MRVS_SUBCOMMAND_CAT(mrvs_subcommand_, \
+                                                               __LINE__)(::mrvs::apps::Subcommand __VA_ARGS__)

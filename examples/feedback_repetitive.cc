@@ -14,8 +14,8 @@ int main() {
   const double w0 = 2 * M_PI;          // T0 = 1 s
   mrvs::control::AxisTarget target{[=](double t) { return std::sin(w0 * t) + 0.3 * std::sin(3 * w0 * t); },
                                    [=](double t) { return w0 * std::cos(w0 * t) + 0.9 * w0 * std::cos(3 * w0 * t); }};
-  for (auto type : {mrvs::control::ControllerType::kMultirateFeedbackRepetitive,
-                    mrvs::control::ControllerType::kSingleRate}) {
+  for (auto type :
+       {mrvs::control::ControllerType::kMultirateFeedbackRepetitive, mrvs::control::ControllerType::kSingleRate}) {
     mrvs::control::ControllerParams params;
     params.type = type;
     params.harmonics = {1, 3};  // the internal model: w0 and 3 w0 (and the constant)
@@ -25,7 +25,8 @@ int main() {
     // The last base period: RMS of the continuous error, and the error at the frame instants.
     const double rms = std::sqrt(sim.SquaredErrorIntegral(9.0, 10.0) / 1.0);
     double at_frames = 0.0;
-    for (int i = 225; i < 250; ++i) at_frames = std::fmax(at_frames, std::fabs(sim.Error(i * timing.output_period_sec)));
+    for (int i = 225; i < 250; ++i)
+      at_frames = std::fmax(at_frames, std::fabs(sim.Error(i * timing.output_period_sec)));
     std::printf("%s: steady-state RMS error %.3e, max at the frame instants %.3e\n",
                 mrvs::control::ControllerTypeName(type), rms, at_frames);
   }

@@ -12,7 +12,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   ffmpeg python3 python3-matplotlib python3-numpy
   iproute2 util-linux
-  clang-14 libclang-rt-14-dev
+  clang-14 libclang-rt-14-dev clang-format-14
   slurm-wlm munge
   chromium python3-websocket python3-yaml
 )

@@ -23,7 +23,7 @@ namespace mrvs::apps {
 namespace {
 
 constexpr double kMinFrequencyHz = 0.1;
-constexpr int kPoints = 40;          // test frequencies per axis, log-spaced
+constexpr int kPoints = 40;  // test frequencies per axis, log-spaced
 constexpr double kBoundUpToHz = 10.0;
 constexpr double kBoundGainDb = 0.5;
 constexpr double kBoundPhaseDeg = 5.0;
@@ -68,9 +68,9 @@ Columns ToColumns(const std::vector<arm::ResponseRow>& rows) {
   return c;
 }
 
-const std::vector<std::string> kColumns = {"freq_hz",         "axis",           "gain_db",         "phase_deg",
-                                           "model_gain_db",   "model_phase_deg", "sampled_gain_db", "sampled_phase_deg",
-                                           "cross_gain_db"};
+const std::vector<std::string> kColumns = {
+    "freq_hz",           "axis",         "gain_db", "phase_deg", "model_gain_db", "model_phase_deg", "sampled_gain_db",
+    "sampled_phase_deg", "cross_gain_db"};
 
 io::Json MatchJson(const arm::MatchSummary& m) {
   io::Json j = io::Json::Object();
@@ -112,8 +112,8 @@ int Run(const cli::Args& args) {
     const std::vector<arm::ResponseRow> rows = arm::MeasureResponseTable(c.params, h, s.plant.kp, s.plant.kd, periods);
     const Columns col = ToColumns(rows);
     for (size_t i = 0; i < col.freq.size(); ++i) {
-      const std::vector<double> v = {col.freq[i],         col.axis[i],         col.gain[i],
-                                     col.phase[i],        col.model_gain[i],   col.model_phase[i],
+      const std::vector<double> v = {col.freq[i],         col.axis[i],          col.gain[i],
+                                     col.phase[i],        col.model_gain[i],    col.model_phase[i],
                                      col.sampled_gain[i], col.sampled_phase[i], col.cross[i]};
       if (c.name == "as_configured") main_csv.Row(v);
       std::vector<std::string> cells = {c.name};

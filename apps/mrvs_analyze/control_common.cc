@@ -32,7 +32,9 @@ io::Json MatrixJson(const Eigen::MatrixXd& m) {
   return rows;
 }
 
-io::Json VectorJson(const Eigen::VectorXd& v) { return io::Json::Numbers(std::vector<double>(v.data(), v.data() + v.size())); }
+io::Json VectorJson(const Eigen::VectorXd& v) {
+  return io::Json::Numbers(std::vector<double>(v.data(), v.data() + v.size()));
+}
 
 io::Json PolesJson(const std::vector<std::complex<double>>& z, double Ty) {
   io::Json a = io::Json::Array();
@@ -78,7 +80,9 @@ io::Json DesignJson(const control::ObserverFeedbackDesign& d) {
   dist.Set("A_cd", MatrixJson(d.disturbance.A())).Set("c_cd", VectorJson(d.disturbance.c().transpose()));
   j.Set("disturbance_model", dist);
   io::Json aug = io::Json::Object();
-  aug.Set("A_c", MatrixJson(d.augmented.A)).Set("b_c", VectorJson(d.augmented.b)).Set("c_c", VectorJson(d.augmented.c.transpose()));
+  aug.Set("A_c", MatrixJson(d.augmented.A))
+      .Set("b_c", VectorJson(d.augmented.b))
+      .Set("c_c", VectorJson(d.augmented.c.transpose()));
   j.Set("augmented", aug);
   io::Json lifted = io::Json::Object();
   lifted.Set("A", MatrixJson(d.lifted.A)).Set("B", MatrixJson(d.lifted.B)).Set("C", VectorJson(d.lifted.C.transpose()));
@@ -90,8 +94,7 @@ io::Json DesignJson(const control::ObserverFeedbackDesign& d) {
   j.Set("F_p", MatrixJson(d.F_p)).Set("F_d", MatrixJson(d.F_d));
   if (d.single_rate) j.Set("Pi", MatrixJson(d.Pi)).Set("Gamma", VectorJson(d.Gamma.transpose()));
   j.Set("regulator_requested_poles_z", io::Json::Numbers(d.regulator_poles_z));
-  const Eigen::MatrixXd Areg =
-      d.lifted.A.topLeftCorner(d.np(), d.np()) + d.lifted.B.topRows(d.np()) * d.F_p;
+  const Eigen::MatrixXd Areg = d.lifted.A.topLeftCorner(d.np(), d.np()) + d.lifted.B.topRows(d.np()) * d.F_p;
   j.Set("regulator_poles", PolesJson(control::SortedEigenvalues(Areg), Ty));
   j.Set("observer", ObserverJson(d.observer, Ty));
   const control::LinearController& k = d.controller;

@@ -89,16 +89,19 @@ int Run(const cli::Args& args) {
               d.feedforward ? "C2: " : "", fb.n(), fb.controller.order());
   std::printf("closed loop: %zu poles, spectral radius %.6f\n", poles.size(), rho);
   if (d.feedforward)
-    std::printf("feedforward: %s estimator, switch at frame %d (t = %g s), estimator residual %.3g (limit %g), noise gain %.3g\n",
-                d.feedforward->estimator_kind == control::EstimatorKind::kKalman ? "least-squares (Kalman)" : "Gopinath",
-                d.feedforward->switch_frame, d.feedforward->switch_frame * Ty, d.feedforward->estimator_residual,
-                control::FeedforwardDesign::kMaxEstimatorResidual, d.feedforward->estimator_noise_gain);
+    std::printf(
+        "feedforward: %s estimator, switch at frame %d (t = %g s), estimator residual %.3g (limit %g), noise gain "
+        "%.3g\n",
+        d.feedforward->estimator_kind == control::EstimatorKind::kKalman ? "least-squares (Kalman)" : "Gopinath",
+        d.feedforward->switch_frame, d.feedforward->switch_frame * Ty, d.feedforward->estimator_residual,
+        control::FeedforwardDesign::kMaxEstimatorResidual, d.feedforward->estimator_noise_gain);
   if (s.output.plots) io::RunPlotScript("design_poles.py", {dir});
   std::printf("wrote %s/design.json%s\n", dir.c_str(), s.output.plots ? ", design.png" : "");
   return 0;
 }
 
-MRVS_SUBCOMMAND({"design", "the scenario's controller: lifted matrices, gains, observer, poles (design.json)", {}, Run});
+MRVS_SUBCOMMAND(
+    {"design", "the scenario's controller: lifted matrices, gains, observer, poles (design.json)", {}, Run});
 
 }  // namespace
 }  // namespace mrvs::apps

@@ -54,8 +54,8 @@ int Run(const cli::Args& args) {
   return 0;
 }
 
-MRVS_SUBCOMMAND({"error-ratio", "E_R(k) of eq (28) for the multirate and single-rate controllers (paper Fig. 10)", {},
-                 Run});
+MRVS_SUBCOMMAND(
+    {"error-ratio", "E_R(k) of eq (28) for the multirate and single-rate controllers (paper Fig. 10)", {}, Run});
 
 }  // namespace
 }  // namespace mrvs::apps

@@ -32,9 +32,13 @@ int Run(const cli::Args& args) {
   const scenario::Scenario s = LoadScenario(args);
   using control::ControllerType;
   std::vector<Curve> curves;
-  curves.push_back({"feedback", control::CloseLoop(s.plant, DesignFor(s, WithType(s, ControllerType::kMultirateFeedbackRepetitive)))});
-  curves.push_back({"feedforward", control::CloseLoop(s.plant, DesignFor(s, WithType(s, ControllerType::kMultirateFeedforwardRepetitive)))});
-  curves.push_back({"single_rate", control::CloseLoop(s.plant, DesignFor(s, WithType(s, ControllerType::kSingleRate)))});
+  curves.push_back({"feedback", control::CloseLoop(
+                                    s.plant, DesignFor(s, WithType(s, ControllerType::kMultirateFeedbackRepetitive)))});
+  curves.push_back(
+      {"feedforward",
+       control::CloseLoop(s.plant, DesignFor(s, WithType(s, ControllerType::kMultirateFeedforwardRepetitive)))});
+  curves.push_back(
+      {"single_rate", control::CloseLoop(s.plant, DesignFor(s, WithType(s, ControllerType::kSingleRate)))});
   const std::string dir = OutputDir(args, s);
   WriteScenarioFile(dir, args, s);
 
@@ -45,9 +49,8 @@ int Run(const cli::Args& args) {
   const std::vector<double> grid =
       FrequencyGrid(s.analysis.min_frequency_hz, nyquist_hz, s.analysis.frequency_points, harmonic_hz);
 
-  io::CsvWriter csv(dir + "/frequency_response.csv",
-                    {"freq_hz", "S_feedback_db", "T_feedback_db", "S_feedforward_db", "T_feedforward_db",
-                     "S_single_rate_db", "T_single_rate_db"});
+  io::CsvWriter csv(dir + "/frequency_response.csv", {"freq_hz", "S_feedback_db", "T_feedback_db", "S_feedforward_db",
+                                                      "T_feedforward_db", "S_single_rate_db", "T_single_rate_db"});
   for (double f : grid) {
     std::vector<double> row = {f};
     for (Curve& c : curves) {
@@ -98,8 +101,8 @@ int Run(const cli::Args& args) {
   return 0;
 }
 
-MRVS_SUBCOMMAND({"frequency-response", "S and T of the feedback, feedforward and single-rate designs (paper Fig. 8)",
-                 {}, Run});
+MRVS_SUBCOMMAND(
+    {"frequency-response", "S and T of the feedback, feedforward and single-rate designs (paper Fig. 8)", {}, Run});
 
 }  // namespace
 }  // namespace mrvs::apps

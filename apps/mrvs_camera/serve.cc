@@ -23,7 +23,7 @@ int RunServe(const mrvs::cli::Args& args) {
   const std::string url = args.Value("lcm-url");
   messaging::CheckUrl(url);
   const auto& stop = pipeline::InstallStopSignals();
-  if (!args.Has("run-id")) {  // a camera server
+  if (!args.Has("run-id")) {                                                  // a camera server
     const std::string out = args.out ? *args.out : s.output.dir + "/camera";  // runs go to out/<run id>/
     messaging::Bus bus(url);
     auto log = [](const std::string& line) {
@@ -47,9 +47,10 @@ int RunServe(const mrvs::cli::Args& args) {
     throw;
   }
   if (!args.Has("quiet")) {
-    std::printf("mrvs_camera: run %s: serving scenario %s on %s into %s/; waiting for its controller "
-                "(mrvs_controller --run-id %s)\n",
-                run_id.c_str(), s.name.c_str(), bus.url_text().c_str(), out.c_str(), run_id.c_str());
+    std::printf(
+        "mrvs_camera: run %s: serving scenario %s on %s into %s/; waiting for its controller "
+        "(mrvs_controller --run-id %s)\n",
+        run_id.c_str(), s.name.c_str(), bus.url_text().c_str(), out.c_str(), run_id.c_str());
     std::fflush(stdout);
   }
   const pipeline::CameraServeResult r =

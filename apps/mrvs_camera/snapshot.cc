@@ -6,7 +6,6 @@
 #include <cstdio>
 #include <string>
 
-
 #include "mrvs/common/cli.h"
 #include "mrvs/common/error.h"
 #include "mrvs/io/json.h"

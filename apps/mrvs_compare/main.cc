@@ -111,7 +111,7 @@ struct RunInfo {
   std::string abs_dir;  // absolute, normalised
   std::string label;
   Json summary;
-  double t_first = 0, t_last = 0;  // errors.csv's time span
+  double t_first = 0, t_last = 0;      // errors.csv's time span
   double duration_sec = std::nan("");  // scenario.yaml's duration_sec; NaN when not readable
 };
 
@@ -151,7 +151,8 @@ RunInfo ReadRun(const std::string& dir) {
   if (r.summary.type() != Json::Type::kObject) throw UserError(dir + "/summary.json: not a JSON object");
   if (!r.summary.Has("timing") || r.summary["timing"].type() != Json::Type::kObject) {
     const std::string why = Str(r.summary, "error");
-    throw UserError(dir + "/summary.json has no timing (the run did not finish" + (why.empty() ? "" : ": " + why) + ")");
+    throw UserError(dir + "/summary.json has no timing (the run did not finish" + (why.empty() ? "" : ": " + why) +
+                    ")");
   }
   for (const char* k : {"output_period_sec", "input_period_sec", "arm_period_sec", "measurement_delay_sec"})
     if (!std::isfinite(Num(r.summary["timing"], k)))
@@ -200,7 +201,8 @@ void CheckSameTiming(const std::vector<RunInfo>& runs) {
     const RunInfo& b = runs[i];
     const Json& tb = b.summary["timing"];
     auto refuse = [&](const std::string& what, const std::string& va, const std::string& vb) {
-      throw UserError("runs differ in timing: " + what + " = " + va + " (" + a.label + ") vs " + vb + " (" + b.label + ")");
+      throw UserError("runs differ in timing: " + what + " = " + va + " (" + a.label + ") vs " + vb + " (" + b.label +
+                      ")");
     };
     for (const char* k : {"output_period_sec", "input_period_sec", "arm_period_sec", "measurement_delay_sec"}) {
       const double x = Num(ta, k), y = Num(tb, k);
@@ -213,7 +215,8 @@ void CheckSameTiming(const std::vector<RunInfo>& runs) {
     const double h = Num(ta, "arm_period_sec");
     auto span = [](const RunInfo& r) {
       std::string s = mrvs::FormatDouble(r.t_first) + " to " + mrvs::FormatDouble(r.t_last) + " s";
-      if (r.summary.Has("complete") && r.summary["complete"].type() == Json::Type::kBool && !r.summary["complete"].AsBool())
+      if (r.summary.Has("complete") && r.summary["complete"].type() == Json::Type::kBool &&
+          !r.summary["complete"].AsBool())
         s += ", an incomplete run";
       return s;
     };
@@ -239,7 +242,8 @@ void AssignLabels(std::vector<RunInfo>& runs, const Options& o) {
       const std::string& l = labels[i];
       if (l.empty()) throw UserError("--labels " + o.labels + ": label " + std::to_string(i + 1) + " is empty");
       for (unsigned char c : l)
-        if (c < 0x20 || c == 0x7f) throw UserError("--labels: label " + std::to_string(i + 1) + " holds a control character");
+        if (c < 0x20 || c == 0x7f)
+          throw UserError("--labels: label " + std::to_string(i + 1) + " holds a control character");
       if (!seen.insert(l).second) throw UserError("--labels " + o.labels + ": '" + l + "' is given twice");
       runs[i].label = l;
     }
@@ -278,7 +282,8 @@ std::vector<Metric> Metrics(const std::vector<RunInfo>& runs) {
     });
     if (any) m.push_back({k, std::string("errors.") + k});
   }
-  for (const char* k : {"frames_valid", "frames_dropped", "frames_invalid", "feature_error_rms_px"}) m.push_back({k, k});
+  for (const char* k : {"frames_valid", "frames_dropped", "frames_invalid", "feature_error_rms_px"})
+    m.push_back({k, k});
   m.push_back({"linear_steady_rms_m", "linear.steady_rms_m"});
   m.push_back({"steady_rms_vs_linear", "steady_rms_vs_linear"});
   m.push_back({"realtime_factor", "realtime_factor"});
@@ -293,9 +298,12 @@ bool EndsWith(const std::string& s, const std::string& tail) {
 std::string Shown(const std::string& metric, double v) {
   if (!std::isfinite(v)) return "-";
   char buf[64];
-  if (EndsWith(metric, "_m")) std::snprintf(buf, sizeof(buf), "%.4g", 1e3 * v);
-  else if (metric.rfind("frames_", 0) == 0) std::snprintf(buf, sizeof(buf), "%.0f", v);
-  else std::snprintf(buf, sizeof(buf), "%.4g", v);
+  if (EndsWith(metric, "_m"))
+    std::snprintf(buf, sizeof(buf), "%.4g", 1e3 * v);
+  else if (metric.rfind("frames_", 0) == 0)
+    std::snprintf(buf, sizeof(buf), "%.0f", v);
+  else
+    std::snprintf(buf, sizeof(buf), "%.4g", v);
   return buf;
 }
 
@@ -324,7 +332,8 @@ int Main(int argc, char** argv) {
   for (const auto& s : args) {
     if (s == "--") break;
     if (s == "--help" || s == "-h") {
-      std::printf("mrvs_compare %s - compares finished run folders of the same timing\n\n%s", mrvs::cli::Version(), kUsage);
+      std::printf("mrvs_compare %s - compares finished run folders of the same timing\n\n%s", mrvs::cli::Version(),
+                  kUsage);
       return 0;
     }
     if (s == "--version") {
@@ -346,8 +355,8 @@ int Main(int argc, char** argv) {
   const std::string out = o.out;
   std::error_code ec;
   fs::create_directories(out, ec);
-  if (ec || !fs::is_directory(out)) throw RunError("cannot create the output folder " + out + ": " +
-                                                   (ec ? ec.message() : "not a directory"));
+  if (ec || !fs::is_directory(out))
+    throw RunError("cannot create the output folder " + out + ": " + (ec ? ec.message() : "not a directory"));
   // What an earlier comparison left: no stale plot passes for this one.
   for (const char* f : {"compare.csv", "compare.json", "compare_errors.png", "compare_steady.png", "compare.html"})
     fs::remove(fs::path(out) / f, ec);
@@ -444,7 +453,8 @@ int Main(int argc, char** argv) {
   std::printf("\n");
   for (const auto& row : table) {
     std::string line = " ";
-    for (size_t c = 0; c < row.size(); ++c) line += " " + Pad(row[c], width[c], c > 0) + (c + 1 < row.size() ? " " : "");
+    for (size_t c = 0; c < row.size(); ++c)
+      line += " " + Pad(row[c], width[c], c > 0) + (c + 1 < row.size() ? " " : "");
     std::printf("%s\n", line.c_str());
   }
   std::printf("\n");
@@ -458,7 +468,8 @@ int Main(int argc, char** argv) {
   return 0;
 }
 
-
 }  // namespace
 
-int main(int argc, char** argv) { return mrvs::cli::RunGuarded("mrvs_compare", [&] { return Main(argc, argv); }); }
+int main(int argc, char** argv) {
+  return mrvs::cli::RunGuarded("mrvs_compare", [&] { return Main(argc, argv); });
+}

@@ -145,8 +145,10 @@ std::string Duration(double sec) {
   if (!std::isfinite(sec) || sec < 0) return "--:--";
   const long s = std::lround(sec);
   char buf[32];
-  if (s >= 3600) std::snprintf(buf, sizeof(buf), "%ld:%02ld:%02ld", s / 3600, s / 60 % 60, s % 60);
-  else std::snprintf(buf, sizeof(buf), "%02ld:%02ld", s / 60, s % 60);
+  if (s >= 3600)
+    std::snprintf(buf, sizeof(buf), "%ld:%02ld:%02ld", s / 3600, s / 60 % 60, s % 60);
+  else
+    std::snprintf(buf, sizeof(buf), "%02ld:%02ld", s / 60, s % 60);
   return buf;
 }
 
@@ -164,7 +166,8 @@ Plan ReadPlan(const std::string& dir) {
   const std::string path = dir + "/sweep.json";
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) throw UserError(dir + ": no such sweep folder");
-  if (!fs::is_regular_file(path, ec)) throw UserError(dir + ": not a sweep folder (no sweep.json; make one with mrvs_sweep run)");
+  if (!fs::is_regular_file(path, ec))
+    throw UserError(dir + ": not a sweep folder (no sweep.json; make one with mrvs_sweep run)");
   Plan p;
   p.dir = dir;
   try {
@@ -277,7 +280,9 @@ int RunPoint(const std::vector<std::string>& argv) {
   mrvs::io::WriteJson(dir + "/point.json", Json::Object()
                                                .Set("name", name)
                                                .Set("index", static_cast<int>(i))
-                                               .Set("status", ok ? "done" : g_stop.load() ? "interrupted" : "failed")
+                                               .Set("status", ok              ? "done"
+                                                              : g_stop.load() ? "interrupted"
+                                                                              : "failed")
                                                .Set("exit_status", c.status())
                                                .Set("error", error)
                                                .Set("wall_sec", wall)
@@ -293,7 +298,8 @@ int Collect(const std::string& dir, bool quiet) {
   const Plan plan = ReadPlan(dir);
   mrvs::experiment::SweepSpec spec;
   spec.file = plan.json["sweep_file"].AsString();
-  for (size_t i = 0; i < plan.json["analysis"].size(); ++i) spec.analysis.push_back(plan.json["analysis"][i].AsString());
+  for (size_t i = 0; i < plan.json["analysis"].size(); ++i)
+    spec.analysis.push_back(plan.json["analysis"][i].AsString());
   std::vector<std::string> keys, metrics;
   for (size_t i = 0; i < plan.json["swept_keys"].size(); ++i) keys.push_back(plan.json["swept_keys"][i].AsString());
   metrics = mrvs::experiment::MetricNames(spec);  // this version's metrics, also for a folder planned before
@@ -310,7 +316,9 @@ int Collect(const std::string& dir, bool quiet) {
     const std::string pdir = plan.PointDir(i);
     const bool ok = Done(plan, i);
     const Json st = PointStatus(pdir);
-    std::string status = ok ? "done" : st.type() == Json::Type::kObject && st.Has("status") ? st["status"].AsString() : "pending";
+    std::string status = ok                                                     ? "done"
+                         : st.type() == Json::Type::kObject && st.Has("status") ? st["status"].AsString()
+                                                                                : "pending";
     if (status == "done" && !ok) status = "failed";  // its summary is gone or of another scenario
     std::string error = !ok && st.type() == Json::Type::kObject && st.Has("error") ? st["error"].AsString() : "";
     std::vector<std::string> cells = {pj["name"].AsString(), status};
@@ -367,12 +375,14 @@ int Collect(const std::string& dir, bool quiet) {
       const int k = std::atoi(r["values"]["target.order"].AsString().c_str());
       const std::string type = r["values"]["controller.type"].AsString();
       by_k[k][type] = {r["metrics"]["error_ratio_analysis"].type() == Json::Type::kNumber
-                           ? r["metrics"]["error_ratio_analysis"].AsNumber() : std::nan(""),
+                           ? r["metrics"]["error_ratio_analysis"].AsNumber()
+                           : std::nan(""),
                        r["metrics"]["error_ratio_pipeline"].type() == Json::Type::kNumber
-                           ? r["metrics"]["error_ratio_pipeline"].AsNumber() : std::nan("")};
+                           ? r["metrics"]["error_ratio_pipeline"].AsNumber()
+                           : std::nan("")};
     }
-    mrvs::io::CsvWriter f(dir + "/fig10_pipeline.csv",
-                          {"k", "analysis_multirate", "pipeline_multirate", "analysis_single_rate", "pipeline_single_rate"});
+    mrvs::io::CsvWriter f(dir + "/fig10_pipeline.csv", {"k", "analysis_multirate", "pipeline_multirate",
+                                                        "analysis_single_rate", "pipeline_single_rate"});
     for (const auto& [k, types] : by_k) {
       auto get = [&](const std::string& t) {
         auto it = types.find(t);
@@ -435,7 +445,8 @@ std::string BashQuoted(const std::string& s) {
 int SubmitSlurm(const Plan& plan, const Args& a, bool force) {
   const std::string sbatch = FindOnPath("sbatch");
   if (sbatch.empty()) throw UserError("--backend slurm needs sbatch on the PATH (Debian package slurm-client)");
-  const int max_parallel = a.values.count("max-parallel") ? PositiveInt("max-parallel", a.Value("max-parallel"), 100000) : 0;
+  const int max_parallel =
+      a.values.count("max-parallel") ? PositiveInt("max-parallel", a.Value("max-parallel"), 100000) : 0;
   const int minutes = a.values.count("time") ? PositiveInt("time", a.Value("time"), 525600) : 0;
   const std::string sdir = plan.dir + "/slurm";
   fs::create_directories(sdir);
@@ -443,7 +454,8 @@ int SubmitSlurm(const Plan& plan, const Args& a, bool force) {
   std::string script = "#!/bin/bash\n";
   script += "# One array task per point of the sweep in " + dir + " (written by mrvs_sweep run --backend slurm).\n";
   script += "#SBATCH --job-name=mrvs_sweep\n";
-  script += "#SBATCH --array=0-" + std::to_string(plan.size() - 1) + (max_parallel ? "%" + std::to_string(max_parallel) : "") + "\n";
+  script += "#SBATCH --array=0-" + std::to_string(plan.size() - 1) +
+            (max_parallel ? "%" + std::to_string(max_parallel) : "") + "\n";
   script += "#SBATCH --output=" + dir + "/slurm/task_%a.out\n";
   script += "#SBATCH --ntasks=1\n#SBATCH --cpus-per-task=1\n";
   if (a.values.count("partition")) script += "#SBATCH --partition=" + a.Value("partition") + "\n";
@@ -458,7 +470,8 @@ int SubmitSlurm(const Plan& plan, const Args& a, bool force) {
   if (job.empty() || job.find_first_not_of("0123456789") != std::string::npos)
     throw RunError("sbatch printed no job id: " + out);
   mrvs::io::WriteFileAtomic(sdir + "/job_id", job + "\n");
-  std::printf("mrvs_sweep: submitted %zu points as Slurm job %s (%s/array.sbatch)\n", plan.size(), job.c_str(), sdir.c_str());
+  std::printf("mrvs_sweep: submitted %zu points as Slurm job %s (%s/array.sbatch)\n", plan.size(), job.c_str(),
+              sdir.c_str());
   std::printf("  follow it: mrvs_sweep status %s; then: mrvs_sweep collect %s\n", plan.dir.c_str(), plan.dir.c_str());
   std::fflush(stdout);
   return 0;
@@ -472,7 +485,8 @@ int RunSweep(const std::vector<std::string>& argv) {
   if (backend != "local" && backend != "slurm") throw UserError("--backend " + backend + ": must be local or slurm");
   for (const char* f : {"partition", "max-parallel", "time"})
     if (backend == "local" && a.values.count(f)) throw UserError(std::string("--") + f + " is for --backend slurm");
-  if (backend == "slurm" && a.values.count("jobs")) throw UserError("--jobs is for --backend local (Slurm: --max-parallel)");
+  if (backend == "slurm" && a.values.count("jobs"))
+    throw UserError("--jobs is for --backend local (Slurm: --max-parallel)");
   const long cores = std::max(1L, ::sysconf(_SC_NPROCESSORS_ONLN));
   const int jobs = a.values.count("jobs") ? PositiveInt("jobs", a.Value("jobs"), 1024) : static_cast<int>(cores);
   const bool force = a.switches.count("force") > 0;
@@ -553,7 +567,8 @@ int RunSweep(const std::vector<std::string>& argv) {
       const size_t i = it->second;
       const std::string name = plan.point(i)["name"].AsString();
       const Json st = PointStatus(plan.PointDir(i));
-      const bool interrupted = st.type() == Json::Type::kObject && st.Has("status") && st["status"].AsString() == "interrupted";
+      const bool interrupted =
+          st.type() == Json::Type::kObject && st.Has("status") && st["status"].AsString() == "interrupted";
       if (!interrupted) {
         ++finished;
         std::string error;
@@ -577,8 +592,8 @@ int RunSweep(const std::vector<std::string>& argv) {
   const double elapsed = std::chrono::duration<double>(Clock::now() - t0).count();
   if (g_stop.load()) {
     std::printf("mrvs_sweep: stopped (%s) after %s: %zu of %zu points done; run the same command to go on\n",
-                g_signal.load() == SIGTERM ? "SIGTERM" : "SIGINT", Duration(elapsed).c_str(), finished + skipped - failed,
-                plan.size());
+                g_signal.load() == SIGTERM ? "SIGTERM" : "SIGINT", Duration(elapsed).c_str(),
+                finished + skipped - failed, plan.size());
     std::fflush(stdout);
     Collect(dir, /*quiet=*/true);
     return 130;
@@ -651,7 +666,8 @@ int Main(int argc, char** argv) {
   std::vector<std::string> args(argv + 1, argv + argc);
   for (const auto& s : args) {
     if (s == "--help" || s == "-h") {
-      std::fputs(("mrvs_sweep " + std::string(mrvs::cli::Version()) + " - parameter sweeps of mrvs runs\n\n").c_str(), stdout);
+      std::fputs(("mrvs_sweep " + std::string(mrvs::cli::Version()) + " - parameter sweeps of mrvs runs\n\n").c_str(),
+                 stdout);
       std::fputs(kUsage, stdout);
       return 0;
     }
@@ -675,4 +691,6 @@ int Main(int argc, char** argv) {
 
 }  // namespace
 
-int main(int argc, char** argv) { return mrvs::cli::RunGuarded("mrvs_sweep", [&] { return Main(argc, argv); }); }
+int main(int argc, char** argv) {
+  return mrvs::cli::RunGuarded("mrvs_sweep", [&] { return Main(argc, argv); });
+}

@@ -1,8 +1,8 @@
 // One 1 ms arm step: DOB update, workspace PD, exact linearisation, torque, one RK4 period of the
 // nonlinear dynamics, outputs. The command moves on a small circle so the arm really works.
-#include <cmath>
-
 #include <benchmark/benchmark.h>
+
+#include <cmath>
 
 #include "mrvs/arm/kinematics.h"
 #include "mrvs/arm/simulator.h"

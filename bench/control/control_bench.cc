@@ -5,9 +5,9 @@
 //  - Fig8Response: the three designs of Fig. 8 and their S, T at 403 frequencies;
 //  - Fig10Sweep: E_R(k) for k = 1..12, a multirate and a single-rate controller each, designed and
 //    simulated exactly from rest to t_s + k T0.
-#include <cmath>
-
 #include <benchmark/benchmark.h>
+
+#include <cmath>
 
 #include "mrvs/control/analysis.h"
 #include "mrvs/control/controller.h"
@@ -60,7 +60,8 @@ BENCHMARK(BM_StepFeedforwardBeforeSwitch);
 
 void BM_Design(benchmark::State& state) {
   for (auto _ : state) {
-    ControllerDesign d = DesignController(PlantParams{}, TimingParams{}, Params(ControllerType::kMultirateFeedforwardRepetitive));
+    ControllerDesign d =
+        DesignController(PlantParams{}, TimingParams{}, Params(ControllerType::kMultirateFeedforwardRepetitive));
     benchmark::DoNotOptimize(d.feedforward->F_dh.data());
   }
 }

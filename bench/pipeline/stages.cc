@@ -71,7 +71,8 @@ int Run(const mrvs::cli::Args& args) {
     io::CsvWriter errors(tmp + "/errors.csv", {"t_sec", "p_WO_x", "p_WO_y", "p_WC_x", "p_WC_y", "e_x", "e_y", "x_ref_x",
                                                "x_ref_y", "q1_rad", "q2_rad", "tau1_nm", "tau2_nm", "d1", "d2"});
     io::CsvWriter frames_csv(tmp + "/frames.csv", std::vector<std::string>(22, "c"));
-    io::VideoWriter wv(tmp + "/world.mp4", 1.0 / Ty, cv::Size(pipeline::WorldView::kWidth, pipeline::WorldView::kHeight));
+    io::VideoWriter wv(tmp + "/world.mp4", 1.0 / Ty,
+                       cv::Size(pipeline::WorldView::kWidth, pipeline::WorldView::kHeight));
     pipeline::WorldView view(s);
     for (int i = 0; i < frames; ++i) {
       const double t = i * Ty;

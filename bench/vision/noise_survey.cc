@@ -32,8 +32,7 @@ int main() {
       std::map<std::string, int> reasons;
       for (int i = 0; i < 200; ++i) {
         const Eigen::Vector2d uv(u(rng), v(rng));
-        const vision::Feature f =
-            extractor->Extract(renderer.Render(p_WC, theta, model.BackProject(p_WC, theta, uv)));
+        const vision::Feature f = extractor->Extract(renderer.Render(p_WC, theta, model.BackProject(p_WC, theta, uv)));
         if (!f.valid) {
           ++reasons[f.reason];
           continue;
@@ -43,8 +42,8 @@ int main() {
         sq += e * e;
         wrong += e > 0.5;
       }
-      std::printf("noise_stddev %4.0f  %-9s  valid %3d / 200  rms per axis %.4f px  wrong %d",
-                  sigma, backend == vision::FeatureBackend::kOpenCv ? "opencv" : "visp_dot2", valid,
+      std::printf("noise_stddev %4.0f  %-9s  valid %3d / 200  rms per axis %.4f px  wrong %d", sigma,
+                  backend == vision::FeatureBackend::kOpenCv ? "opencv" : "visp_dot2", valid,
                   valid ? std::sqrt(sq / (2.0 * valid)) : 0.0, wrong);
       for (const auto& [reason, n] : reasons) std::printf("  [%s: %d]", reason.c_str(), n);
       std::printf("\n");

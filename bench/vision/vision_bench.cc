@@ -3,13 +3,14 @@
 // the two medians.
 // Every benchmark reports the median per frame (counter median_us) next to Google Benchmark's mean.
 //   build/<dir>/bench/vision_bench [--benchmark_min_time=2]
+#include <benchmark/benchmark.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <vector>
 
-#include <benchmark/benchmark.h>
 #include <opencv2/imgproc.hpp>
 
 #include "mrvs/render/scene_renderer.h"

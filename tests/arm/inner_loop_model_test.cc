@@ -4,11 +4,12 @@
 // and follows the simulator with an inertia mismatch and a payload.
 #include "mrvs/arm/inner_loop_model.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <cstdio>
 
 #include <Eigen/Dense>
-#include <gtest/gtest.h>
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include "mrvs/arm/simulator.h"

@@ -3,10 +3,10 @@
 // controlled motion.
 #include "mrvs/arm/integrator.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <cstdio>
-
-#include <gtest/gtest.h>
 
 #include "mrvs/arm/simulator.h"
 

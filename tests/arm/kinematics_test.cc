@@ -2,12 +2,12 @@
 // for the inverse, and the scenario's documented initial camera position.
 #include "mrvs/arm/kinematics.h"
 
-#include <cmath>
+#include <gtest/gtest.h>
 
-#include <Eigen/Dense>
+#include <cmath>
 #include <string>
 
-#include <gtest/gtest.h>
+#include <Eigen/Dense>
 
 #include "mrvs/common/error.h"
 #include "mrvs/common/format.h"

@@ -3,9 +3,9 @@
 // by finite differences. Energy and base momentum of the free arm are conserved by the integrator.
 #include "mrvs/arm/model.h"
 
-#include <cmath>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 #include "mrvs/arm/integrator.h"
 
@@ -24,8 +24,8 @@ ArmParams WithPayload() {
 double KineticEnergyByBodies(const ArmParams& p, const Eigen::Vector2d& q, const Eigen::Vector2d& qd) {
   const double l1 = p.link_lengths_m[0], l2 = p.link_lengths_m[1];
   const double w1 = qd(0), w12 = qd(0) + qd(1);
-  const Eigen::Vector2d e1(-std::sin(q(0)), std::cos(q(0)));          // d/dq1 of the unit vector of link 1
-  const Eigen::Vector2d e12(-std::sin(q.sum()), std::cos(q.sum()));   // same for link 2
+  const Eigen::Vector2d e1(-std::sin(q(0)), std::cos(q(0)));         // d/dq1 of the unit vector of link 1
+  const Eigen::Vector2d e12(-std::sin(q.sum()), std::cos(q.sum()));  // same for link 2
   const Eigen::Vector2d v_c1 = p.com_m[0] * w1 * e1;
   const Eigen::Vector2d v_c2 = l1 * w1 * e1 + p.com_m[1] * w12 * e12;
   const Eigen::Vector2d v_tip = l1 * w1 * e1 + l2 * w12 * e12;
@@ -57,8 +57,7 @@ TEST(ArmModel, BiasMatchesChristoffelSymbols) {
     Eigen::Vector2d c = Eigen::Vector2d::Zero();
     for (int i = 0; i < 2; ++i)
       for (int j = 0; j < 2; ++j)
-        for (int k = 0; k < 2; ++k)
-          c(i) += 0.5 * (dM[k](i, j) + dM[j](i, k) - dM[i](j, k)) * qd(j) * qd(k);
+        for (int k = 0; k < 2; ++k) c(i) += 0.5 * (dM[k](i, j) + dM[j](i, k) - dM[i](j, k)) * qd(j) * qd(k);
     EXPECT_NEAR((m.Bias(q2, qd) - c).norm(), 0.0, 1e-8);
   }
 }

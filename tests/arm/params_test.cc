@@ -1,10 +1,10 @@
 // The arm section of the scenario: defaults, the keys this module added, and bad parameters rejected
 // with one clear line naming file, key, value and rule. Every config file's arm passes the design check.
+#include <gtest/gtest.h>
+
 #include <filesystem>
 #include <string>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "mrvs/arm/simulator.h"
 #include "mrvs/common/error.h"
@@ -34,10 +34,12 @@ TEST(ArmParams, BadValuesAreRejectedWithTheRule) {
   EXPECT_EQ(ErrorWith({"arm.integrator_substeps=1.5"}), f + "arm.integrator_substeps = 1.5 must be an integer");
   EXPECT_EQ(ErrorWith({"arm.coulomb_smoothing_rad_per_sec=0"}),
             f + "arm.coulomb_smoothing_rad_per_sec = 0 must be positive");
-  EXPECT_EQ(ErrorWith({"arm.link_lengths_m=[0.4, -0.3]"}), f + "arm.link_lengths_m = [0.4, -0.3] must hold two positive values");
+  EXPECT_EQ(ErrorWith({"arm.link_lengths_m=[0.4, -0.3]"}),
+            f + "arm.link_lengths_m = [0.4, -0.3] must hold two positive values");
   EXPECT_EQ(ErrorWith({"arm.com_m=[0.5, 0.1]"}),
             f + "arm.com_m = [0.5, 0.1] must lie on the links (0 <= com_m <= link_lengths_m)");
-  EXPECT_EQ(ErrorWith({"arm.torque_limit_nm=[100, 0]"}), f + "arm.torque_limit_nm = [100, 0] must hold two positive values");
+  EXPECT_EQ(ErrorWith({"arm.torque_limit_nm=[100, 0]"}),
+            f + "arm.torque_limit_nm = [100, 0] must hold two positive values");
   EXPECT_EQ(ErrorWith({"arm.nominal_inertia_scale=0"}), f + "arm.nominal_inertia_scale = 0 must lie in [0.1, 10]");
   EXPECT_EQ(ErrorWith({"arm.payload_kg=-1"}), f + "arm.payload_kg = -1 must be non-negative");
   EXPECT_EQ(ErrorWith({"arm.dob_cutoff_rad_per_sec=-300"}), f + "arm.dob_cutoff_rad_per_sec = -300 must be positive");

@@ -4,11 +4,11 @@
 // with and without the disturbance observer.
 #include "mrvs/arm/response.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <cstdio>
 #include <map>
-
-#include <gtest/gtest.h>
 
 #include "mrvs/arm/inner_loop_model.h"
 

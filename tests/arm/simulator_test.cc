@@ -3,13 +3,13 @@
 // flagged, never NaN), and the design checks' messages.
 #include "mrvs/arm/simulator.h"
 
-#include <cmath>
-
-#include <Eigen/Dense>
-#include <string>
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include <Eigen/Dense>
 
 #include "mrvs/arm/kinematics.h"
 #include "mrvs/arm/model.h"
@@ -63,11 +63,11 @@ TEST(ArmSimulator, ObserverRejectsAStepTorqueDisturbance) {
   // Without the observer the PD settles where Kp (x0 - x) balances J M^-1 tau_ext (q'' = 0, q' = 0):
   // x - x0 = J M^-1 tau_ext / Kp, evaluated at the final pose (the offset itself moves J and M a little).
   const ArmState& s = without.state();
-  const Eigen::Vector2d expected = Jacobian(p, s.q_rad) * without.true_model().MassMatrix(s.q_rad(1)).inverse() *
-                                   tau_ext / 900.0;
+  const Eigen::Vector2d expected =
+      Jacobian(p, s.q_rad) * without.true_model().MassMatrix(s.q_rad(1)).inverse() * tau_ext / 900.0;
   const double offset = (s.p_WC_m - x0).norm();
   EXPECT_NEAR((s.p_WC_m - x0 - expected).norm(), 0.0, 1e-9 * offset / 1e-3);  // settled to ~1e-9 relative
-  EXPECT_GT(offset, 3e-3);  // several millimetres
+  EXPECT_GT(offset, 3e-3);                                                    // several millimetres
   // With it: the estimate converges to -tau_ext (the paper's u - d sign) and the error to zero. After
   // 2 s the slowest mode (the PD double pole at -30 rad/s) has decayed by ~1e-24: what is left is
   // round-off, far below 1e-9 of the uncompensated offset.
@@ -76,8 +76,8 @@ TEST(ArmSimulator, ObserverRejectsAStepTorqueDisturbance) {
   // During the transient the observer lets through about the disturbance's acceleration over g, times
   // the PD's low gain: the peak stays a small fraction of the uncompensated offset.
   EXPECT_LT(peak, 0.1 * offset);
-  std::printf("step disturbance (4, -2) N m: offset without DOB %.4g m, peak with DOB %.4g m, final %.3g m\n",
-              offset, peak, (with.state().p_WC_m - x0).norm());
+  std::printf("step disturbance (4, -2) N m: offset without DOB %.4g m, peak with DOB %.4g m, final %.3g m\n", offset,
+              peak, (with.state().p_WC_m - x0).norm());
 }
 
 TEST(ArmSimulator, TorqueLimitsHoldAndAreCounted) {

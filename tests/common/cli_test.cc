@@ -57,8 +57,10 @@ std::string UsageError(const AppSpec& spec, std::vector<const char*> argv) {
 }
 
 TEST(Cli, FlagsWithOneValueAreGivenOnceAndNotEmpty) {
-  EXPECT_EQ(UsageError(Spec(), {"--config", "a.yaml", "--config", "b.yaml"}), "--config is given more than once; see --help");
-  EXPECT_EQ(UsageError(Spec(), {"--config", "a.yaml", "--out", "o", "--out=p"}), "--out is given more than once; see --help");
+  EXPECT_EQ(UsageError(Spec(), {"--config", "a.yaml", "--config", "b.yaml"}),
+            "--config is given more than once; see --help");
+  EXPECT_EQ(UsageError(Spec(), {"--config", "a.yaml", "--out", "o", "--out=p"}),
+            "--out is given more than once; see --help");
   EXPECT_EQ(UsageError(Spec(), {"--config", "c", "--lcm-url", "u1", "--lcm-url=u2"}),
             "--lcm-url is given more than once; see --help");
   EXPECT_EQ(UsageError(Spec(), {"--config="}), "--config needs a non-empty value; see --help");
@@ -67,9 +69,10 @@ TEST(Cli, FlagsWithOneValueAreGivenOnceAndNotEmpty) {
   EXPECT_EQ(UsageError(Spec(), {"--config", "--check"}), "--config needs a value; see --help");
   EXPECT_EQ(UsageError(Spec(), {"--config", "c", "--set", "--check"}), "--set needs a value; see --help");
   // Switches and --set may repeat.
-  EXPECT_EQ(P(Spec(), {"--config", "c", "--check", "--check", "--realtime", "--realtime", "--set", "a=1", "--set",
-                       "a=2"})->sets.size(),
-            2u);
+  EXPECT_EQ(
+      P(Spec(), {"--config", "c", "--check", "--check", "--realtime", "--realtime", "--set", "a=1", "--set", "a=2"})
+          ->sets.size(),
+      2u);
 }
 
 TEST(Cli, ErrorsAreOneLine) {

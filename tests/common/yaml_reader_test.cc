@@ -1,14 +1,13 @@
 #include "mrvs/common/yaml_reader.h"
 
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
 #include <functional>
-
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
 
 #include "mrvs/common/error.h"
 #include "mrvs/test/test_util.h"
@@ -78,7 +77,9 @@ TEST(YamlReader, OverridesCreateAndReplaceValues) {
 
 TEST(YamlReader, MalformedOverridePathsAreRefused) {
   YAML::Node root = LoadYamlString("a: {b: 1, l: [1, 2]}\n", "f.yaml");
-  auto error = [&](const std::string& assignment) { return ErrorOf([&] { ApplyOverride(root, assignment, "f.yaml"); }); };
+  auto error = [&](const std::string& assignment) {
+    return ErrorOf([&] { ApplyOverride(root, assignment, "f.yaml"); });
+  };
   // Every segment of the path is a key: no empty one, so no leading, trailing or doubled dot.
   EXPECT_EQ(error("a..b=1"), "--set a..b=1: empty key in 'a..b'");
   EXPECT_EQ(error("plant.kp.=900"), "--set plant.kp.=900: the key path 'plant.kp.' ends with a dot");
@@ -119,7 +120,8 @@ TEST(YamlReader, KeysMustBeScalars) {
             "f.yaml:1:3: key [a, b] at the top level must be a scalar");
   EXPECT_EQ(ErrorOf([] { LoadYamlString("plant:\n  ? {x: 1}\n  : 2\n", "f.yaml"); }),
             "f.yaml:2:5: key {x: 1} in plant must be a scalar");
-  EXPECT_EQ(ErrorOf([] { LoadYamlString("~: 1\n", "f.yaml"); }), "f.yaml:1:1: key null at the top level must be a scalar");
+  EXPECT_EQ(ErrorOf([] { LoadYamlString("~: 1\n", "f.yaml"); }),
+            "f.yaml:1:1: key null at the top level must be a scalar");
   // A tree built in code gets the same rule from YamlMap, without a position.
   YAML::Node root(YAML::NodeType::Map);
   YAML::Node key;
@@ -169,7 +171,8 @@ TEST(YamlReader, LongValuesAreShortenedInMessages) {
   m.Required("l", &l);
   EXPECT_EQ(ErrorOf([&] { m.Fail("name", "is too long"); }),
             "f.yaml: name = " + std::string(60, 'x') + "... (100000 characters) is too long");
-  EXPECT_EQ(ErrorOf([&] { m.CheckLength("l", l.size(), 1); }), "f.yaml: l = [1, 2] must list at most 1 entries (it lists 2)");
+  EXPECT_EQ(ErrorOf([&] { m.CheckLength("l", l.size(), 1); }),
+            "f.yaml: l = [1, 2] must list at most 1 entries (it lists 2)");
   m.CheckLength("l", l.size(), 2);
   EXPECT_EQ(ErrorOf([&] { m.CheckAtMost("l", 61, 60); }), "f.yaml: l = [1, 2] must be at most 60");
   // A default used by a rule across sections is recorded; a value read from the file is kept.
@@ -224,7 +227,8 @@ TEST_F(YamlFile, SizeLimitIsOneMebibyte) {
 
 TEST_F(YamlFile, KeyProblemsNameTheFileLineAndColumn) {
   const std::string path = Write("dup.yaml", "name: x\nplant:\n  kp: 900\n  kp: -5\n");
-  EXPECT_EQ(ErrorOf([&] { LoadYamlFile(path); }), path + ":4:3: duplicate key plant.kp (first given at line 3, column 3)");
+  EXPECT_EQ(ErrorOf([&] { LoadYamlFile(path); }),
+            path + ":4:3: duplicate key plant.kp (first given at line 3, column 3)");
   const std::string key = Write("key.yaml", "? [a, b]\n: 1\n");
   EXPECT_EQ(ErrorOf([&] { LoadYamlFile(key); }), key + ":1:3: key [a, b] at the top level must be a scalar");
 }

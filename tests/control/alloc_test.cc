@@ -1,11 +1,11 @@
 // Controller::Step() must not allocate. Every heap allocation of the process is counted:
 // with AddressSanitizer through its allocation hook, otherwise by interposing malloc (glibc), which
 // catches operator new and Eigen's aligned allocations alike.
+#include <gtest/gtest.h>
+
 #include <atomic>
 #include <cmath>
 #include <cstddef>
-
-#include <gtest/gtest.h>
 
 #include "mrvs/control/controller.h"
 
@@ -60,9 +60,9 @@ TEST(ControllerStep, DoesNotAllocate) {
   EXPECT_GE(g_allocations.load(), 1);
   delete probe;
 
-  for (ControllerType type : {ControllerType::kSingleRate, ControllerType::kMultirate,
-                              ControllerType::kMultirateFeedbackRepetitive,
-                              ControllerType::kMultirateFeedforwardRepetitive}) {
+  for (ControllerType type :
+       {ControllerType::kSingleRate, ControllerType::kMultirate, ControllerType::kMultirateFeedbackRepetitive,
+        ControllerType::kMultirateFeedforwardRepetitive}) {
     for (double delay : {0.0, 0.015}) {
       SCOPED_TRACE(std::string(ControllerTypeName(type)) + " delay " + std::to_string(delay));
       TimingParams t;

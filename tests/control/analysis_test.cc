@@ -3,10 +3,10 @@
 // runs, and E_R(k) of eq (28) against an independent steady-state computation.
 #include "mrvs/control/analysis.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <complex>
-
-#include <gtest/gtest.h>
 
 #include <Eigen/QR>
 
@@ -51,9 +51,7 @@ TEST(AxisSimulation, IsExactBetweenInputChanges) {
   for (int k = 0; k < 20000; ++k) {
     const double t = k * h;
     const double u = sim.InputAt(t + 0.5 * h);
-    auto f = [&](const Eigen::Vector2d& v) {
-      return Eigen::Vector2d(v[1], kPlant.kp * (u - v[0]) - kPlant.kd * v[1]);
-    };
+    auto f = [&](const Eigen::Vector2d& v) { return Eigen::Vector2d(v[1], kPlant.kp * (u - v[0]) - kPlant.kd * v[1]); };
     const Eigen::Vector2d k1 = f(x), k2 = f(x + 0.5 * h * k1), k3 = f(x + 0.5 * h * k2), k4 = f(x + h * k3);
     x += h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4);
     if ((k + 1) % 37 == 0) max_diff = std::max(max_diff, (sim.PlantState((k + 1) * h) - x).norm());
@@ -105,10 +103,10 @@ TEST(PerfectRejection, SingleRateZeroesOnlyThePositionAtTheSamplingInstants) {
   AxisSimulation sim(kPlant, Harmonic135(), 0.25);
   sim.Run(ctrl.get(), 8.0);
   const Rejection at_samples = Measure(sim, {1.0}, 6.0, 8.0);
-  EXPECT_LT(at_samples.max_e_at_points, 1e-12);     // e(i Ty) = 0, round-off as above
-  EXPECT_GT(at_samples.max_v_at_points, 1e-3);      // but not the velocity
+  EXPECT_LT(at_samples.max_e_at_points, 1e-12);  // e(i Ty) = 0, round-off as above
+  EXPECT_GT(at_samples.max_v_at_points, 1e-3);   // but not the velocity
   const Rejection at_half = Measure(sim, {0.5}, 6.0, 8.0);
-  EXPECT_GT(at_half.max_e_at_points, 1e-5);         // nor the error at Ty / 2
+  EXPECT_GT(at_half.max_e_at_points, 1e-5);  // nor the error at Ty / 2
 }
 
 TEST(PerfectRejection, DelayKeepsTheSteadyState) {

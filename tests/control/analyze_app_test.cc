@@ -1,6 +1,9 @@
 // mrvs_analyze's control subcommands run for real on the paper scenarios: their files, the
 // exact columns, and numbers checked against the library (an independent path: the library is called
 // here directly, the app through its command line and files).
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -8,10 +11,6 @@
 #include <fstream>
 #include <sstream>
 #include <string>
-
-#include <sys/wait.h>
-
-#include <gtest/gtest.h>
 
 #include "mrvs/arm/kinematics.h"
 #include "mrvs/control/analysis.h"
@@ -146,8 +145,7 @@ TEST(AnalyzeApp, SimulateFig9) {
 
 TEST(AnalyzeApp, BadDesignIsOneLineAndExitCode2) {
   const Result r = RunApp(
-      "design --config config/paper_fig9_feedforward.yaml --set controller.switch_time_sec=0.2 --out " +
-      OutDir("bad"));
+      "design --config config/paper_fig9_feedforward.yaml --set controller.switch_time_sec=0.2 --out " + OutDir("bad"));
   EXPECT_EQ(r.rc, 2);
   EXPECT_EQ(r.output,
             "mrvs_analyze: error: config/paper_fig9_feedforward.yaml: controller.switch_time_sec = 0.2 is too early: "
@@ -156,7 +154,8 @@ TEST(AnalyzeApp, BadDesignIsOneLineAndExitCode2) {
   // A `multirate` scenario needs no harmonics, but Fig. 8's repetitive designs do.
   const Result m = RunApp(
       "frequency-response --config config/paper_fig8.yaml --set controller.type=multirate --set "
-      "controller.harmonics=[] --out " + OutDir("bad2"));
+      "controller.harmonics=[] --out " +
+      OutDir("bad2"));
   EXPECT_EQ(m.rc, 2);
   EXPECT_EQ(m.output,
             "mrvs_analyze: error: config/paper_fig8.yaml: controller.harmonics must list at least one order for a "

@@ -2,9 +2,9 @@
 // estimate, and the feedforward switch.
 #include "mrvs/control/controller.h"
 
-#include <cmath>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 #include "mrvs/control/analysis.h"
 #include "mrvs/control/visual_axis.h"

@@ -3,11 +3,11 @@
 // errors for designs that cannot be built.
 #include "mrvs/control/design.h"
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <complex>
 #include <filesystem>
-
-#include <gtest/gtest.h>
 
 #include <unsupported/Eigen/MatrixFunctions>
 
@@ -164,8 +164,7 @@ TEST(Design, SingleRateSolvesTheOutputRegulationEquations) {
   DesignOptions o = DistinctPoles();
   o.observer_poles_rad_per_sec = {-40.0};
   const ObserverFeedbackDesign e = DesignSingleRate(kPlant, Harmonics({3}), 0.04, o);
-  const std::vector<double> got =
-      SortedReal(e.lifted.A.topLeftCorner(2, 2) + e.lifted.B.topRows(2) * e.F_p);
+  const std::vector<double> got = SortedReal(e.lifted.A.topLeftCorner(2, 2) + e.lifted.B.topRows(2) * e.F_p);
   const std::vector<double> want = ExpSorted({-20.0, -26.0}, 0.04);
   for (size_t i = 0; i < want.size(); ++i) EXPECT_NEAR(got[i], want[i], 1e-10);
 }
@@ -242,9 +241,13 @@ TEST(Design, BadDesignsAreOneClearLine) {
             "(t0 = 0.5 s, frame 13): ||A^^k|| = 3.32 > 0.001 after k = 13 updates; use faster poles or a later "
             "controller.switch_time_sec");
   // The Kalman estimator has no poles to converge; it needs the full state observable before t0.
-  EXPECT_EQ(DesignError([&] { DesignFeedforward(kPlant, Harmonics({1, 3, 5}), kTiming, DesignOptions{}, {-30.0}, 0.5); }),
+  EXPECT_EQ(DesignError([&] {
+              DesignFeedforward(kPlant, Harmonics({1, 3, 5}), kTiming, DesignOptions{}, {-30.0}, 0.5);
+            }),
             "");
-  EXPECT_EQ(DesignError([&] { DesignFeedforward(kPlant, Harmonics({1, 3, 5}), kTiming, DesignOptions{}, {-80.0}, 0.2); }),
+  EXPECT_EQ(DesignError([&] {
+              DesignFeedforward(kPlant, Harmonics({1, 3, 5}), kTiming, DesignOptions{}, {-80.0}, 0.2);
+            }),
             "controller.switch_time_sec = 0.2 is too early: the disturbance estimate latched at frame 5 is not "
             "converged, the 9 states of the full model are not observable from the 6 frames before it (prior error "
             "left 1 > 0.001); use a later switch time");

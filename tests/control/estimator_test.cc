@@ -2,14 +2,14 @@
 // estimate against the Gopinath observer under image noise on the exact linear model, the noise-free
 // perfect rejection with the paper's early switch, missing frames before the switch, and the design's
 // observability check.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <cstdio>
 #include <random>
 #include <string>
 #include <vector>
-
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
 
 #include <Eigen/QR>
 
@@ -29,8 +29,7 @@ constexpr double kTy = 0.04;
 constexpr double kNoiseStdM = 15e-6;  // sub-pixel feature error of the real pipeline
 
 double Target(double t) {
-  return 0.3 + 0.05 * std::sin(kW0 * t + 0.3) + 0.02 * std::sin(3 * kW0 * t - 1.0) +
-         0.01 * std::sin(5 * kW0 * t + 2.0);
+  return 0.3 + 0.05 * std::sin(kW0 * t + 0.3) + 0.02 * std::sin(3 * kW0 * t - 1.0) + 0.01 * std::sin(5 * kW0 * t + 2.0);
 }
 double TargetVelocity(double t) {
   return 0.05 * kW0 * std::cos(kW0 * t + 0.3) + 0.06 * kW0 * std::cos(3 * kW0 * t - 1.0) +
@@ -119,8 +118,8 @@ TEST(FeedforwardEstimator, NoisyLatchIsNearTheNoiseFreeModel) {
   const double floor = NoisyRms(kal, kal.switch_frame + 1);
   const double noisy = NoisyRms(kal);
   const double noisy_gop = NoisyRms(gop);
-  std::printf("steady RMS error [um]: noise-free %.2f, noise floor %.2f, Kalman %.2f, Gopinath %.1f\n",
-              clean * 1e6, floor * 1e6, noisy * 1e6, noisy_gop * 1e6);
+  std::printf("steady RMS error [um]: noise-free %.2f, noise floor %.2f, Kalman %.2f, Gopinath %.1f\n", clean * 1e6,
+              floor * 1e6, noisy * 1e6, noisy_gop * 1e6);
   // Measured: noise-free 10.3 um, floor 12.3 um, Kalman 34.1 um, Gopinath (-80 rad/s) 3120 um.
   EXPECT_LT(noisy, 3.0 * clean + floor);
   // The latched u_ff per unit noise is 6.2 (Kalman) against 985 (Gopinath); the error ratio is lower

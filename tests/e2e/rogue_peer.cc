@@ -5,6 +5,8 @@
 // channels; and it answers each capture request of the run at once with unsound features (NaN centre,
 // another capture time), racing the real camera. Prints what it sent as JSON.
 //   usage: rogue_peer LCM_URL RUN_ID SECONDS MESSAGES_PER_SECOND
+#include <lcm/lcm.h>
+
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -17,8 +19,6 @@
 #include <string>
 #include <thread>
 #include <vector>
-
-#include <lcm/lcm.h>
 
 #include "mrvs/messaging/channels.h"
 #include "mrvs/messaging/messages.h"
@@ -124,8 +124,9 @@ int main(int argc, char** argv) {
         Raw(c, WithFirstStringLength(c == ch.control ? Encode(stop) : Encode(feature), 0), "string_length_0");
         break;
       case 4:
-        Raw(c, WithFirstStringLength(c == ch.control ? Encode(stop) : Encode(feature),
-                                     std::numeric_limits<int32_t>::min()),
+        Raw(c,
+            WithFirstStringLength(c == ch.control ? Encode(stop) : Encode(feature),
+                                  std::numeric_limits<int32_t>::min()),
             "string_length_int32_min");
         break;
       case 5: {  // well-formed, naming another run: a STOP, a capture request, a feature

@@ -39,10 +39,14 @@ class Bytes {
   int64_t Small() { return static_cast<int64_t>(U8() % 8) - 1; }  // -1 .. 6: near the frames in play
   double Double() {
     switch (U8() % 8) {
-      case 0: return std::nan("");
-      case 1: return HUGE_VAL;
-      case 2: return -1e308;
-      case 3: return 0.0;
+      case 0:
+        return std::nan("");
+      case 1:
+        return HUGE_VAL;
+      case 2:
+        return -1e308;
+      case 3:
+        return 0.0;
       default: {
         uint64_t v = static_cast<uint64_t>(I64());
         double d;
@@ -53,9 +57,12 @@ class Bytes {
   }
   std::string String(const std::string& run_id) {
     switch (U8() % 4) {
-      case 0: return run_id;
-      case 1: return "0ther";
-      case 2: return "";
+      case 0:
+        return run_id;
+      case 1:
+        return "0ther";
+      case 2:
+        return "";
       default: {
         std::string s;
         for (uint8_t n = U8() % 40; n > 0 && !empty(); --n) s.push_back(static_cast<char>(U8()));
@@ -119,8 +126,12 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   h.source.Expect(expected);
   for (int n = 0; n < 32 && !in.empty(); ++n) {
     const uint8_t which = in.U8() % 6;
-    const std::string channels[] = {h.ch.capture, h.ch.feature, h.ch.control, h.ch.arm_state,
-                                    messaging::kCameraCallChannel, messaging::kCameraOfferChannel};
+    const std::string channels[] = {h.ch.capture,
+                                    h.ch.feature,
+                                    h.ch.control,
+                                    h.ch.arm_state,
+                                    messaging::kCameraCallChannel,
+                                    messaging::kCameraOfferChannel};
     const std::string& channel = channels[which];
     if (in.U8() % 2 == 0) {
       const std::vector<uint8_t> raw = in.Take(in.U8());

@@ -2,6 +2,7 @@
 // Helpers for the io tests that need a real failure: a child process (to be killed, or to run with its
 // own mounts) and a small or read-only file system that root cannot write past either.
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <sched.h>
 #include <signal.h>
 #include <sys/mount.h>
@@ -19,8 +20,6 @@
 #include <sstream>
 #include <string>
 #include <utility>
-
-#include <gtest/gtest.h>
 
 #include "mrvs/common/error.h"
 #include "mrvs/test/test_util.h"

@@ -1,12 +1,12 @@
 #include "mrvs/io/json.h"
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
-
-#include <gtest/gtest.h>
 
 #include "io_test_util.h"
 #include "mrvs/common/error.h"
@@ -33,8 +33,8 @@ TEST(Json, DumpsAndParsesBack) {
   EXPECT_TRUE(k["none"].is_null());
   EXPECT_EQ(k["v"][2].AsNumber(), 1e-9);
   EXPECT_EQ(k["m"][1][0].AsNumber(), 3.0);
-  EXPECT_TRUE(std::isnan(k["nan"].AsNumber()));  // written as null
-  EXPECT_EQ(ParseJson(k.Dump(-1)).Dump(), text);   // one-line and pretty forms agree
+  EXPECT_TRUE(std::isnan(k["nan"].AsNumber()));   // written as null
+  EXPECT_EQ(ParseJson(k.Dump(-1)).Dump(), text);  // one-line and pretty forms agree
   EXPECT_EQ(Json::Numbers({1, 2}).Dump(), "[1, 2]");
 }
 

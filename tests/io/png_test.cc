@@ -1,13 +1,13 @@
 // io::WritePng, checked by an independent decoder (OpenCV's imgcodecs reads the files back).
 #include "mrvs/io/png.h"
 
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <filesystem>
 #include <string>
 
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 

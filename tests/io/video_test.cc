@@ -1,5 +1,6 @@
 #include "mrvs/io/video.h"
 
+#include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -13,14 +14,13 @@
 #include <sstream>
 #include <thread>
 
-#include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
 #include "io_test_util.h"
 #include "mrvs/common/error.h"
-#include "mrvs/common/process.h"
 #include "mrvs/common/format.h"
+#include "mrvs/common/process.h"
 
 namespace mrvs::io {
 namespace {
@@ -46,8 +46,9 @@ std::string WriteClip(const std::string& name, int frames) {
 // Frames that ffprobe decodes from the file (-1 when it cannot read it at all).
 int FfprobeFrames(const std::string& path) {
   std::string out;
-  const ChildProcess c = RunCaptured("ffprobe", {"/usr/bin/ffprobe", "-v", "quiet", "-count_frames", "-select_streams",
-                                                 "v:0", "-show_entries", "stream=nb_read_frames", "-of", "csv=p=0", path},
+  const ChildProcess c = RunCaptured("ffprobe",
+                                     {"/usr/bin/ffprobe", "-v", "quiet", "-count_frames", "-select_streams", "v:0",
+                                      "-show_entries", "stream=nb_read_frames", "-of", "csv=p=0", path},
                                      &out);
   return c.ok() && !out.empty() && out[0] >= '0' && out[0] <= '9' ? std::atoi(out.c_str()) : -1;
 }

@@ -59,8 +59,8 @@ TEST(Bus, UndecodableMessagesAreCountedPerChannelAndIgnored) {
   bus.Subscribe<lcmt_mrvs_feature>(kRun.feature, [&](const lcmt_mrvs_feature&) { ++good; });
   bus.Subscribe<lcmt_mrvs_run_control>(kRun.control, [&](const lcmt_mrvs_run_control&) { ++control; });
   const uint8_t junk[] = {1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12};
-  bus.PublishRaw(kRun.feature, junk, sizeof(junk));           // random bytes
-  bus.Publish(kRun.feature, lcmt_mrvs_arm_state{});           // wrong type (fingerprint differs)
+  bus.PublishRaw(kRun.feature, junk, sizeof(junk));  // random bytes
+  bus.Publish(kRun.feature, lcmt_mrvs_arm_state{});  // wrong type (fingerprint differs)
   lcmt_mrvs_feature f{};
   f.reason = "x";
   const std::vector<uint8_t> buf = Encode(f);
@@ -69,7 +69,7 @@ TEST(Bus, UndecodableMessagesAreCountedPerChannelAndIgnored) {
   lcmt_mrvs_run_control c{};
   const std::vector<uint8_t> cbuf = Encode(c);
   bus.PublishRaw(kRun.control, cbuf.data(), static_cast<int>(cbuf.size()));  // good
-  bus.PublishRaw(kRun.control, cbuf.data(), 30);                                 // 30 bytes of it
+  bus.PublishRaw(kRun.control, cbuf.data(), 30);                             // 30 bytes of it
   for (int i = 0; i < 6; ++i) EXPECT_TRUE(bus.HandleFor(100));
   EXPECT_EQ(good, 1);
   EXPECT_EQ(control, 1);
@@ -160,7 +160,7 @@ TEST(Bus, OtherRunsTrafficIsCountedAsForeignAndNeverDelivered) {
   const RunChannels other = ChannelsFor("zz9");
   bus.Publish(other.feature, lcmt_mrvs_feature{});
   bus.Publish(other.control, lcmt_mrvs_run_control{});
-  bus.Publish("MRVS_FEATURE", lcmt_mrvs_feature{});  // an older release's shared channel
+  bus.Publish("MRVS_FEATURE", lcmt_mrvs_feature{});          // an older release's shared channel
   bus.Publish(kCameraCallChannel, lcmt_mrvs_camera_call{});  // discovery: not foreign
   bus.Publish("OTHER_PROJECT", lcmt_mrvs_feature{});         // not this project's: not seen at all
   bus.Publish(kRun.feature, lcmt_mrvs_feature{});
@@ -204,8 +204,9 @@ TEST(Bus, CheckUrlAcceptsOnlyMulticastOrTheDefault) {
     CheckUrl("garbage://x");
     FAIL();
   } catch (const UserError& e) {
-    EXPECT_STREQ(e.what(), "--lcm-url garbage://x: unsupported; use udpm://GROUP:PORT?ttl=N (UDP multicast) or "
-                           "leave it out for LCM's default");
+    EXPECT_STREQ(e.what(),
+                 "--lcm-url garbage://x: unsupported; use udpm://GROUP:PORT?ttl=N (UDP multicast) or "
+                 "leave it out for LCM's default");
   }
 }
 

@@ -3,13 +3,14 @@
 // definitions, and determinism.
 #include "mrvs/render/scene_renderer.h"
 
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <random>
 
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
 #include "mrvs/common/error.h"
@@ -143,7 +144,7 @@ void CheckCoverage(int supersampling, double theta_rad, const Eigen::Vector2d& o
   // 8-bit rounding of P and I adds 1 / (P - D) < 0.01.
   EXPECT_LE(max_err, 0.5 / supersampling + 0.01);
   EXPECT_LE(std::sqrt(sq_err / edge_pixels), 0.25 / supersampling);  // errors spread over [-1/2s, 1/2s]
-  EXPECT_NEAR(sum_exact, kPi * r_px * r_px, 1e-3);  // the reference itself
+  EXPECT_NEAR(sum_exact, kPi * r_px * r_px, 1e-3);                   // the reference itself
   // The errors of the ~130 edge pixels average out. Spread uniformly over +-1/(2s) (stddev 0.29 / s), at
   // about r_px from the centre, they move the centroid by 0.29 / s * sqrt(130 r^2 / 2) / (pi r^2) = 0.046 / s
   // px (r = 16 px) and the area by 0.29 / s * sqrt(130) = 3.3 / s px^2: allow three times that. The centroid
@@ -151,9 +152,8 @@ void CheckCoverage(int supersampling, double theta_rad, const Eigen::Vector2d& o
   EXPECT_NEAR(sum_c, sum_exact, 3 * 3.3 / supersampling);
   EXPECT_NEAR(sum_cu / sum_c, c.x(), 3 * 0.046 / supersampling);
   EXPECT_NEAR(sum_cv / sum_c, c.y(), 3 * 0.046 / supersampling);
-  std::printf("supersampling %d: centroid error (%.4f, %.4f) px, area error %.3f px^2, edge rms %.4f\n",
-              supersampling, sum_cu / sum_c - c.x(), sum_cv / sum_c - c.y(), sum_c - sum_exact,
-              std::sqrt(sq_err / edge_pixels));
+  std::printf("supersampling %d: centroid error (%.4f, %.4f) px, area error %.3f px^2, edge rms %.4f\n", supersampling,
+              sum_cu / sum_c - c.x(), sum_cv / sum_c - c.y(), sum_c - sum_exact, std::sqrt(sq_err / edge_pixels));
 }
 
 TEST(SceneRenderer, DiscCoverageIsTheExactPixelOverlapUpToSupersampling) {
@@ -247,8 +247,8 @@ TEST(SceneRenderer, LightGainScalesTheScene) {
   // shades such a simple program in 8-bit fixed point, one more rounding: 1 grey level.
   EXPECT_LE(cv::norm(half, 0.5 * ref, cv::NORM_INF), 1.0);
   const Eigen::Vector2d c = dim.camera().Project(kCamera, 1.2, p_WO);
-  EXPECT_EQ(dim.Render(kCamera, 1.2, p_WO).at<uint8_t>(static_cast<int>(std::lround(c.y())),
-                                                       static_cast<int>(std::lround(c.x()))),
+  EXPECT_EQ(dim.Render(kCamera, 1.2, p_WO)
+                .at<uint8_t>(static_cast<int>(std::lround(c.y())), static_cast<int>(std::lround(c.x()))),
             kDiscLevel / 2);
 }
 

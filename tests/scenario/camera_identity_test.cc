@@ -26,13 +26,14 @@ TEST(CameraIdentity, ListsResolvedValuesSortedWithDefaultsAndHashesThem) {
   std::string text;
   for (const auto& k : id.keys) text += k + "\n";
   EXPECT_EQ(id.hash, HashText(text));  // the hash is of exactly these lines
-  EXPECT_EQ(Of({}).hash, id.hash);      // and the same scenario gives the same hash
+  EXPECT_EQ(Of({}).hash, id.hash);     // and the same scenario gives the same hash
 }
 
 TEST(CameraIdentity, ChangesWithWhatTheCameraDoesAndNothingElse) {
   const std::string base = Of({}).hash;
-  for (const char* camera_relevant : {"camera.focal_px=900", "camera.noise_stddev=2", "seed=7", "feature.backend=visp_dot2",
-                                      "target.radius_m=0.09", "faults.drop_every=5", "output.video=false"})
+  for (const char* camera_relevant :
+       {"camera.focal_px=900", "camera.noise_stddev=2", "seed=7", "feature.backend=visp_dot2", "target.radius_m=0.09",
+        "faults.drop_every=5", "output.video=false"})
     EXPECT_NE(Of({camera_relevant}).hash, base) << camera_relevant;
   // The controller, the plant, the run's length, the timeouts and the plots are the controller's business.
   for (const char* other : {"controller.type=multirate_feedback_repetitive", "plant.kp=800", "duration_sec=2.0",
@@ -47,7 +48,8 @@ TEST(CameraIdentity, NamesEachDifferingKey) {
   EXPECT_EQ(DescribeKeyDifferences(a.keys, b.keys),
             "camera.focal_px = 800 (camera) vs 900 (here), seed = 1 (camera) vs 7 (here)");
   EXPECT_EQ(DescribeKeyDifferences(a.keys, a.keys), "");
-  EXPECT_EQ(DescribeKeyDifferences({"a=1", "b=2"}, {"b=2", "c=3"}), "a = 1 (camera) vs - (here), c = - (camera) vs 3 (here)");
+  EXPECT_EQ(DescribeKeyDifferences({"a=1", "b=2"}, {"b=2", "c=3"}),
+            "a = 1 (camera) vs - (here), c = - (camera) vs 3 (here)");
 }
 
 }  // namespace

@@ -1,23 +1,20 @@
 #include "mrvs/scenario/loader.h"
 
-#include <chrono>
-#include <filesystem>
-#include <fstream>
-#include <sstream>
-
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <algorithm>
-
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 
 #include "mrvs/common/error.h"
 #include "mrvs/common/format.h"
 #include "mrvs/common/yaml_reader.h"
 #include "mrvs/test/scenario_util.h"
-
-#include <cmath>
 
 namespace mrvs::scenario {
 namespace {
@@ -66,8 +63,8 @@ TEST(Loader, DefaultScenarioValues) {
 }
 
 TEST(Loader, OverridesApplyAndAreValidatedLikeTheFile) {
-  const Scenario s = LoadScenario(kDefault, {"timing.measurement_delay_sec=0.01", "feature.backend=visp_dot2",
-                                             "controller.harmonics=[1, 2]"});
+  const Scenario s = LoadScenario(
+      kDefault, {"timing.measurement_delay_sec=0.01", "feature.backend=visp_dot2", "controller.harmonics=[1, 2]"});
   EXPECT_EQ(s.timing.measurement_delay_sec, 0.01);
   EXPECT_EQ(s.feature.backend, vision::FeatureBackend::kVispDot2);
   EXPECT_EQ(s.controller.harmonics, (std::vector<int>{1, 2}));
@@ -113,7 +110,8 @@ INSTANTIATE_TEST_SUITE_P(
         // Non-uniform timings.
         RuleCase{{"timing.mu=[0.25, 0.5]"},
                  "timing.mu = [0.25, 0.5] must list 3 fractions of the output period (or be empty for uniform)"},
-        RuleCase{{"timing.mu=[0.5, 0.25, 0.75]"}, "timing.mu = [0.5, 0.25, 0.75] must be strictly increasing inside (0, 1)"},
+        RuleCase{{"timing.mu=[0.5, 0.25, 0.75]"},
+                 "timing.mu = [0.5, 0.25, 0.75] must be strictly increasing inside (0, 1)"},
         RuleCase{{"timing.nu=[1.0]"}, "timing.nu = [1.0] must be strictly increasing inside (0, 1)"},
         // Harmonics: positive integers below the Nyquist order of Ty.
         RuleCase{{"controller.harmonics=[1, 0]"}, "controller.harmonics = [1, 0] must hold positive integers"},
@@ -175,7 +173,8 @@ std::string Sequence(int n, int first = 1) {
 // n harmonic terms of 1 mm each, as --set text.
 std::string Terms(int n) {
   std::string s = "[";
-  for (int i = 0; i < n; ++i) s += std::string(i ? ", " : "") + "{k: " + std::to_string(i + 1) + ", amplitude_m: [0.001, 0]}";
+  for (int i = 0; i < n; ++i)
+    s += std::string(i ? ", " : "") + "{k: " + std::to_string(i + 1) + ", amplitude_m: [0.001, 0]}";
   return s + "]";
 }
 
@@ -198,9 +197,10 @@ INSTANTIATE_TEST_SUITE_P(
                   "timing.arm_period_sec=1e-10", "controller.type=single_rate"},
                  "duration_sec = 1 gives duration_sec / timing.arm_period_sec = 10000000000 arm steps, more than the "
                  "limit of 10000000"},
-        RuleCase{{"timing.arm_period_sec=1e-9"},
-                 "timing.arm_period_sec = 1e-9 gives output_period_sec / arm_period_sec = 40000000 arm steps per frame, "
-                 "more than the limit of 10000000"},
+        RuleCase{
+            {"timing.arm_period_sec=1e-9"},
+            "timing.arm_period_sec = 1e-9 gives output_period_sec / arm_period_sec = 40000000 arm steps per frame, "
+            "more than the limit of 10000000"},
         RuleCase{{"timing.input_period_sec=0.0004", "timing.arm_period_sec=0.0004"},
                  "timing.input_period_sec = 0.0004 gives N = output_period_sec / input_period_sec = 100, more than the "
                  "limit of 50"},
@@ -227,8 +227,9 @@ INSTANTIATE_TEST_SUITE_P(
                      " must list at most 1000 entries (it lists 1001)"},
         RuleCase{{"target.type=harmonics", "target.radius_m=~", "target.terms=" + Terms(101)},
                  "target.terms = " + Shown(Terms(101)) + " must list at most 100 entries (it lists 101)"},
-        RuleCase{{"faults.drop_frames=" + Sequence(10001, 0)},
-                 "faults.drop_frames = " + Shown(Sequence(10001, 0)) + " must list at most 10000 entries (it lists 10001)"},
+        RuleCase{
+            {"faults.drop_frames=" + Sequence(10001, 0)},
+            "faults.drop_frames = " + Shown(Sequence(10001, 0)) + " must list at most 10000 entries (it lists 10001)"},
         RuleCase{{"faults.drop_frames=[3, 250]"},
                  "faults.drop_frames = [3, 250] must hold frame indices below the number of frames duration_sec / "
                  "timing.output_period_sec = 250"},
@@ -237,10 +238,11 @@ INSTANTIATE_TEST_SUITE_P(
                      " must list at most 1000 entries (it lists 1001)"},
         // The length of one error-ratio run, and t_s.
         RuleCase{{"analysis.settle_time_sec=1e9"}, "analysis.settle_time_sec = 1e9 must be at most 3600"},
-        RuleCase{{"controller.base_period_sec=60", "timing.input_period_sec=0.002", "analysis.error_ratio_orders=[1, 700]"},
-                 "analysis.error_ratio_orders = [1, 700] needs (analysis.settle_time_sec + k "
-                 "controller.base_period_sec) / timing.input_period_sec = 21001000 input periods of simulation for k "
-                 "= 700, more than the limit of 10000000"},
+        RuleCase{
+            {"controller.base_period_sec=60", "timing.input_period_sec=0.002", "analysis.error_ratio_orders=[1, 700]"},
+            "analysis.error_ratio_orders = [1, 700] needs (analysis.settle_time_sec + k "
+            "controller.base_period_sec) / timing.input_period_sec = 21001000 input periods of simulation for k "
+            "= 700, more than the limit of 10000000"},
         RuleCase{{"controller.base_period_sec=60", "timing.input_period_sec=0.002"},
                  "analysis.error_ratio_orders = " + Shown(Sequence(749)) +
                      " needs (analysis.settle_time_sec + k controller.base_period_sec) / timing.input_period_sec = "
@@ -269,7 +271,7 @@ INSTANTIATE_TEST_SUITE_P(
 TEST(Loader, LimitsLeaveRoomAboveTheShippedScenarios) {
   // Each value at its limit loads.
   EXPECT_EQ(ErrorWith({"duration_sec=3600"}), "");
-  EXPECT_EQ(ErrorWith({"duration_sec=1000", "timing.arm_period_sec=0.0001"}), "");  // 10^7 arm steps
+  EXPECT_EQ(ErrorWith({"duration_sec=1000", "timing.arm_period_sec=0.0001"}), "");               // 10^7 arm steps
   EXPECT_EQ(ErrorWith({"timing.input_period_sec=0.0008", "timing.arm_period_sec=0.0008"}), "");  // N = 50
   EXPECT_EQ(ErrorWith({"controller.base_period_sec=60"}), "");  // Nyquist order 750, default orders up to 749
   EXPECT_EQ(ErrorWith({"controller.base_period_sec=40", "timing.output_period_sec=0.02"}), "");  // Nyquist order 1000
@@ -301,8 +303,8 @@ TEST_F(ScenarioFile, DuplicateKeysAreRefusedWithBothLines) {
   std::string text = Default() + "plant:\n  kp: 1\n";
   const int lines = static_cast<int>(std::count(text.begin(), text.end(), '\n'));
   const std::string twice = Write("twice.yaml", text);
-  EXPECT_EQ(ErrorWith({}, twice), twice + ":" + std::to_string(lines - 1) +
-                                      ":1: duplicate key plant (first given at line 8, column 1)");
+  EXPECT_EQ(ErrorWith({}, twice),
+            twice + ":" + std::to_string(lines - 1) + ":1: duplicate key plant (first given at line 8, column 1)");
   const std::string kp = Write("kp.yaml", "name: x\nplant:\n  kp: 900\n  kp: -5\n");
   EXPECT_EQ(ErrorWith({}, kp), kp + ":4:3: duplicate key plant.kp (first given at line 3, column 3)");
   // An override cannot hide the repeat: it changes the first entry, the file keeps both.
@@ -346,7 +348,6 @@ TEST_F(ScenarioFile, BigInputsAreRefusedQuickly) {
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 30.0);
 }
 
-
 TEST(Loader, TargetPathMustStayInReach) {
   // Reach with |sin q2| >= 0.05: |p| = sqrt(l1^2 + l2^2 +- 2 l1 l2 cos q2), cos q2 = sqrt(1 - 0.05^2).
   const double c = std::sqrt(1 - 0.05 * 0.05), l1 = 0.4, l2 = 0.3;
@@ -371,7 +372,8 @@ TEST(Loader, SyntaxErrorReportsFileLineColumn) {
   std::ofstream(path) << "name: x\nplant:\n  kp: [1, 2\n";
   const std::string e = ErrorWith({}, path.string());
   EXPECT_EQ(e.rfind(path.string() + ":4:1: YAML syntax error: ", 0), 0u) << e;
-  EXPECT_EQ(ErrorWith({}, "config/none.yaml"), "config/none.yaml: cannot open the scenario file: No such file or directory");
+  EXPECT_EQ(ErrorWith({}, "config/none.yaml"),
+            "config/none.yaml: cannot open the scenario file: No such file or directory");
 }
 
 TEST(Loader, HashIsFnv1a) {

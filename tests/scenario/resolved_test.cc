@@ -1,14 +1,13 @@
 // The resolved scenario (scenario.yaml in a run folder): every key with the value the run used, and
 // `--config` on it loads the same values.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
 #include <string>
 #include <vector>
-
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
 
 #include "mrvs/common/format.h"
 #include "mrvs/common/yaml_reader.h"
@@ -136,7 +135,8 @@ TEST_F(Resolved, HoldsEveryKeyWithItsDefault) {
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   ASSERT_THAT(text, Not(HasSubstr("blur_sigma_px")));
   ASSERT_THAT(text, Not(HasSubstr("arm_state_period_sec")));
-  EXPECT_THAT(s.resolved_yaml, HasSubstr("\n  blur_sigma_px: " + FormatDouble(vision::CameraParams{}.blur_sigma_px) + "\n"));
+  EXPECT_THAT(s.resolved_yaml,
+              HasSubstr("\n  blur_sigma_px: " + FormatDouble(vision::CameraParams{}.blur_sigma_px) + "\n"));
   // Derived defaults: arm states every Tu, the Fig. 10 orders below the Nyquist order, out/<name>.
   EXPECT_THAT(s.resolved_yaml, HasSubstr("\n  arm_state_period_sec: 0.01\n"));
   EXPECT_THAT(s.resolved_yaml, HasSubstr("\n  error_ratio_orders: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12]\n"));
@@ -157,8 +157,7 @@ TEST_F(Resolved, TheHashCoversWhatTheRunComputesNotWhereItGoes) {
   const Scenario s = LoadScenario("config/default.yaml");
   // A default written out is the same scenario; another folder is the same scenario.
   EXPECT_EQ(LoadScenario("config/default.yaml", {"camera.blur_sigma_px=0"}).resolved_hash, s.resolved_hash);
-  EXPECT_EQ(LoadScenario("config/default.yaml", {"pipeline.arm_state_period_sec=0.01"}).resolved_hash,
-            s.resolved_hash);
+  EXPECT_EQ(LoadScenario("config/default.yaml", {"pipeline.arm_state_period_sec=0.01"}).resolved_hash, s.resolved_hash);
   EXPECT_EQ(LoadScenario("config/default.yaml", {"output.dir=/tmp/elsewhere"}).resolved_hash, s.resolved_hash);
   // Any value that changes the run changes it.
   for (const std::string set : {"seed=2", "camera.blur_sigma_px=0.5", "output.video=false", "duration_sec=5"})

@@ -1,8 +1,8 @@
 #include "mrvs/scenario/target.h"
 
-#include <cmath>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 namespace mrvs::scenario {
 namespace {

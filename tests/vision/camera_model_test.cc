@@ -1,10 +1,10 @@
 // eq (27) and its inverse iota^-1(theta), against hand-computed values and each other.
 #include "mrvs/vision/camera_model.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <random>
-
-#include <gtest/gtest.h>
 
 namespace mrvs::vision {
 namespace {

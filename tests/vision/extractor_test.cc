@@ -1,13 +1,14 @@
 // Both feature backends on rendered images: the extracted centre against the camera model's projection
 // (eq 27), the invalid cases (absent, cut by the border, two blobs), vpDot2's re-initialisation, and the
 // workspace error recovered through iota^-1(theta).
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <cstdio>
 #include <memory>
 #include <string>
 #include <vector>
 
-#include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
 #include "mrvs/common/error.h"
@@ -68,8 +69,8 @@ TEST_P(Extractors, CentreMatchesTheProjectionAcrossTheImage) {
       }
     }
   }
-  std::printf("%s: %d poses, max |error| %.4f px, rms %.4f px, max area error %.2f %%\n", Name(GetParam()).c_str(),
-              n, max_err, std::sqrt(sq / (2 * n)), 100 * area_err);
+  std::printf("%s: %d poses, max |error| %.4f px, rms %.4f px, max area error %.2f %%\n", Name(GetParam()).c_str(), n,
+              max_err, std::sqrt(sq / (2 * n)), 100 * area_err);
   // The area is the disc's, pi r^2 in square pixels: to 1 % (the edge's sub-pixel quantisation).
   EXPECT_LE(area_err, 0.01);
 }
@@ -181,17 +182,22 @@ TEST_P(Extractors, TargetLeavingTheImageIsNeverAWrongCentre) {
   // is invalid ("target touches the image border") from before the disc reaches the edge.
   auto extractor = MakeFeatureExtractor(Backend(GetParam()), camera_);
   const double r_px = kDiscRadiusM / model_.metres_per_px();
-  struct Edge { Eigen::Vector2d start, step; };
-  const Edge edges[] = {{{60.3, 200.7}, {-0.25, 0.0}}, {{580.6, 300.2}, {0.25, 0.0}},
-                        {{250.4, 60.9}, {0.0, -0.25}}, {{400.1, 420.5}, {0.0, 0.25}}};
+  struct Edge {
+    Eigen::Vector2d start, step;
+  };
+  const Edge edges[] = {{{60.3, 200.7}, {-0.25, 0.0}},
+                        {{580.6, 300.2}, {0.25, 0.0}},
+                        {{250.4, 60.9}, {0.0, -0.25}},
+                        {{400.1, 420.5}, {0.0, 0.25}}};
   for (const Edge& edge : edges) {
     int valid = 0, invalid = 0;
     for (int i = 0; i < 400; ++i) {
       const Eigen::Vector2d uv = edge.start + i * edge.step;
       const Feature f = extractor->Extract(renderer_.Render(kCamera, 0.0, TargetAt(uv, 0.0)));
       // Distance from the disc's edge to the image's outer boundary (pixel edges at -0.5 and W - 0.5).
-      const double clear = std::min({uv.x() + 0.5, camera_.width_px - 0.5 - uv.x(), uv.y() + 0.5,
-                                     camera_.height_px - 0.5 - uv.y()}) - r_px;
+      const double clear =
+          std::min({uv.x() + 0.5, camera_.width_px - 0.5 - uv.x(), uv.y() + 0.5, camera_.height_px - 0.5 - uv.y()}) -
+          r_px;
       if (f.valid) {
         ++valid;
         EXPECT_NEAR(f.u_px, uv.x(), kCentreTolPx) << "clearance " << clear;

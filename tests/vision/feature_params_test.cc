@@ -1,9 +1,9 @@
 // The scenario keys of the feature section this module added, and the census's Otsu threshold.
+#include <gtest/gtest.h>
+
 #include <array>
 #include <string>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "mrvs/common/error.h"
 #include "mrvs/scenario/loader.h"

@@ -8,12 +8,13 @@
 //    moves by (1/A) oint rho^2 cos(phi) drho dphi, a linear function of the pixel noises whose variance is
 //    sum_p coef_p^2 sigma^2; plus the region's quantisation on the x4 grid, h^3 / (12 pi r) per axis, h = 1/4.
 // Rounding to 8 bits adds 1/12 to the noise variance.
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <cstdio>
 #include <map>
 #include <vector>
 
-#include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
 #include "mrvs/render/scene_renderer.h"
@@ -152,7 +153,7 @@ TEST_P(NoiseSpread, MatchesThePredictionOfTheNoiseLevel) {
       const double a = (i + 0.5) * dphi, ca = std::cos(a), sa = std::sin(a);
       auto along = [&](double rho) { return Bilinear(clean, c.x() + rho * ca, c.y() + rho * sa) - level; };
       double lo = r_px - 3.0, hi = r_px + 3.0;  // dark inside, light outside
-      for (int it = 0; it < 50; ++it) {  // bisection for the level crossing
+      for (int it = 0; it < 50; ++it) {         // bisection for the level crossing
         const double mid = 0.5 * (lo + hi);
         if (along(mid) < 0.0) {
           lo = mid;
@@ -177,8 +178,8 @@ TEST_P(NoiseSpread, MatchesThePredictionOfTheNoiseLevel) {
   }
   const double pred_u = std::sqrt(var_u), pred_v = std::sqrt(var_v);
   std::printf("%s, noise %.0f: std (%.4f, %.4f) px, predicted (%.4f, %.4f) px, mean error (%.4f, %.4f) px\n",
-              GetParam() == FeatureBackend::kOpenCv ? "opencv" : "visp_dot2", kNoise, s.std_u, s.std_v, pred_u,
-              pred_v, s.mean_u, s.mean_v);
+              GetParam() == FeatureBackend::kOpenCv ? "opencv" : "visp_dot2", kNoise, s.std_u, s.std_v, pred_u, pred_v,
+              s.mean_u, s.mean_v);
   // A sample stddev of 300 frames is known to 1 / sqrt(2 * 300) = 4 %; the model neglects the frame-to-frame
   // change of the levels and of the window: 20 %.
   EXPECT_NEAR(s.std_u / pred_u, 1.0, 0.2);

@@ -1,6 +1,7 @@
 // mrvs_camera snapshot, run for real: the printed JSON against the camera model and the extractor's budget,
 // the PNG against a renderer built here from the same scenario (same bytes across processes), and the
 // exact text of its usage errors.
+#include <gtest/gtest.h>
 #include <sys/wait.h>
 
 #include <cmath>
@@ -10,7 +11,6 @@
 #include <sstream>
 #include <string>
 
-#include <gtest/gtest.h>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
@@ -43,8 +43,8 @@ AppRun Snapshot(const std::string& args) {
   // ctest runs the tests of this file in parallel processes: each keeps its own capture files.
   const std::string test = testing::UnitTest::GetInstance()->current_test_info()->name();
   const auto out = kTmp / (test + ".out.txt"), err = kTmp / (test + ".err.txt");
-  const std::string cmd = kApp + " snapshot --config config/default.yaml " + args + " >" + out.string() + " 2>" +
-                          err.string();
+  const std::string cmd =
+      kApp + " snapshot --config config/default.yaml " + args + " >" + out.string() + " 2>" + err.string();
   const int status = std::system(cmd.c_str());
   AppRun r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -57,7 +57,7 @@ TEST(Snapshot, PrintsTheFeatureAndWritesTheFrame) {
   for (const std::string backend : {"opencv", "visp_dot2"}) {
     const std::string png = (kTmp / ("frame_" + backend + ".png")).string();
     const AppRun r = Snapshot("--set feature.backend=" + backend +
-                           " --p_WC 0.2854,0.4022 --theta 0.3 --p_WO 0.3012,0.3871 --out " + png);
+                              " --p_WC 0.2854,0.4022 --theta 0.3 --p_WO 0.3012,0.3871 --out " + png);
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const io::Json j = io::ParseJson(r.out);
     const scenario::Scenario s = scenario::LoadScenario("config/default.yaml", {"feature.backend=" + backend});
@@ -111,7 +111,8 @@ TEST(Snapshot, UsageErrorsAreOneLineAndExitCode2) {
   EXPECT_EQ(r.err, "mrvs_camera: error: snapshot needs --out FILE.png (the rendered frame)\n");
   r = Snapshot("--p_WC 0.3,0.4 --p_WO 0.3,0.4 --out /proc/no/such/dir/x.png");
   EXPECT_EQ(r.exit_code, 1);
-  EXPECT_EQ(r.err.rfind("mrvs_camera: error: cannot create /proc/no/such/dir/x.png: No such file or directory", 0), 0u) << r.err;
+  EXPECT_EQ(r.err.rfind("mrvs_camera: error: cannot create /proc/no/such/dir/x.png: No such file or directory", 0), 0u)
+      << r.err;
 }
 
 }  // namespace

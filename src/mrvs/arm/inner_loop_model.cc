@@ -78,21 +78,23 @@ InnerLoopModel LinearizedInnerLoop(const ArmParams& p, double h) {
   m.A.block(4, 2, 2, 2).setIdentity();  // qd_prev+ = qd
   m.A.block(6, 0, 2, 10) = T_z;         // tau_prev+ = tau
   m.B.block(6, 0, 2, 2) = T_r;
-  m.A.block(8, 0, 2, 10) = T_hat;       // tau_hat_prev+ = tau_hat
+  m.A.block(8, 0, 2, 10) = T_hat;  // tau_hat_prev+ = tau_hat
   m.C.block(0, 0, 2, 2) = J0;
   return m;
 }
 
 std::complex<double> FrequencyResponse(const AxisModel& m, double freq_hz) {
   const std::complex<double> z = std::polar(1.0, 2.0 * M_PI * freq_hz * m.period_sec);
-  const Eigen::MatrixXcd zi_a = z * Eigen::MatrixXcd::Identity(m.A.rows(), m.A.cols()) - m.A.cast<std::complex<double>>();
+  const Eigen::MatrixXcd zi_a =
+      z * Eigen::MatrixXcd::Identity(m.A.rows(), m.A.cols()) - m.A.cast<std::complex<double>>();
   const Eigen::VectorXcd x = zi_a.partialPivLu().solve(m.b.cast<std::complex<double>>());
   return (m.c.cast<std::complex<double>>() * x)(0);
 }
 
 Eigen::Matrix2cd FrequencyResponse(const InnerLoopModel& m, double freq_hz) {
   const std::complex<double> z = std::polar(1.0, 2.0 * M_PI * freq_hz * m.period_sec);
-  const Eigen::MatrixXcd zi_a = z * Eigen::MatrixXcd::Identity(m.A.rows(), m.A.cols()) - m.A.cast<std::complex<double>>();
+  const Eigen::MatrixXcd zi_a =
+      z * Eigen::MatrixXcd::Identity(m.A.rows(), m.A.cols()) - m.A.cast<std::complex<double>>();
   const Eigen::MatrixXcd x = zi_a.partialPivLu().solve(m.B.cast<std::complex<double>>());
   return m.C.cast<std::complex<double>>() * x;
 }

@@ -28,9 +28,9 @@ namespace mrvs::arm {
 /// One workspace axis (0: X, 1: Y) of the nominal loop, discrete-time at period_sec.
 struct AxisModel {
   double period_sec = 0.0;
-  Eigen::MatrixXd A;      // 2 x 2
-  Eigen::VectorXd b;      // 2
-  Eigen::RowVectorXd c;   // 1 x 2
+  Eigen::MatrixXd A;     // 2 x 2
+  Eigen::VectorXd b;     // 2
+  Eigen::RowVectorXd c;  // 1 x 2
 };
 
 /// The model above, with Kp = workspace_kp[axis], Kd = workspace_kd[axis], h = arm_period_sec.

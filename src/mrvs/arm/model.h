@@ -48,9 +48,7 @@ class ArmModel {
   /// q'' = M^-1 (tau - c - f), by the closed-form 2x2 inverse (det M >= a3 (a1 - a3) - a2^2 > 0).
   Eigen::Vector2d Acceleration(double q2_rad, const Eigen::Vector2d& qd, const Eigen::Vector2d& tau) const;
   /// T = 1/2 q'^T M(q) q' [J].
-  double KineticEnergy(double q2_rad, const Eigen::Vector2d& qd) const {
-    return 0.5 * qd.dot(MassMatrix(q2_rad) * qd);
-  }
+  double KineticEnergy(double q2_rad, const Eigen::Vector2d& qd) const { return 0.5 * qd.dot(MassMatrix(q2_rad) * qd); }
   /// Generalised momentum of the cyclic joint 1, p1 = M11 q1' + M12 q2' [N m s] (conserved when tau = 0).
   double BaseMomentum(double q2_rad, const Eigen::Vector2d& qd) const {
     const Eigen::Matrix2d m = MassMatrix(q2_rad);

@@ -10,10 +10,10 @@ namespace mrvs::arm {
 struct ArmParams {
   std::array<double, 2> link_lengths_m = {0.4, 0.3};
   std::array<double, 2> masses_kg = {5.0, 3.0};
-  std::array<double, 2> com_m = {0.2, 0.15};                // centre of mass along each link from its joint
-  std::array<double, 2> inertias_kgm2 = {0.0667, 0.0225};   // link inertia about its centre of mass
-  std::array<double, 2> rotor_inertias_kgm2 = {0.05, 0.02}; // direct-drive motor rotors
-  double payload_kg = 0.0;                                  // point mass at the end effector (the camera)
+  std::array<double, 2> com_m = {0.2, 0.15};                 // centre of mass along each link from its joint
+  std::array<double, 2> inertias_kgm2 = {0.0667, 0.0225};    // link inertia about its centre of mass
+  std::array<double, 2> rotor_inertias_kgm2 = {0.05, 0.02};  // direct-drive motor rotors
+  double payload_kg = 0.0;                                   // point mass at the end effector (the camera)
   std::array<double, 2> viscous_friction_nms = {0.0, 0.0};
   std::array<double, 2> coulomb_friction_nm = {0.0, 0.0};
   /// Coulomb friction is F tanh(qd / this): a smooth sign, so the fixed-step integrator stays accurate.
@@ -25,8 +25,8 @@ struct ArmParams {
   double nominal_inertia_scale = 1.0;
   bool dob_enabled = true;
   double dob_cutoff_rad_per_sec = 300.0;
-  std::array<double, 2> workspace_kp = {900.0, 900.0};     // Kp of Fig. 6 [1/s^2]
-  std::array<double, 2> workspace_kd = {60.0, 60.0};       // Kd of Fig. 6 [1/s]
+  std::array<double, 2> workspace_kp = {900.0, 900.0};  // Kp of Fig. 6 [1/s^2]
+  std::array<double, 2> workspace_kd = {60.0, 60.0};    // Kd of Fig. 6 [1/s]
   std::array<double, 2> torque_limit_nm = {100.0, 50.0};
   /// Smallest |det J| / (l1 l2) allowed at the initial pose and during the run.
   double min_manipulability = 0.05;

@@ -28,8 +28,8 @@ struct ResponseOptions {
 struct MeasuredResponse {
   double freq_hz = 0.0;
   int axis = 0;
-  std::complex<double> direct;   // p_WC[axis] / x_ref[axis]
-  std::complex<double> cross;    // p_WC[other axis] / x_ref[axis] (coupling left over)
+  std::complex<double> direct;  // p_WC[axis] / x_ref[axis]
+  std::complex<double> cross;   // p_WC[other axis] / x_ref[axis] (coupling left over)
   int64_t steps = 0, saturated_steps = 0, near_singular_steps = 0;
 };
 

@@ -66,16 +66,21 @@ void CheckArmDesign(const ArmParams& p, double h) {
   // take practically forever.
   const double needed = NeededSubsteps(p, h);
   if (!(needed <= kMaxIntegratorSubsteps))
-    throw UserError("arm.coulomb_friction_nm / arm.coulomb_smoothing_rad_per_sec make the friction so stiff that the "
-                    "arm needs " + FormatDouble(needed) + " integrator substeps per period, more than the limit of " +
-                    std::to_string(kMaxIntegratorSubsteps) + " (raise arm.coulomb_smoothing_rad_per_sec)");
+    throw UserError(
+        "arm.coulomb_friction_nm / arm.coulomb_smoothing_rad_per_sec make the friction so stiff that the "
+        "arm needs " +
+        FormatDouble(needed) + " integrator substeps per period, more than the limit of " +
+        std::to_string(kMaxIntegratorSubsteps) + " (raise arm.coulomb_smoothing_rad_per_sec)");
   const InnerLoopModel lin = LinearizedInnerLoop(p, h);
   const double radius = lin.A.eigenvalues().cwiseAbs().maxCoeff();
   if (!(radius < 1.0))
-    throw UserError("the arm's digital loop is unstable at arm.initial_joint_rad: the spectral radius of its "
-                    "linearisation is " + FormatDouble(radius) +
-                    " >= 1 (arm.workspace_kp, arm.workspace_kd, arm.dob_cutoff_rad_per_sec, "
-                    "arm.nominal_inertia_scale, arm.payload_kg, timing.arm_period_sec = " + FormatDouble(h) + ")");
+    throw UserError(
+        "the arm's digital loop is unstable at arm.initial_joint_rad: the spectral radius of its "
+        "linearisation is " +
+        FormatDouble(radius) +
+        " >= 1 (arm.workspace_kp, arm.workspace_kd, arm.dob_cutoff_rad_per_sec, "
+        "arm.nominal_inertia_scale, arm.payload_kg, timing.arm_period_sec = " +
+        FormatDouble(h) + ")");
 }
 
 ArmSimulator::ArmSimulator(const ArmParams& p, double arm_period_sec)
@@ -128,8 +133,8 @@ void ArmSimulator::Step(const Eigen::Vector2d& x_ref) {
   if (clamped) {
     // Radially onto the annulus; a command at the base itself goes out along the current direction.
     const double rx = x.norm();
-    const Eigen::Vector2d dir = r > 0.0 ? Eigen::Vector2d(x_ref / r)
-                                        : (rx > 0.0 ? Eigen::Vector2d(x / rx) : Eigen::Vector2d(1.0, 0.0));
+    const Eigen::Vector2d dir =
+        r > 0.0 ? Eigen::Vector2d(x_ref / r) : (rx > 0.0 ? Eigen::Vector2d(x / rx) : Eigen::Vector2d(1.0, 0.0));
     x_cmd = dir * std::clamp(r, r_min_m_, r_max_m_);
   }
   const Eigen::Vector2d xd = J * qd;

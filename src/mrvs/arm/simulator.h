@@ -45,10 +45,10 @@ struct ArmState {
   Eigen::Vector2d tau_dist_hat_nm = Eigen::Vector2d::Zero();  // DOB estimate used in the last period
   Eigen::Vector2d p_WC_m = Eigen::Vector2d::Zero();
   Eigen::Vector2d v_WC_m_per_sec = Eigen::Vector2d::Zero();
-  double theta_rad = 0.0;          // q1 + q2 (eq 27)
-  bool torque_saturated = false;   // the last step's torque hit a limit
-  bool near_singular = false;      // the last step ran with |sin q2| < min_manipulability
-  bool command_clamped = false;    // the last step's command lay outside the well-conditioned reach
+  double theta_rad = 0.0;         // q1 + q2 (eq 27)
+  bool torque_saturated = false;  // the last step's torque hit a limit
+  bool near_singular = false;     // the last step ran with |sin q2| < min_manipulability
+  bool command_clamped = false;   // the last step's command lay outside the well-conditioned reach
 };
 
 /// Checks that a parameter set gives a sound 1 ms loop: the linearised digital loop (inner_loop_model.h)

@@ -23,18 +23,18 @@ struct AppSpec {
   std::string summary;                   // one line
   std::vector<std::string> subcommands;  // empty: no subcommand; otherwise one is required (but for --check)
   std::map<std::string, std::string> subcommand_help;
-  std::vector<FlagSpec> flags;           // app-specific flags
+  std::vector<FlagSpec> flags;  // app-specific flags
   bool config_required = true;
 };
 
 struct Args {
   std::string subcommand;
-  std::string config;                     // --config
-  std::optional<std::string> out;         // --out
-  std::vector<std::string> sets;          // --set, in order
-  bool check = false;                     // --check
-  bool print_scenario = false;            // --print-scenario
-  std::vector<std::string> argv;          // the whole command line, argv[0] first
+  std::string config;                         // --config
+  std::optional<std::string> out;             // --out
+  std::vector<std::string> sets;              // --set, in order
+  bool check = false;                         // --check
+  bool print_scenario = false;                // --print-scenario
+  std::vector<std::string> argv;              // the whole command line, argv[0] first
   std::map<std::string, std::string> values;  // app-specific flags with a value
   std::map<std::string, bool> switches;       // app-specific switches given
 

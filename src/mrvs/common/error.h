@@ -26,7 +26,7 @@ class RunError : public std::runtime_error {
 }  // namespace mrvs
 
 /// Always-on invariant check: prints the condition and message, then aborts.
-#define MRVS_CHECK(cond, message)                                   \
-  do {                                                              \
+#define MRVS_CHECK(cond, message)                                           \
+  do {                                                                      \
     if (!(cond)) ::mrvs::CheckFailed(#cond, __FILE__, __LINE__, (message)); \
   } while (0)

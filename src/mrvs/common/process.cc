@@ -45,16 +45,26 @@ void WriteAll(int fd, const char* data, size_t n) {
 
 std::string SignalName(int sig) {
   switch (sig) {
-    case SIGKILL: return "SIGKILL";
-    case SIGTERM: return "SIGTERM";
-    case SIGINT: return "SIGINT";
-    case SIGSEGV: return "SIGSEGV";
-    case SIGABRT: return "SIGABRT";
-    case SIGBUS: return "SIGBUS";
-    case SIGFPE: return "SIGFPE";
-    case SIGPIPE: return "SIGPIPE";
-    case SIGHUP: return "SIGHUP";
-    default: return "signal " + std::to_string(sig);
+    case SIGKILL:
+      return "SIGKILL";
+    case SIGTERM:
+      return "SIGTERM";
+    case SIGINT:
+      return "SIGINT";
+    case SIGSEGV:
+      return "SIGSEGV";
+    case SIGABRT:
+      return "SIGABRT";
+    case SIGBUS:
+      return "SIGBUS";
+    case SIGFPE:
+      return "SIGFPE";
+    case SIGPIPE:
+      return "SIGPIPE";
+    case SIGHUP:
+      return "SIGHUP";
+    default:
+      return "signal " + std::to_string(sig);
   }
 }
 
@@ -177,8 +187,10 @@ bool Supervisor::Reap(ChildProcess& c, bool block) {
               1e-6 * static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
   c.max_rss_kb = ru.ru_maxrss;
   c.end_order = ++ended_;
-  if (WIFSIGNALED(st)) c.signal = WTERMSIG(st);
-  else c.exit_code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  if (WIFSIGNALED(st))
+    c.signal = WTERMSIG(st);
+  else
+    c.exit_code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
   return true;
 }
 
@@ -199,7 +211,8 @@ void Supervisor::WaitAll(const std::vector<ChildProcess*>& children, double grac
     Pump(20);
     bool all = true;
     for (ChildProcess* c : children) {
-      if (!Reap(*c, false)) all = false;
+      if (!Reap(*c, false))
+        all = false;
       else if (!c->ok() && !failed) {
         failed = true;
         failed_at = Clock::now();

@@ -15,8 +15,8 @@ struct ChildProcess {
   std::string name;
   pid_t pid = -1;
   bool done = false;
-  int exit_code = -1;  // when it exited
-  int signal = 0;      // when a signal ended it
+  int exit_code = -1;     // when it exited
+  int signal = 0;         // when a signal ended it
   std::string last_line;  // its last non-empty line on stderr, without the "name: error: " prefix
   int end_order = 0;      // 1 for the first child of its Supervisor to end, 2 for the next, ...
   // Its resources when it ended (wait4): user + system CPU seconds of it and the descendants it waited
@@ -50,8 +50,8 @@ class Supervisor {
                       const std::string& stdout_path = "", bool forward_stderr = true);
 
   /// Waits for `children` (all started here). When one fails, or `stop` is set (the signal that
-  /// `stop_signal()` names is then forwarded; SIGINT if it names none), the others get `grace_sec` to notice and finish on their own
-  /// (they finalise their files), then SIGTERM, then 5 s later SIGKILL.
+  /// `stop_signal()` names is then forwarded; SIGINT if it names none), the others get `grace_sec` to notice and finish
+  /// on their own (they finalise their files), then SIGTERM, then 5 s later SIGKILL.
   void WaitAll(const std::vector<ChildProcess*>& children, double grace_sec, const std::atomic<bool>& stop,
                int (*stop_signal)());
   /// Waits up to `timeout_ms` for output or an end (forwarding stderr meanwhile), then marks every child

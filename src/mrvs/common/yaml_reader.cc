@@ -65,8 +65,14 @@ bool Convert(const YAML::Node& n, int* out) { return ParseInt(n, out); }
 bool Convert(const YAML::Node& n, bool* out) {
   if (!n.IsScalar()) return false;
   const std::string& s = n.Scalar();
-  if (s == "true") { *out = true; return true; }
-  if (s == "false") { *out = false; return true; }
+  if (s == "true") {
+    *out = true;
+    return true;
+  }
+  if (s == "false") {
+    *out = false;
+    return true;
+  }
   return false;
 }
 bool Convert(const YAML::Node& n, std::string* out) {
@@ -170,8 +176,8 @@ class KeyChecker {
     for (const auto& kv : node) {
       if (!kv.first.IsScalar())
         return KeyProblem{kv.first.Mark(), YAML::Mark::null_mark(),
-                          "key " + ShortText(NodeText(kv.first)) + (path.empty() ? " at the top level" : " in " + path) +
-                              " must be a scalar"};
+                          "key " + ShortText(NodeText(kv.first)) +
+                              (path.empty() ? " at the top level" : " in " + path) + " must be a scalar"};
       const std::string key_path = Join(path, kv.first.Scalar());
       const auto [it, inserted] = keys.emplace(kv.first.Scalar(), kv.first.Mark());
       if (!inserted) return KeyProblem{kv.first.Mark(), it->second, "duplicate key " + ShortText(key_path)};
@@ -260,7 +266,8 @@ ResolvedNode ResolvedNode::List(std::vector<ResolvedNode> items) {
 
 ResolvedNode ResolvedNode::Clone() const {
   ResolvedNode n(kind_, text_);
-  for (const auto& [key, value] : entries_) n.entries_.emplace_back(key, std::make_unique<ResolvedNode>(value->Clone()));
+  for (const auto& [key, value] : entries_)
+    n.entries_.emplace_back(key, std::make_unique<ResolvedNode>(value->Clone()));
   for (const auto& i : items_) n.items_.push_back(std::make_unique<ResolvedNode>(i->Clone()));
   return n;
 }
@@ -368,8 +375,9 @@ YAML::Node LoadYamlString(const std::string& text, const std::string& file) {
   }
   if (auto p = KeyChecker().Check(root, "")) {
     throw UserError(file + ":" + MarkText(p->mark) + ": " + p->what +
-                    (p->first.is_null() ? "" : " (first given at line " + std::to_string(p->first.line + 1) +
-                                                   ", column " + std::to_string(p->first.column + 1) + ")"));
+                    (p->first.is_null() ? ""
+                                        : " (first given at line " + std::to_string(p->first.line + 1) + ", column " +
+                                              std::to_string(p->first.column + 1) + ")"));
   }
   return root;
 }
@@ -533,7 +541,8 @@ void YamlMap::CheckAtMost(const std::string& key, double value, double hi) const
 
 void YamlMap::CheckLength(const std::string& key, size_t entries, size_t max_entries) const {
   if (entries > max_entries)
-    Fail(key, "must list at most " + std::to_string(max_entries) + " entries (it lists " + std::to_string(entries) + ")");
+    Fail(key,
+         "must list at most " + std::to_string(max_entries) + " entries (it lists " + std::to_string(entries) + ")");
 }
 
 }  // namespace mrvs

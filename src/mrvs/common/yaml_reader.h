@@ -141,7 +141,7 @@ class YamlMap {
   void CheckPositive(const std::string& key, double value) const;
   void CheckNonNegative(const std::string& key, double value) const;
   void CheckRange(const std::string& key, double value, double lo, double hi) const;  // lo <= v <= hi
-  void CheckAtMost(const std::string& key, double value, double hi) const;               // v <= hi
+  void CheckAtMost(const std::string& key, double value, double hi) const;            // v <= hi
   /// A list read from `key` holds at most max_entries entries: "must list at most <max> entries (it lists <n>)".
   void CheckLength(const std::string& key, size_t entries, size_t max_entries) const;
 

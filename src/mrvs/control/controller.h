@@ -90,8 +90,8 @@ class ObserverFeedbackController final : public Controller {
   double PredictedMeasurement() const override { return y_pred_; }
   void StepState(double y, Eigen::VectorXd* decided) override;
   Eigen::MatrixXd G_;
-  Eigen::VectorXd z_;   // [xi; y]
-  Eigen::VectorXd r_;   // [out; xi[i+1]; y-[i+1]; d^[i]]
+  Eigen::VectorXd z_;  // [xi; y]
+  Eigen::VectorXd r_;  // [out; xi[i+1]; y-[i+1]; d^[i]]
   double y_pred_ = 0.0;
   int q_ = 0;
   int N_ = 0;
@@ -123,8 +123,8 @@ class FeedforwardRepetitiveController final : public Controller {
   bool has_pre_ = false;
   std::vector<bool> slot_pre_;  // C2's pre slots (the controller's)
   // C2
-  Eigen::MatrixXd G2_;   // [[Co, Do], [Ak, Bk]] of C2
-  Eigen::MatrixXd W2_;   // C2's observer complement rows
+  Eigen::MatrixXd G2_;  // [[Co, Do], [Ak, Bk]] of C2
+  Eigen::MatrixXd W2_;  // C2's observer complement rows
   Eigen::VectorXd L2_;
   Eigen::RowVectorXd c2_;
   Eigen::MatrixXd F2pre_;  // rows of C2's F for the pre slots, zero elsewhere (N x n2)

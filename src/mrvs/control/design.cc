@@ -77,8 +77,10 @@ LinearController BuildController(const LiftedSystem& lifted, const MatrixXd& F, 
   for (bool b : pre) P += b ? 1 : 0;
   MatrixXd Ep = MatrixXd::Zero(N, P), Sq = MatrixXd::Zero(N, N);
   for (Eigen::Index j = 0, c = 0; j < N; ++j) {
-    if (pre[j]) Ep(j, c++) = 1.0;
-    else Sq(j, j) = 1.0;
+    if (pre[j])
+      Ep(j, c++) = 1.0;
+    else
+      Sq(j, j) = 1.0;
   }
   const Eigen::Index q = m + P;
   // x^ = X xi + d^ y, with X = [C^, 0].
@@ -199,9 +201,10 @@ void DesignKalman(FeedforwardDesign* f) {
   if (!(f->estimator_residual <= FeedforwardDesign::kMaxEstimatorResidual))
     throw UserError("controller.switch_time_sec = " + FormatDouble(f->switch_time_sec) +
                     " is too early: the disturbance estimate latched at frame " + std::to_string(f->switch_frame) +
-                    " is not converged, the " + std::to_string(n) + " states of the full model are not observable from the " +
-                    std::to_string(m) + " frames before it (prior error left " + Short(f->estimator_residual) +
-                    " > " + Short(FeedforwardDesign::kMaxEstimatorResidual) + "); use a later switch time");
+                    " is not converged, the " + std::to_string(n) +
+                    " states of the full model are not observable from the " + std::to_string(m) +
+                    " frames before it (prior error left " + Short(f->estimator_residual) + " > " +
+                    Short(FeedforwardDesign::kMaxEstimatorResidual) + "); use a later switch time");
 }
 
 }  // namespace
@@ -313,8 +316,9 @@ ObserverFeedbackDesign DesignSingleRate(const ContinuousSystem& plant, const Dis
   d.Gamma = RowVectorXd::Zero(nd);
   if (nd > 0) {
     if (SingularRatio(E) < kSingularRatio)
-      throw UserError("the single-rate regulator equations have no solution: a modelled harmonic coincides "
-                      "with a zero of the sampled plant");
+      throw UserError(
+          "the single-rate regulator equations have no solution: a modelled harmonic coincides "
+          "with a zero of the sampled plant");
     const VectorXd sol = E.fullPivLu().solve(rhs);
     for (int col = 0; col < nd; ++col) d.Pi.col(col) = sol.segment(col * np, np);
     d.Gamma = sol.tail(nd).transpose();
@@ -377,12 +381,12 @@ FeedforwardDesign DesignFeedforward(const ContinuousSystem& plant, const Disturb
     f.estimator_noise_gain = std::sqrt(noise2);
   }
   if (!(f.estimator_residual <= FeedforwardDesign::kMaxEstimatorResidual))
-    throw UserError(std::string(kEstimatorKey) + " = " + FormatList(estimator_poles) +
-                    " leave the disturbance estimator unconverged at the switch (t0 = " + FormatDouble(switch_time_sec) +
-                    " s, frame " + std::to_string(f.switch_frame) + "): ||A^^k|| = " +
-                    Short(f.estimator_residual) + " > " + Short(FeedforwardDesign::kMaxEstimatorResidual) +
-                    " after k = " + std::to_string(std::max(updates, 0)) +
-                    " updates; use faster poles or a later controller.switch_time_sec");
+    throw UserError(
+        std::string(kEstimatorKey) + " = " + FormatList(estimator_poles) +
+        " leave the disturbance estimator unconverged at the switch (t0 = " + FormatDouble(switch_time_sec) +
+        " s, frame " + std::to_string(f.switch_frame) + "): ||A^^k|| = " + Short(f.estimator_residual) + " > " +
+        Short(FeedforwardDesign::kMaxEstimatorResidual) + " after k = " + std::to_string(std::max(updates, 0)) +
+        " updates; use faster poles or a later controller.switch_time_sec");
   return f;
 }
 

@@ -69,20 +69,20 @@ struct DesignOptions {
 
 /// Multirate (single rate when N = 1) observer-based perfect-rejection controller.
 struct ObserverFeedbackDesign {
-  std::string name;               // "multirate", "multirate_feedback_repetitive", "single_rate", "c2"
+  std::string name;  // "multirate", "multirate_feedback_repetitive", "single_rate", "c2"
   bool single_rate = false;
-  ContinuousSystem plant;         // the plant of (8)-(9) (n_p states)
-  DisturbanceModel disturbance;   // (10)
-  ContinuousSystem augmented;     // (12)-(13)
+  ContinuousSystem plant;        // the plant of (8)-(9) (n_p states)
+  DisturbanceModel disturbance;  // (10)
+  ContinuousSystem augmented;    // (12)-(13)
   MultirateTiming timing;
-  LiftedSystem lifted;            // (4)-(7) of the augmented system
+  LiftedSystem lifted;  // (4)-(7) of the augmented system
   double delay_sec = 0.0;
-  std::vector<bool> pre_slot;     // N flags: slot j starts before the measurement of its frame arrives
-  Eigen::MatrixXd F_p;            // N x n_p
-  Eigen::MatrixXd F_d;            // N x n_d
-  Eigen::MatrixXd F;              // [F_p, F_d]
-  Eigen::MatrixXd Pi;             // single rate only: steady-state x_p = Pi x_d
-  Eigen::RowVectorXd Gamma;       // single rate only: steady-state u = Gamma x_d
+  std::vector<bool> pre_slot;  // N flags: slot j starts before the measurement of its frame arrives
+  Eigen::MatrixXd F_p;         // N x n_p
+  Eigen::MatrixXd F_d;         // N x n_d
+  Eigen::MatrixXd F;           // [F_p, F_d]
+  Eigen::MatrixXd Pi;          // single rate only: steady-state x_p = Pi x_d
+  Eigen::RowVectorXd Gamma;    // single rate only: steady-state u = Gamma x_d
   std::vector<double> regulator_poles_z;
   GopinathObserver observer;
   LinearController controller;
@@ -113,7 +113,7 @@ struct KalmanEstimatorDesign {
   /// The design's covariance recursions (P_switch, the noise gain, the residual) stop after this many
   /// frames; a later switch only adds information (the residual can only shrink).
   static constexpr int kMaxDesignFrames = 10000;
-  Eigen::MatrixXd P0;        // n x n, diagonal
+  Eigen::MatrixXd P0;  // n x n, diagonal
   double measurement_variance = kMeasurementStdM * kMeasurementStdM;
   int measurements = 0;      // frames used before the latch (i_s + 1, or i_s with delay)
   Eigen::MatrixXd P_switch;  // covariance of the latched estimate (the filter's, without missing frames)
@@ -134,17 +134,17 @@ struct FeedforwardDesign {
   DisturbanceModel full_disturbance;
   ContinuousSystem full_augmented;
   LiftedSystem full_lifted;
-  Eigen::MatrixXd F_d_full;   // N x n_d, eq (22) on the full model (its constant column is C2's F_d)
-  Eigen::MatrixXd F_dh;       // N x (2 * harmonics)
-  Eigen::MatrixXd A_dd;       // e^{A_cd,h Ty}, eq (25)
-  int harmonic_offset = 0;    // index of the first harmonic state in the full state [x_p; x_d]
+  Eigen::MatrixXd F_d_full;  // N x n_d, eq (22) on the full model (its constant column is C2's F_d)
+  Eigen::MatrixXd F_dh;      // N x (2 * harmonics)
+  Eigen::MatrixXd A_dd;      // e^{A_cd,h Ty}, eq (25)
+  int harmonic_offset = 0;   // index of the first harmonic state in the full state [x_p; x_d]
   EstimatorKind estimator_kind = EstimatorKind::kKalman;
-  KalmanEstimatorDesign kalman;   // kKalman
+  KalmanEstimatorDesign kalman;  // kKalman
   /// kGopinath's observer; designed (and its poles checked) for either kind, used only by kGopinath.
   GopinathObserver estimator;
   std::vector<double> estimator_poles_rad_per_sec;
-  double switch_time_sec = 0.5;   // t0
-  int switch_frame = 0;           // i_s
+  double switch_time_sec = 0.5;  // t0
+  int switch_frame = 0;          // i_s
   /// The fraction of the estimator's initial error still present in the latched estimate; at most
   /// kMaxEstimatorResidual.
   ///  kKalman: ||D^-1 P_0|s D^-1|| / s0^2 = ||P0^{-1/2} P_0|s P0^{-1/2}||, P_0|s the posterior covariance of the

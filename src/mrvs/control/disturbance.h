@@ -19,8 +19,8 @@
 namespace mrvs::control {
 
 struct DisturbanceModel {
-  bool constant = true;        // the a_0 block
-  std::vector<int> harmonics;  // orders k, each a 2-state oscillator at k w_0
+  bool constant = true;          // the a_0 block
+  std::vector<int> harmonics;    // orders k, each a 2-state oscillator at k w_0
   double base_period_sec = 1.0;  // T0
 
   int order() const { return (constant ? 1 : 0) + 2 * static_cast<int>(harmonics.size()); }

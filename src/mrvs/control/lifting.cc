@@ -72,8 +72,10 @@ LiftedSystem Lift(const ContinuousSystem& plant, const MultirateTiming& timing) 
     Eigen::MatrixXd Bk = Eigen::MatrixXd::Zero(n, N);
     for (int j = 1; j <= N; ++j) {
       const double mu_prev = timing.mu[j - 1], mu_j = timing.mu[j];
-      if (mu_j < nu) Bk.col(j - 1) = gamma(nu - mu_prev) - gamma(nu - mu_j);
-      else if (mu_prev < nu) Bk.col(j - 1) = gamma(nu - mu_prev);
+      if (mu_j < nu)
+        Bk.col(j - 1) = gamma(nu - mu_prev) - gamma(nu - mu_j);
+      else if (mu_prev < nu)
+        Bk.col(j - 1) = gamma(nu - mu_prev);
       // nu <= mu_{j-1}: the input has not started yet, b~_kj = 0.
     }
     s.B_tilde.push_back(Bk);

@@ -74,9 +74,8 @@ std::vector<std::complex<double>> SortedEigenvalues(const MatrixXd& A) {
   if (A.rows() == 0) return ev;
   Eigen::EigenSolver<MatrixXd> es(A, false);
   for (Eigen::Index i = 0; i < A.rows(); ++i) ev.push_back(es.eigenvalues()[i]);
-  std::sort(ev.begin(), ev.end(), [](auto a, auto b) {
-    return a.real() != b.real() ? a.real() < b.real() : a.imag() < b.imag();
-  });
+  std::sort(ev.begin(), ev.end(),
+            [](auto a, auto b) { return a.real() != b.real() ? a.real() < b.real() : a.imag() < b.imag(); });
   return ev;
 }
 

@@ -18,15 +18,15 @@
 namespace mrvs::control {
 
 struct GopinathObserver {
-  Eigen::MatrixXd T;      // [C; W], n x n
+  Eigen::MatrixXd T;  // [C; W], n x n
   Eigen::MatrixXd T_inv;
-  Eigen::MatrixXd W;      // (n-1) x n
-  Eigen::VectorXd L;      // n-1
-  Eigen::MatrixXd A_hat;  // (n-1) x (n-1)
-  Eigen::VectorXd b_hat;  // n-1
-  Eigen::MatrixXd J_hat;  // (n-1) x N
-  Eigen::MatrixXd C_hat;  // n x (n-1)
-  Eigen::VectorXd d_hat;  // n
+  Eigen::MatrixXd W;            // (n-1) x n
+  Eigen::VectorXd L;            // n-1
+  Eigen::MatrixXd A_hat;        // (n-1) x (n-1)
+  Eigen::VectorXd b_hat;        // n-1
+  Eigen::MatrixXd J_hat;        // (n-1) x N
+  Eigen::MatrixXd C_hat;        // n x (n-1)
+  Eigen::VectorXd d_hat;        // n
   std::vector<double> poles_z;  // the requested eigenvalues of A^
 
   int order() const { return static_cast<int>(A_hat.rows()); }

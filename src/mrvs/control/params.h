@@ -18,10 +18,10 @@ struct PlantParams {
 };
 
 struct TimingParams {
-  double output_period_sec = 0.04;      // Ty: one camera frame
-  double input_period_sec = 0.01;       // Tu: the position command changes every Tu (N = Ty / Tu)
-  double arm_period_sec = 0.001;        // the arm's servo period
-  double measurement_delay_sec = 0.0;   // Td: the image taken at i Ty is usable at i Ty + Td, 0 <= Td <= Ty
+  double output_period_sec = 0.04;     // Ty: one camera frame
+  double input_period_sec = 0.01;      // Tu: the position command changes every Tu (N = Ty / Tu)
+  double arm_period_sec = 0.001;       // the arm's servo period
+  double measurement_delay_sec = 0.0;  // Td: the image taken at i Ty is usable at i Ty + Td, 0 <= Td <= Ty
   /// Optional non-uniform timings of Fig. 2 as fractions of Ty: mu_1 .. mu_{N-1} (input changes) and
   /// nu_1 .. nu_{M-1} (state evaluation points); empty means uniform (mu_j = j/N, nu_k = k/M).
   std::vector<double> mu;

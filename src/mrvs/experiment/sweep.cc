@@ -42,7 +42,8 @@ std::vector<SweptKey> ReadSwept(const std::string& file, const YAML::Node& node,
     const std::string path = section + "." + key;
     if (key.empty() || key.front() == '.' || key.back() == '.' || key.find("..") != std::string::npos)
       Fail(file, path + " is not a key path such as camera.noise_stddev");
-    if (!kv.second.IsSequence()) Fail(file, path + " = " + ShortText(NodeText(kv.second)) + " must be a list of values");
+    if (!kv.second.IsSequence())
+      Fail(file, path + " = " + ShortText(NodeText(kv.second)) + " must be a list of values");
     if (kv.second.size() == 0) Fail(file, path + " must list at least one value");
     if (kv.second.size() > kMaxValues)
       Fail(file, path + " must list at most " + std::to_string(kMaxValues) + " values (it lists " +
@@ -65,10 +66,11 @@ std::string PadIndex(int i, size_t total) {
 
 const std::vector<std::string>& BaseMetrics() {
   static const std::vector<std::string> names = {
-      "steady_rms_m",        "steady_max_m",        "settle_time_sec",     "error_at_switch_m",
-      "peak_after_switch_m", "settle_after_switch_sec", "frames_done",     "frames_valid",
-      "frames_invalid",      "frames_dropped",      "feature_error_rms_px", "linear_steady_rms_m",
-      "steady_rms_vs_linear", "realtime_factor",    "wall_sec"};
+      "steady_rms_m",         "steady_max_m",         "settle_time_sec",
+      "error_at_switch_m",    "peak_after_switch_m",  "settle_after_switch_sec",
+      "frames_done",          "frames_valid",         "frames_invalid",
+      "frames_dropped",       "feature_error_rms_px", "linear_steady_rms_m",
+      "steady_rms_vs_linear", "realtime_factor",      "wall_sec"};
   return names;
 }
 
@@ -147,7 +149,8 @@ SweepSpec LoadSweep(const std::string& file) {
       } catch (const YAML::Exception&) {
       }
       if (n < 1 || static_cast<size_t>(n) > kMaxValues)
-        Fail(file, "repeats.count = " + ShortText(NodeText(count)) + " must lie in [1, " + std::to_string(kMaxValues) + "]");
+        Fail(file,
+             "repeats.count = " + ShortText(NodeText(count)) + " must lie in [1, " + std::to_string(kMaxValues) + "]");
       for (int i = 1; i <= n; ++i) spec.seeds.push_back(i);
     }
   }
@@ -158,7 +161,8 @@ SweepSpec LoadSweep(const std::string& file) {
       if (name != "error_ratio" && name != "fig10")
         Fail(file, "analysis = " + ShortText(NodeText(an)) + ": unknown analysis " + ShortText(name) +
                        " (known: error_ratio, fig10)");
-      if (std::find(spec.analysis.begin(), spec.analysis.end(), name) == spec.analysis.end()) spec.analysis.push_back(name);
+      if (std::find(spec.analysis.begin(), spec.analysis.end(), name) == spec.analysis.end())
+        spec.analysis.push_back(name);
     }
     const bool fig10 = std::find(spec.analysis.begin(), spec.analysis.end(), "fig10") != spec.analysis.end();
     if (fig10) {
@@ -307,8 +311,8 @@ PointMetrics CollectPoint(const SweepSpec& spec, const SweepPoint& point, const 
   if (std::find(spec.analysis.begin(), spec.analysis.end(), "error_ratio") != spec.analysis.end()) {
     const scenario::Scenario& s = point.scenario;
     if (s.target.type != scenario::TargetType::kSine)
-      throw UserError(spec.file + ": analysis error_ratio needs a sine target (target.type: sine); point " + point.name +
-                      " has another");
+      throw UserError(spec.file + ": analysis error_ratio needs a sine target (target.type: sine); point " +
+                      point.name + " has another");
     const int k = s.target.order;
     const double T0 = s.target.period_sec, t_s = s.analysis.settle_time_sec;
     double pipeline = std::nan("");
@@ -324,8 +328,8 @@ PointMetrics CollectPoint(const SweepSpec& spec, const SweepPoint& point, const 
     // What the feature error alone leaves: its RMS in metres on the target plane (pinhole, eq. (27):
     // px * depth / focal) over the sine's RMS |A| / sqrt(2).
     const double amplitude = std::hypot(s.target.amplitude_m[0], s.target.amplitude_m[1]);
-    put("error_ratio_floor", Number(summary, "feature_error_rms_px") * s.camera.depth_m / s.camera.focal_px /
-                                 (amplitude / std::sqrt(2.0)));
+    put("error_ratio_floor",
+        Number(summary, "feature_error_rms_px") * s.camera.depth_m / s.camera.focal_px / (amplitude / std::sqrt(2.0)));
   }
   return m;
 }

@@ -19,12 +19,12 @@ struct SweptKey {
 };
 
 struct SweepSpec {
-  std::string file;                 // the sweep file, as given
-  std::string base;                 // the base scenario's path (relative paths: from the sweep file's folder)
-  std::vector<std::string> sets;    // "key=value", the sweep's fixed overrides (after the sweep defaults)
-  std::vector<SweptKey> grid;       // every combination, the first key slowest
-  std::vector<SweptKey> zip;        // lists of one length, taken together
-  std::vector<int> seeds;           // repeats: each point once per seed (empty: once, with the scenario's seed)
+  std::string file;                   // the sweep file, as given
+  std::string base;                   // the base scenario's path (relative paths: from the sweep file's folder)
+  std::vector<std::string> sets;      // "key=value", the sweep's fixed overrides (after the sweep defaults)
+  std::vector<SweptKey> grid;         // every combination, the first key slowest
+  std::vector<SweptKey> zip;          // lists of one length, taken together
+  std::vector<int> seeds;             // repeats: each point once per seed (empty: once, with the scenario's seed)
   std::vector<std::string> analysis;  // derived metrics: "error_ratio", "fig10"
 };
 
@@ -38,11 +38,11 @@ SweepSpec LoadSweep(const std::string& file);
 
 struct SweepPoint {
   int index = 0;
-  std::string name;                                          // "p007-1a2b3c4d"
-  std::vector<std::pair<std::string, std::string>> values;   // swept key -> value (flow text), "seed" last
-  std::vector<std::string> overrides;                        // every --set of the point, in order
-  scenario::Scenario scenario;                               // resolved, output.dir = its folder
-  std::string dir;                                           // DIR/points/NAME
+  std::string name;                                         // "p007-1a2b3c4d"
+  std::vector<std::pair<std::string, std::string>> values;  // swept key -> value (flow text), "seed" last
+  std::vector<std::string> overrides;                       // every --set of the point, in order
+  scenario::Scenario scenario;                              // resolved, output.dir = its folder
+  std::string dir;                                          // DIR/points/NAME
 };
 
 /// Names of the swept keys in column order: grid keys, zip keys, then "seed" when repeated.

@@ -99,11 +99,21 @@ void EscapeTo(const std::string& s, std::string* out) {
   *out += '"';
   for (unsigned char c : s) {
     switch (c) {
-      case '"': *out += "\\\""; break;
-      case '\\': *out += "\\\\"; break;
-      case '\n': *out += "\\n"; break;
-      case '\t': *out += "\\t"; break;
-      case '\r': *out += "\\r"; break;
+      case '"':
+        *out += "\\\"";
+        break;
+      case '\\':
+        *out += "\\\\";
+        break;
+      case '\n':
+        *out += "\\n";
+        break;
+      case '\t':
+        *out += "\\t";
+        break;
+      case '\r':
+        *out += "\\r";
+        break;
       default:
         if (c < 0x20) {
           char buf[8];
@@ -127,10 +137,18 @@ void Json::DumpTo(std::string* out, int indent, int depth) const {
     out->append(static_cast<size_t>(indent * d), ' ');
   };
   switch (type_) {
-    case Type::kNull: *out += "null"; break;
-    case Type::kBool: *out += bool_ ? "true" : "false"; break;
-    case Type::kNumber: *out += std::isfinite(number_) ? FormatDouble(number_) : "null"; break;
-    case Type::kString: EscapeTo(string_, out); break;
+    case Type::kNull:
+      *out += "null";
+      break;
+    case Type::kBool:
+      *out += bool_ ? "true" : "false";
+      break;
+    case Type::kNumber:
+      *out += std::isfinite(number_) ? FormatDouble(number_) : "null";
+      break;
+    case Type::kString:
+      EscapeTo(string_, out);
+      break;
     case Type::kArray: {
       // Arrays of numbers stay on one line: matrices read as rows.
       bool flat = true;
@@ -250,11 +268,21 @@ class Parser {
         if (i_ >= s_.size()) Fail("bad escape");
         char e = s_[i_++];
         switch (e) {
-          case 'n': out += '\n'; break;
-          case 't': out += '\t'; break;
-          case 'r': out += '\r'; break;
-          case 'b': out += '\b'; break;
-          case 'f': out += '\f'; break;
+          case 'n':
+            out += '\n';
+            break;
+          case 't':
+            out += '\t';
+            break;
+          case 'r':
+            out += '\r';
+            break;
+          case 'b':
+            out += '\b';
+            break;
+          case 'f':
+            out += '\f';
+            break;
           case 'u': {
             if (i_ + 4 > s_.size()) Fail("bad \\u escape");
             const int code = std::stoi(s_.substr(i_, 4), nullptr, 16);
@@ -271,7 +299,8 @@ class Parser {
             }
             break;
           }
-          default: out += e;
+          default:
+            out += e;
         }
       } else {
         out += c;
@@ -308,9 +337,18 @@ class Parser {
       return a;
     }
     if (c == '"') return Json(String());
-    if (s_.compare(i_, 4, "true") == 0) { i_ += 4; return Json(true); }
-    if (s_.compare(i_, 5, "false") == 0) { i_ += 5; return Json(false); }
-    if (s_.compare(i_, 4, "null") == 0) { i_ += 4; return Json(); }
+    if (s_.compare(i_, 4, "true") == 0) {
+      i_ += 4;
+      return Json(true);
+    }
+    if (s_.compare(i_, 5, "false") == 0) {
+      i_ += 5;
+      return Json(false);
+    }
+    if (s_.compare(i_, 4, "null") == 0) {
+      i_ += 4;
+      return Json();
+    }
     char* end = nullptr;
     const double v = std::strtod(s_.c_str() + i_, &end);
     if (end == s_.c_str() + i_) Fail("unexpected character");

@@ -58,9 +58,9 @@ void WritePng(const std::string& path, const cv::Mat& image) {
   std::string ihdr;
   Put32(&ihdr, static_cast<uint32_t>(width));
   Put32(&ihdr, static_cast<uint32_t>(height));
-  ihdr.push_back(8);                                    // bits per sample
+  ihdr.push_back(8);                                         // bits per sample
   ihdr.push_back(static_cast<char>(channels == 1 ? 0 : 2));  // grey, or RGB
-  ihdr.append(std::string(3, '\0'));                    // deflate, adaptive filtering, no interlace
+  ihdr.append(std::string(3, '\0'));                         // deflate, adaptive filtering, no interlace
   Chunk(&png, "IHDR", ihdr);
   Chunk(&png, "IDAT", std::string(reinterpret_cast<const char*>(packed.data()), packed_size));
   Chunk(&png, "IEND", "");

@@ -92,13 +92,44 @@ VideoWriter::VideoWriter(const std::string& path, double fps, cv::Size size) : p
   // default-base-moof form is the one Media Source Extensions require). -flush_packets 1: each fragment
   // goes to the file when it is complete, not when ffmpeg's 32 KiB output buffer happens to fill.
   // "file:" keeps a ':' or a leading '-' in the path from being read as a protocol or an option.
-  const std::vector<std::string> args = {
-      ffmpeg, "-hide_banner", "-nostats", "-loglevel", "error", "-y",
-      "-f", "rawvideo", "-pix_fmt", "bgr24", "-s", std::to_string(size.width) + "x" + std::to_string(size.height),
-      "-r", fps_text, "-i", "-", "-an",
-      "-c:v", "libx264", "-preset", "ultrafast", "-threads", "1", "-pix_fmt", "yuv420p", "-g", keyframe_interval,
-      "-f", "mp4", "-movflags", "+frag_keyframe+empty_moov+default_base_moof", "-flush_packets", "1",
-      "-fflags", "+bitexact", "-flags:v", "+bitexact", "file:" + path};
+  const std::vector<std::string> args = {ffmpeg,
+                                         "-hide_banner",
+                                         "-nostats",
+                                         "-loglevel",
+                                         "error",
+                                         "-y",
+                                         "-f",
+                                         "rawvideo",
+                                         "-pix_fmt",
+                                         "bgr24",
+                                         "-s",
+                                         std::to_string(size.width) + "x" + std::to_string(size.height),
+                                         "-r",
+                                         fps_text,
+                                         "-i",
+                                         "-",
+                                         "-an",
+                                         "-c:v",
+                                         "libx264",
+                                         "-preset",
+                                         "ultrafast",
+                                         "-threads",
+                                         "1",
+                                         "-pix_fmt",
+                                         "yuv420p",
+                                         "-g",
+                                         keyframe_interval,
+                                         "-f",
+                                         "mp4",
+                                         "-movflags",
+                                         "+frag_keyframe+empty_moov+default_base_moof",
+                                         "-flush_packets",
+                                         "1",
+                                         "-fflags",
+                                         "+bitexact",
+                                         "-flags:v",
+                                         "+bitexact",
+                                         "file:" + path};
   std::vector<char*> argv;
   for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
@@ -186,8 +217,10 @@ void VideoWriter::Write(const cv::Mat& frame) {
     free_.pop_front();
   }
   cv::Mat& dst = buffers_[static_cast<size_t>(b)];
-  if (frame.type() == CV_8UC1) cv::cvtColor(frame, dst, cv::COLOR_GRAY2BGR);
-  else frame.copyTo(dst);
+  if (frame.type() == CV_8UC1)
+    cv::cvtColor(frame, dst, cv::COLOR_GRAY2BGR);
+  else
+    frame.copyTo(dst);
   {
     std::lock_guard<std::mutex> lock(mu_);
     full_.push_back(b);
@@ -227,9 +260,12 @@ void VideoWriter::Finish() {
   if (WIFEXITED(status) && WEXITSTATUS(status) == 0 && !failed_) return;
   std::string reason = EncoderReason(log);
   if (reason.empty()) {
-    if (WIFSIGNALED(status)) reason = "ffmpeg killed by signal " + std::to_string(WTERMSIG(status));
-    else if (WEXITSTATUS(status) != 0) reason = "ffmpeg exit status " + std::to_string(WEXITSTATUS(status));
-    else reason = "ffmpeg stopped reading frames";
+    if (WIFSIGNALED(status))
+      reason = "ffmpeg killed by signal " + std::to_string(WTERMSIG(status));
+    else if (WEXITSTATUS(status) != 0)
+      reason = "ffmpeg exit status " + std::to_string(WEXITSTATUS(status));
+    else
+      reason = "ffmpeg stopped reading frames";
   }
   error_ = path_ + ": encoder failed: " + reason;
 }

@@ -130,7 +130,8 @@ void CheckUrl(const std::string& url) {
     throw UserError("--lcm-url " + url +
                     ": memq:// carries messages only inside one process, and a run's camera and controller are "
                     "separate processes; use udpm://GROUP:PORT?ttl=N");
-  throw UserError("--lcm-url " + url + ": unsupported; use udpm://GROUP:PORT?ttl=N (UDP multicast) or leave it "
+  throw UserError("--lcm-url " + url +
+                  ": unsupported; use udpm://GROUP:PORT?ttl=N (UDP multicast) or leave it "
                   "out for LCM's default");
 }
 

@@ -8,6 +8,8 @@
 // LCM 1.3.1 queues at most `queue_capacity` undelivered messages per subscription and silently drops the
 // rest; the lockstep protocol keeps at most one message in flight per channel, so the default is ample.
 // Each run has channels of its own (channels.h), so other runs' traffic never reaches these queues.
+#include <lcm/lcm.h>
+
 #include <cstdint>
 #include <exception>
 #include <functional>
@@ -16,7 +18,6 @@
 #include <string>
 #include <vector>
 
-#include <lcm/lcm.h>
 #include <mrvs/wire_check.hpp>
 
 #include "mrvs/common/error.h"

@@ -11,8 +11,8 @@
 #include <string>
 
 #include "mrvs/io/video.h"
-#include "mrvs/pipeline/frame_source.h"
 #include "mrvs/messaging/messages.h"
+#include "mrvs/pipeline/frame_source.h"
 #include "mrvs/render/scene_renderer.h"
 #include "mrvs/scenario/scenario.h"
 #include "mrvs/scenario/target.h"

@@ -12,7 +12,6 @@
 
 #include "mrvs/arm/simulator.h"
 #include "mrvs/common/error.h"
-#include "mrvs/pipeline/signals.h"
 #include "mrvs/common/format.h"
 #include "mrvs/control/design.h"
 #include "mrvs/io/csv.h"
@@ -20,6 +19,7 @@
 #include "mrvs/io/video.h"
 #include "mrvs/pipeline/metrics.h"
 #include "mrvs/pipeline/plant_model.h"
+#include "mrvs/pipeline/signals.h"
 #include "mrvs/pipeline/world_view.h"
 #include "mrvs/scenario/target.h"
 #include "mrvs/vision/camera_model.h"
@@ -46,8 +46,8 @@ std::vector<int> SlotStartSteps(const std::vector<double>& mu, int steps_per_fra
 // Sleeps until origin + t on the monotonic clock (an absolute deadline: no drift from the time spent
 // between calls), or returns at once when that time has passed.
 void PaceTo(std::chrono::steady_clock::time_point origin, double t_sec) {
-  const auto deadline = origin + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                         std::chrono::duration<double>(t_sec));
+  const auto deadline =
+      origin + std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(t_sec));
   const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(deadline.time_since_epoch()).count();
   struct timespec ts;
   ts.tv_sec = static_cast<time_t>(ns / 1000000000);
@@ -82,8 +82,8 @@ RunResult ControllerNode::Run(FrameSource& frames) {
   RunResult result;
   result.frames_total = frames_total;
 
-  std::vector<std::string> frame_cols = {"frame", "t_capture_sec", "valid", "u_px", "v_px", "u_true_px", "v_true_px",
-                                         "area_px", "e_meas_x", "e_meas_y", "e_true_x", "e_true_y"};
+  std::vector<std::string> frame_cols = {"frame",     "t_capture_sec", "valid",    "u_px",     "v_px",     "u_true_px",
+                                         "v_true_px", "area_px",       "e_meas_x", "e_meas_y", "e_true_x", "e_true_y"};
   for (const char* a : {"x", "y"})
     for (int j = 1; j <= N; ++j) frame_cols.push_back(std::string("u_") + a + "_" + std::to_string(j));
   for (const char* c : {"d_hat_x", "d_hat_y", "switched", "reason"}) frame_cols.push_back(c);
@@ -92,9 +92,8 @@ RunResult ControllerNode::Run(FrameSource& frames) {
                            {"t_sec", "p_WO_x", "p_WO_y", "p_WC_x", "p_WC_y", "e_x", "e_y", "x_ref_x", "x_ref_y",
                             "q1_rad", "q2_rad", "tau1_nm", "tau2_nm", "tau_dist_hat1_nm", "tau_dist_hat2_nm"});
   io::CsvWriter frames_csv(opt_.out_dir + "/frames.csv", frame_cols);
-  io::CsvWriter timing_csv(opt_.out_dir + "/timing.csv",
-                           {"frame", "render_us", "extract_us", "encode_us", "control_us", "arm_us", "roundtrip_us",
-                            "log_us", "world_video_us"});
+  io::CsvWriter timing_csv(opt_.out_dir + "/timing.csv", {"frame", "render_us", "extract_us", "encode_us", "control_us",
+                                                          "arm_us", "roundtrip_us", "log_us", "world_video_us"});
   std::unique_ptr<io::VideoWriter> world_video;
   std::unique_ptr<WorldView> world_view;
   if (opt_.video) {
@@ -124,15 +123,17 @@ RunResult ControllerNode::Run(FrameSource& frames) {
   }
   auto apply_step = [&](int a, const Eigen::VectorXd& decided, bool this_frame) {
     for (int j = 0; j < N; ++j) {
-      if (pre[static_cast<size_t>(j)]) u_next(a, j) = decided[j];
-      else if (this_frame) u_cur(a, j) = decided[j];
+      if (pre[static_cast<size_t>(j)])
+        u_next(a, j) = decided[j];
+      else if (this_frame)
+        u_cur(a, j) = decided[j];
     }
   };
   std::vector<double> row(frame_cols.size() - 1);
 
   const auto wall_start = Clock::now();
   auto last_progress = wall_start;
-  std::vector<float> lateness_us;  // --realtime: of every arm step against its deadline
+  std::vector<float> lateness_us;              // --realtime: of every arm step against its deadline
   Clock::time_point pace_origin = wall_start;  // --realtime: wall time of t = 0
   if (opt_.realtime) lateness_us.reserve(static_cast<size_t>(frames_total) * static_cast<size_t>(steps_per_frame));
   auto log_error_row = [&](double t, const Eigen::Vector2d& x_ref) {
@@ -279,18 +280,18 @@ RunResult ControllerNode::Run(FrameSource& frames) {
             {t_i, st.q_rad, st.p_WC_m, target.Position(t_i), st.theta_rad, f.valid != 0, axis[0]->switched()}));
         world_us = MicrosSince(tw);
       }
-      timing_csv.Row({static_cast<double>(i), f.render_time_us, f.extract_time_us, f.encode_time_us, control_us,
-                      arm_us, frames.last_transport_us(), log_us, world_us});
-      const double vals[8] = {f.render_time_us, f.extract_time_us, f.encode_time_us, control_us,
-                              arm_us, frames.last_transport_us(), log_us, world_us};
+      timing_csv.Row({static_cast<double>(i), f.render_time_us, f.extract_time_us, f.encode_time_us, control_us, arm_us,
+                      frames.last_transport_us(), log_us, world_us});
+      const double vals[8] = {f.render_time_us, f.extract_time_us,          f.encode_time_us, control_us,
+                              arm_us,           frames.last_transport_us(), log_us,           world_us};
       for (int k = 0; k < 8; ++k) stage[k].push_back(vals[k]);
       result.frames_done = i + 1;
       if (opt_.progress && (Clock::now() - last_progress > std::chrono::milliseconds(200) || i + 1 == frames_total)) {
         last_progress = Clock::now();
         const double wall = std::chrono::duration<double>(last_progress - wall_start).count();
         const double sim = (i + 1) * Ty;
-        std::fprintf(opt_.progress, "\r  t = %.2f / %.2f s, frame %d of %d, |e| = %.3f mm, %.1fx real time\033[K",
-                     sim, s_.duration_sec, i + 1, frames_total, 1e3 * e_true.norm(), wall > 0 ? sim / wall : 0.0);
+        std::fprintf(opt_.progress, "\r  t = %.2f / %.2f s, frame %d of %d, |e| = %.3f mm, %.1fx real time\033[K", sim,
+                     s_.duration_sec, i + 1, frames_total, 1e3 * e_true.norm(), wall > 0 ? sim / wall : 0.0);
         std::fflush(opt_.progress);
       }
       if (i % 25 == 0) {  // a crash of this process loses at most one second of logs
@@ -363,8 +364,9 @@ RunResult ControllerNode::Run(FrameSource& frames) {
     }
     sum.Set("design", design);
   }
-  const double switch_time =
-      s_.controller.type == control::ControllerType::kMultirateFeedforwardRepetitive ? s_.controller.switch_time_sec : -1;
+  const double switch_time = s_.controller.type == control::ControllerType::kMultirateFeedforwardRepetitive
+                                 ? s_.controller.switch_time_sec
+                                 : -1;
   if (!samples.t_sec.empty())
     sum.Set("errors", ToJson(ComputeErrorMetrics(samples, s_.controller.base_period_sec, Ty, switch_time)));
   sum.Set("simulated_sec", sim_sec).Set("wall_sec", wall_sec);
@@ -384,8 +386,8 @@ RunResult ControllerNode::Run(FrameSource& frames) {
                                         .Set("max", static_cast<double>(l.back())));
   }
   io::Json med = io::Json::Object();
-  const char* names[8] = {"render_us", "extract_us", "encode_us", "control_us", "arm_us", "roundtrip_us", "log_us",
-                          "world_video_us"};
+  const char* names[8] = {"render_us", "extract_us",   "encode_us", "control_us",
+                          "arm_us",    "roundtrip_us", "log_us",    "world_video_us"};
   double stage_sum = 0;
   for (int k = 0; k < 8; ++k) {
     const double m = Median(stage[k]);

@@ -62,8 +62,9 @@ std::string CheckFeatureAnswer(const mrvs::lcmt_mrvs_feature& m, const mrvs::lcm
   for (double us : {m.render_time_us, m.extract_time_us, m.encode_time_us})
     if (!(us >= 0.0 && us < 1e9)) return "a stage time of " + FormatDouble(us) + " us";
   if (m.valid) {
-    if (!Finite({m.u_px, m.v_px, m.area_px})) return "u_px = " + FormatDouble(m.u_px) + ", v_px = " + FormatDouble(m.v_px) +
-                                                      ", area_px = " + FormatDouble(m.area_px);
+    if (!Finite({m.u_px, m.v_px, m.area_px}))
+      return "u_px = " + FormatDouble(m.u_px) + ", v_px = " + FormatDouble(m.v_px) +
+             ", area_px = " + FormatDouble(m.area_px);
     if (m.u_px < -0.5 || m.u_px > camera.width_px - 0.5 || m.v_px < -0.5 || m.v_px > camera.height_px - 0.5)
       return "centre (" + FormatDouble(m.u_px) + ", " + FormatDouble(m.v_px) + ") px outside the " +
              std::to_string(camera.width_px) + " x " + std::to_string(camera.height_px) + " image";
@@ -102,7 +103,10 @@ CaptureRequestGate::Verdict CaptureRequestGate::Classify(const mrvs::lcmt_mrvs_c
 
 LcmFrameSource::LcmFrameSource(messaging::Bus& bus, const scenario::Scenario& s, std::string run_id,
                                const std::atomic<bool>* stop_requested)
-    : bus_(bus), s_(s), run_id_(std::move(run_id)), ch_(messaging::ChannelsFor(run_id_)),
+    : bus_(bus),
+      s_(s),
+      run_id_(std::move(run_id)),
+      ch_(messaging::ChannelsFor(run_id_)),
       stop_requested_(stop_requested) {
   bus_.Subscribe<mrvs::lcmt_mrvs_feature>(ch_.feature, [this](const mrvs::lcmt_mrvs_feature& m) { OnFeature(m); });
   bus_.Subscribe<Control>(ch_.control, [this](const Control& m) { OnControl(m); });
@@ -165,7 +169,8 @@ void LcmFrameSource::WaitForReady(double limit_sec, const std::string& what) {
   const auto t0 = Clock::now();
   while (!camera_ready_) {
     if (!camera_error_.empty()) throw RunError("the camera failed: " + camera_error_);
-    if (stop_requested_ && stop_requested_->load()) throw RunError(std::string(StopReason()) + " while waiting for the camera");
+    if (stop_requested_ && stop_requested_->load())
+      throw RunError(std::string(StopReason()) + " while waiting for the camera");
     if (SecondsSince(t0) > limit_sec) throw RunError(what);
     bus_.HandleFor(kPollMs);
   }
@@ -174,8 +179,9 @@ void LcmFrameSource::WaitForReady(double limit_sec, const std::string& what) {
 void LcmFrameSource::WaitForCamera(double startup_allowance_sec) {
   const double limit = s_.pipeline.peer_timeout_sec + startup_allowance_sec;
   char buf[240];
-  std::snprintf(buf, sizeof(buf), "the camera did not start within %.1f s (is mrvs_camera serve --run-id %s running on %s?)",
-                limit, run_id_.c_str(), bus_.url_text().c_str());
+  std::snprintf(buf, sizeof(buf),
+                "the camera did not start within %.1f s (is mrvs_camera serve --run-id %s running on %s?)", limit,
+                run_id_.c_str(), bus_.url_text().c_str());
   WaitForReady(limit, buf);
 }
 
@@ -193,15 +199,16 @@ void LcmFrameSource::FindCamera(double startup_allowance_sec) {
   auto last_call = t0 - std::chrono::seconds(1);
   Clock::time_point first_mismatch{};
   while (accepted_by_.empty()) {
-    if (stop_requested_ && stop_requested_->load()) throw RunError(std::string(StopReason()) + " while looking for a camera");
+    if (stop_requested_ && stop_requested_->load())
+      throw RunError(std::string(StopReason()) + " while looking for a camera");
     if (!mismatches_.empty()) {
       if (first_mismatch == Clock::time_point{}) first_mismatch = Clock::now();
       if (SecondsSince(first_mismatch) > kMismatchGraceSec || SecondsSince(t0) > limit) {
         const Offer& o = mismatches_.front();
         const std::string diff = scenario::DescribeKeyDifferences(o.keys, identity_.keys);
         throw RunError("the camera " + o.camera_id + " serves another scenario (" + o.scenario + "): camera hash " +
-                       o.camera_hash + " (camera) vs " + identity_.hash + " (here); differing: " +
-                       (diff.empty() ? std::string("none listed") : diff));
+                       o.camera_hash + " (camera) vs " + identity_.hash +
+                       " (here); differing: " + (diff.empty() ? std::string("none listed") : diff));
       }
     }
     if (SecondsSince(t0) > limit) {
@@ -223,9 +230,9 @@ void LcmFrameSource::FindCamera(double startup_allowance_sec) {
   camera_id_ = accepted_by_;
   bus_.Unsubscribe(token);
   const double left = std::max(0.0, limit - SecondsSince(t0));
-  WaitForReady(left + s_.pipeline.peer_timeout_sec,
-               "the camera " + camera_id_ + " accepted the run but did not start it within " +
-                   FormatDouble(s_.pipeline.peer_timeout_sec) + " s");
+  WaitForReady(left + s_.pipeline.peer_timeout_sec, "the camera " + camera_id_ +
+                                                        " accepted the run but did not start it within " +
+                                                        FormatDouble(s_.pipeline.peer_timeout_sec) + " s");
 }
 
 void LcmFrameSource::Expect(const mrvs::lcmt_mrvs_capture_request& request) {
@@ -423,8 +430,8 @@ void ReportCameraFailure(messaging::Bus& bus, const std::string& run_id, const s
   }
 }
 
-CameraServeResult ServeCameras(messaging::Bus& bus, const scenario::Scenario& s, const std::string& out_dir,
-                               bool once, const std::atomic<bool>* stop_requested,
+CameraServeResult ServeCameras(messaging::Bus& bus, const scenario::Scenario& s, const std::string& out_dir, bool once,
+                               const std::atomic<bool>* stop_requested,
                                const std::function<void(const std::string&)>& log) {
   const scenario::CameraIdentity id = scenario::CameraIdentityOf(s);
   const std::string camera_id = HostName() + ":" + std::to_string(getpid());
@@ -460,8 +467,8 @@ CameraServeResult ServeCameras(messaging::Bus& bus, const scenario::Scenario& s,
       offer(c.run_id, Offer::ACCEPTED, "");
     }
   });
-  log("serving scenario " + s.name + " (camera hash " + id.hash + ") on " + bus.url_text() +
-      " as " + camera_id + "; waiting for controllers (mrvs_run --camera external)");
+  log("serving scenario " + s.name + " (camera hash " + id.hash + ") on " + bus.url_text() + " as " + camera_id +
+      "; waiting for controllers (mrvs_run --camera external)");
   CameraServeResult last;
   last.ok = true;
   while (true) {

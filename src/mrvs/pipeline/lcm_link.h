@@ -157,8 +157,8 @@ void ReportCameraFailure(messaging::Bus& bus, const std::string& run_id, const s
 /// out_dir/<run id>/ (camera.mp4, camera_summary.json), then waits for the next (`once`: returns after
 /// one run). `log` gets one line per event. Returns when stopped (SIGINT/SIGTERM) or after `once`; the
 /// result is that of the last run (ok with no run when stopped while idle).
-CameraServeResult ServeCameras(messaging::Bus& bus, const scenario::Scenario& s, const std::string& out_dir,
-                               bool once, const std::atomic<bool>* stop_requested,
+CameraServeResult ServeCameras(messaging::Bus& bus, const scenario::Scenario& s, const std::string& out_dir, bool once,
+                               const std::atomic<bool>* stop_requested,
                                const std::function<void(const std::string&)>& log);
 
 }  // namespace mrvs::pipeline

@@ -13,19 +13,19 @@ struct ErrorSamples {
 
 struct ErrorMetrics {
   // Steady state: the last base period T0 of the run, [t_end - T0, t_end].
-  double steady_rms_m = 0;    // sqrt(mean(e_x^2 + e_y^2))
+  double steady_rms_m = 0;  // sqrt(mean(e_x^2 + e_y^2))
   double steady_rms_x_m = 0;
   double steady_rms_y_m = 0;
-  double steady_max_m = 0;    // max |e|
+  double steady_max_m = 0;  // max |e|
   // Transient.
   double initial_error_m = 0;  // |e(0)|
   double peak_error_m = 0;     // max |e| over the run
   double settle_band_m = 0;    // max(2 steady_max, 1 mm)
   double settle_time_sec = 0;  // last time |e| exceeds the band (0 if never)
   // Feedforward switch (only when switch_time >= 0).
-  double switch_instant_sec = -1;   // the first sampling instant at or after t0
-  double error_at_switch_m = 0;     // max |e| over the base period before the switch instant
-  double peak_after_switch_m = 0;   // max |e| after the switch instant
+  double switch_instant_sec = -1;      // the first sampling instant at or after t0
+  double error_at_switch_m = 0;        // max |e| over the base period before the switch instant
+  double peak_after_switch_m = 0;      // max |e| after the switch instant
   double settle_after_switch_sec = 0;  // settle_time_sec - switch_instant (>= 0)
 };
 

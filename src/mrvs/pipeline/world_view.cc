@@ -11,11 +11,11 @@
 namespace mrvs::pipeline {
 
 namespace {
-constexpr int kShift = 4;            // sub-pixel drawing
-constexpr int kTraceHeight = 120;    // px, bottom panel
+constexpr int kShift = 4;          // sub-pixel drawing
+constexpr int kTraceHeight = 120;  // px, bottom panel
 constexpr double kTraceWindowSec = 3.0;
-const cv::Scalar kBg(250, 250, 250), kGrid(225, 225, 225), kLink(90, 60, 30), kJoint(40, 40, 40),
-    kFov(230, 150, 40), kTarget(30, 30, 200), kPath(150, 150, 230), kCamera(40, 160, 40), kText(30, 30, 30), kGridText(120, 120, 120);
+const cv::Scalar kBg(250, 250, 250), kGrid(225, 225, 225), kLink(90, 60, 30), kJoint(40, 40, 40), kFov(230, 150, 40),
+    kTarget(30, 30, 200), kPath(150, 150, 230), kCamera(40, 160, 40), kText(30, 30, 30), kGridText(120, 120, 120);
 }  // namespace
 
 WorldView::WorldView(const scenario::Scenario& s) : s_(s), image_(kHeight, kWidth, CV_8UC3) {
@@ -39,7 +39,8 @@ WorldView::WorldView(const scenario::Scenario& s) : s_(s), image_(kHeight, kWidt
 
 cv::Point WorldView::ToPixel(const Eigen::Vector2d& p) const {
   // World y points up; image rows point down.
-  return cv::Point(cvRound((p.x() - origin_m_.x()) * px_per_m_ * 16), cvRound((origin_m_.y() - p.y()) * px_per_m_ * 16));
+  return cv::Point(cvRound((p.x() - origin_m_.x()) * px_per_m_ * 16),
+                   cvRound((origin_m_.y() - p.y()) * px_per_m_ * 16));
 }
 
 void WorldView::AddError(double t, double e) {
@@ -69,8 +70,10 @@ const cv::Mat& WorldView::Draw(const WorldFrame& f) {
   const double c = std::cos(f.theta_rad), sn = std::sin(f.theta_rad), k = s_.camera.depth_m / s_.camera.focal_px;
   std::vector<cv::Point> fov;
   const double u0 = s_.camera.principal_point_px[0], v0 = s_.camera.principal_point_px[1];
-  for (auto [u, v] : {std::pair<double, double>{0, 0}, {double(s_.camera.width_px), 0},
-                      {double(s_.camera.width_px), double(s_.camera.height_px)}, {0, double(s_.camera.height_px)}}) {
+  for (auto [u, v] : {std::pair<double, double>{0, 0},
+                      {double(s_.camera.width_px), 0},
+                      {double(s_.camera.width_px), double(s_.camera.height_px)},
+                      {0, double(s_.camera.height_px)}}) {
     const double x = k * (u - u0), y = k * (v - v0);  // camera frame
     // p_WO - p_WC = R(theta)^T (x, y)
     fov.push_back(ToPixel(f.p_WC_m + Eigen::Vector2d(c * x - sn * y, sn * x + c * y)));
@@ -120,15 +123,21 @@ const cv::Mat& WorldView::Draw(const WorldFrame& f) {
       cv::Scalar colour;
       int kind;  // 0 line, 1 dot
     };
-    const Item items[] = {{"target", kTarget, 1},           {"target path", kPath, 0}, {"camera field of view", kFov, 0},
-                          {"camera (end effector)", kCamera, 1}, {"camera trail", kCamera, 0}, {"arm", kLink, 0}};
+    const Item items[] = {{"target", kTarget, 1},
+                          {"target path", kPath, 0},
+                          {"camera field of view", kFov, 0},
+                          {"camera (end effector)", kCamera, 1},
+                          {"camera trail", kCamera, 0},
+                          {"arm", kLink, 0}};
     const int x0 = kWidth - 170, w = 162, h = 16 * 6 + 8;
     cv::rectangle(image_, {x0, 8}, {x0 + w, 8 + h}, cv::Scalar(255, 255, 255), cv::FILLED);
     cv::rectangle(image_, {x0, 8}, {x0 + w, 8 + h}, kGrid, 1);
     int y = 22;
     for (const Item& it : items) {
-      if (it.kind == 1) cv::circle(image_, {x0 + 14, y - 4}, 4, it.colour, cv::FILLED, cv::LINE_AA);
-      else cv::line(image_, {x0 + 6, y - 4}, {x0 + 22, y - 4}, it.colour, 2, cv::LINE_AA);
+      if (it.kind == 1)
+        cv::circle(image_, {x0 + 14, y - 4}, 4, it.colour, cv::FILLED, cv::LINE_AA);
+      else
+        cv::line(image_, {x0 + 6, y - 4}, {x0 + 22, y - 4}, it.colour, 2, cv::LINE_AA);
       cv::putText(image_, it.label, {x0 + 30, y}, cv::FONT_HERSHEY_SIMPLEX, 0.38, kText, 1, cv::LINE_AA);
       y += 16;
     }
@@ -138,8 +147,8 @@ const cv::Mat& WorldView::Draw(const WorldFrame& f) {
   std::snprintf(text, sizeof(text), "t = %6.3f s  |e| = %7.3f mm%s%s", f.t_sec, 1e3 * e,
                 f.feature_valid ? "" : "  (no feature)", f.switched ? "  (switched)" : "");
   cv::putText(image_, text, {10, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.5, kText, 1, cv::LINE_AA);
-  cv::putText(image_, control::ControllerTypeName(s_.controller.type), {10, 40}, cv::FONT_HERSHEY_SIMPLEX, 0.45,
-              kText, 1, cv::LINE_AA);
+  cv::putText(image_, control::ControllerTypeName(s_.controller.type), {10, 40}, cv::FONT_HERSHEY_SIMPLEX, 0.45, kText,
+              1, cv::LINE_AA);
   // Error trace panel.
   const int y0 = top_h, y1 = kHeight - 20;
   cv::rectangle(image_, {0, y0}, {kWidth - 1, kHeight - 1}, cv::Scalar(255, 255, 255), cv::FILLED);

@@ -9,9 +9,9 @@ namespace mrvs::render {
 
 namespace {
 
-constexpr int kTexels = 500;         // one tile: 500 x 2 mm = 1 m
+constexpr int kTexels = 500;  // one tile: 500 x 2 mm = 1 m
 constexpr double kTexelM = 0.002;
-constexpr int kJointEvery = 25;      // tile joints every 5 cm
+constexpr int kJointEvery = 25;  // tile joints every 5 cm
 constexpr double kMeanLevel = 181.0;
 constexpr double kGrainStddev = 3.0;
 constexpr double kJointDepth = 8.0;  // joints are this much darker

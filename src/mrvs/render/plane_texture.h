@@ -11,7 +11,7 @@ namespace mrvs::render {
 
 inline constexpr int kPlaneMinLevel = 160;  // grey levels of the plane texture (before light_gain)
 inline constexpr int kPlaneMaxLevel = 200;
-inline constexpr int kDiscLevel = 40;       // grey level of the target disc (before light_gain)
+inline constexpr int kDiscLevel = 40;  // grey level of the target disc (before light_gain)
 
 struct PlaneTexture {
   cv::Mat texels;        // CV_8UC1, square, tiles seamlessly

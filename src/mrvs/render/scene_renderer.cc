@@ -3,8 +3,8 @@
 #include <GL/osmesa.h>
 
 #include <array>
-#include <cmath>
 #include <chrono>
+#include <cmath>
 #include <string>
 
 #include <opencv2/core.hpp>
@@ -20,8 +20,8 @@ namespace {
 // disc-local position (p_W - p_WO) / disc radius. Computed in double on the CPU, so the only float
 // arithmetic left to GL is the projection of points within a metre of the camera.
 constexpr int kFloatsPerVertex = 7;
-constexpr int kPlaneVertices = 4;  // triangle strip covering the view
-constexpr int kDiscVertices = 4;   // triangle strip around the disc
+constexpr int kPlaneVertices = 4;      // triangle strip covering the view
+constexpr int kDiscVertices = 4;       // triangle strip around the disc
 constexpr double kQuadMarginPx = 2.0;  // the quads reach this far beyond the image / the disc edge
 constexpr int kWindowSide = 16;        // the OSMesa window buffer; the image goes to a framebuffer object
 
@@ -177,9 +177,21 @@ SceneRenderer::SceneRenderer(const vision::CameraParams& camera, double disc_rad
   clean_.create(camera.height_px, camera.width_px, CV_8UC1);
   image_.create(camera.height_px, camera.width_px, CV_8UC1);
 
-  const int attribs[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 0, OSMESA_STENCIL_BITS, 0,
-                         OSMESA_ACCUM_BITS, 0, OSMESA_PROFILE, OSMESA_CORE_PROFILE,
-                         OSMESA_CONTEXT_MAJOR_VERSION, 3, OSMESA_CONTEXT_MINOR_VERSION, 3, 0};
+  const int attribs[] = {OSMESA_FORMAT,
+                         OSMESA_RGBA,
+                         OSMESA_DEPTH_BITS,
+                         0,
+                         OSMESA_STENCIL_BITS,
+                         0,
+                         OSMESA_ACCUM_BITS,
+                         0,
+                         OSMESA_PROFILE,
+                         OSMESA_CORE_PROFILE,
+                         OSMESA_CONTEXT_MAJOR_VERSION,
+                         3,
+                         OSMESA_CONTEXT_MINOR_VERSION,
+                         3,
+                         0};
   gl_->context = OSMesaCreateContextAttribs(attribs, nullptr);
   if (gl_->context == nullptr) throw RunError("renderer: OSMesa cannot create an OpenGL 3.3 core context");
   MakeCurrent();
@@ -266,8 +278,7 @@ const cv::Mat& SceneRenderer::Render(const Eigen::Vector2d& p_WC, double theta_r
   const auto start = std::chrono::steady_clock::now();
   Rasterise(p_WC, theta_rad, p_WO);
   effects_.Apply(clean_, &image_);
-  last_render_time_us_ =
-      std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
+  last_render_time_us_ = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
   return image_;
 }
 

@@ -69,8 +69,8 @@ class SceneRenderer {
   std::string gl_renderer_;
   std::vector<uint8_t> rgba_;  // the small OSMesa window buffer (the image is drawn in a framebuffer object)
   std::vector<float> vertices_;
-  cv::Mat clean_;              // CV_8UC1
-  cv::Mat image_;              // CV_8UC1, what Render returns
+  cv::Mat clean_;  // CV_8UC1
+  cv::Mat image_;  // CV_8UC1, what Render returns
   double last_render_time_us_ = 0.0;
 };
 

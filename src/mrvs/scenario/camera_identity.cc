@@ -17,9 +17,12 @@ std::string List(const Array& a) {
 
 const char* TargetTypeName(TargetType t) {
   switch (t) {
-    case TargetType::kCircle: return "circle";
-    case TargetType::kSine: return "sine";
-    case TargetType::kHarmonics: return "harmonics";
+    case TargetType::kCircle:
+      return "circle";
+    case TargetType::kSine:
+      return "sine";
+    case TargetType::kHarmonics:
+      return "harmonics";
   }
   return "?";
 }
@@ -105,8 +108,10 @@ std::string DescribeKeyDifferences(const std::vector<std::string>& theirs, const
   };
   for (const auto& [key, va] : a) {
     const auto it = b.find(key);
-    if (it == b.end()) add(key, va, "-");
-    else if (it->second != va) add(key, va, it->second);
+    if (it == b.end())
+      add(key, va, "-");
+    else if (it->second != va)
+      add(key, va, it->second);
   }
   for (const auto& [key, vb] : b)
     if (!a.count(key)) add(key, "-", vb);

@@ -1,15 +1,15 @@
 #include "mrvs/scenario/loader.h"
 
-#include <cmath>
-#include <cstdio>
 #include <algorithm>
 #include <cctype>
+#include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
+#include "mrvs/arm/simulator.h"
 #include "mrvs/common/error.h"
 #include "mrvs/common/format.h"
 #include "mrvs/common/yaml_reader.h"
-#include "mrvs/arm/simulator.h"
 #include "mrvs/scenario/target.h"
 
 namespace mrvs::scenario {
@@ -20,26 +20,24 @@ using control::ControllerType;
 
 // Limits that keep the memory and time of every app bounded whatever the file says (docs/SCENARIO.md,
 // "Limits"); each lies far above the scenarios in config/.
-constexpr size_t kMaxNameChars = 100;             // name: the folder out/<name>
-constexpr size_t kMaxOutputDirChars = 1024;       // output.dir
-constexpr size_t kMaxFolderNameChars = 255;       // one folder name of output.dir (NAME_MAX)
-constexpr double kMaxDurationSec = 3600.0;        // duration_sec
-constexpr long kMaxArmSteps = 10000000;          // duration_sec / arm_period_sec, far below INT32_MAX
-constexpr long kMaxInputsPerFrame = 50;           // N = Ty / Tu: the design's time grows steeply with N
-constexpr double kMaxBasePeriodSec = 60.0;        // controller.base_period_sec
-constexpr long kMaxNyquistOrder = 1000;           // T0 / (2 Ty): bounds the default Fig. 10 orders
-constexpr size_t kMaxHarmonics = 50;              // controller.harmonics: two model states each
-constexpr size_t kMaxPoles = 1000;                // each *_poles_rad_per_sec list
-constexpr size_t kMaxTargetTerms = 100;           // target.terms: evaluated at every arm step
-constexpr size_t kMaxDropFrames = 10000;          // faults.drop_frames: looked up at every frame
-constexpr size_t kMaxErrorRatioOrders = 1000;     // analysis.error_ratio_orders
-constexpr double kMaxSettleTimeSec = 3600.0;      // analysis.settle_time_sec
+constexpr size_t kMaxNameChars = 100;                  // name: the folder out/<name>
+constexpr size_t kMaxOutputDirChars = 1024;            // output.dir
+constexpr size_t kMaxFolderNameChars = 255;            // one folder name of output.dir (NAME_MAX)
+constexpr double kMaxDurationSec = 3600.0;             // duration_sec
+constexpr long kMaxArmSteps = 10000000;                // duration_sec / arm_period_sec, far below INT32_MAX
+constexpr long kMaxInputsPerFrame = 50;                // N = Ty / Tu: the design's time grows steeply with N
+constexpr double kMaxBasePeriodSec = 60.0;             // controller.base_period_sec
+constexpr long kMaxNyquistOrder = 1000;                // T0 / (2 Ty): bounds the default Fig. 10 orders
+constexpr size_t kMaxHarmonics = 50;                   // controller.harmonics: two model states each
+constexpr size_t kMaxPoles = 1000;                     // each *_poles_rad_per_sec list
+constexpr size_t kMaxTargetTerms = 100;                // target.terms: evaluated at every arm step
+constexpr size_t kMaxDropFrames = 10000;               // faults.drop_frames: looked up at every frame
+constexpr size_t kMaxErrorRatioOrders = 1000;          // analysis.error_ratio_orders
+constexpr double kMaxSettleTimeSec = 3600.0;           // analysis.settle_time_sec
 constexpr long kMaxErrorRatioInputPeriods = 10000000;  // one error-ratio run, (t_s + k T0) / Tu
 
 // A count computed from periods in decimal seconds, e.g. 3600 / 0.0001: the nearest integer, for messages.
-std::string CountText(double count) {
-  return count < 1e15 ? std::to_string(std::llround(count)) : FormatDouble(count);
-}
+std::string CountText(double count) { return count < 1e15 ? std::to_string(std::llround(count)) : FormatDouble(count); }
 
 // Ratio test for "a divides b": b / a within 1e-9 of an integer >= 1 (periods are given in decimal
 // seconds, so 0.04 / 0.01 is 4 only up to round-off).
@@ -85,16 +83,17 @@ void ReadTiming(YamlMap m, control::TimingParams* t, ControllerType type) {
   // The ratios are bounded before they are rounded to integers.
   const double inputs_per_frame = t->output_period_sec / t->input_period_sec;
   if (!(inputs_per_frame < kMaxInputsPerFrame + 0.5))
-    src->Fail("timing.input_period_sec", "gives N = output_period_sec / input_period_sec = " +
-                                             CountText(inputs_per_frame) + ", more than the limit of " +
-                                             std::to_string(kMaxInputsPerFrame));
+    src->Fail("timing.input_period_sec",
+              "gives N = output_period_sec / input_period_sec = " + CountText(inputs_per_frame) +
+                  ", more than the limit of " + std::to_string(kMaxInputsPerFrame));
   const double steps_per_frame = t->output_period_sec / t->arm_period_sec;
   if (!(steps_per_frame < kMaxArmSteps + 0.5))
     src->Fail("timing.arm_period_sec", "gives output_period_sec / arm_period_sec = " + CountText(steps_per_frame) +
                                            " arm steps per frame, more than the limit of " +
                                            std::to_string(kMaxArmSteps));
   if (t->input_period_sec > t->output_period_sec || !Divides(t->input_period_sec, t->output_period_sec))
-    src->Fail("timing.input_period_sec", "must divide timing.output_period_sec = " + src->Text("timing.output_period_sec"));
+    src->Fail("timing.input_period_sec",
+              "must divide timing.output_period_sec = " + src->Text("timing.output_period_sec"));
   if (t->arm_period_sec > t->input_period_sec || !Divides(t->arm_period_sec, t->input_period_sec))
     src->Fail("timing.arm_period_sec", "must divide timing.input_period_sec = " + src->Text("timing.input_period_sec"));
   const int N = t->N();
@@ -190,14 +189,15 @@ void ReadArm(YamlMap m, arm::ArmParams* a) {
   m.Optional("min_manipulability", &a->min_manipulability);
   m.CheckRange("min_manipulability", a->min_manipulability, 0.0, 1.0);
   m.Optional("integrator_substeps", &a->integrator_substeps);
-  if (a->integrator_substeps < 1 || a->integrator_substeps > 1000) m.Fail("integrator_substeps", "must lie in [1, 1000]");
+  if (a->integrator_substeps < 1 || a->integrator_substeps > 1000)
+    m.Fail("integrator_substeps", "must lie in [1, 1000]");
   m.Finish();
   // |det J| = l1 l2 |sin q2|: the initial pose must be well away from the straight and folded arm.
   const double manip = std::fabs(std::sin(a->initial_joint_rad[1]));
   if (manip < a->min_manipulability)
-    m.Fail("initial_joint_rad", "is too close to a singular pose: |det J| / (l1 l2) = |sin q2| = " +
-                                    FormatDouble(manip) + " < arm.min_manipulability = " +
-                                    FormatDouble(a->min_manipulability));
+    m.Fail("initial_joint_rad",
+           "is too close to a singular pose: |det J| / (l1 l2) = |sin q2| = " + FormatDouble(manip) +
+               " < arm.min_manipulability = " + FormatDouble(a->min_manipulability));
 }
 
 void ReadCamera(YamlMap m, vision::CameraParams* c) {
@@ -208,8 +208,8 @@ void ReadCamera(YamlMap m, vision::CameraParams* c) {
   m.Optional("focal_px", &c->focal_px);
   m.CheckPositive("focal_px", c->focal_px);
   m.Optional("principal_point_px", &c->principal_point_px);
-  if (!(c->principal_point_px[0] >= 0 && c->principal_point_px[0] <= c->width_px &&
-        c->principal_point_px[1] >= 0 && c->principal_point_px[1] <= c->height_px))
+  if (!(c->principal_point_px[0] >= 0 && c->principal_point_px[0] <= c->width_px && c->principal_point_px[1] >= 0 &&
+        c->principal_point_px[1] <= c->height_px))
     m.Fail("principal_point_px", "must lie inside the image [0, " + std::to_string(c->width_px) + "] x [0, " +
                                      std::to_string(c->height_px) + "]");
   m.Optional("depth_m", &c->depth_m);
@@ -228,9 +228,12 @@ void ReadCamera(YamlMap m, vision::CameraParams* c) {
 void ReadFeature(YamlMap m, vision::FeatureParams* f) {
   std::string backend = "opencv";
   if (m.Optional("backend", &backend)) {
-    if (backend == "opencv") f->backend = vision::FeatureBackend::kOpenCv;
-    else if (backend == "visp_dot2") f->backend = vision::FeatureBackend::kVispDot2;
-    else m.Fail("backend", "must be one of: opencv, visp_dot2");
+    if (backend == "opencv")
+      f->backend = vision::FeatureBackend::kOpenCv;
+    else if (backend == "visp_dot2")
+      f->backend = vision::FeatureBackend::kVispDot2;
+    else
+      m.Fail("backend", "must be one of: opencv, visp_dot2");
   }
   m.Optional("threshold", &f->threshold);
   if (f->threshold != -1 && (f->threshold < 1 || f->threshold > 254))
@@ -247,10 +250,14 @@ void ReadFeature(YamlMap m, vision::FeatureParams* f) {
 void ReadTarget(YamlMap m, TargetParams* t) {
   std::string type;
   m.Required("type", &type);
-  if (type == "circle") t->type = TargetType::kCircle;
-  else if (type == "sine") t->type = TargetType::kSine;
-  else if (type == "harmonics") t->type = TargetType::kHarmonics;
-  else m.Fail("type", "must be one of: circle, harmonics, sine");
+  if (type == "circle")
+    t->type = TargetType::kCircle;
+  else if (type == "sine")
+    t->type = TargetType::kSine;
+  else if (type == "harmonics")
+    t->type = TargetType::kHarmonics;
+  else
+    m.Fail("type", "must be one of: circle, harmonics, sine");
   m.Required("center_m", &t->center_m);
   m.Required("period_sec", &t->period_sec);
   m.CheckPositive("period_sec", t->period_sec);
@@ -382,12 +389,12 @@ Scenario ReadScenario(const YAML::Node& root, const std::string& file) {
   s.file = file;
   m.Required("name", &s.name);
   if (s.name.size() > kMaxNameChars)
-    m.Fail("name", "must be at most " + std::to_string(kMaxNameChars) + " characters long (it names the output folder)");
+    m.Fail("name",
+           "must be at most " + std::to_string(kMaxNameChars) + " characters long (it names the output folder)");
   const bool name_ok = !s.name.empty() && std::all_of(s.name.begin(), s.name.end(), [](char c) {
     return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '.' || c == '-';
   });
-  if (!name_ok)
-    m.Fail("name", "must use only letters, digits, '_', '-' and '.' (it names the output folder)");
+  if (!name_ok) m.Fail("name", "must use only letters, digits, '_', '-' and '.' (it names the output folder)");
   int seed = 1;
   m.Optional("seed", &seed);
   if (seed < 0) m.Fail("seed", "must be non-negative");
@@ -421,8 +428,10 @@ Scenario ReadScenario(const YAML::Node& root, const std::string& file) {
   const long frames = std::lround(s.duration_sec / Ty);
   for (int i : s.faults.drop_frames)
     if (i >= frames)
-      source.Fail("faults.drop_frames", "must hold frame indices below the number of frames duration_sec / "
-                                        "timing.output_period_sec = " + std::to_string(frames));
+      source.Fail("faults.drop_frames",
+                  "must hold frame indices below the number of frames duration_sec / "
+                  "timing.output_period_sec = " +
+                      std::to_string(frames));
   const double nyquist_order = s.controller.base_period_sec / (2.0 * Ty);  // k w0 < pi / Ty
   if (nyquist_order > kMaxNyquistOrder)
     source.Fail("controller.base_period_sec",
@@ -434,8 +443,8 @@ Scenario ReadScenario(const YAML::Node& root, const std::string& file) {
                   "must lie below the Nyquist order of timing.output_period_sec: k < base_period_sec / (2 Ty) = " +
                       FormatDouble(nyquist_order) + " (k = " + std::to_string(k) + ")");
   if (!(s.controller.switch_time_sec >= 0.0 && s.controller.switch_time_sec < s.duration_sec))
-    source.Fail("controller.switch_time_sec", "must lie inside the run [0, duration_sec = " +
-                                                  source.Text("duration_sec") + ")");
+    source.Fail("controller.switch_time_sec",
+                "must lie inside the run [0, duration_sec = " + source.Text("duration_sec") + ")");
   if (s.analysis.error_ratio_orders.empty()) {
     YAML::Node orders(YAML::NodeType::Sequence);  // for messages
     for (int k = 1; k < nyquist_order; ++k) {
@@ -443,10 +452,10 @@ Scenario ReadScenario(const YAML::Node& root, const std::string& file) {
       orders.push_back(k);
     }
     source.RecordDefault("analysis.error_ratio_orders", NodeText(orders));
-    source.Resolve("analysis.error_ratio_orders",
-                   ResolvedNode::List([&] {
+    source.Resolve("analysis.error_ratio_orders", ResolvedNode::List([&] {
                      std::vector<ResolvedNode> items;
-                     for (int k : s.analysis.error_ratio_orders) items.push_back(ResolvedNode::Scalar(std::to_string(k)));
+                     for (int k : s.analysis.error_ratio_orders)
+                       items.push_back(ResolvedNode::Scalar(std::to_string(k)));
                      return items;
                    }()));
   }
@@ -458,8 +467,7 @@ Scenario ReadScenario(const YAML::Node& root, const std::string& file) {
   // mrvs_analyze error-ratio simulates t_s + k T0 for each order, input period by input period.
   if (!s.analysis.error_ratio_orders.empty()) {
     const int k = *std::max_element(s.analysis.error_ratio_orders.begin(), s.analysis.error_ratio_orders.end());
-    const double periods =
-        (s.analysis.settle_time_sec + k * s.controller.base_period_sec) / s.timing.input_period_sec;
+    const double periods = (s.analysis.settle_time_sec + k * s.controller.base_period_sec) / s.timing.input_period_sec;
     if (periods > kMaxErrorRatioInputPeriods)
       source.Fail("analysis.error_ratio_orders",
                   "needs (analysis.settle_time_sec + k controller.base_period_sec) / timing.input_period_sec = " +
@@ -468,8 +476,10 @@ Scenario ReadScenario(const YAML::Node& root, const std::string& file) {
   }
   if (s.pipeline.arm_state_period_sec < 0) {
     s.pipeline.arm_state_period_sec = s.timing.input_period_sec;  // the default: every input period
-    source.Resolve("pipeline.arm_state_period_sec", ResolvedNode::Scalar(FormatDouble(s.pipeline.arm_state_period_sec)));
-  } else if (s.pipeline.arm_state_period_sec > 0 && !Divides(s.timing.arm_period_sec, s.pipeline.arm_state_period_sec)) {
+    source.Resolve("pipeline.arm_state_period_sec",
+                   ResolvedNode::Scalar(FormatDouble(s.pipeline.arm_state_period_sec)));
+  } else if (s.pipeline.arm_state_period_sec > 0 &&
+             !Divides(s.timing.arm_period_sec, s.pipeline.arm_state_period_sec)) {
     source.Fail("pipeline.arm_state_period_sec", "must be 0 (none) or a whole multiple of timing.arm_period_sec = " +
                                                      FormatDouble(s.timing.arm_period_sec));
   }

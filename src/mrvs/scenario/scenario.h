@@ -35,11 +35,11 @@ struct TargetParams {
   double radius_m = 0.1;
   double period_sec = 1.0;
   double phase_rad = 0.0;
-  int order = 1;                                  // sine: k
-  std::array<double, 2> amplitude_m = {0.1, 0.0}; // sine
+  int order = 1;                                   // sine: k
+  std::array<double, 2> amplitude_m = {0.1, 0.0};  // sine
   std::array<double, 2> sine_phase_rad = {0.0, 0.0};
-  std::vector<HarmonicTerm> terms;                // harmonics
-  double disc_radius_m = 0.02;                    // physical radius of the rendered target disc
+  std::vector<HarmonicTerm> terms;  // harmonics
+  double disc_radius_m = 0.02;      // physical radius of the rendered target disc
 };
 
 /// Faults injected on purpose (for testing the pipeline's handling of them).
@@ -49,8 +49,8 @@ struct FaultParams {
 };
 
 struct PipelineParams {
-  double peer_timeout_sec = 3.0;      // wall time without an answer before the run stops with an error
-  double retry_interval_sec = 0.25;   // wall time before a capture request is sent again
+  double peer_timeout_sec = 3.0;     // wall time without an answer before the run stops with an error
+  double retry_interval_sec = 0.25;  // wall time before a capture request is sent again
   /// Simulated time between two arm states on the bus (MRVS_<run>_ARM_STATE): a whole multiple of the arm
   /// period, 0 = none; not given in the file: Tu (timing.input_period_sec).
   double arm_state_period_sec = -1.0;
@@ -59,21 +59,21 @@ struct PipelineParams {
 /// Settings of mrvs_analyze (exact linear analysis; no effect on a pipeline run).
 struct AnalysisParams {
   std::vector<int> error_ratio_orders;  // Fig. 10's k; empty in the file: every k below the Nyquist order
-  double settle_time_sec = 2.0;       // t_s of eq (28)
-  int frequency_points = 400;         // Fig. 8: log-spaced points up to the Nyquist frequency of Ty
-  double min_frequency_hz = 0.05;     // Fig. 8: lowest frequency
+  double settle_time_sec = 2.0;         // t_s of eq (28)
+  int frequency_points = 400;           // Fig. 8: log-spaced points up to the Nyquist frequency of Ty
+  double min_frequency_hz = 0.05;       // Fig. 8: lowest frequency
 };
 
 struct OutputParams {
-  std::string dir;        // default: out/<name>
-  bool video = true;      // camera.mp4 and world.mp4
+  std::string dir;                  // default: out/<name>
+  bool video = true;                // camera.mp4 and world.mp4
   int camera_video_width_px = 640;  // camera.mp4's width (frames scaled down, aspect kept); 0: the camera's
-  bool plots = true;      // PNG plots (matplotlib)
-  bool linear = true;     // the exact linear counterpart in summary.json (linear, steady_rms_vs_linear)
+  bool plots = true;                // PNG plots (matplotlib)
+  bool linear = true;               // the exact linear counterpart in summary.json (linear, steady_rms_vs_linear)
 };
 
 struct Scenario {
-  std::string file;       // where it was loaded from
+  std::string file;  // where it was loaded from
   std::string name;
   uint64_t seed = 1;
   double duration_sec = 10.0;

@@ -5,7 +5,6 @@
 #include <limits>
 
 #include <Eigen/Dense>
-
 #include <opencv2/imgproc.hpp>
 
 #include "mrvs/common/error.h"
@@ -139,14 +138,13 @@ const CensusResult& BlobCensus::Run(const cv::Mat& gray) {
   // 3. Border.
   r.bbox = cv::boundingRect(*target);
   const double margin = std::max(params_.border_margin_px, static_cast<double>(kRingPx));
-  const int clearance = std::min({r.bbox.x, r.bbox.y, width_ - (r.bbox.x + r.bbox.width),
-                                  height_ - (r.bbox.y + r.bbox.height)});
+  const int clearance =
+      std::min({r.bbox.x, r.bbox.y, width_ - (r.bbox.x + r.bbox.width), height_ - (r.bbox.y + r.bbox.height)});
   if (clearance < margin) {
     r.failure = "target touches the image border";
     return r;
   }
-  r.window = cv::Rect(r.bbox.x - kRingPx, r.bbox.y - kRingPx, r.bbox.width + 2 * kRingPx,
-                      r.bbox.height + 2 * kRingPx);
+  r.window = cv::Rect(r.bbox.x - kRingPx, r.bbox.y - kRingPx, r.bbox.width + 2 * kRingPx, r.bbox.height + 2 * kRingPx);
   const cv::Moments m = cv::moments(*target);
   r.centroid = cv::Point2d(m.m10 / m.m00, m.m01 / m.m00);
   r.seed = cv::Point(static_cast<int>(std::lround(r.centroid.x)), static_cast<int>(std::lround(r.centroid.y)));

@@ -37,7 +37,7 @@ inline constexpr int kRingPx = 6;       // measurement window: the blob's box gr
 inline constexpr int kRingWidthPx = 3;  // its outer frame of this width samples the background
 
 struct CensusResult {
-  std::string failure;   // empty: exactly one measurable target; else the reason it is not
+  std::string failure;  // empty: exactly one measurable target; else the reason it is not
   BlobLevels levels;
   cv::Rect bbox;         // the target blob's bounding box (pixels)
   cv::Rect window;       // bbox grown by kRingPx, inside the image

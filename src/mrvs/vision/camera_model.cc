@@ -17,8 +17,7 @@ CameraModel::CameraModel(const CameraParams& params) : params_(params) {
   MRVS_CHECK(params.focal_px > 0.0 && params.depth_m > 0.0, "camera focal_px and depth_m must be positive");
 }
 
-Eigen::Vector2d CameraModel::Project(const Eigen::Vector2d& p_WC, double theta_rad,
-                                     const Eigen::Vector2d& p_WO) const {
+Eigen::Vector2d CameraModel::Project(const Eigen::Vector2d& p_WC, double theta_rad, const Eigen::Vector2d& p_WO) const {
   const Eigen::Vector2d xi = (params_.focal_px / params_.depth_m) * (CameraRotation(theta_rad) * (p_WO - p_WC));
   return principal_point_px() + xi;
 }

@@ -34,9 +34,7 @@ class CameraModel {
 
   /// Metres on the target plane per pixel, z / f.
   double metres_per_px() const { return params_.depth_m / params_.focal_px; }
-  Eigen::Vector2d principal_point_px() const {
-    return {params_.principal_point_px[0], params_.principal_point_px[1]};
-  }
+  Eigen::Vector2d principal_point_px() const { return {params_.principal_point_px[0], params_.principal_point_px[1]}; }
   const CameraParams& params() const { return params_; }
 
  private:

@@ -19,7 +19,7 @@ namespace mrvs::vision {
 
 struct Feature {
   bool valid = false;
-  std::string reason;  // why the feature is invalid; empty when valid
+  std::string reason;                                      // why the feature is invalid; empty when valid
   double u_px = std::numeric_limits<double>::quiet_NaN();  // target centre, pixels (NaN when invalid)
   double v_px = std::numeric_limits<double>::quiet_NaN();
   double area_px = 0.0;          // target area, square pixels (0 when invalid)
@@ -33,12 +33,12 @@ struct Feature {
 /// and its floor as the same ramp shifted down to the ring's 5 % quantile (floor_offset <= 0).
 struct BlobLevels {
   static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-  int threshold = -1;               // census threshold (Otsu or feature.threshold)
-  double disc_level = kNaN;         // median grey level of the blob
-  double background_level = kNaN;   // the ramp at the window's centre
+  int threshold = -1;                       // census threshold (Otsu or feature.threshold)
+  double disc_level = kNaN;                 // median grey level of the blob
+  double background_level = kNaN;           // the ramp at the window's centre
   double slope_u = kNaN, slope_v = kNaN;    // grey levels per pixel
   double centre_u = kNaN, centre_v = kNaN;  // the window's centre, pixels
-  double floor_offset = kNaN;       // 5 % quantile of the ring's residuals from the ramp
+  double floor_offset = kNaN;               // 5 % quantile of the ring's residuals from the ramp
   /// The ramp, and the floor, at pixel (u, v).
   double Background(double u, double v) const {
     return background_level + slope_u * (u - centre_u) + slope_v * (v - centre_v);

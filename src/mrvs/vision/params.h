@@ -9,23 +9,23 @@ namespace mrvs::vision {
 struct CameraParams {
   int width_px = 640;
   int height_px = 480;
-  double focal_px = 800.0;                             // f of eq (27), in pixels
+  double focal_px = 800.0;                                    // f of eq (27), in pixels
   std::array<double, 2> principal_point_px = {320.0, 240.0};  // u0, v0
-  double depth_m = 1.0;                                // z of eq (27)
-  double noise_stddev = 0.0;     // Gaussian pixel noise, grey levels (0..255)
-  double blur_sigma_px = 0.0;    // Gaussian blur of the image, pixels (0: none)
-  double light_gain = 1.0;       // multiplies the scene brightness (lighting change)
-  int supersampling = 4;         // anti-aliasing: samples per pixel along each axis
+  double depth_m = 1.0;                                       // z of eq (27)
+  double noise_stddev = 0.0;                                  // Gaussian pixel noise, grey levels (0..255)
+  double blur_sigma_px = 0.0;                                 // Gaussian blur of the image, pixels (0: none)
+  double light_gain = 1.0;                                    // multiplies the scene brightness (lighting change)
+  int supersampling = 4;                                      // anti-aliasing: samples per pixel along each axis
 };
 
 enum class FeatureBackend { kOpenCv, kVispDot2 };
 
 struct FeatureParams {
   FeatureBackend backend = FeatureBackend::kOpenCv;
-  int threshold = -1;          // grey level separating the dark target from the plane; -1: Otsu
-  double min_area_px = 20.0;   // smaller blobs are ignored as noise
+  int threshold = -1;             // grey level separating the dark target from the plane; -1: Otsu
+  double min_area_px = 20.0;      // smaller blobs are ignored as noise
   double border_margin_px = 1.0;  // a blob touching the image border within this margin is cut: invalid
-  double min_contrast = 30.0;  // grey levels the target must lie below the plane around it
+  double min_contrast = 30.0;     // grey levels the target must lie below the plane around it
 };
 
 }  // namespace mrvs::vision

@@ -27,7 +27,7 @@ struct VispDot2Extractor::Impl {
   BlobCensus census;
   int width, height;
   BlobLevels levels;
-  cv::Mat copy;                 // the frame, when it is not stored contiguously
+  cv::Mat copy;                  // the frame, when it is not stored contiguously
   vpImage<unsigned char> frame;  // shares the pixels of the frame (or of `copy`)
   vpDot2 tracker;
   bool tracking = false;
