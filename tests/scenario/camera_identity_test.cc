@@ -36,9 +36,13 @@ TEST(CameraIdentity, ChangesWithWhatTheCameraDoesAndNothingElse) {
         "faults.drop_every=5", "output.video=false"})
     EXPECT_NE(Of({camera_relevant}).hash, base) << camera_relevant;
   // The controller, the plant, the run's length, the timeouts and the plots are the controller's business.
-  for (const char* other : {"controller.type=multirate_feedback_repetitive", "plant.kp=800", "duration_sec=2.0",
-                            "pipeline.peer_timeout_sec=9", "output.plots=false"})
-    EXPECT_EQ(Of({other}).hash, base) << other;
+  for (const std::vector<std::string>& other :
+       std::vector<std::vector<std::string>>{{"controller.type=multirate_feedback_repetitive"},
+                                             {"plant.kp=800", "arm.workspace_kp=[800, 800]"},
+                                             {"duration_sec=2.0"},
+                                             {"pipeline.peer_timeout_sec=9"},
+                                             {"output.plots=false"}})
+    EXPECT_EQ(Of(other).hash, base) << other.front();
   // An explicit default is the same scenario as an omitted one.
   EXPECT_EQ(Of({"camera.supersampling=4"}).hash, base);
 }

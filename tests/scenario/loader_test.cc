@@ -136,6 +136,12 @@ INSTANTIATE_TEST_SUITE_P(
                  "multirate_feedforward_repetitive"},
         RuleCase{{"target.type=square"}, "target.type = square must be one of: circle, harmonics, sine"},
         RuleCase{{"plant.kp=~"}, "plant.kp is required (missing)"},
+        RuleCase{{"plant.kp=800"},
+                 "plant.kp = 800 must equal both values of arm.workspace_kp = [900, 900]: the visual controller is "
+                 "designed on the arm's workspace loop (eq. (26))"},
+        RuleCase{{"arm.workspace_kd=[60, 70]"},
+                 "plant.kd = 60.0 must equal both values of arm.workspace_kd = [60, 70]: the visual controller is "
+                 "designed on the arm's workspace loop (eq. (26))"},
         RuleCase{{"plant=~"}, "plant is required (missing section)"},
         RuleCase{{"plant.gain=1"}, "plant.gain is not a known key (known: kd, kp, model)"},
         RuleCase{{"extra=1"},

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
+#include <tuple>
 
 #include "mrvs/arm/simulator.h"
 #include "mrvs/common/error.h"
@@ -416,7 +417,16 @@ Scenario ReadScenario(const YAML::Node& root, const std::string& file) {
   ReadOutput(m.Section("output", false), &s.output);
   m.Finish();
 
-  // Rules across sections. The run's frame and arm-step counts are ints (frames <= arm steps).
+  // Rules across sections. plant.kp/kd are eq. (26)'s gains, the gains of the arm's workspace loop
+  // (arm.workspace_kp/kd, per axis) that the visual controller is designed on: one fact, given twice.
+  for (const auto& [plant_key, plant_gain, arm_key, arm_gain] :
+       {std::tuple{"plant.kp", s.plant.kp, "arm.workspace_kp", s.arm.workspace_kp},
+        std::tuple{"plant.kd", s.plant.kd, "arm.workspace_kd", s.arm.workspace_kd}})
+    if (arm_gain[0] != plant_gain || arm_gain[1] != plant_gain)
+      source.Fail(plant_key, std::string("must equal both values of ") + arm_key + " = " +
+                                 FormatList({arm_gain[0], arm_gain[1]}) +
+                                 ": the visual controller is designed on the arm's workspace loop (eq. (26))");
+  // The run's frame and arm-step counts are ints (frames <= arm steps).
   const double Ty = s.timing.output_period_sec;
   const double arm_steps = s.duration_sec / s.timing.arm_period_sec;
   if (!(arm_steps < kMaxArmSteps + 0.5))
