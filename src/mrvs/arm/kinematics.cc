@@ -53,4 +53,11 @@ Eigen::Vector2d InverseKinematics(const ArmParams& p, const Eigen::Vector2d& p_W
   return {std::remainder(q1, 2.0 * M_PI), q2};
 }
 
+Reach WellConditionedReach(const ArmParams& p) {
+  const double l1 = p.link_lengths_m[0], l2 = p.link_lengths_m[1];
+  const double c_max = std::sqrt(std::max(0.0, 1.0 - p.min_manipulability * p.min_manipulability));
+  return {std::sqrt(std::max(0.0, l1 * l1 + l2 * l2 - 2 * l1 * l2 * c_max)),
+          std::sqrt(l1 * l1 + l2 * l2 + 2 * l1 * l2 * c_max)};
+}
+
 }  // namespace mrvs::arm

@@ -94,11 +94,9 @@ ArmSimulator::ArmSimulator(const ArmParams& p, double arm_period_sec)
       tau_max_(p.torque_limit_nm[0], p.torque_limit_nm[1]) {
   CheckArmDesign(p, arm_period_sec);
   substeps_ = IntegratorSubsteps(p, arm_period_sec);
-  // The annulus where |sin q2| >= min_manipulability: |p| = sqrt(l1^2 + l2^2 + 2 l1 l2 cos q2).
-  const double l1 = p.link_lengths_m[0], l2 = p.link_lengths_m[1];
-  const double c_max = std::sqrt(std::max(0.0, 1.0 - p.min_manipulability * p.min_manipulability));
-  r_max_m_ = std::sqrt(l1 * l1 + l2 * l2 + 2 * l1 * l2 * c_max);
-  r_min_m_ = std::sqrt(std::max(0.0, l1 * l1 + l2 * l2 - 2 * l1 * l2 * c_max));
+  const Reach reach = WellConditionedReach(p);
+  r_min_m_ = reach.r_min_m;
+  r_max_m_ = reach.r_max_m;
   joints_.q_rad = {p.initial_joint_rad[0], p.initial_joint_rad[1]};
   joints_.qd_rad_per_sec.setZero();
   // At rest before the first period: the "last period" had zero torque and zero acceleration.

@@ -41,11 +41,7 @@ CameraServer::~CameraServer() {
   }
 }
 
-bool CameraServer::Dropped(int64_t seq) const {
-  const auto& f = s_.faults;
-  if (std::find(f.drop_frames.begin(), f.drop_frames.end(), seq) != f.drop_frames.end()) return true;
-  return f.drop_every > 0 && seq > 0 && seq % f.drop_every == 0;
-}
+bool CameraServer::Dropped(int64_t seq) const { return s_.faults.Drops(seq); }
 
 const mrvs::lcmt_mrvs_feature& CameraServer::Answer(const mrvs::lcmt_mrvs_capture_request& req) {
   if (has_last_ && req.seq == last_.seq) return last_;  // a re-request: same answer, no new frame

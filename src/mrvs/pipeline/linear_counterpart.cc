@@ -23,9 +23,9 @@ io::Json SimulateLinearCounterpart(const scenario::Scenario& s, const control::C
   const Eigen::Vector2d p_WC0 = arm::ForwardKinematics(s.arm, q0);
 
   const int frames = static_cast<int>(std::lround(duration / Ty));
-  std::set<int> missing(s.faults.drop_frames.begin(), s.faults.drop_frames.end());
-  if (s.faults.drop_every > 0)
-    for (int i = s.faults.drop_every; i < frames; i += s.faults.drop_every) missing.insert(i);
+  std::set<int> missing;
+  for (int i = 0; i < frames; ++i)
+    if (s.faults.Drops(i)) missing.insert(i);
 
   std::vector<std::unique_ptr<control::AxisSimulation>> sims;
   std::vector<std::unique_ptr<control::Controller>> ctrls;

@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <tuple>
 
+#include "mrvs/arm/kinematics.h"
 #include "mrvs/arm/simulator.h"
 #include "mrvs/common/error.h"
 #include "mrvs/common/format.h"
@@ -341,12 +342,8 @@ void ReadOutput(YamlMap m, OutputParams* o) {
 
 // Extreme distances of the target path from the arm's base (sampled finely over one period).
 void CheckReach(const Scenario& s, YamlSource* src) {
-  const double l1 = s.arm.link_lengths_m[0], l2 = s.arm.link_lengths_m[1];
-  const double margin = s.arm.min_manipulability;  // same margin as the pose check, on |sin q2|
-  // |p| = sqrt(l1^2 + l2^2 + 2 l1 l2 cos q2); keep |sin q2| >= margin.
-  const double c_max = std::sqrt(std::max(0.0, 1.0 - margin * margin));
-  const double r_max = std::sqrt(l1 * l1 + l2 * l2 + 2 * l1 * l2 * c_max);
-  const double r_min = std::sqrt(std::max(0.0, l1 * l1 + l2 * l2 - 2 * l1 * l2 * c_max));
+  const arm::Reach reach = arm::WellConditionedReach(s.arm);  // the arm clamps its commands to the same
+  const double r_min = reach.r_min_m, r_max = reach.r_max_m;
   TargetTrajectory traj(s.target);
   for (int i = 0; i < 1000; ++i) {
     const double t = s.target.period_sec * i / 1000.0;

@@ -46,6 +46,14 @@ struct TargetParams {
 struct FaultParams {
   std::vector<int> drop_frames;  // frame indices whose feature answer the camera withholds
   int drop_every = 0;            // additionally drop every n-th frame (0: none)
+
+  /// The one rule of which frames are withheld: listed in drop_frames, or i = n, 2n, ... for drop_every n
+  /// (frame 0 always arrives). The camera and the exact linear counterpart both follow it.
+  bool Drops(int64_t frame) const {
+    for (int i : drop_frames)
+      if (i == frame) return true;
+    return drop_every > 0 && frame > 0 && frame % drop_every == 0;
+  }
 };
 
 struct PipelineParams {
