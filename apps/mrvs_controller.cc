@@ -23,7 +23,7 @@ int Run(const mrvs::cli::Args& args) {
   using namespace mrvs;
   const auto s = apps::LoadScenario(args);
   // The visual controller's design is part of the scenario's validity (a bad design: exit 2, now).
-  pipeline::MakeVisualAxisController(s, 0);
+  const control::ControllerDesign design = pipeline::DesignVisualController(s);
   const std::string camera = args.Value("camera", args.Has("run-id") ? "local" : "external");
   if (camera != "local" && camera != "external") throw UserError("--camera " + camera + ": must be local or external");
   const std::string url = args.Value("lcm-url");
@@ -45,6 +45,7 @@ int Run(const mrvs::cli::Args& args) {
   if (isatty(STDOUT_FILENO)) opt.progress = stdout;  // on a terminal only: logs and pipes get nothing extra
   opt.run_id = run_id;
   opt.stop_requested = &stop;
+  opt.design = &design;  // designed once, above
   opt.publish_arm_state = [&](const lcmt_mrvs_arm_state& m) { source.Publish(m); };
   opt.publish_input = [&](const lcmt_mrvs_input& m) { source.Publish(m); };
   pipeline::ControllerNode node(s, opt);

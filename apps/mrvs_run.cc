@@ -82,7 +82,7 @@ int Run(const mrvs::cli::Args& args) {
   const auto t_start = Clock::now();
   const auto s = apps::LoadScenario(args);
   // The visual controller's design is part of the scenario's validity (a bad design: exit 2, now).
-  pipeline::MakeVisualAxisController(s, 0);
+  const control::ControllerDesign design = pipeline::DesignVisualController(s);
   const std::string camera_mode = args.Value("camera", "local");
   if (camera_mode != "local" && camera_mode != "external")
     throw UserError("--camera " + camera_mode + ": must be local or external");
@@ -215,8 +215,7 @@ int Run(const mrvs::cli::Args& args) {
       const auto t_linear = Clock::now();
       fs::create_directories(linear);
       apps::WriteScenarioFile(linear, args, s);
-      io::Json lin_summary =
-          pipeline::SimulateLinearCounterpart(s, control::DesignController(s.plant, s.timing, s.controller), linear);
+      io::Json lin_summary = pipeline::SimulateLinearCounterpart(s, design, linear);
       lin_summary.Set("provenance", apps::Provenance(args, s));
       io::WriteJson(linear + "/summary.json", lin_summary);
       linear_sec = std::chrono::duration<double>(Clock::now() - t_linear).count();

@@ -65,8 +65,9 @@ int Run(const mrvs::cli::Args& args) {
     }
   }
   {
-    auto ax = pipeline::MakeVisualAxisController(s, 0);
-    auto ay = pipeline::MakeVisualAxisController(s, 1);
+    const control::ControllerDesign design = pipeline::DesignVisualController(s);
+    auto ax = pipeline::MakeVisualAxisController(s, design, 0);
+    auto ay = pipeline::MakeVisualAxisController(s, design, 1);
     arm::ArmSimulator arm(s.arm, h);
     io::CsvWriter errors(tmp + "/errors.csv", {"t_sec", "p_WO_x", "p_WO_y", "p_WC_x", "p_WC_y", "e_x", "e_y", "x_ref_x",
                                                "x_ref_y", "q1_rad", "q2_rad", "tau1_nm", "tau2_nm", "d1", "d2"});

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <memory>
+#include <optional>
 #include <thread>
 #include <vector>
 
@@ -68,8 +69,12 @@ RunResult ControllerNode::Run(FrameSource& frames) {
   const int steps_per_frame = static_cast<int>(std::lround(Ty / h));
   const int delay_steps = static_cast<int>(std::ceil(T.measurement_delay_sec / h - 1e-9));
 
-  // Design (UserError here, before any file is written).
-  std::unique_ptr<control::Controller> axis[2] = {MakeVisualAxisController(s_, 0), MakeVisualAxisController(s_, 1)};
+  // Design (UserError here, before any file is written), once for both axes and the summary.
+  std::optional<control::ControllerDesign> own_design;
+  if (!opt_.design) own_design = DesignVisualController(s_);
+  const control::ControllerDesign& design = opt_.design ? *opt_.design : *own_design;
+  std::unique_ptr<control::Controller> axis[2] = {MakeVisualAxisController(s_, design, 0),
+                                                  MakeVisualAxisController(s_, design, 1)};
   const int N = axis[0]->num_inputs();
   const std::vector<int> slot_start = SlotStartSteps(axis[0]->mu(), steps_per_frame);
   const std::vector<bool> pre = axis[0]->pre_slots();  // slots decided one frame ahead (delay)
@@ -355,14 +360,13 @@ RunResult ControllerNode::Run(FrameSource& frames) {
   {
     // What the design says about noise: for the feedforward controller, the RMS error of the latched
     // feedforward per unit RMS measurement noise (the least-squares latch of docs/CONTROL.md).
-    const control::ControllerDesign d = control::DesignController(s_.plant, s_.timing, s_.controller);
-    io::Json design = io::Json::Object();
-    if (d.feedforward) {
-      design.Set("estimator_noise_gain", d.feedforward->estimator_noise_gain)
-          .Set("estimator_residual", d.feedforward->estimator_residual)
-          .Set("switch_frame", d.feedforward->switch_frame);
+    io::Json design_json = io::Json::Object();
+    if (design.feedforward) {
+      design_json.Set("estimator_noise_gain", design.feedforward->estimator_noise_gain)
+          .Set("estimator_residual", design.feedforward->estimator_residual)
+          .Set("switch_frame", design.feedforward->switch_frame);
     }
-    sum.Set("design", design);
+    sum.Set("design", design_json);
   }
   const double switch_time = s_.controller.type == control::ControllerType::kMultirateFeedforwardRepetitive
                                  ? s_.controller.switch_time_sec

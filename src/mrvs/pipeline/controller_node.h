@@ -21,6 +21,7 @@
 #include <functional>
 #include <string>
 
+#include "mrvs/control/design.h"
 #include "mrvs/messaging/messages.h"
 #include "mrvs/pipeline/frame_source.h"
 #include "mrvs/scenario/scenario.h"
@@ -41,6 +42,9 @@ struct ControllerOptions {
   std::FILE* progress = nullptr;
   /// Set (e.g. by a SIGINT handler) to stop the run at the next frame.
   const std::atomic<bool>* stop_requested = nullptr;
+  /// The visual controller's design when the caller has made it already (DesignVisualController); the
+  /// node makes it otherwise.
+  const control::ControllerDesign* design = nullptr;
 };
 
 struct RunResult {

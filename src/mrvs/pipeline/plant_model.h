@@ -5,11 +5,17 @@
 #include <memory>
 
 #include "mrvs/control/controller.h"
+#include "mrvs/control/design.h"
 #include "mrvs/scenario/scenario.h"
 
 namespace mrvs::pipeline {
 
-/// Axis 0: X, 1: Y. UserError "<file>: <reason>" for a design that cannot be built.
-std::unique_ptr<control::Controller> MakeVisualAxisController(const scenario::Scenario& s, int axis);
+/// The visual controller's design for the scenario, made once per process and passed along (its axes,
+/// the linear counterpart, the summary). UserError "<file>: <reason>" for a design that cannot be built.
+control::ControllerDesign DesignVisualController(const scenario::Scenario& s);
+
+/// The controller of axis 0 (X) or 1 (Y), from the design, offset to the camera's initial position.
+std::unique_ptr<control::Controller> MakeVisualAxisController(const scenario::Scenario& s,
+                                                              const control::ControllerDesign& design, int axis);
 
 }  // namespace mrvs::pipeline
