@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -76,10 +77,19 @@ struct RuleCase {
   std::vector<std::string> sets;
   std::string error;
 };
+// gtest prints a case as its overrides (not as the bytes of the struct).
+void PrintTo(const RuleCase& c, std::ostream* os) { *os << ::testing::PrintToString(c.sets); }
 
 class Rules : public testing::TestWithParam<RuleCase> {};
 
-std::string RuleName(const testing::TestParamInfo<RuleCase>& info) { return "rule" + std::to_string(info.index); }
+// The test's name says which override it tries: "plant_kp_800_3" for {"plant.kp=800"}, the 4th case.
+std::string RuleName(const testing::TestParamInfo<RuleCase>& info) {
+  std::string name;
+  for (const auto& set : info.param.sets) name += (name.empty() ? "" : "_") + set;
+  std::string out;
+  for (char c : name.substr(0, 60)) out += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
+  return (out.empty() ? std::string("none") : out) + "_" + std::to_string(info.index);
+}
 
 TEST_P(Rules, ExactMessage) { EXPECT_EQ(ErrorWith(GetParam().sets), "config/default.yaml: " + GetParam().error); }
 
