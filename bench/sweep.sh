@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Sweep benchmark: the same 8-point sweep (config/default.yaml, 2 s each, a 2 x 2 grid x 2 seeds) run
 # serially (--jobs 1) and two at a time (--jobs 2), RUNS times each, interleaved, in one session inside a
-# private network namespace. Reports the median wall time of each, their ratio, and the overhead per
+# private network namespace. Reports the median wall time of the points (the pool, from sweep.json
+# "last_run") and of the whole command, with their ratios, and the overhead per
 # point: a point's wall time (mrvs_sweep run-point, point.json) minus the loop of its run (summary.json
 # wall_sec), i.e. process starts, LCM set-up and teardown, the linear counterpart, summary and page.
 #   usage: bench/sweep.sh [RUNS=3]   (after scripts/test.sh or a release build)
@@ -47,9 +48,16 @@ for d in glob.glob(os.path.join(out, "j1_*", "points", "*")):
     point_wall.append(p["wall_sec"])
     loop.append(s["wall_sec"])
     overhead.append(p["wall_sec"] - s["wall_sec"])
+pool = {1: [], 2: []}
+for d in glob.glob(os.path.join(out, "j*_*")):
+    j = json.load(open(os.path.join(d, "sweep.json")))
+    pool[j["last_run"]["jobs"]].append(j["last_run"]["pool_wall_sec"])
 s1, s2 = statistics.median(wall[1]), statistics.median(wall[2])
+p1, p2 = statistics.median(pool[1]), statistics.median(pool[2])
 print(f"sweep of 8 points (2 s each), {len(wall[1])} runs each, medians:")
-print(f"  --jobs 1: {s1:.2f} s   --jobs 2: {s2:.2f} s   ratio jobs 2 / jobs 1: {s2 / s1:.2f}")
+print(f"  the points (the pool):  --jobs 1: {p1:.2f} s   --jobs 2: {p2:.2f} s   ratio {p2 / p1:.2f}")
+print(f"  whole command (plan, pool, collect with its plots and page):  --jobs 1: {s1:.2f} s   --jobs 2: {s2:.2f} s"
+      f"   ratio {s2 / s1:.2f}")
 print(f"  per point (serial runs): {statistics.median(point_wall):.3f} s, of which the run's loop "
       f"{statistics.median(loop):.3f} s; overhead {statistics.median(overhead):.3f} s")
 PY

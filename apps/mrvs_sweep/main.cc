@@ -600,6 +600,14 @@ int RunSweep(const std::vector<std::string>& argv) {
   }
   std::printf("mrvs_sweep: %zu points run in %s (%zu failed)\n", todo.size(), Duration(elapsed).c_str(), failed);
   std::fflush(stdout);
+  // The pool's own time (without the plan and collect), for bench/sweep.sh.
+  Json planned = plan.json;
+  planned.Set("last_run", Json::Object()
+                              .Set("jobs", jobs)
+                              .Set("points_run", static_cast<long>(todo.size()))
+                              .Set("failed", static_cast<long>(failed))
+                              .Set("pool_wall_sec", elapsed));
+  mrvs::io::WriteJson(dir + "/sweep.json", planned);
   const int rc = Collect(dir, false);
   return failed > 0 || rc != 0 ? 1 : 0;
 }
