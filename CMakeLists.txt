@@ -14,6 +14,10 @@ option(MRVS_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer
 option(MRVS_BUILD_BENCH "Build the benchmarks in bench/" ON)
 option(MRVS_FUZZ "Build only the libraries and the libFuzzer targets of tests/fuzz (clang)" OFF)
 
+# Each binary records only the shared libraries it uses: the controller's process then no longer loads
+# OSMesa, LLVM and ViSP (about 80 ms of dynamic loading at every start, see docs/PERFORMANCE.md).
+add_link_options(LINKER:--as-needed)
+
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)

@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -242,6 +243,7 @@ int Run(const mrvs::cli::Args& args) {
   // What the whole command cost, start to exit: each process as it ended (wait4: with the processes it
   // waited for, e.g. a video's ffmpeg), this one, and all together (this process and every child and
   // grandchild it reaped: plots included).
+  std::optional<io::PlotUsage> plot_usage;  // the plots' and the page's Python process, once it has run
   auto resources = [&] {
     struct rusage self {
     }, children{};
@@ -250,6 +252,7 @@ int Run(const mrvs::cli::Args& args) {
     io::Json r = io::Json::Object();
     for (ChildProcess* c : run)
       r.Set(c->name == "mrvs_camera" ? "camera" : "controller", Usage(c->cpu_sec, c->max_rss_kb));
+    if (plot_usage) r.Set("plots", Usage(plot_usage->cpu_sec, plot_usage->max_rss_kb));
     r.Set("linear_wall_sec", linear_sec);
     r.Set("launcher", Usage(CpuSec(self), self.ru_maxrss));
     r.Set("total_cpu_sec", CpuSec(self) + CpuSec(children));
@@ -265,15 +268,18 @@ int Run(const mrvs::cli::Args& args) {
   }
   // The plots, then the page a person opens (every figure, plot and video of the folder; also for a failed
   // run, whose page says what failed), both by one Python process (scripts/plot/run_errors.py --report,
-  // or scripts/plot/report.py alone). Then the summary once more: its files and the resources, these
-  // processes included.
+  // or scripts/plot/report.py alone; output.plots and output.report say which). Then the summary once
+  // more: its files and the resources, these processes included.
   std::string report_note;
   const bool plots = ok && s.output.plots && plot_note.empty() && summary.Has("linear");
   try {
-    if (plots)
-      io::RunPlotScript("run_errors.py", {out, out + "/linear/errors.csv", "--report"});
-    else
-      io::RunPlotScript("report.py", {"run", out});
+    if (plots) {
+      std::vector<std::string> plot_args = {out, out + "/linear/errors.csv"};
+      if (s.output.report) plot_args.push_back("--report");
+      plot_usage = io::RunPlotScript("run_errors.py", plot_args);
+    } else if (s.output.report) {
+      plot_usage = io::RunPlotScript("report.py", {"run", out});
+    }
   } catch (const RunError& e) {
     (plots ? plot_note : report_note) = e.what();
   }

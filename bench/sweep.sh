@@ -15,7 +15,7 @@ out=$(mktemp -d)
 cat > "$out/sweep.yaml" <<YAML
 base: $PWD/config/default.yaml
 set:
-  duration_sec: 2.0
+  duration_sec: ${MRVS_SWEEP_BENCH_SEC:-2.0}
 grid:
   camera.noise_stddev: [0, 2]
   controller.type: [multirate_feedforward_repetitive, single_rate]

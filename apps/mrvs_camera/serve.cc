@@ -10,8 +10,8 @@
 #include "mrvs/common/error.h"
 #include "mrvs/io/json.h"
 #include "mrvs/messaging/bus.h"
+#include "mrvs/pipeline/camera_link.h"
 #include "mrvs/pipeline/camera_server.h"
-#include "mrvs/pipeline/lcm_link.h"
 #include "mrvs/pipeline/signals.h"
 #include "subcommand.h"
 

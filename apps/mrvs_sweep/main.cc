@@ -15,6 +15,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <map>
@@ -547,6 +548,11 @@ int RunSweep(const std::vector<std::string>& argv) {
     std::fflush(stdout);
   };
   const std::string self = SelfDir() + "/mrvs_sweep";
+  // When the points at once fill the cores, the renderer's own threads (llvmpipe rasterises on one per
+  // core by default) only add hand-overs between threads: each camera renders in its own thread. The images
+  // are the same on any number of threads (llvmpipe rasterises each tile alike), and a user's own
+  // LP_NUM_THREADS is kept.
+  if (jobs >= cores && std::getenv("LP_NUM_THREADS") == nullptr) ::setenv("LP_NUM_THREADS", "0", 1);
   while ((next < todo.size() && !g_stop.load()) || !running.empty()) {
     while (!g_stop.load() && next < todo.size() && running.size() < static_cast<size_t>(jobs)) {
       const size_t i = todo[next++];

@@ -705,6 +705,26 @@ def run_page(run_dir):
 
 
 # --- sweep and compare ---------------------------------------------------------------------------------
+def write_point_pages(sweep_dir):
+    """Each point's report.html, where it is missing or older than the point's run (its summary.json, or
+    point.json for a run that left none): the points of a sweep run without their pages, which are made
+    here, all in this one process."""
+    root = os.path.join(sweep_dir, "points")
+    names = sorted(os.listdir(root)) if os.path.isdir(root) else []
+    for name in names:
+        d = os.path.join(root, name)
+        made = [os.path.join(d, f) for f in ("summary.json", "point.json") if os.path.isfile(os.path.join(d, f))]
+        if not made:
+            continue
+        page_path = os.path.join(d, "report.html")
+        if os.path.isfile(page_path) and os.path.getmtime(page_path) >= max(os.path.getmtime(f) for f in made):
+            continue
+        try:
+            run_page(d)
+        except (BadInput, OSError) as e:
+            print(f"{PROG}: point {name}: no report.html: {e}", file=sys.stderr)
+
+
 def sweep_page(sweep_dir):
     csv_path = os.path.join(sweep_dir, "sweep.csv")
     meta = read_json(os.path.join(sweep_dir, "sweep.json"))
@@ -718,6 +738,8 @@ def sweep_page(sweep_dir):
     for p in points:                            # points the CSV lacks (a failed point may have no row)
         if str(p.get("name")) not in in_csv:
             rows.append([str(p.get("name"))])
+
+    write_point_pages(sweep_dir)
 
     def status_of(name):
         p = by_name.get(name)

@@ -265,6 +265,7 @@ def report(ctx):
     check('<video' in html and 'src="camera.mp4"' in html and 'src="world.mp4"' in html, "the videos are not on the page")
     check(html.count("data:image/png;base64,") >= 2, "the plots are not inline")
     s = summary(out)
+    check(s["resources"].get("plots", {}).get("cpu_sec", 0) > 0, "the plots' process is not in the resources")
     rms_mm = 1e3 * s["errors"]["steady_rms_m"]
     lin_mm = 1e3 * s["linear"]["steady_rms_m"]
     for v in (rms_mm, lin_mm):
@@ -291,6 +292,16 @@ def report(ctx):
     html = open(os.path.join(bare, "report.html"), encoding="utf-8").read()
     check("<video" not in html and "output.video" in html, "a run without videos does not say so")
     check_page(os.path.join(bare, "report.html"))
+    # output.report off: no page, and no Python process at all (the launcher's children are the camera and
+    # the controller only); the summary and its linear counterpart are complete.
+    r, _ = ctx.run("config/default.yaml", bare, sets=["duration_sec=1.0", "output.video=false", "output.plots=false",
+                                                     "output.report=false"])
+    check(not os.path.exists(os.path.join(bare, "report.html")), "output.report=false left a report.html")
+    check("open in a browser" not in r.stdout, "output.report=false still points to a page")
+    s = summary(bare)
+    check(set(s["resources"]) >= {"camera", "controller", "launcher"} and "plots" not in s["resources"],
+          f"unexpected processes in the summary's resources: {sorted(s['resources'])}")
+    check("linear" in s and "steady_rms_vs_linear" in s, "the linear counterpart is missing without the page")
 
 
 @case

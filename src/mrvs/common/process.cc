@@ -5,6 +5,7 @@
 #include <signal.h>
 #include <spawn.h>
 #include <sys/resource.h>
+#include <sys/syscall.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -29,6 +30,20 @@ std::string WithoutPrefix(const std::string& line, const std::string& name) {
   for (const std::string& p : {name + ": error: ", name + ": "})
     if (line.compare(0, p.size(), p) == 0) return line.substr(p.size());
   return line;
+}
+
+// A file descriptor that becomes readable when process `pid` (a child not yet waited for) ends; -1 where
+// the kernel has no pidfd_open (before Linux 5.3): the waits then only time out.
+int PidFd(pid_t pid) {
+#ifdef SYS_pidfd_open
+  const long fd = ::syscall(SYS_pidfd_open, pid, 0);
+  if (fd >= 0) {
+    ::fcntl(static_cast<int>(fd), F_SETFD, FD_CLOEXEC);
+    return static_cast<int>(fd);
+  }
+#endif
+  (void)pid;
+  return -1;
 }
 
 void WriteAll(int fd, const char* data, size_t n) {
@@ -81,6 +96,7 @@ Supervisor::~Supervisor() {
       Reap(*c, true);
     }
     if (c->stderr_fd >= 0) ::close(c->stderr_fd);
+    if (c->pid_fd >= 0) ::close(c->pid_fd);
   }
 }
 
@@ -122,6 +138,7 @@ ChildProcess& Supervisor::Start(const std::string& name, const std::vector<std::
   c->name = name;
   c->pid = pid;
   c->stderr_fd = fds[0];
+  c->pid_fd = PidFd(pid);
   c->forward = forward_stderr;
   children_.push_back(std::move(c));
   return *children_.back();
@@ -135,40 +152,44 @@ void Supervisor::Pump(int timeout_ms) {
       p.push_back({c->stderr_fd, POLLIN, 0});
       who.push_back(c.get());
     }
+  const size_t n_pipes = p.size();
+  for (auto& c : children_)  // an end wakes the wait even when the child's stderr is shared or closed early
+    if (!c->done && c->pid_fd >= 0) p.push_back({c->pid_fd, POLLIN, 0});
   if (p.empty()) {
     ::poll(nullptr, 0, timeout_ms);
     return;
   }
   if (::poll(p.data(), p.size(), timeout_ms) <= 0) return;
+  for (size_t i = 0; i < n_pipes; ++i)
+    if (p[i].revents & (POLLIN | POLLHUP | POLLERR)) ReadStderr(*who[i]);
+}
+
+void Supervisor::ReadStderr(ChildProcess& c) {
   char buf[4096];
-  for (size_t i = 0; i < p.size(); ++i) {
-    if (!(p[i].revents & (POLLIN | POLLHUP | POLLERR))) continue;
-    ChildProcess& c = *who[i];
-    while (true) {
-      const ssize_t n = ::read(c.stderr_fd, buf, sizeof(buf));
-      if (n < 0 && errno == EINTR) continue;
-      if (n < 0) break;  // EAGAIN: all read for now
-      if (n == 0) {      // the child (and whatever inherited its stderr) closed it
-        if (!c.partial.empty()) {
-          if (c.forward) {
-            WriteAll(STDERR_FILENO, c.partial.data(), c.partial.size());
-            WriteAll(STDERR_FILENO, "\n", 1);
-          }
-          c.last_line = WithoutPrefix(c.partial, c.name);
-          c.partial.clear();
+  while (c.stderr_fd >= 0) {
+    const ssize_t n = ::read(c.stderr_fd, buf, sizeof(buf));
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) break;  // EAGAIN: all read for now
+    if (n == 0) {      // the child (and whatever inherited its stderr) closed it
+      if (!c.partial.empty()) {
+        if (c.forward) {
+          WriteAll(STDERR_FILENO, c.partial.data(), c.partial.size());
+          WriteAll(STDERR_FILENO, "\n", 1);
         }
-        ::close(c.stderr_fd);
-        c.stderr_fd = -1;
-        break;
+        c.last_line = WithoutPrefix(c.partial, c.name);
+        c.partial.clear();
       }
-      c.partial.append(buf, static_cast<size_t>(n));
-      size_t nl;
-      while ((nl = c.partial.find('\n')) != std::string::npos) {
-        const std::string line = c.partial.substr(0, nl);
-        if (c.forward) WriteAll(STDERR_FILENO, c.partial.data(), nl + 1);
-        c.partial.erase(0, nl + 1);
-        if (line.find_first_not_of(" \t\r") != std::string::npos) c.last_line = WithoutPrefix(line, c.name);
-      }
+      ::close(c.stderr_fd);
+      c.stderr_fd = -1;
+      break;
+    }
+    c.partial.append(buf, static_cast<size_t>(n));
+    size_t nl;
+    while ((nl = c.partial.find('\n')) != std::string::npos) {
+      const std::string line = c.partial.substr(0, nl);
+      if (c.forward) WriteAll(STDERR_FILENO, c.partial.data(), nl + 1);
+      c.partial.erase(0, nl + 1);
+      if (line.find_first_not_of(" \t\r") != std::string::npos) c.last_line = WithoutPrefix(line, c.name);
     }
   }
 }
@@ -183,6 +204,11 @@ bool Supervisor::Reap(ChildProcess& c, bool block) {
   } while (r < 0 && errno == EINTR);
   if (r != c.pid) return false;
   c.done = true;
+  if (c.pid_fd >= 0) {
+    ::close(c.pid_fd);
+    c.pid_fd = -1;
+  }
+  ReadStderr(c);  // what it wrote before it ended (a process that inherited the pipe may write more)
   c.cpu_sec = static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
               1e-6 * static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
   c.max_rss_kb = ru.ru_maxrss;

@@ -31,6 +31,7 @@ struct ChildProcess {
   int status() const { return signal ? 128 + signal : exit_code; }
 
   int stderr_fd = -1;
+  int pid_fd = -1;  // readable when it ends (pidfd_open), so that a wait wakes at once, not at its timeout
   bool forward = true;
   std::string partial;  // stderr read so far after its last newline
 };
@@ -62,6 +63,7 @@ class Supervisor {
 
  private:
   void Pump(int timeout_ms);
+  void ReadStderr(ChildProcess& c);  // forwards and keeps what its pipe holds now
   bool Reap(ChildProcess& c, bool block);
 
   std::vector<std::unique_ptr<ChildProcess>> children_;

@@ -221,8 +221,10 @@ std::vector<SweepPoint> PlanSweep(const SweepSpec& spec, const std::string& out_
     expand(choices);
   }
   std::vector<SweepPoint> points;
-  // Sweeps run many points: videos and plots are off unless the sweep file's set turns them on.
-  const std::vector<std::string> defaults = {"output.video=false", "output.plots=false"};
+  // Sweeps run many points: videos and plots are off unless the sweep file's set turns them on, and the
+  // points' pages are written by collect, all in one process (a Python start per point costs more than a
+  // short run's loop).
+  const std::vector<std::string> defaults = {"output.video=false", "output.plots=false", "output.report=false"};
   for (size_t i = 0; i < combos.size(); ++i) {
     SweepPoint p;
     p.index = static_cast<int>(i);

@@ -30,13 +30,14 @@ std::string PlotScriptDir() {
   return std::string(MRVS_SOURCE_DIR) + "/scripts/plot";  // a build tree
 }
 
-void RunPlotScript(const std::string& script, const std::vector<std::string>& args) {
+PlotUsage RunPlotScript(const std::string& script, const std::vector<std::string>& args) {
   const std::string path = PlotScriptDir() + "/" + script;
   if (!std::filesystem::exists(path)) throw RunError("plot script not found: " + path);
   std::vector<std::string> argv = {PlotPython(), path};
   argv.insert(argv.end(), args.begin(), args.end());
   const ChildProcess c = RunCaptured("plot " + script, argv);
   if (!c.ok()) throw RunError("plot " + script + " failed (" + c.HowEnded() + "): " + c.last_line);
+  return {c.cpu_sec, c.max_rss_kb};
 }
 
 }  // namespace mrvs::io

@@ -12,8 +12,14 @@ std::string PlotPython();
 /// exists (an installed tree), else <source tree>/scripts/plot.
 std::string PlotScriptDir();
 
+/// What one plot process cost (wait4): user + system CPU seconds and its peak resident set.
+struct PlotUsage {
+  double cpu_sec = 0.0;
+  long max_rss_kb = 0;
+};
+
 /// Runs `<python> <PlotScriptDir()>/<script> args...`. RunError with the script's last line of output
 /// when it fails or cannot start.
-void RunPlotScript(const std::string& script, const std::vector<std::string>& args);
+PlotUsage RunPlotScript(const std::string& script, const std::vector<std::string>& args);
 
 }  // namespace mrvs::io

@@ -25,7 +25,6 @@
 
 #include "mrvs/messaging/bus.h"
 #include "mrvs/messaging/channels.h"
-#include "mrvs/pipeline/camera_server.h"
 #include "mrvs/pipeline/frame_source.h"
 #include "mrvs/scenario/camera_identity.h"
 #include "mrvs/scenario/scenario.h"
@@ -129,36 +128,5 @@ class LcmFrameSource : public FrameSource {
   std::vector<mrvs::lcmt_mrvs_camera_offer> mismatches_;
   std::vector<std::string> busy_;
 };
-
-struct CameraServeResult {
-  bool ok = false;
-  std::string error;
-  std::string run_id;
-  int frames = 0;
-  int64_t requests = 0, repeated_requests = 0, unsound_requests = 0;
-  int64_t bad_messages = 0, foreign_messages = 0;
-  std::map<std::string, int64_t> bad_messages_by_channel;
-  /// The camera's summary as camera_summary.json and the DONE text hold it.
-  std::string Json() const;
-};
-
-/// The camera's side of one run (`run_id`): answers capture requests with `server` until STOP (or SIGINT
-/// via `stop_requested`, or the controller going silent for peer_timeout_sec). Finalises the video, always.
-CameraServeResult ServeCamera(messaging::Bus& bus, CameraServer& server, const scenario::Scenario& s,
-                              const std::string& run_id, const std::atomic<bool>* stop_requested,
-                              double startup_allowance_sec);
-
-/// The camera of run `run_id` could not start (`why`): publishes ERROR on the run's control channel, so
-/// that its controller stops at once with the reason.
-void ReportCameraFailure(messaging::Bus& bus, const std::string& run_id, const std::string& why);
-
-/// mrvs_camera serve without a run id: waits on MRVS_CAMERA_CALL for controllers (mrvs_run --camera
-/// external), accepts the first whose camera-relevant scenario matches, serves its run into
-/// out_dir/<run id>/ (camera.mp4, camera_summary.json), then waits for the next (`once`: returns after
-/// one run). `log` gets one line per event. Returns when stopped (SIGINT/SIGTERM) or after `once`; the
-/// result is that of the last run (ok with no run when stopped while idle).
-CameraServeResult ServeCameras(messaging::Bus& bus, const scenario::Scenario& s, const std::string& out_dir, bool once,
-                               const std::atomic<bool>* stop_requested,
-                               const std::function<void(const std::string&)>& log);
 
 }  // namespace mrvs::pipeline

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include <opencv2/imgproc.hpp>
 
@@ -37,11 +38,16 @@ PlaneTexture MakePlaneTexture(uint64_t seed) {
   PlaneTexture t;
   t.texel_m = kTexelM;
   t.texels.create(kTexels, kTexels, CV_8UC1);
-  const double w = 2.0 * kPi / kTexels;  // whole periods per tile keep the shading seamless
+  const double w = 2.0 * kPi / kTexels;                    // whole periods per tile keep the shading seamless
+  std::vector<double> along_c(kTexels), along_r(kTexels);  // the shading is a sum of one term per axis
+  for (int i = 0; i < kTexels; ++i) {
+    along_c[i] = std::sin(w * i + 0.7);
+    along_r[i] = std::cos(2.0 * w * i - 0.4);
+  }
   for (int r = 0; r < kTexels; ++r) {
     for (int c = 0; c < kTexels; ++c) {
       double level = kMeanLevel + grain.at<float>(r, c);
-      level += kShadingAmplitude * 0.5 * (std::sin(w * c + 0.7) + std::cos(2.0 * w * r - 0.4));
+      level += kShadingAmplitude * 0.5 * (along_c[c] + along_r[r]);
       if (r % kJointEvery == 0 || c % kJointEvery == 0) level -= kJointDepth;
       t.texels.at<uint8_t>(r, c) =
           static_cast<uint8_t>(std::clamp(std::lround(level), long{kPlaneMinLevel}, long{kPlaneMaxLevel}));

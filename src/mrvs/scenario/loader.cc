@@ -337,6 +337,7 @@ void ReadOutput(YamlMap m, OutputParams* o) {
     m.Fail("camera_video_width_px", "must be 0 (the camera's width) or lie in [16, 4096]");
   m.Optional("plots", &o->plots);
   m.Optional("linear", &o->linear);
+  m.Optional("report", &o->report);
   m.Finish();
 }
 

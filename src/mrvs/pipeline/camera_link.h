@@ -1,0 +1,48 @@
+#pragma once
+// The camera's side of the lockstep protocol of lcm_link.h: serving one run, or waiting for controllers
+// that call for a camera. Kept apart from the controller's side so that a controller's process does not
+// link the renderer and the feature extractors.
+#include <atomic>
+#include <functional>
+#include <map>
+#include <string>
+
+#include "mrvs/messaging/bus.h"
+#include "mrvs/pipeline/camera_server.h"
+#include "mrvs/pipeline/lcm_link.h"
+#include "mrvs/scenario/scenario.h"
+
+namespace mrvs::pipeline {
+
+struct CameraServeResult {
+  bool ok = false;
+  std::string error;
+  std::string run_id;
+  int frames = 0;
+  int64_t requests = 0, repeated_requests = 0, unsound_requests = 0;
+  int64_t bad_messages = 0, foreign_messages = 0;
+  std::map<std::string, int64_t> bad_messages_by_channel;
+  /// The camera's summary as camera_summary.json and the DONE text hold it.
+  std::string Json() const;
+};
+
+/// The camera's side of one run (`run_id`): answers capture requests with `server` until STOP (or SIGINT
+/// via `stop_requested`, or the controller going silent for peer_timeout_sec). Finalises the video, always.
+CameraServeResult ServeCamera(messaging::Bus& bus, CameraServer& server, const scenario::Scenario& s,
+                              const std::string& run_id, const std::atomic<bool>* stop_requested,
+                              double startup_allowance_sec);
+
+/// The camera of run `run_id` could not start (`why`): publishes ERROR on the run's control channel, so
+/// that its controller stops at once with the reason.
+void ReportCameraFailure(messaging::Bus& bus, const std::string& run_id, const std::string& why);
+
+/// mrvs_camera serve without a run id: waits on MRVS_CAMERA_CALL for controllers (mrvs_run --camera
+/// external), accepts the first whose camera-relevant scenario matches, serves its run into
+/// out_dir/<run id>/ (camera.mp4, camera_summary.json), then waits for the next (`once`: returns after
+/// one run). `log` gets one line per event. Returns when stopped (SIGINT/SIGTERM) or after `once`; the
+/// result is that of the last run (ok with no run when stopped while idle).
+CameraServeResult ServeCameras(messaging::Bus& bus, const scenario::Scenario& s, const std::string& out_dir, bool once,
+                               const std::atomic<bool>* stop_requested,
+                               const std::function<void(const std::string&)>& log);
+
+}  // namespace mrvs::pipeline

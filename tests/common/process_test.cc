@@ -1,0 +1,102 @@
+#include "mrvs/common/process.h"
+
+#include "mrvs/common/error.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+
+#include <atomic>
+#include <chrono>
+#include <string>
+
+namespace mrvs {
+namespace {
+
+using ::testing::HasSubstr;
+
+const std::atomic<bool> kNever{false};
+
+TEST(Supervisor, KeepsTheExitAndTheLastStderrLineWithoutTheNamePrefix) {
+  Supervisor s;
+  ChildProcess& c =
+      s.Start("tool", {"/bin/sh", "-c", "echo first >&2; echo 'tool: error: the reason' >&2; exit 3"}, "", false);
+  s.WaitAll({&c}, 5.0, kNever, nullptr);
+  EXPECT_TRUE(c.done);
+  EXPECT_FALSE(c.ok());
+  EXPECT_EQ(c.exit_code, 3);
+  EXPECT_EQ(c.status(), 3);
+  EXPECT_EQ(c.HowEnded(), "exit 3");
+  EXPECT_EQ(c.last_line, "the reason");
+}
+
+TEST(Supervisor, ReportsTheSignalThatEndedAChild) {
+  Supervisor s;
+  ChildProcess& c = s.Start("victim", {"/bin/sh", "-c", "kill -KILL $$"}, "", false);
+  s.WaitAll({&c}, 5.0, kNever, nullptr);
+  EXPECT_EQ(c.signal, SIGKILL);
+  EXPECT_EQ(c.status(), 128 + SIGKILL);
+  EXPECT_EQ(c.HowEnded(), "killed by SIGKILL");
+}
+
+TEST(Supervisor, PollWakesWhenAChildEndsThoughAProcessItStartedKeepsItsStderrOpen) {
+  // The child leaves a process behind that holds the child's stderr pipe: the pipe never closes, so only the
+  // end of the child itself can wake the wait. Without that, Poll would return at its 60 s timeout.
+  Supervisor s;
+  ChildProcess& c = s.Start("parent", {"/bin/sh", "-c", "sleep 30 & echo bye >&2; exit 4"}, "", false);
+  const auto t0 = std::chrono::steady_clock::now();
+  while (!c.done) s.Poll(60000);
+  const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ::kill(-c.pid, SIGKILL);  // the sleep, in the child's process group
+  EXPECT_EQ(c.exit_code, 4);
+  EXPECT_EQ(c.last_line, "bye");
+  EXPECT_LT(waited, 20.0) << "Poll slept to its timeout instead of waking at the child's end";
+}
+
+TEST(Supervisor, GivesTheOthersTheGraceThenEndsThemWhenOneFails) {
+  Supervisor s;
+  ChildProcess& bad = s.Start("bad", {"/bin/sh", "-c", "exit 1"}, "", false);
+  ChildProcess& slow = s.Start("slow", {"/bin/sleep", "60"}, "", false);
+  s.WaitAll({&bad, &slow}, 0.2, kNever, nullptr);
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_EQ(slow.signal, SIGTERM);
+  EXPECT_LT(bad.end_order, slow.end_order);
+}
+
+TEST(Supervisor, ForwardsAStopToEveryChild) {
+  Supervisor s;
+  ChildProcess& a = s.Start("a", {"/bin/sleep", "60"}, "", false);
+  const std::atomic<bool> stop{true};
+  s.WaitAll({&a}, 5.0, stop, [] { return SIGINT; });
+  EXPECT_EQ(a.signal, SIGINT);
+}
+
+TEST(Supervisor, MeasuresTheCpuTimeOfAChild) {
+  Supervisor s;
+  ChildProcess& c = s.Start("busy", {"/bin/sh", "-c", "i=0; while [ $i -lt 300000 ]; do i=$((i+1)); done"}, "", false);
+  s.WaitAll({&c}, 5.0, kNever, nullptr);
+  ASSERT_TRUE(c.ok());
+  EXPECT_GT(c.cpu_sec, 0.01);  // 300000 shell iterations take well over 10 ms of CPU
+  EXPECT_GT(c.max_rss_kb, 0);
+}
+
+TEST(Supervisor, RefusesAProgramThatCannotStart) {
+  Supervisor s;
+  try {
+    s.Start("ghost", {"/nonexistent/ghost"});
+    FAIL() << "no error";
+  } catch (const RunError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("cannot start ghost (/nonexistent/ghost)"));
+  }
+}
+
+TEST(RunCaptured, ReturnsStdoutAndTheExit) {
+  std::string out;
+  const ChildProcess c = RunCaptured("echo", {"/bin/sh", "-c", "printf 'a\\nb'; echo oops >&2; exit 2"}, &out);
+  EXPECT_EQ(out, "a\nb");
+  EXPECT_EQ(c.exit_code, 2);
+  EXPECT_EQ(c.last_line, "oops");
+}
+
+}  // namespace
+}  // namespace mrvs
