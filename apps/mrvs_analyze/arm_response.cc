@@ -4,10 +4,13 @@
 // (docs/ARM.md). Writes DIR/arm_response.csv (the scenario's arm), DIR/arm_response_cases.csv (the same
 // for 20 % inertia and payload mismatch, with and without the observer), DIR/arm_response.json and
 // DIR/arm_response.png.
+#include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <complex>
 #include <cstdio>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "mrvs/arm/inner_loop_model.h"
@@ -108,8 +111,24 @@ int Run(const cli::Args& args) {
               FormatDouble(h).c_str(), periods.size(), FormatDouble(kMinFrequencyHz).c_str(),
               FormatDouble(f_max).c_str());
   std::printf("%-28s %21s %21s %21s\n", "case", "vs eq (26) <= 10 Hz", "vs sampled <= 10 Hz", "vs sampled <= Nyq.");
-  for (const arm::ResponseCase& c : arm::RobustnessCases(s.arm)) {
-    const std::vector<arm::ResponseRow> rows = arm::MeasureResponseTable(c.params, h, s.plant.kp, s.plant.kd, periods);
+  // The cases are independent simulations: measured on every core, then written in their order.
+  const std::vector<arm::ResponseCase> all_cases = arm::RobustnessCases(s.arm);
+  std::vector<std::vector<arm::ResponseRow>> measured(all_cases.size());
+  {
+    std::atomic<size_t> next{0};
+    auto work = [&] {
+      for (size_t i; (i = next++) < all_cases.size();)
+        measured[i] = arm::MeasureResponseTable(all_cases[i].params, h, s.plant.kp, s.plant.kd, periods);
+    };
+    const size_t n_threads = std::clamp<size_t>(std::thread::hardware_concurrency(), 1, all_cases.size());
+    std::vector<std::thread> pool;
+    for (size_t t = 1; t < n_threads; ++t) pool.emplace_back(work);
+    work();
+    for (auto& t : pool) t.join();
+  }
+  for (size_t case_index = 0; case_index < all_cases.size(); ++case_index) {
+    const arm::ResponseCase& c = all_cases[case_index];
+    const std::vector<arm::ResponseRow>& rows = measured[case_index];
     const Columns col = ToColumns(rows);
     for (size_t i = 0; i < col.freq.size(); ++i) {
       const std::vector<double> v = {col.freq[i],         col.axis[i],          col.gain[i],

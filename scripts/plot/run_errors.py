@@ -9,22 +9,11 @@ import json
 import os
 import sys
 
-import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
+import matplotlib
 
-DPI = 110
-WIDTH_IN, HEIGHT_IN = 10, 6
-
-
-def figure():
-    """A figure of the run's size with two axes sharing t, laid out with fixed margins (matplotlib's
-    tight_layout measures every label and costs more than drawing the lines)."""
-    fig = Figure(figsize=(WIDTH_IN, HEIGHT_IN))
-    FigureCanvasAgg(fig)
-    axes = fig.subplots(2, 1, sharex=True)
-    fig.subplots_adjust(left=0.08, right=0.985, bottom=0.085, top=0.94, hspace=0.08)
-    return fig, axes
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
 
 
 def load(path):
@@ -53,7 +42,7 @@ def main():
     timing = summary["timing"]
     Ty, T0 = timing["output_period_sec"], timing["base_period_sec"]
 
-    fig, axes = figure()
+    fig, axes = plt.subplots(2, 1, figsize=(10, 6), sharex=True)
     for ax, e, le, label in ((axes[0], ex, lex, "X"), (axes[1], ey, ley, "Y")):
         ax.plot(t, 1e3 * e, lw=0.8, label="pipeline (rendered images, arm)")
         ax.plot(lt, 1e3 * le, lw=0.8, ls="--", label="exact linear model")
@@ -67,7 +56,9 @@ def main():
     axes[0].legend(loc="upper right", fontsize=8)
     axes[0].set_title(f"Position error, {name} ({ctrl})")
     axes[1].set_xlabel("t [s]")
-    fig.savefig(os.path.join(run_dir, "errors.png"), dpi=DPI)
+    fig.tight_layout()
+    fig.savefig(os.path.join(run_dir, "errors.png"), dpi=110)
+    plt.close(fig)
 
     # Steady state: the last base period, both axes, with the design's rejection points.
     t_end = t[-1]
@@ -84,7 +75,7 @@ def main():
                 marks.append(tk)
     marks = np.array(marks)
     every = f"Ty/{timing['M']}" if timing["M"] > 1 else "Ty"
-    fig, axes = figure()
+    fig, axes = plt.subplots(2, 1, figsize=(10, 6), sharex=True)
     for ax, e, le, label in ((axes[0], ex, lex, "X"), (axes[1], ey, ley, "Y")):
         ax.plot(t[sel], 1e3 * e[sel], lw=1.0, label="pipeline (rendered images, arm)")
         ax.plot(lt[lsel], 1e3 * le[lsel], lw=1.0, ls="--", label="exact linear model")
@@ -101,7 +92,9 @@ def main():
                       f"(every {every}), where the design's error is zero")
     axes[0].title.set_fontsize(9)
     axes[1].set_xlabel("t [s]")
-    fig.savefig(os.path.join(run_dir, "errors_steady.png"), dpi=DPI)
+    fig.tight_layout()
+    fig.savefig(os.path.join(run_dir, "errors_steady.png"), dpi=110)
+    plt.close(fig)
     if report:  # the run's page, in this process (one Python start for all of a run's figures)
         sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
         import report as report_page  # noqa: E402

@@ -1,7 +1,5 @@
 #include "mrvs/common/process.h"
 
-#include "mrvs/common/error.h"
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -9,6 +7,8 @@
 #include <atomic>
 #include <chrono>
 #include <string>
+
+#include "mrvs/common/error.h"
 
 namespace mrvs {
 namespace {

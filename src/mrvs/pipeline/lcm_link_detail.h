@@ -15,9 +15,7 @@ using Clock = std::chrono::steady_clock;
 using Control = mrvs::lcmt_mrvs_run_control;
 using Offer = mrvs::lcmt_mrvs_camera_offer;
 
-inline double SecondsSince(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
+inline double SecondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 constexpr double kReadyIntervalSec = 0.1;  // READY and camera calls are repeated this often
 constexpr int kPollMs = 20;
