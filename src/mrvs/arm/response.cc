@@ -8,6 +8,7 @@
 #include "mrvs/arm/model.h"
 #include "mrvs/arm/simulator.h"
 #include "mrvs/common/error.h"
+#include "mrvs/common/periods.h"
 
 namespace mrvs::arm {
 
@@ -31,8 +32,8 @@ MeasuredResponse MeasureArmResponse(const ArmParams& p, double h, int axis, int 
   ArmSimulator sim(p, h);
   const Eigen::Vector2d x0 = sim.state().p_WC_m;
   const int64_t P = period_steps;
-  const int64_t settle = P * static_cast<int64_t>(std::ceil(o.settle_sec / (P * h) - 1e-9));
-  const int64_t window = P * std::max<int64_t>(1, static_cast<int64_t>(std::ceil(o.min_window_sec / (P * h) - 1e-9)));
+  const int64_t settle = P * static_cast<int64_t>(PeriodsCovering(o.settle_sec, P * h));
+  const int64_t window = P * std::max<int64_t>(1, PeriodsCovering(o.min_window_sec, P * h));
   const double w = 2.0 * M_PI / static_cast<double>(P);  // radians per arm step
   std::complex<double> sum_r = 0.0, sum_direct = 0.0, sum_cross = 0.0;
   Eigen::Vector2d x_ref = x0;

@@ -6,6 +6,7 @@
 #include <Eigen/LU>
 
 #include "mrvs/common/error.h"
+#include "mrvs/common/periods.h"
 #include "mrvs/control/linalg.h"
 #include "mrvs/control/visual_axis.h"
 
@@ -63,7 +64,7 @@ const AxisSimulation::Propagator& AxisSimulation::PropagatorFor(double tau) cons
 
 void AxisSimulation::Run(Controller* controller, double duration_sec) {
   const double Ty = controller->output_period_sec();
-  const int frames = static_cast<int>(std::ceil(duration_sec / Ty - 1e-9));
+  const int frames = PeriodsCovering(duration_sec, Ty);  // the frames that cover the duration
   const int N = controller->num_inputs();
   const std::vector<double>& mu = controller->mu();
   controller->Reset(x0_);

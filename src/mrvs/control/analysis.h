@@ -89,7 +89,7 @@ struct LiftedLoop {
   Eigen::VectorXd B_cl;
   Eigen::RowVectorXd C_e;
   Eigen::RowVectorXd C_t;
-  double output_period_sec = 0.04;
+  double output_period_sec = kDefaultOutputPeriodSec;
 };
 LiftedLoop CloseLoop(const PlantParams& plant, const MultirateTiming& timing, const LinearController& controller);
 

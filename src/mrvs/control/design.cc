@@ -9,6 +9,7 @@
 
 #include "mrvs/common/error.h"
 #include "mrvs/common/format.h"
+#include "mrvs/common/periods.h"
 #include "mrvs/control/linalg.h"
 #include "mrvs/control/visual_axis.h"
 
@@ -360,8 +361,7 @@ FeedforwardDesign DesignFeedforward(const ContinuousSystem& plant, const Disturb
   if (!(switch_time_sec >= 0.0 && std::isfinite(switch_time_sec)))
     throw UserError("controller.switch_time_sec = " + FormatDouble(switch_time_sec) + " must be non-negative");
   f.switch_time_sec = switch_time_sec;
-  // First sampling instant at or after t0 (1e-9 frames of slack for t0 given in decimal seconds).
-  f.switch_frame = static_cast<int>(std::ceil(switch_time_sec / Ty - 1e-9));
+  f.switch_frame = PeriodsCovering(switch_time_sec, Ty);  // the first sampling instant at or after t0
   f.estimator_kind = estimator_kind;
   if (estimator_kind == EstimatorKind::kKalman) {
     DesignKalman(&f);

@@ -29,9 +29,9 @@ struct ContinuousSystem {
 
 /// The timing of Fig. 2 as fractions of Ty.
 struct MultirateTiming {
-  double output_period_sec = 0.04;  // Ty
-  std::vector<double> mu;           // mu_0 .. mu_N: 0 = mu_0 < mu_1 < ... < mu_N = 1   (1)
-  std::vector<double> nu;           // nu_1 .. nu_M: 0 < nu_1 < ... < nu_M = 1          (2)
+  double output_period_sec = kDefaultOutputPeriodSec;  // Ty
+  std::vector<double> mu;                              // mu_0 .. mu_N: 0 = mu_0 < mu_1 < ... < mu_N = 1   (1)
+  std::vector<double> nu;                              // nu_1 .. nu_M: 0 < nu_1 < ... < nu_M = 1          (2)
 
   int N() const { return static_cast<int>(mu.size()) - 1; }  // input multiplicity
   int M() const { return static_cast<int>(nu.size()); }      // state multiplicity

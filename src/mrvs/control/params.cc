@@ -1,10 +1,12 @@
 #include "mrvs/control/params.h"
 
-#include <cmath>
+#include "mrvs/common/periods.h"
 
 namespace mrvs::control {
 
-int TimingParams::N() const { return static_cast<int>(std::lround(output_period_sec / input_period_sec)); }
+int TimingParams::N() const { return WholePeriods(output_period_sec, input_period_sec); }
+
+int TimingParams::M(ControllerType type) const { return type == ControllerType::kSingleRate ? 1 : N() / kPlantOrder; }
 
 const char* ControllerTypeName(ControllerType type) {
   switch (type) {

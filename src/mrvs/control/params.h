@@ -17,20 +17,28 @@ struct PlantParams {
   double inner_loop_period_sec = 0.001;
 };
 
+/// The states of one workspace axis of eq (26): a multirate controller rejects the disturbance at
+/// M = N / kPlantOrder points per frame.
+constexpr int kPlantOrder = 2;
+
+/// Ty unless a scenario says otherwise (the structs derived from the timing start from it too).
+constexpr double kDefaultOutputPeriodSec = 0.04;
+
+enum class ControllerType { kSingleRate, kMultirate, kMultirateFeedbackRepetitive, kMultirateFeedforwardRepetitive };
+
 struct TimingParams {
-  double output_period_sec = 0.04;     // Ty: one camera frame
-  double input_period_sec = 0.01;      // Tu: the position command changes every Tu (N = Ty / Tu)
-  double arm_period_sec = 0.001;       // the arm's servo period
+  double output_period_sec = kDefaultOutputPeriodSec;  // Ty: one camera frame
+  double input_period_sec = 0.01;                      // Tu: the position command changes every Tu (N = Ty / Tu)
+  double arm_period_sec = 0.001;                       // the arm's servo period
   double measurement_delay_sec = 0.0;  // Td: the image taken at i Ty is usable at i Ty + Td, 0 <= Td <= Ty
   /// Optional non-uniform timings of Fig. 2 as fractions of Ty: mu_1 .. mu_{N-1} (input changes) and
   /// nu_1 .. nu_{M-1} (state evaluation points); empty means uniform (mu_j = j/N, nu_k = k/M).
   std::vector<double> mu;
   std::vector<double> nu;
 
-  int N() const;  // input multiplicity, round(Ty / Tu)
+  int N() const;                     // input multiplicity, Ty / Tu
+  int M(ControllerType type) const;  // rejection points per frame: N / kPlantOrder, 1 for single rate
 };
-
-enum class ControllerType { kSingleRate, kMultirate, kMultirateFeedbackRepetitive, kMultirateFeedforwardRepetitive };
 
 const char* ControllerTypeName(ControllerType type);
 

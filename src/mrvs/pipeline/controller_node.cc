@@ -14,7 +14,9 @@
 #include "mrvs/arm/simulator.h"
 #include "mrvs/common/error.h"
 #include "mrvs/common/format.h"
+#include "mrvs/common/periods.h"
 #include "mrvs/control/design.h"
+#include "mrvs/control/run_timing.h"
 #include "mrvs/io/csv.h"
 #include "mrvs/io/json.h"
 #include "mrvs/io/video.h"
@@ -64,10 +66,12 @@ ControllerNode::ControllerNode(const scenario::Scenario& s, ControllerOptions op
 
 RunResult ControllerNode::Run(FrameSource& frames) {
   const auto& T = s_.timing;
-  const double Ty = T.output_period_sec, h = T.arm_period_sec;
-  const int frames_total = static_cast<int>(std::lround(s_.duration_sec / Ty));
-  const int steps_per_frame = static_cast<int>(std::lround(Ty / h));
-  const int delay_steps = static_cast<int>(std::ceil(T.measurement_delay_sec / h - 1e-9));
+  const control::RunTiming timing =
+      control::RunTiming::Of(T, s_.controller.type, s_.duration_sec, s_.controller.switch_time_sec);
+  const double Ty = timing.output_period_sec, h = timing.arm_period_sec;
+  const int frames_total = timing.frames;
+  const int steps_per_frame = timing.steps_per_frame;
+  const int delay_steps = timing.delay_steps;
 
   // Design (UserError here, before any file is written), once for both axes and the summary.
   std::optional<control::ControllerDesign> own_design;
@@ -116,9 +120,8 @@ RunResult ControllerNode::Run(FrameSource& frames) {
   double meas_err_sum2 = 0;  // |e_meas - e_true|^2 over valid frames: the measurement noise in metres
   double feature_err_sum2 = 0, feature_err_max = 0;
   int64_t arm_state_seq = 0, input_seq = 0;
-  const int arm_state_every = s_.pipeline.arm_state_period_sec > 0
-                                  ? std::max(1, static_cast<int>(std::lround(s_.pipeline.arm_state_period_sec / h)))
-                                  : 0;
+  const int arm_state_every =
+      s_.pipeline.arm_state_period_sec > 0 ? std::max(1, WholePeriods(s_.pipeline.arm_state_period_sec, h)) : 0;
 
   // Commands x_ref of the current frame's N slots, per axis; the pre slots of the next frame.
   Eigen::MatrixXd u_cur(2, N), u_next(2, N);
@@ -339,16 +342,14 @@ RunResult ControllerNode::Run(FrameSource& frames) {
   sum.Set("controller", control::ControllerTypeName(s_.controller.type));
   // Rejection points of the design: t = i Ty + nu_k Ty (every Ty / M for uniform timing; Ty for single rate).
   io::Json rejection = io::Json::Array();
-  const int M = s_.controller.type == control::ControllerType::kSingleRate ? 1 : N / 2;
-  for (int k = 1; k <= M; ++k)
-    rejection.Push(T.nu.empty() || k == M ? static_cast<double>(k) / M : T.nu[static_cast<size_t>(k - 1)]);
+  for (double nu : timing.nu) rejection.Push(nu);
   sum.Set("timing", io::Json::Object()
                         .Set("output_period_sec", Ty)
                         .Set("input_period_sec", T.input_period_sec)
                         .Set("arm_period_sec", h)
                         .Set("measurement_delay_sec", T.measurement_delay_sec)
                         .Set("N", N)
-                        .Set("M", M)
+                        .Set("M", timing.M)
                         .Set("nu", rejection)
                         .Set("base_period_sec", s_.controller.base_period_sec));
   sum.Set("complete", result.complete).Set("error", result.error);

@@ -9,6 +9,7 @@
 #include "mrvs/arm/kinematics.h"
 #include "mrvs/control/analysis.h"
 #include "mrvs/control/controller.h"
+#include "mrvs/control/run_timing.h"
 #include "mrvs/io/csv.h"
 #include "mrvs/scenario/target.h"
 
@@ -22,7 +23,9 @@ io::Json SimulateLinearCounterpart(const scenario::Scenario& s, const control::C
   const Eigen::Vector2d q0(s.arm.initial_joint_rad[0], s.arm.initial_joint_rad[1]);
   const Eigen::Vector2d p_WC0 = arm::ForwardKinematics(s.arm, q0);
 
-  const int frames = static_cast<int>(std::lround(duration / Ty));
+  const control::RunTiming timing =
+      control::RunTiming::Of(s.timing, s.controller.type, duration, s.controller.switch_time_sec);
+  const int frames = timing.frames;
   std::set<int> missing;
   for (int i = 0; i < frames; ++i)
     if (s.faults.Drops(i)) missing.insert(i);
@@ -39,7 +42,7 @@ io::Json SimulateLinearCounterpart(const scenario::Scenario& s, const control::C
   }
 
   // Samples at the arm period, the pipeline's errors.csv columns.
-  const int steps = static_cast<int>(std::lround(duration / h));
+  const int steps = timing.steps;
   io::CsvWriter csv(dir + "/errors.csv", {"t_sec", "p_WO_x", "p_WO_y", "p_WC_x", "p_WC_y", "e_x", "e_y"});
   double peak = 0.0, initial = 0.0, steady_max = 0.0, steady_sum2 = 0.0;
   int steady_n = 0;
@@ -65,7 +68,7 @@ io::Json SimulateLinearCounterpart(const scenario::Scenario& s, const control::C
   const double ix = sims[0]->SquaredErrorIntegral(t0, t1), iy = sims[1]->SquaredErrorIntegral(t0, t1);
   const control::ObserverFeedbackDesign& fb = design.feedforward ? design.feedforward->c2 : *design.feedback;
   double at_points = 0.0;
-  for (int i = static_cast<int>(std::ceil(t0 / Ty - 1e-9)); i < frames; ++i)
+  for (int i = timing.FirstFrameAtOrAfter(t0); i < frames; ++i)
     for (double nu : fb.timing.nu)
       at_points = std::max(at_points, std::hypot(sims[0]->Error((i + nu) * Ty), sims[1]->Error((i + nu) * Ty)));
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "mrvs/common/periods.h"
 #include "mrvs/io/csv.h"
 
 namespace mrvs::pipeline {
@@ -35,7 +36,7 @@ ErrorMetrics ComputeErrorMetrics(const ErrorSamples& e, double T0, double Ty, do
       break;
     }
   if (switch_time_sec >= 0) {
-    m.switch_instant_sec = std::ceil(switch_time_sec / Ty - 1e-9) * Ty;
+    m.switch_instant_sec = PeriodsCovering(switch_time_sec, Ty) * Ty;
     for (size_t i = 0; i < n; ++i) {
       const double t = e.t_sec[i];
       if (t >= m.switch_instant_sec - T0 - 1e-9 && t <= m.switch_instant_sec + 1e-9)

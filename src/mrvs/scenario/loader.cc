@@ -11,6 +11,7 @@
 #include "mrvs/arm/simulator.h"
 #include "mrvs/common/error.h"
 #include "mrvs/common/format.h"
+#include "mrvs/common/periods.h"
 #include "mrvs/common/yaml_reader.h"
 #include "mrvs/scenario/target.h"
 
@@ -99,8 +100,7 @@ void ReadTiming(YamlMap m, control::TimingParams* t, ControllerType type) {
   if (t->arm_period_sec > t->input_period_sec || !Divides(t->arm_period_sec, t->input_period_sec))
     src->Fail("timing.arm_period_sec", "must divide timing.input_period_sec = " + src->Text("timing.input_period_sec"));
   const int N = t->N();
-  constexpr int kPlantOrder = 2;  // eq (26)
-  if (type != ControllerType::kSingleRate && N % kPlantOrder != 0)
+  if (type != ControllerType::kSingleRate && N % control::kPlantOrder != 0)
     src->Fail("timing.input_period_sec",
               "gives N = output_period_sec / input_period_sec = " + std::to_string(N) +
                   ", which must be a multiple of the plant order n = 2 (M = N / n) for a multirate controller");
@@ -108,7 +108,7 @@ void ReadTiming(YamlMap m, control::TimingParams* t, ControllerType type) {
     src->Fail("timing.measurement_delay_sec",
               "must lie in [0, timing.output_period_sec = " + src->Text("timing.output_period_sec") + "]");
   CheckFractions(m, "mu", t->mu, N - 1);
-  CheckFractions(m, "nu", t->nu, N / kPlantOrder - 1);
+  CheckFractions(m, "nu", t->nu, N / control::kPlantOrder - 1);
 }
 
 void ReadPoles(YamlMap& m, const std::string& key, std::vector<double>* poles) {
@@ -433,7 +433,7 @@ Scenario ReadScenario(const YAML::Node& root, const std::string& file) {
   if (!Divides(Ty, s.duration_sec))
     source.Fail("duration_sec", "must be a whole number of frames of timing.output_period_sec = " +
                                     source.Text("timing.output_period_sec"));
-  const long frames = std::lround(s.duration_sec / Ty);
+  const long frames = WholePeriods(s.duration_sec, Ty);
   for (int i : s.faults.drop_frames)
     if (i >= frames)
       source.Fail("faults.drop_frames",

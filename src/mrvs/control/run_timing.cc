@@ -1,0 +1,29 @@
+#include "mrvs/control/run_timing.h"
+
+#include "mrvs/common/periods.h"
+
+namespace mrvs::control {
+
+RunTiming RunTiming::Of(const TimingParams& timing, ControllerType type, double duration_sec, double switch_time_sec) {
+  RunTiming r;
+  r.output_period_sec = timing.output_period_sec;
+  r.input_period_sec = timing.input_period_sec;
+  r.arm_period_sec = timing.arm_period_sec;
+  r.delay_sec = timing.measurement_delay_sec;
+  r.N = timing.N();
+  r.M = timing.M(type);
+  for (int k = 1; k <= r.M; ++k)
+    r.nu.push_back(timing.nu.empty() || k == r.M ? static_cast<double>(k) / r.M : timing.nu[static_cast<size_t>(k - 1)]);
+  r.steps_per_frame = WholePeriods(timing.output_period_sec, timing.arm_period_sec);
+  r.steps_per_input = WholePeriods(timing.input_period_sec, timing.arm_period_sec);
+  r.delay_steps = PeriodsCovering(timing.measurement_delay_sec, timing.arm_period_sec);
+  r.frames = WholePeriods(duration_sec, timing.output_period_sec);
+  r.steps = WholePeriods(duration_sec, timing.arm_period_sec);
+  r.switch_frame = r.FirstFrameAtOrAfter(switch_time_sec);
+  r.switch_instant_sec = r.switch_frame * timing.output_period_sec;
+  return r;
+}
+
+int RunTiming::FirstFrameAtOrAfter(double t_sec) const { return PeriodsCovering(t_sec, output_period_sec); }
+
+}  // namespace mrvs::control

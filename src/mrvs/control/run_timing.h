@@ -1,0 +1,36 @@
+#pragma once
+// The counts and instants that follow from a run's periods (Fig. 2), derived once from the scenario's
+// timing and controller: the scenario's rules check them, and the controller process, the linear
+// counterpart and the summary use them instead of dividing periods again.
+#include <vector>
+
+#include "mrvs/control/params.h"
+
+namespace mrvs::control {
+
+struct RunTiming {
+  double output_period_sec = 0.0;  // Ty
+  double input_period_sec = 0.0;   // Tu
+  double arm_period_sec = 0.0;     // h
+  double delay_sec = 0.0;          // Td
+  int N = 0;                       // inputs per frame: Ty / Tu
+  int M = 0;                       // rejection points per frame: N / kPlantOrder, 1 for the single-rate controller
+  /// The rejection points as fractions of Ty, nu_1 .. nu_M (nu_M = 1): timing.nu, or k / M when uniform.
+  std::vector<double> nu;
+  int steps_per_frame = 0;  // arm steps per frame: Ty / h
+  int steps_per_input = 0;  // arm steps per input slot: Tu / h
+  int delay_steps = 0;      // arm steps from a frame's start until its measurement arrives: Td / h, rounded up
+  int frames = 0;           // frames of the run: duration / Ty
+  int steps = 0;            // arm steps of the run: duration / h
+  int switch_frame = 0;     // the first frame at or after the feedforward switch time t0
+  double switch_instant_sec = 0.0;  // switch_frame Ty
+
+  /// From a scenario's timing (periods already checked: each divides the next, the duration is a whole
+  /// number of frames), its controller type, duration and switch time.
+  static RunTiming Of(const TimingParams& timing, ControllerType type, double duration_sec, double switch_time_sec);
+
+  /// The first frame whose instant i Ty is at or after `t_sec`.
+  int FirstFrameAtOrAfter(double t_sec) const;
+};
+
+}  // namespace mrvs::control
