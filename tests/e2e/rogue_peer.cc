@@ -59,7 +59,7 @@ void OnCapture(const lcm_recv_buf_t* rbuf, const char*, void* user) {
   f.run_id = a->run_id;
   f.seq = req.seq;
   f.t_capture_sec = req.t_sec;
-  f.valid = 1;
+  f.status = mrvs::lcmt_mrvs_feature::STATUS_VALID;
   f.u_px = std::nan("");
   f.v_px = 240;
   f.area_px = 100;

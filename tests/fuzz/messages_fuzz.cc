@@ -152,7 +152,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       f.run_id = in.String(h.run_id);
       f.seq = (in.U8() & 1) ? expected.seq : in.Small();
       f.t_capture_sec = (in.U8() & 1) ? expected.t_sec : in.Double();
-      f.valid = static_cast<int8_t>(in.U8() % 3);
+      f.status = static_cast<int8_t>(in.U8() % 5) - 1;  // -1 .. 3: the three statuses and two unknown ones
       f.reason = in.String(h.run_id);
       f.u_px = in.Double();
       f.v_px = in.Double();

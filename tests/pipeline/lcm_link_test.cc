@@ -30,7 +30,7 @@ mrvs::lcmt_mrvs_feature Answer(const mrvs::lcmt_mrvs_capture_request& r) {
   mrvs::lcmt_mrvs_feature f{};
   f.seq = r.seq;
   f.t_capture_sec = r.t_sec;
-  f.valid = 1;
+  f.status = mrvs::lcmt_mrvs_feature::STATUS_VALID;
   f.u_px = 320.5;
   f.v_px = 200.0;
   f.area_px = 1200;
@@ -71,14 +71,16 @@ TEST(CheckCaptureRequest, RefusesUnsoundValues) {
   EXPECT_EQ(CheckCaptureRequest(r, 0, s), "attempt -1");
 }
 
-TEST(CheckFeatureAnswer, AcceptsASoundAnswerAndAnInvalidFrameWithoutCentre) {
+TEST(CheckFeatureAnswer, AcceptsASoundAnswerAndAFrameWithoutCentre) {
   const auto r = Request(3);
   EXPECT_EQ(CheckFeatureAnswer(Answer(r), r, Default().camera), "");
-  auto f = Answer(r);
-  f.valid = 0;
-  f.u_px = f.v_px = std::nan("");
-  f.reason = "no target";
-  EXPECT_EQ(CheckFeatureAnswer(f, r, Default().camera), "");
+  for (int8_t status : {mrvs::lcmt_mrvs_feature::STATUS_NOT_FOUND, mrvs::lcmt_mrvs_feature::STATUS_DROPPED}) {
+    auto f = Answer(r);
+    f.status = status;
+    f.u_px = f.v_px = std::nan("");
+    f.reason = "no target";
+    EXPECT_EQ(CheckFeatureAnswer(f, r, Default().camera), "") << "status " << int{status};
+  }
 }
 
 TEST(CheckFeatureAnswer, RefusesUnsoundValues) {
@@ -100,8 +102,10 @@ TEST(CheckFeatureAnswer, RefusesUnsoundValues) {
   f.t_capture_sec = 1.0;
   EXPECT_EQ(CheckFeatureAnswer(f, r, cam), "t_capture_sec = 1 for a request at 0.12");
   f = Answer(r);
-  f.valid = 5;
-  EXPECT_EQ(CheckFeatureAnswer(f, r, cam), "valid = 5");
+  f.status = 5;
+  EXPECT_EQ(CheckFeatureAnswer(f, r, cam), "status = 5");
+  f.status = -1;
+  EXPECT_EQ(CheckFeatureAnswer(f, r, cam), "status = -1");
   f = Answer(r);
   f.p_WO_true_m[1] = -std::numeric_limits<double>::infinity();
   EXPECT_EQ(CheckFeatureAnswer(f, r, cam), "a true centre or position that is not finite");

@@ -13,7 +13,8 @@ RunTiming RunTiming::Of(const TimingParams& timing, ControllerType type, double 
   r.N = timing.N();
   r.M = timing.M(type);
   for (int k = 1; k <= r.M; ++k)
-    r.nu.push_back(timing.nu.empty() || k == r.M ? static_cast<double>(k) / r.M : timing.nu[static_cast<size_t>(k - 1)]);
+    r.nu.push_back(timing.nu.empty() || k == r.M ? static_cast<double>(k) / r.M
+                                                 : timing.nu[static_cast<size_t>(k - 1)]);
   r.steps_per_frame = WholePeriods(timing.output_period_sec, timing.arm_period_sec);
   r.steps_per_input = WholePeriods(timing.input_period_sec, timing.arm_period_sec);
   r.delay_steps = PeriodsCovering(timing.measurement_delay_sec, timing.arm_period_sec);

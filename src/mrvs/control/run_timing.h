@@ -17,12 +17,12 @@ struct RunTiming {
   int M = 0;                       // rejection points per frame: N / kPlantOrder, 1 for the single-rate controller
   /// The rejection points as fractions of Ty, nu_1 .. nu_M (nu_M = 1): timing.nu, or k / M when uniform.
   std::vector<double> nu;
-  int steps_per_frame = 0;  // arm steps per frame: Ty / h
-  int steps_per_input = 0;  // arm steps per input slot: Tu / h
-  int delay_steps = 0;      // arm steps from a frame's start until its measurement arrives: Td / h, rounded up
-  int frames = 0;           // frames of the run: duration / Ty
-  int steps = 0;            // arm steps of the run: duration / h
-  int switch_frame = 0;     // the first frame at or after the feedforward switch time t0
+  int steps_per_frame = 0;          // arm steps per frame: Ty / h
+  int steps_per_input = 0;          // arm steps per input slot: Tu / h
+  int delay_steps = 0;              // arm steps from a frame's start until its measurement arrives: Td / h, rounded up
+  int frames = 0;                   // frames of the run: duration / Ty
+  int steps = 0;                    // arm steps of the run: duration / h
+  int switch_frame = 0;             // the first frame at or after the feedforward switch time t0
   double switch_instant_sec = 0.0;  // switch_frame Ty
 
   /// From a scenario's timing (periods already checked: each divides the next, the duration is a whole

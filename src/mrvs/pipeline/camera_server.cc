@@ -10,6 +10,8 @@
 
 namespace mrvs::pipeline {
 
+using Feature = mrvs::lcmt_mrvs_feature;
+
 namespace {
 
 double MicrosSince(std::chrono::steady_clock::time_point t0) {
@@ -60,13 +62,13 @@ const mrvs::lcmt_mrvs_feature& CameraServer::Answer(const mrvs::lcmt_mrvs_captur
   mrvs::lcmt_mrvs_feature m;
   m.seq = req.seq;
   m.t_capture_sec = req.t_sec;
-  m.valid = f.valid;
+  m.status = f.valid ? Feature::STATUS_VALID : Feature::STATUS_NOT_FOUND;
   m.reason = f.reason;
   m.u_px = f.u_px;
   m.v_px = f.v_px;
   m.area_px = f.area_px;
   if (f.valid && Dropped(req.seq)) {
-    m.valid = false;
+    m.status = Feature::STATUS_DROPPED;
     m.reason = "dropped (faults.drop_frames / faults.drop_every)";
   }
   m.u_true_px = uv_true.x();
@@ -111,7 +113,7 @@ void CameraServer::EncodeLast() {
   auto fixed = [](const cv::Point2d& p) { return cv::Point(cvRound(p.x * 16), cvRound(p.y * 16)); };
   const cv::Scalar kTrue(0, 200, 0), kDetected(0, 0, 255), kPrincipal(255, 160, 0);
   cv::circle(annotated_, fixed(truth), 9 * 16, kTrue, 2, cv::LINE_AA, kShift);
-  if (last_.valid) {
+  if (last_.status == Feature::STATUS_VALID) {
     const cv::Point2d c = to_video(last_.u_px, last_.v_px);
     cv::line(annotated_, fixed(c + cv::Point2d(-12, 0)), fixed(c + cv::Point2d(12, 0)), kDetected, 2, cv::LINE_AA,
              kShift);
@@ -120,7 +122,8 @@ void CameraServer::EncodeLast() {
   }
   char text[160];
   std::snprintf(text, sizeof(text), "t = %6.3f s  frame %lld  %s", last_.t_capture_sec,
-                static_cast<long long>(last_.seq), last_.valid ? "feature ok" : last_.reason.c_str());
+                static_cast<long long>(last_.seq),
+                last_.status == Feature::STATUS_VALID ? "feature ok" : last_.reason.c_str());
   cv::putText(annotated_, text, {8, 18}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 255, 255), 2, cv::LINE_AA);
   cv::putText(annotated_, text, {8, 18}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(20, 20, 20), 1, cv::LINE_AA);
   const cv::Point2d pp = to_video(s_.camera.principal_point_px[0], s_.camera.principal_point_px[1]);

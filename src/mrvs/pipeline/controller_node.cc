@@ -179,14 +179,15 @@ RunResult ControllerNode::Run(FrameSource& frames) {
       if (i == 0) pace_origin = Clock::now();
       const Eigen::Vector2d e_true = target.Position(t_i) - st.p_WC_m;
       Eigen::Vector2d e_meas(std::nan(""), std::nan(""));
-      if (f.valid) {
+      const bool valid = f.status == mrvs::lcmt_mrvs_feature::STATUS_VALID;
+      if (valid) {
         e_meas = camera.WorkspaceError(Eigen::Vector2d(f.u_px, f.v_px), st.theta_rad);
         ++valid_frames;
         meas_err_sum2 += (e_meas - e_true).squaredNorm() / 2.0;  // per axis
         const double fe = std::hypot(f.u_px - f.u_true_px, f.v_px - f.v_true_px);
         feature_err_sum2 += fe * fe;
         feature_err_max = std::max(feature_err_max, fe);
-      } else if (f.reason.rfind("dropped", 0) == 0) {
+      } else if (f.status == mrvs::lcmt_mrvs_feature::STATUS_DROPPED) {
         ++dropped_frames;
       } else {
         ++invalid_frames;
@@ -201,7 +202,7 @@ RunResult ControllerNode::Run(FrameSource& frames) {
         if (!measured && k >= delay_steps) {
           measured = true;
           const auto tc = Clock::now();
-          for (int a = 0; a < 2; ++a) apply_step(a, axis[a]->Step(f.valid ? e_meas[a] : 0.0, f.valid), true);
+          for (int a = 0; a < 2; ++a) apply_step(a, axis[a]->Step(valid ? e_meas[a] : 0.0, valid), true);
           control_us += MicrosSince(tc);
         }
         int slot = 0;
@@ -249,7 +250,7 @@ RunResult ControllerNode::Run(FrameSource& frames) {
       }
       if (!measured) {  // Td == Ty: the measurement arrives exactly at the next frame's start
         const auto tc = Clock::now();
-        for (int a = 0; a < 2; ++a) apply_step(a, axis[a]->Step(f.valid ? e_meas[a] : 0.0, f.valid), false);
+        for (int a = 0; a < 2; ++a) apply_step(a, axis[a]->Step(valid ? e_meas[a] : 0.0, valid), false);
         control_us += MicrosSince(tc);
       }
 
@@ -258,9 +259,9 @@ RunResult ControllerNode::Run(FrameSource& frames) {
       size_t c = 0;
       row[c++] = i;
       row[c++] = t_i;
-      row[c++] = f.valid ? 1 : 0;
-      row[c++] = f.valid ? f.u_px : std::nan("");
-      row[c++] = f.valid ? f.v_px : std::nan("");
+      row[c++] = valid ? 1 : 0;
+      row[c++] = valid ? f.u_px : std::nan("");
+      row[c++] = valid ? f.v_px : std::nan("");
       row[c++] = f.u_true_px;
       row[c++] = f.v_true_px;
       row[c++] = f.area_px;
@@ -276,7 +277,7 @@ RunResult ControllerNode::Run(FrameSource& frames) {
       std::vector<std::string> cells;
       cells.reserve(frame_cols.size());
       for (double v : row) cells.push_back(std::isnan(v) ? "nan" : FormatCell(v));
-      cells.push_back(f.valid ? "" : f.reason);  // quoted by the writer where needed (RFC 4180)
+      cells.push_back(valid ? "" : f.reason);  // quoted by the writer where needed (RFC 4180)
       frames_csv.TextRow(cells);
       log_us += MicrosSince(tl);
 
@@ -285,7 +286,7 @@ RunResult ControllerNode::Run(FrameSource& frames) {
         const auto tw = Clock::now();
         // The scene at the capture instant t_i (the camera pose of the request).
         world_video->Write(world_view->Draw(
-            {t_i, st.q_rad, st.p_WC_m, target.Position(t_i), st.theta_rad, f.valid != 0, axis[0]->switched()}));
+            {t_i, st.q_rad, st.p_WC_m, target.Position(t_i), st.theta_rad, valid, axis[0]->switched()}));
         world_us = MicrosSince(tw);
       }
       timing_csv.Row({static_cast<double>(i), f.render_time_us, f.extract_time_us, f.encode_time_us, control_us, arm_us,

@@ -20,6 +20,7 @@ namespace mrvs::pipeline {
 namespace {
 
 using namespace link_detail;  // NOLINT(build/namespaces): the two sides' shared helpers
+using Feature = mrvs::lcmt_mrvs_feature;
 
 constexpr double kMismatchGraceSec = 1.0;  // after a MISMATCH, how long a matching camera may still accept
 
@@ -31,14 +32,15 @@ bool Finite(std::initializer_list<double> values) {
 
 std::string CheckFeatureAnswer(const mrvs::lcmt_mrvs_feature& m, const mrvs::lcmt_mrvs_capture_request& request,
                                const vision::CameraParams& camera) {
-  if (m.valid != 0 && m.valid != 1) return "valid = " + std::to_string(m.valid);
+  if (m.status != Feature::STATUS_VALID && m.status != Feature::STATUS_NOT_FOUND && m.status != Feature::STATUS_DROPPED)
+    return "status = " + std::to_string(m.status);
   if (m.t_capture_sec != request.t_sec)
     return "t_capture_sec = " + FormatDouble(m.t_capture_sec) + " for a request at " + FormatDouble(request.t_sec);
   if (!Finite({m.u_true_px, m.v_true_px, m.p_WO_true_m[0], m.p_WO_true_m[1]}))
     return "a true centre or position that is not finite";
   for (double us : {m.render_time_us, m.extract_time_us, m.encode_time_us})
     if (!(us >= 0.0 && us < 1e9)) return "a stage time of " + FormatDouble(us) + " us";
-  if (m.valid) {
+  if (m.status == Feature::STATUS_VALID) {
     if (!Finite({m.u_px, m.v_px, m.area_px}))
       return "u_px = " + FormatDouble(m.u_px) + ", v_px = " + FormatDouble(m.v_px) +
              ", area_px = " + FormatDouble(m.area_px);
@@ -101,7 +103,7 @@ void LcmFrameSource::OnFeature(const mrvs::lcmt_mrvs_feature& m) {
     ++unsound_answers_;
     if (!have_unsound_) {
       unsound_ = m;
-      unsound_.valid = false;
+      unsound_.status = Feature::STATUS_NOT_FOUND;
       unsound_.reason = "unsound answer: " + why;
       unsound_.u_px = unsound_.v_px = std::nan("");
       if (!Finite({unsound_.area_px})) unsound_.area_px = std::nan("");

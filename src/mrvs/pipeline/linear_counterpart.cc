@@ -11,6 +11,7 @@
 #include "mrvs/control/controller.h"
 #include "mrvs/control/run_timing.h"
 #include "mrvs/io/csv.h"
+#include "mrvs/pipeline/metrics.h"
 #include "mrvs/scenario/target.h"
 
 namespace mrvs::pipeline {
@@ -44,24 +45,22 @@ io::Json SimulateLinearCounterpart(const scenario::Scenario& s, const control::C
   // Samples at the arm period, the pipeline's errors.csv columns.
   const int steps = timing.steps;
   io::CsvWriter csv(dir + "/errors.csv", {"t_sec", "p_WO_x", "p_WO_y", "p_WC_x", "p_WC_y", "e_x", "e_y"});
-  double peak = 0.0, initial = 0.0, steady_max = 0.0, steady_sum2 = 0.0;
-  int steady_n = 0;
+  ErrorSamples samples;  // for the figures sampled at the arm period, computed as for a pipeline run
+  samples.t_sec.reserve(static_cast<size_t>(steps) + 1);
+  samples.e_x.reserve(samples.t_sec.capacity());
+  samples.e_y.reserve(samples.t_sec.capacity());
   for (int k = 0; k <= steps; ++k) {
     const double t = k * h;
     const Eigen::Vector2d p_WO = traj.Position(t);
     const Eigen::Vector2d p_WC(sims[0]->PlantState(t)[0], sims[1]->PlantState(t)[0]);
     const Eigen::Vector2d e = p_WO - p_WC;
     csv.Row({t, p_WO.x(), p_WO.y(), p_WC.x(), p_WC.y(), e.x(), e.y()});
-    const double n = e.norm();
-    if (k == 0) initial = n;
-    peak = std::max(peak, n);
-    if (t >= duration - T0 - 1e-9) {
-      steady_max = std::max(steady_max, n);
-      steady_sum2 += n * n;
-      ++steady_n;
-    }
+    samples.t_sec.push_back(t);
+    samples.e_x.push_back(e.x());
+    samples.e_y.push_back(e.y());
   }
   csv.Close();
+  const ErrorMetrics sampled = ComputeErrorMetrics(samples, T0, Ty, /*switch_time_sec=*/-1.0);
 
   // Exact steady-state RMS over [t_end - T0, t_end], and the error at the design's rejection points.
   const double t1 = duration, t0 = std::max(0.0, duration - T0);
@@ -94,10 +93,10 @@ io::Json SimulateLinearCounterpart(const scenario::Scenario& s, const control::C
   err.Set("steady_rms_m", std::sqrt((ix + iy) / (t1 - t0)));
   err.Set("steady_rms_x_m", std::sqrt(ix / (t1 - t0)));
   err.Set("steady_rms_y_m", std::sqrt(iy / (t1 - t0)));
-  err.Set("steady_rms_sampled_m", steady_n ? std::sqrt(steady_sum2 / steady_n) : 0.0);
-  err.Set("steady_max_m", steady_max);
+  err.Set("steady_rms_sampled_m", sampled.steady_rms_m);
+  err.Set("steady_max_m", sampled.steady_max_m);
   err.Set("steady_max_at_rejection_points_m", at_points);
-  err.Set("initial_error_m", initial).Set("peak_error_m", peak);
+  err.Set("initial_error_m", sampled.initial_error_m).Set("peak_error_m", sampled.peak_error_m);
   if (design.feedforward) err.Set("switch_instant_sec", design.feedforward->switch_frame * Ty);
   sum.Set("errors", err);
   return sum;
