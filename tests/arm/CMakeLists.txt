@@ -8,3 +8,6 @@ add_test(NAME app.mrvs_analyze.arm_response COMMAND ${CMAKE_COMMAND}
          -DBIN=${PROJECT_BINARY_DIR}/bin -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/arm_response_out
          -P ${CMAKE_CURRENT_SOURCE_DIR}/arm_response_app.cmake)
 set_tests_properties(app.mrvs_analyze.arm_response PROPERTIES LABELS app TIMEOUT 120)
+
+# Step() must not allocate: a separate binary, because it counts every allocation of its process.
+mrvs_add_gtest(arm_alloc_test SOURCES alloc_test.cc DEPS mrvs::arm mrvs_test_alloc)

@@ -3,3 +3,8 @@
 add_library(mrvs_test_util INTERFACE)
 target_include_directories(mrvs_test_util INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mrvs_test_util INTERFACE GTest::gtest mrvs::common)
+
+# The allocation counter (mrvs/test/alloc_counter.h): it replaces malloc for the whole test binary.
+add_library(mrvs_test_alloc STATIC alloc_counter.cc)
+target_include_directories(mrvs_test_alloc PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(mrvs_test_alloc PRIVATE mrvs_warnings)

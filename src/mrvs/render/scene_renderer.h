@@ -12,8 +12,10 @@
 // The plane texture is smooth at the pixel scale and is filtered by the texture unit (bilinear while a
 // texel spans at least a pixel, trilinear with mipmaps otherwise).
 //
-// One OSMesa context per renderer, created in the constructor with every buffer; Render() allocates
-// nothing. Deterministic: the same sequence of poses gives the same bytes.
+// One OSMesa context per renderer, created in the constructor with every buffer of the renderer's own (the
+// images, the vertices, the read-back): no frame allocates an image. Underneath, llvmpipe bins each frame in
+// blocks of 64 KiB that it frees after the frame, and OpenCV's blur builds its filter per call
+// (tests/render/alloc_test.cc counts them). Deterministic: the same sequence of poses gives the same bytes.
 #include <cstdint>
 #include <memory>
 #include <vector>
