@@ -81,6 +81,11 @@ TEST(Video, SameFramesGiveSameBytes) {
   EXPECT_EQ(Slurp(WriteClip("mrvs_video_a.mp4", 12)), Slurp(WriteClip("mrvs_video_b.mp4", 12)));
 }
 
+TEST(Video, OddSizeIsRefusedWithTheReason) {
+  EXPECT_EQ(ErrorOf([] { VideoWriter("/tmp/mrvs_odd.mp4", 25.0, cv::Size(64, 63)); }),
+            "cannot create /tmp/mrvs_odd.mp4: H.264 in 4:2:0 needs an even width and height, not 64 x 63");
+}
+
 TEST(Video, UnwritablePathIsARunError) {
   EXPECT_EQ(ErrorOf([] { VideoWriter("/nonexistent/dir/x.mp4", 25.0, cv::Size(64, 64)); }),
             "cannot create /nonexistent/dir/x.mp4: No such file or directory");

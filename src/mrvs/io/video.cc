@@ -74,6 +74,9 @@ std::string EncoderReason(const std::string& log) {
 }  // namespace
 
 VideoWriter::VideoWriter(const std::string& path, double fps, cv::Size size) : path_(path), size_(size) {
+  if (size.width < 2 || size.height < 2 || size.width % 2 || size.height % 2)
+    throw RunError("cannot create " + path + ": H.264 in 4:2:0 needs an even width and height, not " +
+                   std::to_string(size.width) + " x " + std::to_string(size.height));
   const std::string ffmpeg = Ffmpeg();
   if (::access(ffmpeg.c_str(), X_OK) != 0)
     throw RunError("cannot create " + path + ": " + ffmpeg + " not found (Debian package ffmpeg)");

@@ -28,10 +28,18 @@ CameraServer::CameraServer(const scenario::Scenario& s, const std::string& video
       extractor_(vision::MakeFeatureExtractor(s.feature, s.camera)) {
   if (!video_path.empty()) {
     // camera.mp4 at output.camera_video_width_px (the rendered frames scaled by area averaging; 0: native).
-    const int w = s.output.camera_video_width_px > 0 ? std::min(s.output.camera_video_width_px, s.camera.width_px)
-                                                     : s.camera.width_px;
-    video_scale_ = static_cast<double>(w) / s.camera.width_px;
-    video_size_ = cv::Size(w, static_cast<int>(std::lround(s.camera.height_px * video_scale_)));
+    // H.264 in 4:2:0 needs an even width and height: at the camera's own scale an odd one loses its last
+    // column or row; a scaled-down video is rounded down to even sizes.
+    const int native_w = s.camera.width_px, native_h = s.camera.height_px;
+    const int w = s.output.camera_video_width_px > 0 ? std::min(s.output.camera_video_width_px, native_w) : native_w;
+    if (w >= native_w - native_w % 2) {
+      video_scale_ = 1.0;
+      video_size_ = cv::Size(native_w - native_w % 2, native_h - native_h % 2);
+    } else {
+      video_scale_ = static_cast<double>(w - w % 2) / native_w;
+      const int h = static_cast<int>(std::lround(native_h * video_scale_));
+      video_size_ = cv::Size(w - w % 2, h - h % 2);
+    }
     video_ = std::make_unique<io::VideoWriter>(video_path, 1.0 / s.timing.output_period_sec, video_size_);
   }
 }
@@ -98,8 +106,8 @@ void CameraServer::EncodeLast() {
     return;
   }
   const auto t0 = std::chrono::steady_clock::now();
-  if (video_size_.width == last_image().cols) {
-    cv::cvtColor(last_image(), annotated_, cv::COLOR_GRAY2BGR);
+  if (video_scale_ == 1.0) {
+    cv::cvtColor(last_image()(cv::Rect(cv::Point(0, 0), video_size_)), annotated_, cv::COLOR_GRAY2BGR);
   } else {
     cv::resize(last_image(), scaled_, video_size_, 0, 0, cv::INTER_AREA);
     cv::cvtColor(scaled_, annotated_, cv::COLOR_GRAY2BGR);
