@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -155,6 +156,19 @@ int Run(const mrvs::cli::Args& args) {
   std::vector<ChildProcess*> run;
   if (!external) run.push_back(&procs.Start("mrvs_camera", cam));
   run.push_back(&procs.Start("mrvs_controller", ctl));
+  // The plots' Python process starts now, beside the run and at a lower priority: its imports (about 0.6 s
+  // of matplotlib and numpy) take what the run leaves of the cores, and it plots when told "go" after the
+  // run (scripts/plot/run_errors.py --wait). Without it the plots start after the run, as a script.
+  ChildProcess* plotter = nullptr;
+  const std::string plot_script = io::PlotScriptDir() + "/run_errors.py";
+  if (s.output.plots && fs::exists(plot_script)) {
+    std::vector<std::string> pa = {io::PlotPython(), plot_script, out, out + "/linear/errors.csv", "--wait"};
+    if (s.output.report) pa.push_back("--report");
+    try {
+      plotter = &procs.Start("plot run_errors.py", pa, "/dev/null", /*forward_stderr=*/false, /*stdin_pipe=*/true);
+    } catch (const RunError&) {  // the plots then start after the run, and say why they cannot
+    }
+  }
   procs.WaitAll(run, s.pipeline.peer_timeout_sec + 2.0, stop, &pipeline::StopSignal);
   ChildProcess& controller = *run.back();
   if (logger) {
@@ -268,16 +282,29 @@ int Run(const mrvs::cli::Args& args) {
   }
   // The plots, then the page a person opens (every figure, plot and video of the folder; also for a failed
   // run, whose page says what failed), both by one Python process (scripts/plot/run_errors.py --report,
-  // or scripts/plot/report.py alone; output.plots and output.report say which). Then the summary once
-  // more: its files and the resources, these processes included.
+  // started beside the run above, or scripts/plot/report.py alone; output.plots and output.report say
+  // which). Then the summary once more: its files and the resources, these processes included.
   std::string report_note;
   const bool plots = ok && s.output.plots && plot_note.empty() && summary.Has("linear");
-  try {
+  bool plotted = false;
+  if (plotter) {  // told to plot, or to go away
+    const bool told = plots && procs.WriteStdin(*plotter, "go\n");
+    procs.CloseStdin(*plotter);
+    const std::atomic<bool> never{false};
+    procs.WaitAll({plotter}, 600.0, never, nullptr);
     if (plots) {
+      plotted = true;
+      plot_usage = io::PlotUsage{plotter->cpu_sec, plotter->max_rss_kb};
+      if (!told || !plotter->ok())
+        plot_note = "plot run_errors.py failed (" + plotter->HowEnded() + "): " + plotter->last_line;
+    }
+  }
+  try {
+    if (plots && !plotted) {
       std::vector<std::string> plot_args = {out, out + "/linear/errors.csv"};
       if (s.output.report) plot_args.push_back("--report");
       plot_usage = io::RunPlotScript("run_errors.py", plot_args);
-    } else if (s.output.report) {
+    } else if (!plots && s.output.report) {
       plot_usage = io::RunPlotScript("report.py", {"run", out});
     }
   } catch (const RunError& e) {

@@ -1,13 +1,19 @@
 """Plots of a pipeline run (paper Fig. 9 style), beside its exact linear counterpart.
 
-usage: run_errors.py RUN_DIR LINEAR_ERRORS_CSV [--report]
+usage: run_errors.py RUN_DIR LINEAR_ERRORS_CSV [--report] [--wait]
 writes RUN_DIR/errors.png (error over the whole run, Fig. 9a) and RUN_DIR/errors_steady.png (the last base
 period, with markers at the rejection points t = i Ty + nu_k Ty, Fig. 9b); with --report, then
-RUN_DIR/report.html (report.py run RUN_DIR) in the same process.
+RUN_DIR/report.html (report.py run RUN_DIR) in the same process. With --wait it starts before the run's data
+exist (mrvs_run starts it beside the run, at a lower priority, so that its imports take no time of the
+run's own): it imports what it needs, then reads one line from stdin, and plots on "go"; on anything else,
+or the end of its input, it exits without writing anything.
 """
 import json
 import os
 import sys
+
+if "--wait" in sys.argv:
+    os.nice(10)  # the run's processes first: this one takes what they leave of the cores
 
 import matplotlib
 
@@ -29,9 +35,14 @@ def load(path):
 def main():
     args = sys.argv[1:]
     report = "--report" in args
-    args = [a for a in args if a != "--report"]
+    wait = "--wait" in args
+    args = [a for a in args if a not in ("--report", "--wait")]
     if len(args) != 2:
         sys.exit(__doc__)
+    if wait:
+        import report as report_page  # noqa: F401: imported now, used after the run (sys.path: this folder)
+        if sys.stdin.readline().strip() != "go":
+            return
     run_dir, linear_csv = args
     with open(os.path.join(run_dir, "summary.json")) as f:
         summary = json.load(f)

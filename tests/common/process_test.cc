@@ -90,6 +90,32 @@ TEST(Supervisor, RefusesAProgramThatCannotStart) {
   }
 }
 
+TEST(Supervisor, FeedsAChildsStdinAndClosesIt) {
+  Supervisor s;
+  // The child reads one line, says it on stderr, and ends at the end of its input.
+  ChildProcess& c =
+      s.Start("reader", {"/bin/sh", "-c", "read line; echo \"got $line\" >&2; cat >/dev/null; exit 0"}, "",
+              /*forward_stderr=*/false, /*stdin_pipe=*/true);
+  ASSERT_GE(c.stdin_fd, 0);
+  EXPECT_TRUE(s.WriteStdin(c, "go\n"));
+  s.CloseStdin(c);
+  EXPECT_EQ(c.stdin_fd, -1);
+  s.WaitAll({&c}, 5.0, kNever, nullptr);
+  EXPECT_TRUE(c.ok());
+  EXPECT_EQ(c.last_line, "got go");
+}
+
+TEST(Supervisor, WritingToAChildThatHasEndedFailsWithoutEndingThisProcess) {
+  Supervisor s;
+  ChildProcess& c = s.Start("gone", {"/bin/sh", "-c", "exit 0"}, "", false, /*stdin_pipe=*/true);
+  s.WaitAll({&c}, 5.0, kNever, nullptr);
+  // The pipe's reader is gone: EPIPE, and no SIGPIPE reaches this process (it would end the test).
+  EXPECT_FALSE(s.WriteStdin(c, std::string(1 << 17, 'x')));
+  EXPECT_FALSE(s.WriteStdin(c, "again\n"));
+  s.CloseStdin(c);
+  EXPECT_FALSE(s.WriteStdin(c, "closed\n"));
+}
+
 TEST(RunCaptured, ReturnsStdoutAndTheExit) {
   std::string out;
   const ChildProcess c = RunCaptured("echo", {"/bin/sh", "-c", "printf 'a\\nb'; echo oops >&2; exit 2"}, &out);

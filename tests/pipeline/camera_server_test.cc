@@ -16,8 +16,9 @@ class CameraVideo : public test::ScratchDirTest {};
 // "WIDTHxHEIGHT" of a video's first stream, as ffprobe reads the file.
 std::string VideoSize(const std::string& path) {
   std::string out;
-  const ChildProcess c = RunCaptured("ffprobe", {"/usr/bin/ffprobe", "-v", "quiet", "-select_streams", "v:0",
-                                                 "-show_entries", "stream=width,height", "-of", "csv=s=x:p=0", path},
+  const ChildProcess c = RunCaptured("ffprobe",
+                                     {"/usr/bin/ffprobe", "-v", "quiet", "-select_streams", "v:0", "-show_entries",
+                                      "stream=width,height", "-of", "csv=s=x:p=0", path},
                                      &out);
   while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
   return c.ok() ? out : "unreadable";
@@ -45,13 +46,15 @@ std::string SizeOfCameraVideo(const std::string& dir, const std::vector<std::str
 
 TEST_F(CameraVideo, OddSizesLoseTheirLastColumnOrRowAtTheCamerasScale) {
   // H.264 in 4:2:0 needs even sizes; an odd camera image used to stop the camera with ffmpeg's error.
-  EXPECT_EQ(SizeOfCameraVideo(dir().string(), {"camera.width_px=161", "camera.height_px=121", "camera.principal_point_px=[80, 60]"}),
+  EXPECT_EQ(SizeOfCameraVideo(dir().string(),
+                              {"camera.width_px=161", "camera.height_px=121", "camera.principal_point_px=[80, 60]"}),
             "160x120");
 }
 
 TEST_F(CameraVideo, AScaledVideoIsRoundedDownToEvenSizes) {
   EXPECT_EQ(SizeOfCameraVideo(dir().string(), {"output.camera_video_width_px=321"}), "320x240");
-  EXPECT_EQ(SizeOfCameraVideo(dir().string(), {"output.camera_video_width_px=333"}), "332x248");  // 480 * 332 / 640 = 249
+  EXPECT_EQ(SizeOfCameraVideo(dir().string(), {"output.camera_video_width_px=333"}),
+            "332x248");  // 480 * 332 / 640 = 249
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <poll.h>
+#include <pthread.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/resource.h>
@@ -96,17 +97,57 @@ Supervisor::~Supervisor() {
       Reap(*c, true);
     }
     if (c->stderr_fd >= 0) ::close(c->stderr_fd);
+    if (c->stdin_fd >= 0) ::close(c->stdin_fd);
     if (c->pid_fd >= 0) ::close(c->pid_fd);
   }
 }
 
+bool Supervisor::WriteStdin(ChildProcess& c, const std::string& text) {
+  if (c.stdin_fd < 0) return false;
+  // A child that has ended makes this EPIPE; SIGPIPE would end this process instead: block it meanwhile.
+  sigset_t pipe_signal, old;
+  sigemptyset(&pipe_signal);
+  sigaddset(&pipe_signal, SIGPIPE);
+  pthread_sigmask(SIG_BLOCK, &pipe_signal, &old);
+  size_t done = 0;
+  bool ok = true;
+  while (done < text.size()) {
+    const ssize_t w = ::write(c.stdin_fd, text.data() + done, text.size() - done);
+    if (w < 0 && errno == EINTR) continue;
+    if (w <= 0) {
+      ok = false;
+      break;
+    }
+    done += static_cast<size_t>(w);
+  }
+  if (!ok) {  // consume the pending SIGPIPE before unblocking it
+    const struct timespec zero = {0, 0};
+    sigtimedwait(&pipe_signal, nullptr, &zero);
+  }
+  pthread_sigmask(SIG_SETMASK, &old, nullptr);
+  return ok;
+}
+
+void Supervisor::CloseStdin(ChildProcess& c) {
+  if (c.stdin_fd >= 0) ::close(c.stdin_fd);
+  c.stdin_fd = -1;
+}
+
 ChildProcess& Supervisor::Start(const std::string& name, const std::vector<std::string>& argv,
-                                const std::string& stdout_path, bool forward_stderr) {
+                                const std::string& stdout_path, bool forward_stderr, bool stdin_pipe) {
   int fds[2];
   if (::pipe2(fds, O_CLOEXEC) != 0) throw RunError("cannot start " + name + ": pipe: " + std::strerror(errno));
+  int in[2] = {-1, -1};
+  if (stdin_pipe && ::pipe2(in, O_CLOEXEC) != 0) {
+    const int e = errno;
+    ::close(fds[0]);
+    ::close(fds[1]);
+    throw RunError("cannot start " + name + ": pipe: " + std::strerror(e));
+  }
   posix_spawn_file_actions_t fa;
   posix_spawn_file_actions_init(&fa);
   posix_spawn_file_actions_adddup2(&fa, fds[1], STDERR_FILENO);
+  if (stdin_pipe) posix_spawn_file_actions_adddup2(&fa, in[0], STDIN_FILENO);
   if (!stdout_path.empty())
     posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, stdout_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   posix_spawnattr_t attr;
@@ -129,8 +170,10 @@ ChildProcess& Supervisor::Start(const std::string& name, const std::vector<std::
   posix_spawn_file_actions_destroy(&fa);
   posix_spawnattr_destroy(&attr);
   ::close(fds[1]);
+  if (stdin_pipe) ::close(in[0]);
   if (err != 0) {
     ::close(fds[0]);
+    if (stdin_pipe) ::close(in[1]);
     throw RunError("cannot start " + name + " (" + argv[0] + "): " + std::strerror(err));
   }
   ::fcntl(fds[0], F_SETFL, O_NONBLOCK);
@@ -138,6 +181,7 @@ ChildProcess& Supervisor::Start(const std::string& name, const std::vector<std::
   c->name = name;
   c->pid = pid;
   c->stderr_fd = fds[0];
+  c->stdin_fd = in[1];
   c->pid_fd = PidFd(pid);
   c->forward = forward_stderr;
   children_.push_back(std::move(c));
@@ -280,7 +324,7 @@ ChildProcess RunCaptured(const std::string& name, const std::vector<std::string>
     const std::atomic<bool> never{false};
     s.WaitAll({&c}, 1e9, never, nullptr);
     result = c;
-    result.stderr_fd = -1;  // closed with the Supervisor
+    result.stderr_fd = result.stdin_fd = result.pid_fd = -1;  // closed with the Supervisor
   }
   if (out) {
     out->clear();

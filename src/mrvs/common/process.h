@@ -31,7 +31,8 @@ struct ChildProcess {
   int status() const { return signal ? 128 + signal : exit_code; }
 
   int stderr_fd = -1;
-  int pid_fd = -1;  // readable when it ends (pidfd_open), so that a wait wakes at once, not at its timeout
+  int stdin_fd = -1;  // the write end of its stdin, when started with one (Start's stdin_pipe)
+  int pid_fd = -1;    // readable when it ends (pidfd_open), so that a wait wakes at once, not at its timeout
   bool forward = true;
   std::string partial;  // stderr read so far after its last newline
 };
@@ -46,9 +47,14 @@ class Supervisor {
   /// Starts argv[0] (an absolute path) with `argv`, in a process group of its own (a terminal's Ctrl-C
   /// reaches only this process, which forwards it). stdout goes to `stdout_path` (truncated) if given,
   /// else to this process's stdout; stderr is piped through this process (and forwarded to its stderr
-  /// unless `forward_stderr` is false; its last line is kept either way). RunError if it cannot start.
+  /// unless `forward_stderr` is false; its last line is kept either way). With `stdin_pipe`, its stdin is
+  /// a pipe whose write end is `stdin_fd` (close it with CloseStdin). RunError if it cannot start.
   ChildProcess& Start(const std::string& name, const std::vector<std::string>& argv,
-                      const std::string& stdout_path = "", bool forward_stderr = true);
+                      const std::string& stdout_path = "", bool forward_stderr = true, bool stdin_pipe = false);
+  /// Writes `text` to a child's stdin pipe; false when the child has closed it (it has ended).
+  bool WriteStdin(ChildProcess& c, const std::string& text);
+  /// Closes a child's stdin pipe (it reads end of file).
+  void CloseStdin(ChildProcess& c);
 
   /// Waits for `children` (all started here). When one fails, or `stop` is set (the signal that
   /// `stop_signal()` names is then forwarded; SIGINT if it names none), the others get `grace_sec` to notice and finish
