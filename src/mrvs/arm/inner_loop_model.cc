@@ -9,20 +9,18 @@
 #include "mrvs/arm/model.h"
 #include "mrvs/arm/simulator.h"
 #include "mrvs/common/error.h"
+#include "mrvs/common/sampled_pd_loop.h"
 
 namespace mrvs::arm {
 
 AxisModel SampledInnerLoopAxisModel(const ArmParams& p, double h, int axis) {
   MRVS_CHECK(axis == 0 || axis == 1, "axis must be 0 (X) or 1 (Y)");
   MRVS_CHECK(h > 0.0, "the arm period must be positive");
-  const double kp = p.workspace_kp[axis], kd = p.workspace_kd[axis];
+  const SampledPdLoop loop = SampledPdLoopOf(p.workspace_kp[axis], p.workspace_kd[axis], h);
   AxisModel m;
   m.period_sec = h;
-  m.A.resize(2, 2);
-  m.A << 1.0 - 0.5 * kp * h * h, h - 0.5 * kd * h * h,  //
-      -kp * h, 1.0 - kd * h;
-  m.b.resize(2);
-  m.b << 0.5 * kp * h * h, kp * h;
+  m.A = loop.A;
+  m.b = loop.b;
   m.c.resize(2);
   m.c << 1.0, 0.0;
   return m;

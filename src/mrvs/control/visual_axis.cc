@@ -7,15 +7,14 @@
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include "mrvs/common/error.h"
+#include "mrvs/common/sampled_pd_loop.h"
 
 namespace mrvs::control {
 
 namespace {
 
-// The arm's digital workspace loop per axis, exactly at its samples (docs/ARM.md): a double integrator
-// under a zero-order hold of period h, closed by the PD Kp, Kd on the samples:
-//   s[k+1] = A_d s[k] + b_d r[k],  A_d = Phi - Gamma [kp kd],  b_d = Gamma kp,
-//   Phi = [[1, h], [0, 1]],  Gamma = [h^2/2; h].
+// The arm's digital workspace loop per axis, exactly at its samples (common/sampled_pd_loop.h):
+//   s[k+1] = A_d s[k] + b_d r[k].
 // Its continuous equivalent (A_c, b_c) is the continuous system whose zero-order-hold discretisation at h
 // is exactly (A_d, b_d): A_c = log(A_d) / h and b_c = (A_d - I)^-1 A_c b_d. Every input of the visual loop
 // is held for whole multiples of h and every rejection point lies on the h grid, so the lifting of this
@@ -25,9 +24,9 @@ namespace {
 ContinuousSystem SampledInnerLoopEquivalent(const PlantParams& params) {
   const double h = params.inner_loop_period_sec;
   if (!(h > 0.0)) throw UserError("plant.model = sampled_inner_loop needs a positive timing.arm_period_sec");
-  Eigen::Matrix2d Ad;
-  Ad << 1.0 - params.kp * h * h / 2.0, h - params.kd * h * h / 2.0, -params.kp * h, 1.0 - params.kd * h;
-  const Eigen::Vector2d bd(params.kp * h * h / 2.0, params.kp * h);
+  const SampledPdLoop loop = SampledPdLoopOf(params.kp, params.kd, h);
+  const Eigen::Matrix2d& Ad = loop.A;
+  const Eigen::Vector2d& bd = loop.b;
   const Eigen::EigenSolver<Eigen::Matrix2d> eig(Ad);
   for (int i = 0; i < 2; ++i) {
     const std::complex<double> z = eig.eigenvalues()[i];
