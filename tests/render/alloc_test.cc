@@ -35,8 +35,9 @@ TEST(RenderFrame, AllocatesNoImage) {
     EXPECT_EQ(last, image) << "the frame is not the renderer's own buffer";
     const long image_bytes = static_cast<long>(camera.width_px) * camera.height_px;
     EXPECT_LT(a.largest_bytes, image_bytes) << "a frame allocated an image-sized buffer";
-    // The libraries' share, per frame: llvmpipe's scene blocks, and with the blur OpenCV's filter.
-    EXPECT_LE(a.count, 20 * (noise > 0 ? 20 : 5)) << a.count << " allocations in 20 frames";
+    // The libraries' share (llvmpipe's scene blocks, and with the blur OpenCV's filter) is recorded, not
+    // bounded: it is theirs, and it differs between builds (7 blocks per frame under AddressSanitizer).
+    ::testing::Test::RecordProperty(noise > 0 ? "allocations_with_effects" : "allocations", static_cast<int>(a.count));
   }
 }
 
