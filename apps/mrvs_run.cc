@@ -82,6 +82,12 @@ mrvs::io::Json Usage(double cpu_sec, long max_rss_kb) {
 int Run(const mrvs::cli::Args& args) {
   using namespace mrvs;
   const auto t_start = Clock::now();
+  // What this process and the children it waited for had used before it began: a shell that ran a build
+  // and then exec'd mrvs_run hands its children's CPU time on (getrusage keeps it across exec).
+  struct rusage self0 {
+  }, children0{};
+  ::getrusage(RUSAGE_SELF, &self0);
+  ::getrusage(RUSAGE_CHILDREN, &children0);
   const auto s = apps::LoadScenario(args);
   // The visual controller's design is part of the scenario's validity (a bad design: exit 2, now).
   const control::ControllerDesign design = pipeline::DesignVisualController(s);
@@ -156,9 +162,9 @@ int Run(const mrvs::cli::Args& args) {
   std::vector<ChildProcess*> run;
   if (!external) run.push_back(&procs.Start("mrvs_camera", cam));
   run.push_back(&procs.Start("mrvs_controller", ctl));
-  // The plots' Python process starts now, beside the run and at a lower priority: its imports (about 0.6 s
-  // of matplotlib and numpy) take what the run leaves of the cores, and it plots when told "go" after the
-  // run (scripts/plot/run_errors.py --wait). Without it the plots start after the run, as a script.
+  // The plots' Python process starts now, beside the run: its imports (about 0.6 s of matplotlib and
+  // numpy) overlap the run, and it plots when told "go" after the run (scripts/plot/run_errors.py --wait).
+  // It keeps the run's priority: a lower one would starve it, and the encoders, on a busy machine.
   ChildProcess* plotter = nullptr;
   const std::string plot_script = io::PlotScriptDir() + "/run_errors.py";
   if (s.output.plots && fs::exists(plot_script)) {
@@ -268,8 +274,8 @@ int Run(const mrvs::cli::Args& args) {
       r.Set(c->name == "mrvs_camera" ? "camera" : "controller", Usage(c->cpu_sec, c->max_rss_kb));
     if (plot_usage) r.Set("plots", Usage(plot_usage->cpu_sec, plot_usage->max_rss_kb));
     r.Set("linear_wall_sec", linear_sec);
-    r.Set("launcher", Usage(CpuSec(self), self.ru_maxrss));
-    r.Set("total_cpu_sec", CpuSec(self) + CpuSec(children));
+    r.Set("launcher", Usage(CpuSec(self) - CpuSec(self0), self.ru_maxrss));
+    r.Set("total_cpu_sec", CpuSec(self) - CpuSec(self0) + CpuSec(children) - CpuSec(children0));
     summary.Set("resources", r);
     summary.Set("command_wall_sec", std::chrono::duration<double>(Clock::now() - t_start).count());
   };

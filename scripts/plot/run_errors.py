@@ -4,16 +4,13 @@ usage: run_errors.py RUN_DIR LINEAR_ERRORS_CSV [--report] [--wait]
 writes RUN_DIR/errors.png (error over the whole run, Fig. 9a) and RUN_DIR/errors_steady.png (the last base
 period, with markers at the rejection points t = i Ty + nu_k Ty, Fig. 9b); with --report, then
 RUN_DIR/report.html (report.py run RUN_DIR) in the same process. With --wait it starts before the run's data
-exist (mrvs_run starts it beside the run, at a lower priority, so that its imports take no time of the
-run's own): it imports what it needs, then reads one line from stdin, and plots on "go"; on anything else,
-or the end of its input, it exits without writing anything.
+exist (mrvs_run starts it beside the run, so that its imports overlap the run): it imports what it needs,
+then reads one line from stdin, and plots on "go"; on anything else, or the end of its input, it exits
+without writing anything.
 """
 import json
 import os
 import sys
-
-if "--wait" in sys.argv:
-    os.nice(10)  # the run's processes first: this one takes what they leave of the cores
 
 import matplotlib
 

@@ -302,6 +302,18 @@ def report(ctx):
     check(set(s["resources"]) >= {"camera", "controller", "launcher"} and "plots" not in s["resources"],
           f"unexpected processes in the summary's resources: {sorted(s['resources'])}")
     check("linear" in s and "steady_rms_vs_linear" in s, "the linear counterpart is missing without the page")
+    # The CPU time of the whole command is its own: a shell that burnt CPU in a child and then exec'd
+    # mrvs_run hands that child's time on through getrusage; the total must not count it.
+    cmd = ctx.run_cmd("config/default.yaml", bare, sets=["duration_sec=1.0", "output.video=false",
+                                                         "output.plots=false", "output.report=false"])
+    burn = "i=0; while [ $i -lt 400000 ]; do i=$((i+1)); done"  # about a second of CPU, in a child shell
+    r = subprocess.run(["/bin/sh", "-c", f'/bin/sh -c "{burn}"; exec "$@"', "sh"] + cmd, capture_output=True,
+                       text=True, timeout=300)
+    check(r.returncode == 0, f"mrvs_run after a busy child: exit {r.returncode}: {r.stderr}")
+    res = summary(bare)["resources"]
+    parts = sum(res[k]["cpu_sec"] for k in ("camera", "controller", "launcher"))
+    check(abs(res["total_cpu_sec"] - parts) < 0.1,  # the parts are all the processes of this run
+          f"total_cpu_sec {res['total_cpu_sec']:.2f} for processes of {parts:.2f} CPU s in all")
 
 
 @case

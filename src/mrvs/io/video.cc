@@ -4,7 +4,6 @@
 #include <signal.h>
 #include <spawn.h>
 #include <sys/mman.h>
-#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -163,9 +162,6 @@ VideoWriter::VideoWriter(const std::string& path, double fps, cv::Size size) : p
     throw RunError("cannot create " + path + ": cannot start " + ffmpeg + ": " + std::strerror(rc));
   }
   input_fd_ = input[1];
-  // The encoder works through a queue of kQueue frames and is never waited for until the end: it yields to
-  // the processes of the frame loop (its wake-ups would otherwise delay theirs on a busy machine).
-  ::setpriority(PRIO_PROCESS, static_cast<id_t>(encoder_), kEncoderNice);
   for (int i = 0; i < kQueue; ++i) {
     buffers_.emplace_back(size.height, size.width, CV_8UC3);
     free_.push_back(i);

@@ -63,7 +63,6 @@ class VideoWriter {
   // fifth frame waited for it, and so did the run. Buffers are allocated at once but touched only when
   // filled (32 x 0.9 MB at 640 x 480).
   static constexpr int kQueue = 32;
-  static constexpr int kEncoderNice = 10;  // the encoder process's nice value
   std::vector<cv::Mat> buffers_;
   std::deque<int> free_, full_;
   std::mutex mu_;
