@@ -15,6 +15,7 @@
 #include "mrvs/pipeline/controller_node.h"
 #include "mrvs/pipeline/lcm_link.h"
 #include "mrvs/pipeline/plant_model.h"
+#include "mrvs/pipeline/run_summary.h"
 #include "mrvs/pipeline/signals.h"
 
 namespace {
@@ -69,13 +70,12 @@ int Run(const mrvs::cli::Args& args) {
   } catch (const RunError& e) {
     r.error = e.what();
     try {  // a summary if it can still be written; the cause above is what gets reported
-      io::WriteJson(out + "/summary.json", io::Json::Object()
-                                               .Set("scenario", s.name)
-                                               .Set("scenario_hash", s.resolved_hash)
-                                               .Set("run_id", run_id)
-                                               .Set("complete", false)
-                                               .Set("error", r.error)
-                                               .Set("frames_done", 0));
+      pipeline::RunSummary failed;
+      failed.scenario = s.name;
+      failed.scenario_hash = s.resolved_hash;
+      failed.run_id = run_id;
+      failed.error = r.error;
+      io::WriteJson(out + "/summary.json", failed.ToJson());
     } catch (const RunError&) {
     }
   }

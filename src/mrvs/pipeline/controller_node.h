@@ -3,14 +3,10 @@
 // its joint disturbance observer and workspace controller (every arm period, 1 ms), and one visual
 // controller per workspace axis (input every Tu, measurement every Ty, delay Td).
 //
-// One frame i, lockstep:
-//   t = i Ty: ask the frame source for the image taken now, at the arm's camera pose (p_WC, theta);
-//   the answer (pixel centre) becomes the workspace error by iota^-1(theta) of eq (27) and is handed to
-//   the axis controllers (control/controller.h) at the first arm step at or after i Ty + Td; of the N
-//   values a Step returns, those of "pre" slots (starting before Td) apply to frame i + 1, the others to
-//   frame i; the arm runs Ty / arm_period steps with x_ref = u_j, the slot j changing at mu_{j-1} Ty.
-// The controller never sees the target trajectory; this process evaluates p_WO(t) only to log the true
-// error e = p_WO - p_WC.
+// Each frame is one FrameStepper::Step (frame_stepper.h: capture, measurement at i Ty + Td, the N
+// inputs, the arm steps); the node adds the files (RunLogger, run_logger.h), the messages, the pacing and
+// the summary (RunSummary, run_summary.h). This process evaluates the target's path p_WO(t) only to log
+// the true error e = p_WO - p_WC; the controller never sees it.
 //
 // Outputs in out_dir: errors.csv (every arm step), frames.csv (one row per frame, simulated quantities),
 // timing.csv (wall-clock cost of each stage per frame), summary.json, world.mp4 (top view). Every failure

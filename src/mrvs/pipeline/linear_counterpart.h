@@ -3,7 +3,8 @@
 // starts at rest at the camera's initial position (forward kinematics of arm.initial_joint_rad), the
 // target's true motion p_WO(t) is the disturbance, the scenario's controller gets y[i] = e(i Ty) (no
 // images; frames listed in faults are missing, as in the pipeline), and the plant is solved exactly between
-// input changes. mrvs_analyze simulate runs it alone; mrvs_run runs it in its own process after a run.
+// input changes. mrvs_analyze simulate runs it alone; mrvs_run runs it after a run, in the launcher's process,
+// with the run's design.
 #include <string>
 
 #include "mrvs/control/design.h"

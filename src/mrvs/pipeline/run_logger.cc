@@ -1,0 +1,126 @@
+#include "mrvs/pipeline/run_logger.h"
+
+#include <chrono>
+#include <cmath>
+
+#include "mrvs/common/error.h"
+#include "mrvs/common/format.h"
+
+namespace mrvs::pipeline {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::vector<std::string> FrameColumns(int N) {
+  std::vector<std::string> cols = {"frame",     "t_capture_sec", "valid",    "u_px",     "v_px",     "u_true_px",
+                                   "v_true_px", "area_px",       "e_meas_x", "e_meas_y", "e_true_x", "e_true_y"};
+  for (const char* a : {"x", "y"})
+    for (int j = 1; j <= N; ++j) cols.push_back(std::string("u_") + a + "_" + std::to_string(j));
+  for (const char* c : {"d_hat_x", "d_hat_y", "switched", "reason"}) cols.push_back(c);
+  return cols;
+}
+
+std::vector<std::string> TimingColumns() {
+  std::vector<std::string> cols = {"frame"};
+  cols.insert(cols.end(), kStageNames.begin(), kStageNames.end());
+  return cols;
+}
+
+}  // namespace
+
+RunLogger::RunLogger(const scenario::Scenario& s, const std::string& out_dir, int num_inputs, bool video,
+                     size_t arm_steps)
+    : num_inputs_(num_inputs),
+      errors_csv_(out_dir + "/errors.csv",
+                  {"t_sec", "p_WO_x", "p_WO_y", "p_WC_x", "p_WC_y", "e_x", "e_y", "x_ref_x", "x_ref_y", "q1_rad",
+                   "q2_rad", "tau1_nm", "tau2_nm", "tau_dist_hat1_nm", "tau_dist_hat2_nm"}),
+      frames_csv_(out_dir + "/frames.csv", FrameColumns(num_inputs)),
+      timing_csv_(out_dir + "/timing.csv", TimingColumns()) {
+  if (video) {
+    world_video_ = std::make_unique<io::VideoWriter>(out_dir + "/world.mp4", 1.0 / s.timing.output_period_sec,
+                                                     cv::Size(WorldView::kWidth, WorldView::kHeight));
+    world_view_ = std::make_unique<WorldView>(s);
+  }
+  samples_.t_sec.reserve(arm_steps);
+  samples_.e_x.reserve(arm_steps);
+  samples_.e_y.reserve(arm_steps);
+  cells_.reserve(static_cast<size_t>(16 + 2 * num_inputs));
+}
+
+void RunLogger::ErrorRow(double t, const Eigen::Vector2d& p_WO, const Eigen::Vector2d& x_ref, const arm::ArmState& st) {
+  const Eigen::Vector2d e = p_WO - st.p_WC_m;
+  errors_csv_.Row({t, p_WO.x(), p_WO.y(), st.p_WC_m.x(), st.p_WC_m.y(), e.x(), e.y(), x_ref.x(), x_ref.y(), st.q_rad[0],
+                   st.q_rad[1], st.tau_nm[0], st.tau_nm[1], st.tau_dist_hat_nm[0], st.tau_dist_hat_nm[1]});
+  samples_.t_sec.push_back(t);
+  samples_.e_x.push_back(e.x());
+  samples_.e_y.push_back(e.y());
+  if (world_view_) world_view_->AddError(t, e.norm());
+}
+
+void RunLogger::FrameRow(const FrameRecord& r, const Eigen::Vector2d& e_true) {
+  const mrvs::lcmt_mrvs_feature& f = r.feature;
+  const double nan = std::nan("");
+  cells_.clear();
+  auto cell = [&](double v) { cells_.push_back(std::isnan(v) ? "nan" : FormatDouble(v)); };
+  cell(r.index);
+  cell(r.t_capture_sec);
+  cell(r.valid ? 1 : 0);
+  cell(r.valid ? f.u_px : nan);
+  cell(r.valid ? f.v_px : nan);
+  cell(f.u_true_px);
+  cell(f.v_true_px);
+  cell(f.area_px);
+  cell(r.e_meas.x());
+  cell(r.e_meas.y());
+  cell(e_true.x());
+  cell(e_true.y());
+  for (int a = 0; a < 2; ++a)
+    for (int j = 0; j < num_inputs_; ++j) cell(r.inputs(a, j));
+  cell(r.disturbance_estimate[0]);
+  cell(r.disturbance_estimate[1]);
+  cell(r.switched ? 1 : 0);
+  cells_.push_back(r.valid ? "" : f.reason);  // quoted by the writer where needed (RFC 4180)
+  frames_csv_.TextRow(cells_);
+}
+
+double RunLogger::DrawWorld(const FrameRecord& r, const Eigen::Vector2d& p_WO) {
+  if (!world_video_) return 0;
+  const auto t0 = Clock::now();
+  const arm::ArmState& st = r.at_capture;
+  // The scene at the capture instant (the camera pose of the request).
+  world_video_->Write(
+      world_view_->Draw({r.t_capture_sec, st.q_rad, st.p_WC_m, p_WO, st.theta_rad, r.valid, r.switched}));
+  return std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
+}
+
+void RunLogger::TimingRow(int frame, const StageTimes& us) {
+  std::vector<double> row = {static_cast<double>(frame)};
+  row.insert(row.end(), us.begin(), us.end());
+  timing_csv_.Row(row);
+}
+
+void RunLogger::EndFrame(int frame) {
+  if (frame % 25 != 0) return;
+  errors_csv_.Flush();
+  frames_csv_.Flush();
+  timing_csv_.Flush();
+}
+
+std::string RunLogger::Close() {
+  std::string first;
+  auto close = [&](auto& w) {
+    try {
+      w.Close();
+    } catch (const RunError& e) {
+      if (first.empty()) first = e.what();
+    }
+  };
+  close(errors_csv_);
+  close(frames_csv_);
+  close(timing_csv_);
+  if (world_video_) close(*world_video_);
+  return first;
+}
+
+}  // namespace mrvs::pipeline

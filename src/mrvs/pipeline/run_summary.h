@@ -1,0 +1,136 @@
+#pragma once
+// What a pipeline run reports, as typed fields: the controller process fills the run's own part, mrvs_run
+// adds what only the launcher knows (the camera's report, the exact linear counterpart, each process's
+// resources). summary.json (ToJson / FromJson) and the console report (BriefReport) are both made from
+// it, so that no figure is read back out of a document by a string key.
+#include <array>
+#include <cstdint>
+#include <limits>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "mrvs/io/json.h"
+#include "mrvs/pipeline/metrics.h"
+
+namespace mrvs::pipeline {
+
+/// The stages of a frame whose wall-clock cost timing.csv logs and the summary gives medians of.
+enum class Stage { kRender, kExtract, kEncode, kControl, kArm, kRoundtrip, kLog, kWorldVideo };
+inline constexpr int kStageCount = 8;
+/// Their names in timing.csv and summary.json ("render_us", ...), in the order of Stage.
+extern const std::array<const char*, kStageCount> kStageNames;
+using StageTimes = std::array<double, kStageCount>;
+
+/// The run's timing as designed (Sec. 2: Ty, Tu, the arm period, Td; N = Ty / Tu, M rejection points
+/// at t = i Ty + nu_k Ty).
+struct SummaryTiming {
+  double output_period_sec = 0, input_period_sec = 0, arm_period_sec = 0, measurement_delay_sec = 0;
+  int N = 0, M = 0;
+  std::vector<double> nu;
+  double base_period_sec = 0;  // T0 of the target's motion
+};
+
+/// What the feedforward design says about noise (docs/CONTROL.md); absent for the other controllers.
+struct SummaryDesign {
+  double estimator_noise_gain = 0, estimator_residual = 0;
+  int switch_frame = 0;
+};
+
+/// Nearest-rank percentiles of how late each arm step started against the wall clock (--realtime).
+struct Lateness {
+  int64_t steps = 0;
+  double p50 = 0, p99 = 0, max = 0;
+  /// From the lateness of every step, in microseconds (not empty).
+  static Lateness Of(std::vector<float> lateness_us);
+};
+
+/// What the frame loop measured (absent from the summary of a run that never reached it).
+struct LoopFigures {
+  std::string scenario_file;
+  std::string controller;  // control::ControllerTypeName
+  SummaryTiming timing;
+  int frames_total = 0;
+  int frames_valid = 0, frames_dropped = 0, frames_invalid = 0;
+  double feature_error_rms_px = 0, feature_error_max_px = 0;  // |feature - true centre| over valid frames
+  double measurement_error_rms_m = 0;                         // |e_meas - e_true| per axis, valid frames
+  std::optional<SummaryDesign> design;
+  std::optional<ErrorMetrics> errors;  // absent when no error sample was logged
+  double simulated_sec = 0, wall_sec = 0;
+  bool realtime_paced = false;
+  std::optional<Lateness> realtime_lateness_us;
+  StageTimes stage_median_us{};
+  double frame_wall_us = 0;
+  int64_t frame_retries = 0, bad_messages = 0, foreign_messages = 0;
+  std::map<std::string, int64_t> bad_messages_by_channel;
+  int64_t unsound_answers = 0, unsound_frames = 0;
+  int64_t arm_torque_saturated_steps = 0, arm_near_singular_steps = 0;
+
+  double realtime_factor() const { return wall_sec > 0 ? simulated_sec / wall_sec : 0.0; }
+  double stage_sum_median_us() const;
+};
+
+/// camera_summary.json as the camera wrote it (or mrvs_controller, for a camera on another host): kept
+/// whole, with the figures the console report shows.
+struct CameraReport {
+  io::Json json;
+  std::string error, camera_id;
+  int64_t bad_messages = 0, foreign_messages = 0;
+  static CameraReport FromJson(const io::Json& j);
+};
+
+/// CPU seconds (user + system) and peak resident memory of a process.
+struct ProcessUsage {
+  double cpu_sec = 0, peak_rss_mb = 0;
+};
+
+/// The exact linear counterpart's steady state (mrvs_run: linear/errors.csv, sampled like the run's).
+struct LinearFigures {
+  std::string errors_csv;
+  double steady_rms_m = 0, steady_max_m = 0;
+};
+
+/// The whole command's cost (mrvs_run): each process and all together.
+struct Resources {
+  std::map<std::string, ProcessUsage> processes;  // "camera", "controller", "plots", "launcher"
+  double linear_wall_sec = 0;
+  double total_cpu_sec = 0;
+};
+
+struct RunSummary {
+  // Which run.
+  std::string scenario, scenario_hash, run_id;
+  bool complete = false;
+  std::string error;  // why the run stopped early ("" when complete)
+  int frames_done = 0;
+  std::optional<LoopFigures> loop;
+
+  // Added by mrvs_run.
+  std::optional<CameraReport> camera;
+  std::optional<double> run_wall_sec;
+  std::optional<io::Json> provenance;
+  std::map<std::string, int> exit_status;  // "camera", "controller"
+  std::optional<LinearFigures> linear;
+  std::vector<std::string> files;
+  std::optional<Resources> resources;
+  std::optional<double> command_wall_sec;
+  std::string plot_error;
+
+  /// The run's steady-state RMS over the exact linear counterpart's (NaN when either is missing).
+  double steady_rms_vs_linear() const;
+
+  /// summary.json. Keys without a value (an absent part) are left out.
+  io::Json ToJson() const;
+  /// Reads what ToJson wrote; keys of parts that are absent may be missing. RunError "summary.json: KEY:
+  /// REASON" for a value of the wrong kind.
+  static RunSummary FromJson(const io::Json& j);
+  /// Reads a run folder's summary.json (RunError naming the file when it is missing or unsound).
+  static RunSummary Read(const std::string& path);
+
+  /// The console report of the run's figures: steady state (and the linear model's), transient, switch,
+  /// frames, speed, pacing, whole command, bus, and the errors of a failed run; lines end with '\n'.
+  std::string BriefReport() const;
+};
+
+}  // namespace mrvs::pipeline

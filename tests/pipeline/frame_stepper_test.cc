@@ -1,0 +1,246 @@
+// The frame stepper alone, in this process: what it asks the frame source for, which command acts at each
+// arm step, and what a frame without a measurement does. The frame source here is the camera's geometry
+// (vision::CameraModel::Project of the target's true position), without rendering.
+#include "mrvs/pipeline/frame_stepper.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <set>
+#include <vector>
+
+#include "mrvs/pipeline/linear_counterpart.h"
+#include "mrvs/pipeline/metrics.h"
+#include "mrvs/pipeline/plant_model.h"
+#include "mrvs/scenario/loader.h"
+#include "mrvs/scenario/target.h"
+
+namespace mrvs::pipeline {
+namespace {
+
+// Answers every request with the exact pixel of the target (or, for the frames in `drop`, a dropped
+// frame), and keeps the requests.
+class GeometricSource final : public FrameSource {
+ public:
+  explicit GeometricSource(const scenario::Scenario& s) : camera_(s.camera), target_(s.target) {}
+  mrvs::lcmt_mrvs_feature Capture(const mrvs::lcmt_mrvs_capture_request& req) override {
+    requests.push_back(req);
+    mrvs::lcmt_mrvs_feature f{};
+    f.seq = req.seq;
+    const Eigen::Vector2d uv =
+        camera_.Project(Eigen::Vector2d(req.p_WC_m[0], req.p_WC_m[1]), req.theta_rad, target_.Position(req.t_sec));
+    f.u_true_px = uv.x();
+    f.v_true_px = uv.y();
+    if (drop.count(static_cast<int>(req.seq))) {
+      f.status = mrvs::lcmt_mrvs_feature::STATUS_DROPPED;
+      f.reason = "dropped";
+    } else {
+      f.status = mrvs::lcmt_mrvs_feature::STATUS_VALID;
+      f.u_px = uv.x();
+      f.v_px = uv.y();
+    }
+    return f;
+  }
+  double last_transport_us() const override { return 0; }
+  int retries() const override { return 0; }
+  long bad_messages() const override { return 0; }
+
+  std::vector<mrvs::lcmt_mrvs_capture_request> requests;
+  std::set<int> drop;
+
+ private:
+  const vision::CameraModel camera_;
+  const scenario::TargetTrajectory target_;
+};
+
+// Keeps every arm step it is told of.
+class Recorder final : public ArmStepObserver {
+ public:
+  void BeforeArmStep(const ArmStep& step, const arm::ArmState& arm) override {
+    steps.push_back(step);
+    arm_t.push_back(arm.t_sec);
+  }
+  std::vector<ArmStep> steps;
+  std::vector<double> arm_t;
+};
+
+struct SteppedRun {
+  explicit SteppedRun(const std::vector<std::string>& sets)
+      : s(scenario::LoadScenario("config/default.yaml", sets)),
+        design(DesignVisualController(s)),
+        timing(control::RunTiming::Of(s.timing, s.controller.type, s.duration_sec, s.controller.switch_time_sec)),
+        source(s),
+        stepper(s, design, timing) {}
+  scenario::Scenario s;
+  control::ControllerDesign design;
+  control::RunTiming timing;
+  GeometricSource source;
+  FrameStepper stepper;
+};
+
+TEST(FrameStepper, AsksForEachFrameAtItsInstantAndTheArmsPose) {
+  SteppedRun run({"controller.type=multirate_feedback_repetitive"});
+  for (int i = 0; i < 6; ++i) {
+    const arm::ArmState before = run.stepper.arm().state();
+    const FrameRecord& r = run.stepper.Step(i, run.source, nullptr);
+    const auto& req = run.source.requests.back();
+    EXPECT_EQ(req.seq, i);
+    EXPECT_DOUBLE_EQ(req.t_sec, i * run.timing.output_period_sec);
+    EXPECT_EQ(req.p_WC_m[0], before.p_WC_m.x());
+    EXPECT_EQ(req.p_WC_m[1], before.p_WC_m.y());
+    EXPECT_EQ(req.theta_rad, before.theta_rad);
+    EXPECT_EQ(req.depth_m, run.s.camera.depth_m);
+    EXPECT_EQ(r.at_capture.p_WC_m, before.p_WC_m);
+    // The arm ran the frame: its clock is one frame later.
+    EXPECT_NEAR(run.stepper.arm().state().t_sec, (i + 1) * run.timing.output_period_sec, 1e-9);
+  }
+}
+
+TEST(FrameStepper, TheMeasuredErrorIsTheTrueErrorForAnExactFeature) {
+  SteppedRun run({"controller.type=multirate_feedback_repetitive"});
+  const scenario::TargetTrajectory target(run.s.target);
+  for (int i = 0; i < 10; ++i) {
+    const FrameRecord& r = run.stepper.Step(i, run.source, nullptr);
+    ASSERT_TRUE(r.valid);
+    const Eigen::Vector2d e_true = target.Position(r.t_capture_sec) - r.at_capture.p_WC_m;
+    // Project and WorkspaceError are inverse maps: equal to rounding (errors of at most ~0.1 m).
+    EXPECT_NEAR(r.e_meas.x(), e_true.x(), 1e-12);
+    EXPECT_NEAR(r.e_meas.y(), e_true.y(), 1e-12);
+  }
+}
+
+// Each slot's command acts from its start mu_j Ty (uniform: every Tu = 10 arm steps) to the next; a frame's
+// record holds the commands that acted; the observer sees every step before it runs, at t = i Ty + k h.
+void ExpectSlotsAct(const std::vector<std::string>& sets) {
+  SteppedRun run(sets);
+  const int steps = run.timing.steps_per_frame, N = run.stepper.num_inputs();
+  ASSERT_EQ(N, 4);
+  ASSERT_EQ(steps, 40);
+  Recorder rec;
+  for (int i = 0; i < 8; ++i) {
+    rec.steps.clear();
+    rec.arm_t.clear();
+    const FrameRecord& r = run.stepper.Step(i, run.source, &rec);
+    ASSERT_EQ(static_cast<int>(rec.steps.size()), steps);
+    int starts = 0;
+    for (int k = 0; k < steps; ++k) {
+      const ArmStep& st = rec.steps[static_cast<size_t>(k)];
+      EXPECT_EQ(st.frame, i);
+      EXPECT_EQ(st.step_in_frame, k);
+      EXPECT_NEAR(st.t_sec, i * 0.04 + k * 0.001, 1e-12);
+      EXPECT_NEAR(rec.arm_t[static_cast<size_t>(k)], st.t_sec, 1e-9);  // the state before the step
+      EXPECT_EQ(st.slot, k / 10) << "frame " << i << " step " << k;
+      EXPECT_EQ(st.slot_starts, k % 10 == 0);
+      starts += st.slot_starts;
+      EXPECT_EQ(st.x_ref, r.inputs.col(st.slot)) << "frame " << i << " step " << k;
+    }
+    EXPECT_EQ(starts, N);
+  }
+  EXPECT_EQ(run.stepper.final_input(), run.stepper.Step(8, run.source, nullptr).inputs.col(N - 1));
+}
+
+TEST(FrameStepper, EachSlotsCommandActsFromItsStart) {
+  ExpectSlotsAct({"controller.type=multirate_feedback_repetitive"});
+}
+
+TEST(FrameStepper, EachSlotsCommandActsFromItsStartWithADelay) {
+  // Td = 15 ms: the first two slots are decided a frame ahead (pre slots), the others when the measurement
+  // arrives within the frame; still each acts for its own Tu.
+  ExpectSlotsAct({"controller.type=multirate_feedback_repetitive", "timing.measurement_delay_sec=0.015"});
+}
+
+TEST(FrameStepper, ADroppedFrameHasNoMeasurementAndTheLoopGoesOn) {
+  SteppedRun run({"controller.type=multirate_feedback_repetitive"});
+  run.source.drop = {3};
+  for (int i = 0; i < 6; ++i) {
+    const FrameRecord& r = run.stepper.Step(i, run.source, nullptr);
+    if (i == 3) {
+      EXPECT_FALSE(r.valid);
+      EXPECT_TRUE(std::isnan(r.e_meas.x()) && std::isnan(r.e_meas.y()));
+      EXPECT_TRUE(r.feature.status == mrvs::lcmt_mrvs_feature::STATUS_DROPPED);
+    } else {
+      EXPECT_TRUE(r.valid) << "frame " << i;
+      EXPECT_TRUE(std::isfinite(r.e_meas.x()));
+    }
+  }
+}
+
+TEST(FrameStepper, AMissingMeasurementChangesTheCommandsThatFollow) {
+  // The same run with frame 3 dropped: the frames before it are identical, the commands after it are not
+  // (the controller ran on its prediction instead of a measurement).
+  SteppedRun a({"controller.type=multirate_feedback_repetitive"});
+  SteppedRun b({"controller.type=multirate_feedback_repetitive"});
+  b.source.drop = {3};
+  for (int i = 0; i < 6; ++i) {
+    const Eigen::MatrixXd ua = a.stepper.Step(i, a.source, nullptr).inputs;
+    const Eigen::MatrixXd ub = b.stepper.Step(i, b.source, nullptr).inputs;
+    if (i < 3)
+      EXPECT_EQ(ua, ub) << "frame " << i;
+    else
+      EXPECT_NE(ua, ub) << "frame " << i;
+  }
+}
+
+}  // namespace
+}  // namespace mrvs::pipeline
+
+namespace mrvs::pipeline {
+namespace {
+
+// Keeps the true error of every arm step, as the pipeline's errors.csv holds it.
+class ErrorTrace final : public ArmStepObserver {
+ public:
+  explicit ErrorTrace(const scenario::Scenario& s) : target_(s.target) {}
+  void BeforeArmStep(const ArmStep& step, const arm::ArmState& arm) override {
+    const Eigen::Vector2d e = target_.Position(step.t_sec) - arm.p_WC_m;
+    samples.t_sec.push_back(step.t_sec);
+    samples.e_x.push_back(e.x());
+    samples.e_y.push_back(e.y());
+  }
+  ErrorSamples samples;
+
+ private:
+  const scenario::TargetTrajectory target_;
+};
+
+// The closed loop over the whole run with exact features, against the exact linear counterpart of the same
+// scenario (plant (26), solved between input changes): steady-state RMS over the last base period.
+struct SteadyRms {
+  double pipeline, linear;
+};
+SteadyRms ClosedLoop(const std::vector<std::string>& sets, const std::string& name) {
+  SteppedRun run(sets);
+  ErrorTrace trace(run.s);
+  for (int i = 0; i < run.timing.frames; ++i) run.stepper.Step(i, run.source, &trace);
+  const ErrorMetrics m =
+      ComputeErrorMetrics(trace.samples, run.s.controller.base_period_sec, run.timing.output_period_sec, -1);
+  const std::string dir = ::testing::TempDir() + "/frame_stepper_" + name;
+  std::filesystem::create_directories(dir);
+  const io::Json lin = SimulateLinearCounterpart(run.s, run.design, dir);
+  return {m.steady_rms_m, lin["errors"]["steady_rms_m"].AsNumber()};
+}
+
+// Bounds: the arm is the nonlinear two-link with its disturbance observer, not plant (26), and runs
+// between the rejection points a little apart from the linear model: measured 1.36 (Td = 0), 1.48
+// (Td = 15 ms), 1.15 (feedforward, Td = 15 ms), 1.0001 (single rate). A command one arm step late in its
+// slot, or a pre slot left at its old value, raises the multirate ratios well above 1.6.
+TEST(FrameStepper, TheClosedLoopFollowsTheExactLinearModel) {
+  for (const auto& [sets, name] : std::vector<std::pair<std::vector<std::string>, std::string>>{
+           {{"controller.type=multirate_feedback_repetitive"}, "feedback"},
+           {{"controller.type=multirate_feedback_repetitive", "timing.measurement_delay_sec=0.015"}, "feedback_td"},
+           {{"controller.type=multirate_feedforward_repetitive", "timing.measurement_delay_sec=0.015"},
+            "feedforward_td"}}) {
+    const SteadyRms r = ClosedLoop(sets, name);
+    EXPECT_LT(r.pipeline / r.linear, 1.6) << name << ": " << r.pipeline << " m vs " << r.linear << " m";
+    EXPECT_GT(r.pipeline / r.linear, 0.9) << name;
+  }
+  // The single-rate controller leaves the intersample ripple, 25 times the multirate one in the linear
+  // model; the arm follows its command closely enough that the two agree to 1 %.
+  const SteadyRms single = ClosedLoop({"controller.type=single_rate"}, "single_rate");
+  EXPECT_NEAR(single.pipeline / single.linear, 1.0, 0.01);
+}
+
+}  // namespace
+}  // namespace mrvs::pipeline

@@ -1,0 +1,204 @@
+// RunSummary: summary.json written from its fields and read back into them, the parts a failed run
+// leaves out, one clear error for a value of the wrong kind, and the console report made from the fields.
+#include "mrvs/pipeline/run_summary.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "mrvs/common/error.h"
+
+namespace mrvs::pipeline {
+namespace {
+
+using ::testing::HasSubstr;
+using ::testing::Not;
+
+RunSummary Full() {
+  RunSummary s;
+  s.scenario = "default";
+  s.scenario_hash = "0123abcd";
+  s.run_id = "abc123";
+  s.complete = true;
+  s.frames_done = 250;
+  LoopFigures& l = s.loop.emplace();
+  l.scenario_file = "config/default.yaml";
+  l.controller = "multirate_feedforward_repetitive";
+  l.timing = {0.04, 0.01, 0.001, 0.0123, 4, 2, {0.0, 0.25, 0.5, 0.75}, 1.0};
+  l.frames_total = 250;
+  l.frames_valid = 247;
+  l.frames_dropped = 2;
+  l.frames_invalid = 1;
+  l.feature_error_rms_px = 0.0112;
+  l.feature_error_max_px = 0.031;
+  l.measurement_error_rms_m = 3.3e-6;
+  l.design = SummaryDesign{0.71, 1.5e-3, 13};
+  ErrorMetrics e;
+  e.steady_rms_m = 5.4e-5;
+  e.steady_max_m = 1.13e-4;
+  e.initial_error_m = 0.0;
+  e.peak_error_m = 0.0807;
+  e.settle_band_m = 1e-3;
+  e.settle_time_sec = 0.95;
+  e.switch_instant_sec = 0.52;
+  e.error_at_switch_m = 0.0807;
+  e.peak_after_switch_m = 0.0802;
+  e.settle_after_switch_sec = 0.43;
+  l.errors = e;
+  l.simulated_sec = 10.0;
+  l.wall_sec = 1.25;
+  l.realtime_paced = true;
+  l.realtime_lateness_us = Lateness{10000, 12.0, 150.0, 900.0};
+  l.stage_median_us = {2000, 300, 400, 20, 300, 500, 100, 600};
+  l.frame_wall_us = 5000;
+  l.frame_retries = 3;
+  l.bad_messages = 2;
+  l.bad_messages_by_channel = {{"MRVS_abc123_FEATURE", 2}};
+  l.foreign_messages = 7;
+  l.unsound_answers = 1;
+  l.unsound_frames = 0;
+  l.arm_torque_saturated_steps = 5;
+  l.arm_near_singular_steps = 0;
+  s.camera = CameraReport::FromJson(
+      io::Json::Object().Set("ok", true).Set("error", "").Set("bad_messages", 4).Set("foreign_messages", 6));
+  s.run_wall_sec = 1.5;
+  s.provenance = io::Json::Object().Set("version", "1.0");
+  s.exit_status = {{"camera", 0}, {"controller", 0}};
+  s.linear = LinearFigures{"out/linear/errors.csv", 1.0e-5, 2.0e-5};
+  s.files = {"scenario.yaml", "errors.csv", "summary.json"};
+  Resources r;
+  r.processes = {{"camera", {1.2, 80}}, {"controller", {0.6, 58}}, {"plots", {1.0, 90}}, {"launcher", {0.2, 30}}};
+  r.linear_wall_sec = 0.05;
+  r.total_cpu_sec = 4.4;
+  s.resources = r;
+  s.command_wall_sec = 2.5;
+  return s;
+}
+
+TEST(RunSummary, WritesAndReadsBackEveryField) {
+  const RunSummary s = Full();
+  const io::Json j = s.ToJson();
+  const std::string text = j.Dump();
+  // Through text, as a run folder holds it.
+  const RunSummary back = RunSummary::FromJson(io::ParseJson(text));
+  EXPECT_EQ(back.ToJson().Dump(), text);
+  ASSERT_TRUE(back.loop && back.loop->errors && back.loop->design && back.loop->realtime_lateness_us);
+  EXPECT_EQ(back.loop->frames_valid, 247);
+  EXPECT_EQ(back.loop->timing.nu, (std::vector<double>{0.0, 0.25, 0.5, 0.75}));
+  EXPECT_EQ(back.loop->errors->settle_after_switch_sec, 0.43);
+  EXPECT_EQ(back.loop->stage_median_us[static_cast<size_t>(Stage::kRoundtrip)], 500);
+  EXPECT_EQ(back.loop->bad_messages_by_channel.at("MRVS_abc123_FEATURE"), 2);
+  EXPECT_EQ(back.camera->bad_messages, 4);
+  EXPECT_EQ(back.resources->processes.at("plots").peak_rss_mb, 90);
+  EXPECT_EQ(back.files, s.files);
+}
+
+TEST(RunSummary, DerivedFiguresAreComputedFromTheFields) {
+  const io::Json j = Full().ToJson();
+  EXPECT_DOUBLE_EQ(j["realtime_factor"].AsNumber(), 10.0 / 1.25);
+  EXPECT_DOUBLE_EQ(j["stage_sum_median_us"].AsNumber(), 2000 + 300 + 400 + 20 + 300 + 500 + 100 + 600);
+  EXPECT_DOUBLE_EQ(j["steady_rms_vs_linear"].AsNumber(), 5.4e-5 / 1.0e-5);
+  EXPECT_EQ(j["stage_median_us"].items().size(), static_cast<size_t>(kStageCount));
+  EXPECT_EQ(j["stage_median_us"].items()[5].first, "roundtrip_us");
+}
+
+TEST(RunSummary, ARunThatNeverReachedTheLoopWritesOnlyWhatIsKnown) {
+  RunSummary s;
+  s.scenario = "default";
+  s.scenario_hash = "h";
+  s.run_id = "r";
+  s.error = "no camera answered";
+  const io::Json j = s.ToJson();
+  std::vector<std::string> keys;
+  for (const auto& [k, v] : j.items()) keys.push_back(k);
+  EXPECT_EQ(keys,
+            (std::vector<std::string>{"scenario", "scenario_hash", "run_id", "complete", "error", "frames_done"}));
+  const RunSummary back = RunSummary::FromJson(j);
+  EXPECT_FALSE(back.complete);
+  EXPECT_FALSE(back.loop.has_value());
+  EXPECT_EQ(back.error, "no camera answered");
+  EXPECT_TRUE(std::isnan(back.steady_rms_vs_linear()));
+}
+
+TEST(RunSummary, ANonFiniteFigureIsNullAndReadsBackAsNaN) {
+  RunSummary s = Full();
+  s.linear->steady_rms_m = 0.0;  // a ratio over zero
+  s.loop->errors->steady_rms_m = 0.0;
+  const io::Json j = io::ParseJson(s.ToJson().Dump());  // as the file holds it
+  EXPECT_TRUE(j["steady_rms_vs_linear"].is_null());
+  s.loop->feature_error_rms_px = std::nan("");
+  const RunSummary back = RunSummary::FromJson(io::ParseJson(s.ToJson().Dump()));
+  EXPECT_TRUE(std::isnan(back.loop->feature_error_rms_px));
+}
+
+TEST(RunSummary, AValueOfTheWrongKindNamesItsKey) {
+  io::Json j = Full().ToJson();
+  io::Json errors = j["errors"];
+  errors.Set("steady_rms_m", "small");
+  j.Set("errors", errors);
+  try {
+    RunSummary::FromJson(j);
+    FAIL() << "no error";
+  } catch (const RunError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("errors.steady_rms_m: not a number"));
+  }
+  io::Json k = Full().ToJson();
+  k.Set("frames_valid", 2.5);
+  EXPECT_THROW(
+      {
+        try {
+          RunSummary::FromJson(k);
+        } catch (const RunError& e) {
+          EXPECT_THAT(e.what(), HasSubstr("frames_valid: not a whole number"));
+          throw;
+        }
+      },
+      RunError);
+  EXPECT_THROW(RunSummary::FromJson(io::ParseJson("[1, 2]")), RunError);
+}
+
+TEST(RunSummary, TheBriefReportShowsTheFieldsInTheirUnits) {
+  const std::string b = Full().BriefReport();
+  EXPECT_THAT(b, HasSubstr("steady-state error (last 1 s): RMS 0.054 mm, max 0.113 mm"));
+  EXPECT_THAT(b, HasSubstr("(exact linear model: RMS 0.010 mm)"));
+  EXPECT_THAT(b, HasSubstr("transient: initial 0.0 mm, peak 80.7 mm, settled (|e| <= 1.00 mm) after 0.95 s"));
+  EXPECT_THAT(b, HasSubstr("switch at 0.52 s: error before 80.7 mm, peak after 80.2 mm, settled 0.43 s after it"));
+  EXPECT_THAT(b, HasSubstr("frames: 250 of 250 done, 247 valid, 2 dropped, 1 invalid; feature error RMS 0.011 px"));
+  EXPECT_THAT(b, HasSubstr("speed: 10.00 s simulated in 1.25 s (8.0x real time); median frame 5000 us, stages sum "
+                           "4220 us"));
+  EXPECT_THAT(b,
+              HasSubstr("pacing: each arm step started after its wall-clock time by p50 12 us, p99 150 us, max 900"));
+  EXPECT_THAT(b, HasSubstr("whole command: 2.50 s (4.0x real time), 4.40 CPU seconds"));
+  EXPECT_THAT(b, HasSubstr("bus: run abc123, 3 re-requests; bad messages 2 (controller), 4 (camera); foreign "
+                           "messages 7 (controller), 6 (camera)"));
+  EXPECT_THAT(b, Not(HasSubstr("error:")));
+  EXPECT_EQ(b.back(), '\n');
+}
+
+TEST(RunSummary, TheBriefReportLeavesOutWhatARunDidNotHave) {
+  RunSummary s = Full();
+  s.loop->errors->switch_instant_sec = -1;  // no switch (not the feedforward controller)
+  s.loop->realtime_lateness_us.reset();
+  s.linear.reset();
+  s.complete = false;
+  s.error = "the camera stopped answering";
+  const std::string b = s.BriefReport();
+  EXPECT_THAT(b, Not(HasSubstr("switch at")));
+  EXPECT_THAT(b, Not(HasSubstr("pacing:")));
+  EXPECT_THAT(b, Not(HasSubstr("exact linear model")));
+  EXPECT_THAT(b, HasSubstr("  error: the camera stopped answering\n"));
+}
+
+TEST(Lateness, NearestRankPercentiles) {
+  std::vector<float> l;
+  for (int i = 100; i >= 1; --i) l.push_back(static_cast<float>(i));  // 1 .. 100 us, in any order
+  const Lateness t = Lateness::Of(l);
+  EXPECT_EQ(t.steps, 100);
+  EXPECT_EQ(t.p50, 50);  // the 50th of 100
+  EXPECT_EQ(t.p99, 99);
+  EXPECT_EQ(t.max, 100);
+}
+
+}  // namespace
+}  // namespace mrvs::pipeline
