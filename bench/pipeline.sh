@@ -5,13 +5,23 @@
 # stages measured alone (medians over the runs); then the whole command as a user waits for it (plots,
 # the linear counterpart and report.html included), RUNS times: its wall time, real-time factor, the
 # ratio whole command / loop, and the CPU seconds and peak memory of each process (summary.json
-# "resources", from wait4 and getrusage).
-#   usage: bench/pipeline.sh [config/default.yaml] [RUNS=3]   (after scripts/test.sh or a release build)
+# "resources", from wait4 and getrusage). The loop is set against its critical path: the sum over the
+# frames of what each frame waits for (render + extract + round trip + control + arm, timing.csv). Then
+# the renderer against OSMesa's floor at both image sizes (bench/render/render_floor.cc).
+#   usage: bench/pipeline.sh [CONFIG] [RUNS=3]   (after scripts/test.sh or a release build; without CONFIG:
+#          config/default.yaml (640 x 480) and config/paper_fig9_feedback.yaml (960 x 720), one after the other)
 set -euo pipefail
 cd "$(dirname "$0")/.."
-config=${1:-config/default.yaml}
 runs=${2:-3}
 bin=${MRVS_BIN:-build/release/bin}
+if [ -z "${1:-}" ]; then
+  "$0" config/default.yaml "$runs"
+  "$0" config/paper_fig9_feedback.yaml "$runs"
+  echo "renderer against OSMesa's floor (per frame, medians; render_over_* are the ratios):"
+  "$bin/../bench/render_floor" 300
+  exit 0
+fi
+config=$1
 [ -x "$bin/mrvs_bench_stages" ] || { echo "build first: cmake --preset release && cmake --build --preset release" >&2; exit 2; }
 out=$(mktemp -d)
 tests/e2e/netns.sh bash -c '
@@ -26,7 +36,7 @@ tests/e2e/netns.sh bash -c '
   done
 ' netns "$bin" "$config" "$runs" "$out"
 /usr/bin/python3 - "$out" "$runs" <<'PY'
-import json, statistics, sys
+import csv, json, statistics, sys
 out, runs = sys.argv[1], int(sys.argv[2])
 s = [json.load(open(f"{out}/run{i}/summary.json")) for i in range(1, runs + 1)]
 stages = json.load(open(f"{out}/stages.json"))
@@ -40,6 +50,14 @@ for k in ("render_us", "extract_us", "encode_us", "control_us", "arm_us", "round
     print(f"    {k[:-3]:12s} {stages[k]:9.1f}")
 print(f"    {'sum':12s} {stages['sum_us']:9.1f}")
 print(f"  pipeline / sum of stages alone: {frame / stages['sum_us']:.3f}")
+def critical_sec(run):  # what the frames waited for, summed over the run
+    rows = list(csv.DictReader(open(f"{out}/{run}/timing.csv")))
+    return 1e-6 * sum(sum(float(r[k]) for k in ("render_us", "extract_us", "roundtrip_us", "control_us", "arm_us"))
+                      for r in rows)
+crit = statistics.median(critical_sec(f"run{i}") for i in range(1, runs + 1))
+loop = statistics.median(x["wall_sec"] for x in s)
+print(f"  loop {loop:.2f} s, critical path {crit:.2f} s (render + extract + round trip + control + arm):"
+      f" loop / critical path {statistics.median(x['wall_sec'] / critical_sec(f'run{i + 1}') for i, x in enumerate(s)):.2f}")
 w = [json.load(open(f"{out}/whole{i}/summary.json")) for i in range(1, runs + 1)]
 med = lambda f: statistics.median(f(x) for x in w)
 whole = med(lambda x: x["command_wall_sec"])

@@ -1,0 +1,113 @@
+// render_floor: the camera's render against OSMesa's own floor, per frame, at both image sizes the shipped
+// scenarios use (640 x 480, f = 800 px: config/default.yaml; 960 x 720, f = 1600 px: the paper_fig9_*
+// ones). Four figures, measured in rounds that take turns (so that a busy machine slows all alike):
+//   render        SceneRenderer::Render as the pipeline runs it (anti-aliased disc, the scenario's effects)
+//   no_aa         the same scene without anti-aliasing (camera.supersampling = 1)
+//   clear_read    OSMesa's floor: clear the renderer's own 8-bit framebuffer and read it back
+//   read          the read-back alone
+// Prints one JSON object per size, with render / no_aa and render / clear_read; medians over the frames.
+//   usage: build/release/bench/render_floor [FRAMES=400]
+#include <GL/osmesa.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "mrvs/render/scene_renderer.h"
+#include "mrvs/vision/params.h"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double Median(std::vector<double> v) {
+  std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
+// Frame i: the target circling 5 cm around the camera's axis, the camera turning (as in vision_bench).
+struct Pose {
+  Eigen::Vector2d p_WC, p_WO;
+  double theta;
+};
+Pose PoseAt(int i) {
+  const Eigen::Vector2d c(0.2854, 0.4022);
+  const double a = 0.05 * i;
+  return {c, c + 0.05 * Eigen::Vector2d(std::cos(a), std::sin(a)), 0.3 + 0.01 * i};
+}
+
+template <typename F>
+F Gl(const char* name) {
+  auto f = reinterpret_cast<F>(OSMesaGetProcAddress(name));
+  if (!f) {
+    std::fprintf(stderr, "render_floor: OSMesa has no %s\n", name);
+    std::exit(1);
+  }
+  return f;
+}
+
+void Measure(int width, int height, double focal, int frames) {
+  mrvs::vision::CameraParams cam;
+  cam.width_px = width;
+  cam.height_px = height;
+  cam.focal_px = focal;
+  cam.principal_point_px = {width / 2.0, height / 2.0};
+  mrvs::vision::CameraParams plain = cam;
+  plain.supersampling = 1;
+  mrvs::render::SceneRenderer renderer(cam, 0.02, 1);
+  mrvs::render::SceneRenderer no_aa(plain, 0.02, 1);
+  auto clear_colour = Gl<void (*)(GLfloat, GLfloat, GLfloat, GLfloat)>("glClearColor");
+  auto clear = Gl<void (*)(GLbitfield)>("glClear");
+  auto read_pixels = Gl<void (*)(GLint, GLint, GLsizei, GLsizei, GLenum, GLenum, void*)>("glReadPixels");
+  auto finish = Gl<void (*)()>("glFinish");
+  cv::Mat buffer(height, width, CV_8UC1);
+  std::vector<double> t_render, t_no_aa, t_clear_read, t_read;
+  for (int i = -10; i < frames; ++i) {  // the first 10: warm-up
+    const Pose p = PoseAt(i);
+    renderer.Render(p.p_WC, p.theta, p.p_WO);
+    const double r = renderer.last_render_time_us();
+    no_aa.Render(p.p_WC, p.theta, p.p_WO);
+    const double n = no_aa.last_render_time_us();
+    // no_aa's context is current with its framebuffer bound: the same size and format as the renderer's.
+    const auto t0 = Clock::now();
+    clear_colour(0.5f, 0.5f, 0.5f, 1.0f);
+    clear(GL_COLOR_BUFFER_BIT);
+    read_pixels(0, 0, width, height, GL_RED, GL_UNSIGNED_BYTE, buffer.data);
+    const auto t1 = Clock::now();
+    finish();
+    const auto t2 = Clock::now();
+    read_pixels(0, 0, width, height, GL_RED, GL_UNSIGNED_BYTE, buffer.data);
+    const auto t3 = Clock::now();
+    if (i < 0) continue;
+    t_render.push_back(r);
+    t_no_aa.push_back(n);
+    t_clear_read.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+    t_read.push_back(std::chrono::duration<double, std::micro>(t3 - t2).count());
+  }
+  const double render = Median(t_render), plain_us = Median(t_no_aa), floor = Median(t_clear_read);
+  std::printf(
+      "{\"width\": %d, \"height\": %d, \"frames\": %d, \"renderer\": \"%s\", \"render_us\": %.1f, \"no_aa_us\": "
+      "%.1f, \"clear_read_us\": %.1f, \"read_us\": %.1f, \"render_over_no_aa\": %.3f, \"render_over_clear_read\": "
+      "%.3f}\n",
+      width, height, frames, renderer.gl_renderer().c_str(), render, plain_us, floor, Median(t_read),
+      render / plain_us, render / floor);
+  std::fflush(stdout);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const int frames = argc > 1 ? std::atoi(argv[1]) : 400;
+  if (frames < 1) {
+    std::fprintf(stderr, "usage: render_floor [FRAMES=400]\n");
+    return 2;
+  }
+  Measure(640, 480, 800.0, frames);
+  Measure(960, 720, 1600.0, frames);
+  return 0;
+}
