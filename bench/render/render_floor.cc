@@ -94,8 +94,8 @@ void Measure(int width, int height, double focal, int frames) {
       "{\"width\": %d, \"height\": %d, \"frames\": %d, \"renderer\": \"%s\", \"render_us\": %.1f, \"no_aa_us\": "
       "%.1f, \"clear_read_us\": %.1f, \"read_us\": %.1f, \"render_over_no_aa\": %.3f, \"render_over_clear_read\": "
       "%.3f}\n",
-      width, height, frames, renderer.gl_renderer().c_str(), render, plain_us, floor, Median(t_read),
-      render / plain_us, render / floor);
+      width, height, frames, renderer.gl_renderer().c_str(), render, plain_us, floor, Median(t_read), render / plain_us,
+      render / floor);
   std::fflush(stdout);
 }
 

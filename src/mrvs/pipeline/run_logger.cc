@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 
 #include "mrvs/common/error.h"
 #include "mrvs/common/format.h"
@@ -29,6 +30,70 @@ std::vector<std::string> TimingColumns() {
 
 }  // namespace
 
+WorldVideo::WorldVideo(const scenario::Scenario& s, const std::string& path)
+    : view_(s),
+      video_(path, 1.0 / s.timing.output_period_sec, cv::Size(WorldView::kWidth, WorldView::kHeight)),
+      thread_([this] { Loop(); }) {}
+
+WorldVideo::~WorldVideo() {
+  const std::string e = Close();
+  if (!e.empty()) std::fprintf(stderr, "%s\n", e.c_str());
+}
+
+void WorldVideo::Submit(const WorldFrame& frame) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  changed_.wait(lock, [&] { return queue_.size() < kDepth || !error_.empty(); });
+  if (!error_.empty()) throw RunError(error_);
+  queue_.push_back(Job{std::move(pending_), frame});
+  pending_.clear();  // moved from: made empty
+  if (!spare_.empty()) {
+    pending_ = std::move(spare_.back());
+    spare_.pop_back();
+  }
+  changed_.notify_all();
+}
+
+void WorldVideo::Loop() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  for (;;) {
+    changed_.wait(lock, [&] { return !queue_.empty() || closing_; });
+    if (queue_.empty()) return;  // closing, and every frame drawn
+    Job job = std::move(queue_.front());
+    lock.unlock();
+    std::string failure;
+    try {
+      for (const auto& [t, e] : job.errors) view_.AddError(t, e);
+      video_.Write(view_.Draw(job.frame));
+    } catch (const std::exception& e) {
+      failure = e.what();
+    }
+    lock.lock();
+    queue_.pop_front();  // only now: Close waits until the frame reached the encoder
+    job.errors.clear();
+    spare_.push_back(std::move(job.errors));
+    if (!failure.empty() && error_.empty()) error_ = failure;
+    if (!error_.empty()) queue_.clear();  // nothing more reaches a failed encoder
+    changed_.notify_all();
+  }
+}
+
+std::string WorldVideo::Close() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (closed_) return "";
+    closed_ = closing_ = true;
+    changed_.notify_all();
+  }
+  thread_.join();
+  std::string first = error_;
+  try {
+    video_.Close();
+  } catch (const RunError& e) {
+    if (first.empty()) first = e.what();
+  }
+  return first;
+}
+
 RunLogger::RunLogger(const scenario::Scenario& s, const std::string& out_dir, int num_inputs, bool video,
                      size_t arm_steps)
     : num_inputs_(num_inputs),
@@ -37,11 +102,7 @@ RunLogger::RunLogger(const scenario::Scenario& s, const std::string& out_dir, in
                    "q2_rad", "tau1_nm", "tau2_nm", "tau_dist_hat1_nm", "tau_dist_hat2_nm"}),
       frames_csv_(out_dir + "/frames.csv", FrameColumns(num_inputs)),
       timing_csv_(out_dir + "/timing.csv", TimingColumns()) {
-  if (video) {
-    world_video_ = std::make_unique<io::VideoWriter>(out_dir + "/world.mp4", 1.0 / s.timing.output_period_sec,
-                                                     cv::Size(WorldView::kWidth, WorldView::kHeight));
-    world_view_ = std::make_unique<WorldView>(s);
-  }
+  if (video) world_video_ = std::make_unique<WorldVideo>(s, out_dir + "/world.mp4");
   samples_.t_sec.reserve(arm_steps);
   samples_.e_x.reserve(arm_steps);
   samples_.e_y.reserve(arm_steps);
@@ -55,7 +116,7 @@ void RunLogger::ErrorRow(double t, const Eigen::Vector2d& p_WO, const Eigen::Vec
   samples_.t_sec.push_back(t);
   samples_.e_x.push_back(e.x());
   samples_.e_y.push_back(e.y());
-  if (world_view_) world_view_->AddError(t, e.norm());
+  if (world_video_) world_video_->AddError(t, e.norm());
 }
 
 void RunLogger::FrameRow(const FrameRecord& r, const Eigen::Vector2d& e_true) {
@@ -89,8 +150,7 @@ double RunLogger::DrawWorld(const FrameRecord& r, const Eigen::Vector2d& p_WO) {
   const auto t0 = Clock::now();
   const arm::ArmState& st = r.at_capture;
   // The scene at the capture instant (the camera pose of the request).
-  world_video_->Write(
-      world_view_->Draw({r.t_capture_sec, st.q_rad, st.p_WC_m, p_WO, st.theta_rad, r.valid, r.switched}));
+  world_video_->Submit({r.t_capture_sec, st.q_rad, st.p_WC_m, p_WO, st.theta_rad, r.valid, r.switched});
   return std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
 }
 
@@ -119,7 +179,10 @@ std::string RunLogger::Close() {
   close(errors_csv_);
   close(frames_csv_);
   close(timing_csv_);
-  if (world_video_) close(*world_video_);
+  if (world_video_) {
+    const std::string e = world_video_->Close();
+    if (first.empty()) first = e;
+  }
   return first;
 }
 

@@ -2,8 +2,17 @@
 // The files of a pipeline run, and the column lists they are written with: errors.csv (every arm step),
 // frames.csv (one row per frame), timing.csv (each stage's wall-clock cost per frame) and world.mp4 (the
 // top view, when videos are on). The error samples are kept for the summary's metrics.
+//
+// The top view is drawn beside the frame loop, in a thread of its own (WorldVideo): the loop hands over each
+// frame's state and the error samples since the last one, and goes on with the next frame. The images are
+// the same as when drawn in line: the view gets the same calls in the same order.
+#include <condition_variable>
+#include <deque>
 #include <memory>
+#include <mutex>
 #include <string>
+#include <thread>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -19,6 +28,44 @@
 
 namespace mrvs::pipeline {
 
+/// world.mp4, drawn and handed to its encoder by a thread of its own.
+class WorldVideo {
+ public:
+  /// Starts the encoder (RunError as io::VideoWriter) and the drawing thread.
+  WorldVideo(const scenario::Scenario& s, const std::string& path);
+  /// Stops the thread; the file is finalised (Close, if not called, with its error on stderr).
+  ~WorldVideo();
+  WorldVideo(const WorldVideo&) = delete;
+  WorldVideo& operator=(const WorldVideo&) = delete;
+
+  /// One sample of the error trace, for the next frame's image.
+  void AddError(double t_sec, double e_norm_m) { pending_.emplace_back(t_sec, e_norm_m); }
+  /// Hands over one frame (with the samples added since the last); waits only when the thread is several
+  /// frames behind. RunError when drawing or encoding an earlier frame failed (e.g. a full disk).
+  void Submit(const WorldFrame& frame);
+  /// Waits for every frame handed over and finalises the file; the first failure ("" when none).
+  std::string Close();
+
+ private:
+  struct Job {
+    std::vector<std::pair<double, double>> errors;  // (t, |e|) since the previous frame
+    WorldFrame frame{};
+  };
+  void Loop();
+
+  static constexpr size_t kDepth = 4;  // frames handed over and not yet drawn, at most
+  WorldView view_;
+  io::VideoWriter video_;
+  std::vector<std::pair<double, double>> pending_;  // the samples for the next frame
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  std::deque<Job> queue_;
+  std::vector<std::vector<std::pair<double, double>>> spare_;  // drawn jobs' sample buffers, reused
+  bool closing_ = false, closed_ = false;
+  std::string error_;  // the thread's first failure
+  std::thread thread_;
+};
+
 class RunLogger {
  public:
   /// Creates the files in `out_dir` (RunError naming one that cannot be created); `num_inputs` = N sets
@@ -29,7 +76,8 @@ class RunLogger {
   void ErrorRow(double t, const Eigen::Vector2d& p_WO, const Eigen::Vector2d& x_ref, const arm::ArmState& arm);
   /// frames.csv's row of a frame; e_true the true error at its capture.
   void FrameRow(const FrameRecord& frame, const Eigen::Vector2d& e_true);
-  /// world.mp4's image of a frame's capture instant (nothing without video); its wall time in us.
+  /// world.mp4's image of a frame's capture instant (nothing without video): handed to the drawing
+  /// thread; the loop's wall time for it in us.
   double DrawWorld(const FrameRecord& frame, const Eigen::Vector2d& p_WO);
   /// timing.csv's row of a frame.
   void TimingRow(int frame, const StageTimes& us);
@@ -44,8 +92,7 @@ class RunLogger {
  private:
   const int num_inputs_;
   io::CsvWriter errors_csv_, frames_csv_, timing_csv_;
-  std::unique_ptr<io::VideoWriter> world_video_;
-  std::unique_ptr<WorldView> world_view_;
+  std::unique_ptr<WorldVideo> world_video_;
   ErrorSamples samples_;
   std::vector<std::string> cells_;  // frames.csv's row, reused
 };

@@ -1,0 +1,78 @@
+// WorldVideo: world.mp4 drawn in a thread of its own gives the bytes of the same view drawn in line, and an
+// encoder that fails reaches the frame loop as one error.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <iterator>
+#include <string>
+
+#include "mrvs/common/error.h"
+#include "mrvs/io/video.h"
+#include "mrvs/pipeline/run_logger.h"
+#include "mrvs/pipeline/world_view.h"
+#include "mrvs/scenario/loader.h"
+#include "mrvs/scenario/target.h"
+
+namespace mrvs::pipeline {
+namespace {
+
+std::string Bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+// Frame i of a run: the camera lagging the target by a little, the error trace sampled every 1 ms.
+WorldFrame FrameAt(const scenario::TargetTrajectory& target, int i) {
+  const double t = 0.04 * i;
+  const Eigen::Vector2d p_WO = target.Position(t);
+  return {t, Eigen::Vector2d(0.3 + 0.01 * i, 1.6 - 0.005 * i), p_WO - Eigen::Vector2d(0.002, 0.001), p_WO, 0.01 * i,
+          i % 7 != 3, i > 20};
+}
+
+TEST(WorldVideo, DrawsTheImagesOfTheViewDrawnInLine) {
+  const scenario::Scenario s = scenario::LoadScenario("config/default.yaml");
+  const scenario::TargetTrajectory target(s.target);
+  const std::string dir = ::testing::TempDir();
+  const int frames = 60;
+  {
+    WorldView view(s);
+    io::VideoWriter video(dir + "/inline.mp4", 25.0, cv::Size(WorldView::kWidth, WorldView::kHeight));
+    for (int i = 0; i < frames; ++i) {
+      for (int k = 0; k < 40; ++k) view.AddError(0.04 * i + 0.001 * k, 0.01 * std::exp(-0.1 * i) + 1e-5 * k);
+      video.Write(view.Draw(FrameAt(target, i)));
+    }
+    video.Close();
+  }
+  {
+    WorldVideo video(s, dir + "/threaded.mp4");
+    for (int i = 0; i < frames; ++i) {
+      for (int k = 0; k < 40; ++k) video.AddError(0.04 * i + 0.001 * k, 0.01 * std::exp(-0.1 * i) + 1e-5 * k);
+      video.Submit(FrameAt(target, i));
+    }
+    EXPECT_EQ(video.Close(), "");
+  }
+  const std::string a = Bytes(dir + "/inline.mp4"), b = Bytes(dir + "/threaded.mp4");
+  ASSERT_GT(a.size(), 1000u);
+  EXPECT_TRUE(a == b) << "the threaded view's video differs (" << a.size() << " vs " << b.size() << " bytes)";
+}
+
+// /dev/full answers every write of the encoder with ENOSPC: the loop hears of it at a later hand-over, and
+// Close gives the same reason once.
+TEST(WorldVideo, AFailedEncoderStopsTheLoopWithItsReason) {
+  const scenario::Scenario s = scenario::LoadScenario("config/default.yaml");
+  const scenario::TargetTrajectory target(s.target);
+  WorldVideo video(s, "/dev/full");
+  std::string error;
+  try {
+    for (int i = 0; i < 2000; ++i) video.Submit(FrameAt(target, i));
+  } catch (const RunError& e) {
+    error = e.what();
+  }
+  EXPECT_EQ(error, "/dev/full: encoder failed: No space left on device");
+  EXPECT_EQ(video.Close(), error);
+  EXPECT_EQ(video.Close(), "") << "closed once";
+}
+
+}  // namespace
+}  // namespace mrvs::pipeline
