@@ -1,11 +1,17 @@
 # mrvs_add_module(NAME SOURCES ... DEPS ...): one library per module, aliased mrvs::NAME.
+# Each module exports an include folder of its own, build/include/NAME, holding only mrvs/NAME (a link to
+# the module's source folder): code sees the headers "mrvs/x/..." of the modules it links and no others, so
+# the compiler refuses an include of a module above (scripts/check_layers.py says which rule it breaks).
 function(mrvs_add_module name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
   add_library(mrvs_${name} ${ARG_SOURCES})
   add_library(mrvs::${name} ALIAS mrvs_${name})
   set_target_properties(mrvs_${name} PROPERTIES EXPORT_NAME ${name})  # mrvs::NAME after find_package(mrvs)
   set_property(GLOBAL APPEND PROPERTY MRVS_MODULES mrvs_${name})  # installed by cmake/MrvsInstall.cmake
-  target_include_directories(mrvs_${name} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src>
+  set(include_dir ${PROJECT_BINARY_DIR}/include/${name})
+  file(MAKE_DIRECTORY ${include_dir}/mrvs)
+  file(CREATE_LINK ${CMAKE_CURRENT_SOURCE_DIR} ${include_dir}/mrvs/${name} SYMBOLIC)
+  target_include_directories(mrvs_${name} PUBLIC $<BUILD_INTERFACE:${include_dir}>
                                                  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(mrvs_${name} PUBLIC ${ARG_DEPS} PRIVATE mrvs_warnings)
 endfunction()
