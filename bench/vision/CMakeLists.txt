@@ -2,7 +2,7 @@
 # ViSP 3.5's headers are not valid C++20: the file that includes them is compiled as C++17.
 add_library(mrvs_bench_visp_simulator OBJECT visp_simulator_scene.cc)
 set_target_properties(mrvs_bench_visp_simulator PROPERTIES CXX_STANDARD 17)
-target_include_directories(mrvs_bench_visp_simulator PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_include_directories(mrvs_bench_visp_simulator PRIVATE $<TARGET_PROPERTY:mrvs_vision,INTERFACE_INCLUDE_DIRECTORIES>)
 target_link_libraries(mrvs_bench_visp_simulator PRIVATE mrvs_warnings opencv_core visp_core visp_robot)
 
 add_executable(vision_bench vision_bench.cc $<TARGET_OBJECTS:mrvs_bench_visp_simulator>)
