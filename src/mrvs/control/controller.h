@@ -46,11 +46,11 @@ class Controller {
   /// One frame: y[i] in, the N values decided now out (see the header). Reference valid until the next call.
   const Eigen::VectorXd& Step(double y, bool valid = true);
   /// The complete input u[i] of the frame of the last Step (its pre slots decided one Step earlier).
-  const Eigen::VectorXd& frame_inputs() const { return frame_; }
+  const Eigen::VectorXd& frame_inputs() const { return frame_inputs_; }
   /// Number of Steps since Reset (the index i of the next measurement).
   int frame() const { return frame_index_; }
   /// The measurement the last Step used (its prediction when the measurement was missing).
-  double used_measurement() const { return used_y_; }
+  double used_measurement() const { return used_measurement_; }
   /// The estimated equivalent input disturbance d^[i] = c_cd x^_d[i] of the last Step's frame [m].
   virtual double disturbance_estimate() const = 0;
   /// Feedforward repetitive controller: whether the switch has latched the disturbance estimate.
@@ -61,20 +61,26 @@ class Controller {
   virtual void ResetState() = 0;
   /// The one-step prediction of the next measurement (without the operating point: in error units).
   virtual double PredictedMeasurement() const = 0;
-  /// Writes the N values decided at this step, without the operating point.
+  /// Writes the N values decided at this step, without the operating point. frame() is the index i of y.
   virtual void StepState(double y, Eigen::VectorXd* decided) = 0;
   /// Whether the measurement of the current Step is real (false: StepState gets its prediction).
-  bool measurement_valid() const { return valid_; }
+  bool measurement_valid() const { return measurement_valid_; }
 
  private:
+  // Fixed by the design.
   std::string name_;
   MultirateTiming timing_;
-  std::vector<bool> pre_;
-  double offset_ = 0.0;
-  double used_y_ = 0.0;
-  bool valid_ = true;
-  int frame_index_ = 0;
-  Eigen::VectorXd decided_, out_, frame_, pending_, initial_;
+  std::vector<bool> pre_;  // one flag per slot: decided one frame ahead
+  // The run, set by Reset and Step.
+  double operating_point_ = 0.0;  // added to every output
+  double used_measurement_ = 0.0;
+  bool measurement_valid_ = true;
+  int frame_index_ = 0;           // Steps since Reset
+  Eigen::VectorXd decided_;       // StepState's N values, without the operating point
+  Eigen::VectorXd out_;           // decided_ plus the operating point: what Step returns
+  Eigen::VectorXd frame_inputs_;  // u[i] of the last Step's frame
+  Eigen::VectorXd pending_;       // the pre-slot values decided for the next frame (post slots unused)
+  Eigen::VectorXd initial_;       // frame 0's pre-slot values
 };
 
 /// `multirate`, `multirate_feedback_repetitive` and `single_rate`: the LinearController of the design,
@@ -83,69 +89,107 @@ class Controller {
 class ObserverFeedbackController final : public Controller {
  public:
   explicit ObserverFeedbackController(const ObserverFeedbackDesign& design);
-  double disturbance_estimate() const override { return r_[N_ + q_ + 1]; }
+  double disturbance_estimate() const override { return product_[num_inputs() + order_ + 1]; }
 
  private:
   void ResetState() override;
-  double PredictedMeasurement() const override { return y_pred_; }
+  double PredictedMeasurement() const override { return product_[num_inputs() + order_]; }
   void StepState(double y, Eigen::VectorXd* decided) override;
-  Eigen::MatrixXd G_;
-  Eigen::VectorXd z_;  // [xi; y]
-  Eigen::VectorXd r_;  // [out; xi[i+1]; y-[i+1]; d^[i]]
-  double y_pred_ = 0.0;
-  int q_ = 0;
-  int N_ = 0;
+  // Fixed by the design.
+  const int order_;              // q: the length of the controller state xi (LinearController)
+  const Eigen::MatrixXd fused_;  // [[Co, Do], [Ak, Bk], [Cp, Dp], [Cd, Dd]], (N + q + 2) x (q + 1)
+  // The run, zero after ResetState.
+  Eigen::VectorXd xi_y_;     // [xi[i]; y[i]]: xi from the step before, y from this one
+  Eigen::VectorXd product_;  // [out[i]; xi[i+1]; y-[i+1]; d^[i]] = fused_ xi_y_ of the last step
 };
 
 /// `multirate_feedforward_repetitive` (Sec. 3.2, Fig. 4); see FeedforwardDesign for the structure.
 /// The Kalman estimator (the default) runs on fixed-size buffers set up by the constructor: a Joseph-form
 /// measurement update for every real measurement (a missing one: prediction only), then the exact
 /// prediction with the total input u[i].
+/// The members are a Model, what the design fixes (const after the constructor), and a Data, the run's
+/// state (back at rest after ResetState) and the step's scratch buffers (written before they are read).
 class FeedforwardRepetitiveController final : public Controller {
  public:
   explicit FeedforwardRepetitiveController(const FeedforwardDesign& design);
-  bool switched() const override { return switched_; }
+  bool switched() const override { return data_.switched; }
   /// Before the switch the estimator's d^; after it C2's constant estimate plus the latched harmonics.
-  double disturbance_estimate() const override { return d_hat_; }
+  double disturbance_estimate() const override { return data_.disturbance_estimate; }
 
  private:
+  struct Model {
+    explicit Model(const FeedforwardDesign& design);
+    // C2 of Fig. 4: the `multirate` design on [x_p; x_dc] (the constant of (24) only), no internal model.
+    int c2_order = 0;            // q: the length of C2's controller state xi = [v^; p] (LinearController)
+    int c2_observer_order = 0;   // n2 - 1: the length of C2's observer state v^ (15)
+    int c2_states = 0;           // n2: the length of C2's augmented state [x_p; x_dc] (12)
+    Eigen::MatrixXd c2_fused;    // C2's [[Co, Do], [Ak, Bk], [Cp, Dp], [Cd, Dd]], as ObserverFeedbackController
+    Eigen::MatrixXd c2_W;        // W of C2's observer: v^ = W x* - L y gives the estimate (16) T^-1 [y; W x*]
+    Eigen::VectorXd c2_L;        // L of C2's observer (observer.h)
+    Eigen::RowVectorXd c2_C;     // C of C2's lifted model (5): y = C [x_p; x_dc]
+    Eigen::MatrixXd c2_F_pre;    // C2's F of (17) on the pre slots, zero rows elsewhere (N x n2)
+    bool has_pre_slots = false;  // Td > 0: some slot is decided one frame ahead (design.h)
+    // The estimator of the full model, x = [x_p; x_dc; x_dh] with every harmonic of (24).
+    EstimatorKind estimator_kind = EstimatorKind::kKalman;  // Kalman filter or Gopinath observer (design.h)
+    // Its lifted model and the two estimators' constants.
+    Eigen::MatrixXd full_A;             // A of the full model lifted (4): x[i+1] = A x[i] + B u[i]
+    Eigen::MatrixXd full_B;             // B of (4), n x N
+    Eigen::RowVectorXd full_C;          // C of (5): y[i] = C x[i]
+    GopinathObserver gopinath;          // kGopinath: the observer (15)-(16) of the full model
+    Eigen::MatrixXd P0;                 // kKalman: the prior covariance (KalmanEstimatorDesign); kGopinath: I, unused
+    double measurement_variance = 0.0;  // kKalman: r, the variance of y
+    Eigen::RowVectorXd c_d;             // c_cd of (10) on the full state: d^ = c_d x^
+    // The switch and the feedforward (25).
+    int switch_frame = 0;     // i_s: the first frame at or after t0 (Sec. 3.2)
+    int harmonic_offset = 0;  // the index of x_dh in the full state
+    int harmonic_states = 0;  // the length of x_dh: two per harmonic (11)
+    Eigen::RowVectorXd c_dh;  // c_cd on x_dh alone: the harmonics' share of d^
+    Eigen::MatrixXd A_dd;     // e^{A_cd,h Ty} of the harmonic block: x^_dh[i+1] = A_dd x^_dh[i] (25)
+    Eigen::MatrixXd F_dh;     // the harmonic columns of F_d (22): u_ff = F_dh x^_dh
+  };
+
+  struct Data {
+    Data(const Model& model, int num_inputs);
+    // The run: carried from one step to the next.
+    Eigen::VectorXd c2_xi_y;            // C2's [xi[i]; y[i]]: xi from the step before, y from this one
+    Eigen::VectorXd c2_product;         // C2's [out[i]; xi[i+1]; y-[i+1]; d^[i]] = c2_fused c2_xi_y of the last step
+    Eigen::VectorXd c2_pending;         // C2's own values for the next frame's pre slots (post slots: 0)
+    Eigen::VectorXd v_hat;              // kGopinath: the observer state v^[i] (15)
+    Eigen::VectorXd x_kalman;           // kKalman: x^[i|i] after the update, x^[i+1|i] after the prediction
+    Eigen::MatrixXd P;                  // kKalman: the covariance of x_kalman
+    double y_pred = 0.0;                // the estimator's prediction C x-[i+1] of the next measurement
+    double disturbance_estimate = 0.0;  // see disturbance_estimate()
+    bool switched = false;              // the switch has latched x^_dh
+    Eigen::VectorXd x_dh;               // after the switch: the latched x^_dh, propagated by (25)
+    Eigen::VectorXd u_ff;               // F_dh x^_dh of frame i (0 before the switch)
+    Eigen::VectorXd u_ff_next;          // F_dh x^_dh of frame i+1 (0 before the switch)
+    // Scratch of one step.
+    Eigen::VectorXd u;             // u[i]: C2's input of frame i plus u_ff, the estimator's input
+    Eigen::VectorXd x_hat;         // the estimator's x^[i] (16) (kGopinath) or x^[i|i] (kKalman)
+    Eigen::VectorXd x_pred;        // x-[i+1] = A x^[i] + B u[i]
+    Eigen::VectorXd v_hat_next;    // kGopinath: v^[i+1]
+    Eigen::VectorXd K;             // kKalman: the gain P C^T / (C P C^T + r)
+    Eigen::VectorXd PCt;           // kKalman: P C^T
+    Eigen::MatrixXd I_minus_KC;    // kKalman: I - K C
+    Eigen::MatrixXd P_scratch;     // kKalman: the middle product of an update, then P^T
+    Eigen::VectorXd x_dh_next;     // A_dd x^_dh
+    Eigen::VectorXd c2_pre_latch;  // C2's F x* at a latch with delay: its values for the pre slots
+  };
+
   void ResetState() override;
   /// Before the switch the estimator's prediction (it models every harmonic), after it C2's.
-  double PredictedMeasurement() const override { return switched_ ? r2_[N_ + q2_] : ye_pred_; }
+  double PredictedMeasurement() const override {
+    return data_.switched ? data_.c2_product[num_inputs() + model_.c2_order] : data_.y_pred;
+  }
   void StepState(double y, Eigen::VectorXd* decided) override;
   void Latch(const Eigen::VectorXd& x_estimate, double y_for_c2, bool next_frame, Eigen::VectorXd* decided);
-  /// The estimator's estimate xe_ of the current frame from y (Kalman: the measurement update).
+  /// The estimator's estimate x_hat of the current frame from y (Kalman: the measurement update).
   void EstimateFrame(double y);
-  /// The estimator's step to the next frame with the total input u_total_; sets xbar_, ye_pred_.
+  /// The estimator's step to the next frame with the total input u; sets x_pred, y_pred.
   void PredictEstimator(double y);
 
-  int N_ = 0, q2_ = 0, m2_ = 0, n2_ = 0, ho_ = 0, nh_ = 0, switch_frame_ = 0;
-  bool has_pre_ = false;
-  std::vector<bool> slot_pre_;  // C2's pre slots (the controller's)
-  // C2
-  Eigen::MatrixXd G2_;  // [[Co, Do], [Ak, Bk]] of C2
-  Eigen::MatrixXd W2_;  // C2's observer complement rows
-  Eigen::VectorXd L2_;
-  Eigen::RowVectorXd c2_;
-  Eigen::MatrixXd F2pre_;  // rows of C2's F for the pre slots, zero elsewhere (N x n2)
-  Eigen::VectorXd z2_, r2_, pend2_;
-  // estimator (full model)
-  EstimatorKind kind_ = EstimatorKind::kKalman;
-  Eigen::MatrixXd Ae_hat_, Je_hat_, Ce_hat_, Ae_, Be_;
-  // Kalman: estimate xk_ (after EstimateFrame the frame's, after PredictEstimator the next frame's
-  // prediction) and covariance P_; the rest are scratch.
-  Eigen::MatrixXd P0_, P_, Ptmp_, IKH_;
-  Eigen::VectorXd xk_, K_, Pc_;
-  double r_ = 1.0;
-  Eigen::VectorXd be_hat_, de_hat_;
-  Eigen::RowVectorXd Ce_, de_row_, dh_row_;  // C of the full model; c_cd on the full state; on x_dh
-  double ye_pred_ = 0.0, d_hat_ = 0.0;
-  Eigen::VectorXd ve_, ve_next_, xe_, xbar_;
-  // feedforward (25)
-  Eigen::MatrixXd A_dd_, F_dh_;
-  Eigen::VectorXd xdh_, xdh_next_, ff_cur_, ff_next_, u_total_;
-  bool switched_ = false;
-  int frame_ = 0;
+  const Model model_;
+  Data data_;
 };
 
 std::unique_ptr<Controller> MakeController(const ControllerDesign& design);
