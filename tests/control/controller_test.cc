@@ -1,4 +1,4 @@
-// The running controllers: the pre/post slot bookkeeping, missing measurements, the disturbance
+// The running controllers: the pre/post slot bookkeeping, Reset, missing measurements, the disturbance
 // estimate, and the feedforward switch.
 #include "mrvs/control/controller.h"
 
@@ -55,6 +55,54 @@ TEST(Controller, OutputsAreOffsetByTheOperatingPoint) {
     const Eigen::VectorXd ua = a->Step(y);
     const Eigen::VectorXd ub = b->Step(y);
     EXPECT_LT((ub - ua - Eigen::VectorXd::Constant(4, 0.3)).norm(), 1e-15);
+  }
+}
+
+// After a run that went past the feedforward switch, with missing measurements, Reset leaves no trace
+// of it: every state of the run is back at rest, and what is only scratch is written before it is read.
+void ExpectResetRunsLikeAFreshController(Controller* used, Controller* fresh) {
+  used->Reset(0.1);
+  for (int i = 0; i < 40; ++i) used->Step(0.02 * std::cos(0.4 * i), i % 7 != 3);
+  used->Reset(-0.2);
+  fresh->Reset(-0.2);
+  EXPECT_EQ(used->initial_inputs(), fresh->initial_inputs());
+  EXPECT_EQ(used->disturbance_estimate(), fresh->disturbance_estimate());
+  for (int i = 0; i < 40; ++i) {
+    const double y = 0.01 * std::sin(0.3 * i);
+    const bool valid = i % 5 != 0;  // frame 0 too: its prediction is the reset state's
+    const Eigen::VectorXd out = used->Step(y, valid);
+    EXPECT_EQ(out, fresh->Step(y, valid)) << "frame " << i;
+    EXPECT_EQ(used->frame_inputs(), fresh->frame_inputs()) << "frame " << i;
+    EXPECT_EQ(used->used_measurement(), fresh->used_measurement()) << "frame " << i;
+    EXPECT_EQ(used->disturbance_estimate(), fresh->disturbance_estimate()) << "frame " << i;
+    EXPECT_EQ(used->switched(), fresh->switched()) << "frame " << i;
+  }
+}
+
+TEST(Controller, ResetRunsLikeAFreshController) {
+  for (double delay : {0.0, 0.015}) {
+    TimingParams t;
+    t.measurement_delay_sec = delay;
+    for (ControllerType type :
+         {ControllerType::kSingleRate, ControllerType::kMultirate, ControllerType::kMultirateFeedbackRepetitive,
+          ControllerType::kMultirateFeedforwardRepetitive}) {
+      SCOPED_TRACE(std::string(ControllerTypeName(type)) + " delay " + std::to_string(delay));
+      const ControllerDesign d = DesignController(kPlant, t, Params(type));  // feedforward: switch at frame 13
+      auto used = MakeController(d), fresh = MakeController(d);
+      ExpectResetRunsLikeAFreshController(used.get(), fresh.get());
+      EXPECT_EQ(used->switched(), type == ControllerType::kMultirateFeedforwardRepetitive);
+    }
+    // The feedforward controller's Gopinath estimator option (its state is not the Kalman filter's).
+    SCOPED_TRACE("Gopinath estimator, delay " + std::to_string(delay));
+    DesignOptions o;
+    o.delay_sec = delay;
+    DisturbanceModel m;
+    m.harmonics = {1, 3, 5};
+    const FeedforwardDesign f = DesignFeedforward(AxisErrorSystem(kPlant), m, MultirateTiming::FromParams(t, 2), o,
+                                                  {-80.0}, 1.0, EstimatorKind::kGopinath);  // switch at frame 25
+    auto used = MakeController(f), fresh = MakeController(f);
+    ExpectResetRunsLikeAFreshController(used.get(), fresh.get());
+    EXPECT_TRUE(used->switched());
   }
 }
 
