@@ -20,6 +20,7 @@ add_link_options(LINKER:--as-needed)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3.11 REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
 find_package(VISP REQUIRED COMPONENTS visp_core visp_blob)
 find_package(GTest REQUIRED)
