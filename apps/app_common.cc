@@ -69,16 +69,15 @@ void WriteScenarioFile(const std::string& dir, const cli::Args& args, const scen
 }
 
 io::Json Provenance(const cli::Args& args, const scenario::Scenario& s) {
-  io::Json command = io::Json::Array(), sets = io::Json::Array();
-  for (const auto& a : args.argv) command.Push(a);
-  for (const auto& set : args.sets) sets.Push(set);
-  return io::Json::Object()
-      .Set("mrvs_version", cli::Version())
-      .Set("git_describe", cli::GitDescribe())
-      .Set("command", command)
-      .Set("scenario_file", args.config)
-      .Set("overrides", sets)
-      .Set("scenario_hash", s.resolved_hash);
+  io::Json command = io::Json::array(), sets = io::Json::array();
+  for (const auto& a : args.argv) command.push_back(a);
+  for (const auto& set : args.sets) sets.push_back(set);
+  return io::Json{{"mrvs_version", cli::Version()},
+                  {"git_describe", cli::GitDescribe()},
+                  {"command", command},
+                  {"scenario_file", args.config},
+                  {"overrides", sets},
+                  {"scenario_hash", s.resolved_hash}};
 }
 
 }  // namespace mrvs::apps

@@ -69,28 +69,26 @@ int Run(const mrvs::cli::Args& args) {
   } catch (const RunError& e) {
     r.error = e.what();
     try {  // a summary if it can still be written; the cause above is what gets reported
-      io::WriteJson(out + "/summary.json", io::Json::Object()
-                                               .Set("scenario", s.name)
-                                               .Set("scenario_hash", s.resolved_hash)
-                                               .Set("run_id", run_id)
-                                               .Set("complete", false)
-                                               .Set("error", r.error)
-                                               .Set("frames_done", 0));
+      io::WriteJson(out + "/summary.json", io::Json{{"scenario", s.name},
+                                                    {"scenario_hash", s.resolved_hash},
+                                                    {"run_id", run_id},
+                                                    {"complete", false},
+                                                    {"error", r.error},
+                                                    {"frames_done", 0}});
     } catch (const RunError&) {
     }
   }
   source.Stop(!r.complete, r.error, r.frames_done * s.timing.output_period_sec, /*wait_sec=*/3.0);
   if (external && !source.camera_report().empty()) {
     // The camera's own summary, as it reported it in DONE (its files stay on its host).
-    io::Json cam = io::Json::Object();
+    io::Json cam = io::Json::object();
     try {
       cam = io::ParseJson(source.camera_report());
-      if (cam.type() != io::Json::Type::kObject)
-        cam = io::Json::Object().Set("error", "camera report is not an object");
+      if (!cam.is_object()) cam = io::Json{{"error", "camera report is not an object"}};
     } catch (const RunError& e) {
-      cam.Set("error", std::string("unreadable camera report: ") + e.what());
+      cam["error"] = std::string("unreadable camera report: ") + e.what();
     }
-    cam.Set("camera_id", source.camera_id());
+    cam["camera_id"] = source.camera_id();
     try {
       io::WriteJson(out + "/camera_summary.json", cam);
     } catch (const RunError&) {

@@ -65,7 +65,11 @@ void RemoveEarlier(const fs::path& path) {
   if (ec) throw mrvs::RunError("cannot remove " + path.string() + " of an earlier run: " + ec.message());
 }
 
-double Num(const mrvs::io::Json& j, const std::string& k) { return j.Has(k) ? j[k].AsNumber() : std::nan(""); }
+// A number of the summary; NaN when absent, null (a non-finite number) or not a number.
+double Num(const mrvs::io::Json& j, const std::string& k) {
+  const auto it = j.find(k);
+  return it != j.end() && it->is_number() ? it->get<double>() : std::nan("");
+}
 
 }  // namespace
 
@@ -76,7 +80,7 @@ double CpuSec(const struct rusage& r) {
 }
 
 mrvs::io::Json Usage(double cpu_sec, long max_rss_kb) {
-  return mrvs::io::Json::Object().Set("cpu_sec", cpu_sec).Set("peak_rss_mb", static_cast<double>(max_rss_kb) / 1024.0);
+  return mrvs::io::Json{{"cpu_sec", cpu_sec}, {"peak_rss_mb", static_cast<double>(max_rss_kb) / 1024.0}};
 }
 
 int Run(const mrvs::cli::Args& args) {
@@ -186,11 +190,12 @@ int Run(const mrvs::cli::Args& args) {
   // Merge what the camera reported into the summary, and compare with the exact linear counterpart. A
   // controller that died wrote no summary: say here what is known, so that every run leaves one.
   const std::string summary_path = out + "/summary.json";
-  io::Json summary = io::Json::Object();
+  io::Json summary = io::Json::object();
   try {
     if (fs::exists(summary_path)) summary = io::ReadJson(summary_path);
   } catch (const RunError&) {
   }
+  if (!summary.is_object()) summary = io::Json::object();  // not a summary: as if there were none
   bool ok = !stop.load();
   std::string failure;  // "mrvs_controller killed by SIGKILL; mrvs_camera exit 1: ...", the first to end first
   std::vector<ChildProcess*> by_end = run;
@@ -201,27 +206,28 @@ int Run(const mrvs::cli::Args& args) {
     if (!failure.empty()) failure += "; ";
     failure += c->name + " " + c->HowEnded() + (c->last_line.empty() ? "" : ": " + c->last_line);
   }
-  if (!summary.Has("complete")) {
-    summary.Set("scenario", s.name).Set("scenario_hash", s.resolved_hash).Set("run_id", run_id);
-    summary.Set("complete", false)
-        .Set("error", controller.ok() ? "the controller wrote no summary"
-                                      : "mrvs_controller " + controller.HowEnded() +
-                                            (controller.last_line.empty() ? "" : ": " + controller.last_line));
-    summary.Set("frames_done", CompleteRows(out + "/frames.csv"));
+  if (!summary.contains("complete")) {
+    summary["scenario"] = s.name;
+    summary["scenario_hash"] = s.resolved_hash;
+    summary["run_id"] = run_id;
+    summary["complete"] = false;
+    summary["error"] = controller.ok() ? "the controller wrote no summary"
+                                       : "mrvs_controller " + controller.HowEnded() +
+                                             (controller.last_line.empty() ? "" : ": " + controller.last_line);
+    summary["frames_done"] = CompleteRows(out + "/frames.csv");
   }
   if (fs::exists(out + "/camera_summary.json")) {
     try {
-      summary.Set("camera", io::ReadJson(out + "/camera_summary.json"));
+      summary["camera"] = io::ReadJson(out + "/camera_summary.json");
     } catch (const RunError& e) {
-      summary.Set("camera",
-                  io::Json::Object().Set("error", std::string("unreadable camera_summary.json: ") + e.what()));
+      summary["camera"] = io::Json{{"error", std::string("unreadable camera_summary.json: ") + e.what()}};
     }
   }
-  summary.Set("run_wall_sec", wall);
-  summary.Set("provenance", apps::Provenance(args, s));
-  io::Json exit_status = io::Json::Object();
-  for (ChildProcess* c : run) exit_status.Set(c->name == "mrvs_camera" ? "camera" : "controller", c->status());
-  summary.Set("exit_status", exit_status);
+  summary["run_wall_sec"] = wall;
+  summary["provenance"] = apps::Provenance(args, s);
+  io::Json exit_status = io::Json::object();
+  for (ChildProcess* c : run) exit_status[c->name == "mrvs_camera" ? "camera" : "controller"] = c->status();
+  summary["exit_status"] = exit_status;
   if (logger && !logger->ok() && logger->signal != SIGINT) {
     failure += std::string(failure.empty() ? "" : "; ") + "lcm-logger " + logger->HowEnded() +
                (logger->last_line.empty() ? "" : ": " + logger->last_line);
@@ -237,27 +243,26 @@ int Run(const mrvs::cli::Args& args) {
       fs::create_directories(linear);
       apps::WriteScenarioFile(linear, args, s);
       io::Json lin_summary = pipeline::SimulateLinearCounterpart(s, design, linear);
-      lin_summary.Set("provenance", apps::Provenance(args, s));
+      lin_summary["provenance"] = apps::Provenance(args, s);
       io::WriteJson(linear + "/summary.json", lin_summary);
       linear_sec = std::chrono::duration<double>(Clock::now() - t_linear).count();
       const auto lin = pipeline::ComputeErrorMetrics(pipeline::ReadErrorSamples(linear + "/errors.csv"),
                                                      s.controller.base_period_sec, s.timing.output_period_sec, -1);
-      summary.Set("linear", io::Json::Object()
-                                .Set("errors_csv", linear + "/errors.csv")
-                                .Set("steady_rms_m", lin.steady_rms_m)
-                                .Set("steady_max_m", lin.steady_max_m));
-      const double run_rms = summary.Has("errors") ? Num(summary["errors"], "steady_rms_m") : std::nan("");
-      summary.Set("steady_rms_vs_linear", run_rms / lin.steady_rms_m);
+      summary["linear"] = {{"errors_csv", linear + "/errors.csv"},
+                           {"steady_rms_m", lin.steady_rms_m},
+                           {"steady_max_m", lin.steady_max_m}};
+      const double run_rms = summary.contains("errors") ? Num(summary.at("errors"), "steady_rms_m") : std::nan("");
+      summary["steady_rms_vs_linear"] = run_rms / lin.steady_rms_m;
     } catch (const std::exception& e) {
       plot_note = std::string("the exact linear counterpart failed: ") + e.what();
     }
   }
   auto list_files = [&] {
-    io::Json files = io::Json::Array();
+    io::Json files = io::Json::array();
     for (const char* f : {"scenario.yaml", "errors.csv", "frames.csv", "timing.csv", "summary.json", "camera.mp4",
                           "world.mp4", "errors.png", "errors_steady.png", "camera_summary.json", "report.html"})
-      if (fs::exists(fs::path(out) / f) || std::string(f) == "summary.json") files.Push(f);
-    summary.Set("files", files);
+      if (fs::exists(fs::path(out) / f) || std::string(f) == "summary.json") files.push_back(f);
+    summary["files"] = files;
   };
   list_files();
   // What the whole command cost, start to exit: each process as it ended (wait4: with the processes it
@@ -269,15 +274,15 @@ int Run(const mrvs::cli::Args& args) {
     }, children{};
     ::getrusage(RUSAGE_SELF, &self);
     ::getrusage(RUSAGE_CHILDREN, &children);
-    io::Json r = io::Json::Object();
+    io::Json r = io::Json::object();
     for (ChildProcess* c : run)
-      r.Set(c->name == "mrvs_camera" ? "camera" : "controller", Usage(c->cpu_sec, c->max_rss_kb));
-    if (plot_usage) r.Set("plots", Usage(plot_usage->cpu_sec, plot_usage->max_rss_kb));
-    r.Set("linear_wall_sec", linear_sec);
-    r.Set("launcher", Usage(CpuSec(self) - CpuSec(self0), self.ru_maxrss));
-    r.Set("total_cpu_sec", CpuSec(self) - CpuSec(self0) + CpuSec(children) - CpuSec(children0));
-    summary.Set("resources", r);
-    summary.Set("command_wall_sec", std::chrono::duration<double>(Clock::now() - t_start).count());
+      r[c->name == "mrvs_camera" ? "camera" : "controller"] = Usage(c->cpu_sec, c->max_rss_kb);
+    if (plot_usage) r["plots"] = Usage(plot_usage->cpu_sec, plot_usage->max_rss_kb);
+    r["linear_wall_sec"] = linear_sec;
+    r["launcher"] = Usage(CpuSec(self) - CpuSec(self0), self.ru_maxrss);
+    r["total_cpu_sec"] = CpuSec(self) - CpuSec(self0) + CpuSec(children) - CpuSec(children0);
+    summary["resources"] = r;
+    summary["command_wall_sec"] = std::chrono::duration<double>(Clock::now() - t_start).count();
   };
   resources();
   try {
@@ -291,7 +296,7 @@ int Run(const mrvs::cli::Args& args) {
   // started beside the run above, or scripts/plot/report.py alone; output.plots and output.report say
   // which). Then the summary once more: its files and the resources, these processes included.
   std::string report_note;
-  const bool plots = ok && s.output.plots && plot_note.empty() && summary.Has("linear");
+  const bool plots = ok && s.output.plots && plot_note.empty() && summary.contains("linear");
   bool plotted = false;
   if (plotter) {  // told to plot, or to go away
     const bool told = plots && procs.WriteStdin(*plotter, "go\n");
@@ -316,7 +321,7 @@ int Run(const mrvs::cli::Args& args) {
   } catch (const RunError& e) {
     (plots ? plot_note : report_note) = e.what();
   }
-  if (!plot_note.empty()) summary.Set("plot_error", plot_note);
+  if (!plot_note.empty()) summary["plot_error"] = plot_note;
   list_files();
   resources();
   try {
@@ -327,57 +332,56 @@ int Run(const mrvs::cli::Args& args) {
   // One screen.
   std::printf("mrvs_run: %s (%s), %s\n", s.name.c_str(), control::ControllerTypeName(s.controller.type),
               ok ? "complete" : "FAILED");
-  if (summary.Has("errors")) {
-    const auto& e = summary["errors"];
+  if (summary.contains("errors")) {
+    const auto& e = summary.at("errors");
     std::printf("  steady-state error (last %.3g s): RMS %.3f mm, max %.3f mm", s.controller.base_period_sec,
                 1e3 * Num(e, "steady_rms_m"), 1e3 * Num(e, "steady_max_m"));
-    if (summary.Has("linear"))
-      std::printf("   (exact linear model: RMS %.3f mm)", 1e3 * Num(summary["linear"], "steady_rms_m"));
+    if (summary.contains("linear"))
+      std::printf("   (exact linear model: RMS %.3f mm)", 1e3 * Num(summary.at("linear"), "steady_rms_m"));
     std::printf("\n  transient: initial %.1f mm, peak %.1f mm, settled (|e| <= %.2f mm) after %.2f s\n",
                 1e3 * Num(e, "initial_error_m"), 1e3 * Num(e, "peak_error_m"), 1e3 * Num(e, "settle_band_m"),
                 Num(e, "settle_time_sec"));
-    if (e.Has("switch_instant_sec"))
+    if (e.contains("switch_instant_sec"))
       std::printf("  switch at %.2f s: error before %.1f mm, peak after %.1f mm, settled %.2f s after it\n",
                   Num(e, "switch_instant_sec"), 1e3 * Num(e, "error_at_switch_m"), 1e3 * Num(e, "peak_after_switch_m"),
                   Num(e, "settle_after_switch_sec"));
   }
-  if (summary.Has("frames_total"))
+  if (summary.contains("frames_total"))
     std::printf("  frames: %.0f of %.0f done, %.0f valid, %.0f dropped, %.0f invalid; feature error RMS %.3f px\n",
                 Num(summary, "frames_done"), Num(summary, "frames_total"), Num(summary, "frames_valid"),
                 Num(summary, "frames_dropped"), Num(summary, "frames_invalid"), Num(summary, "feature_error_rms_px"));
-  if (summary.Has("realtime_factor")) {
+  if (summary.contains("realtime_factor")) {
     std::printf("  speed: %.2f s simulated in %.2f s (%.1fx real time); median frame %.0f us, stages sum %.0f us\n",
                 Num(summary, "simulated_sec"), Num(summary, "wall_sec"), Num(summary, "realtime_factor"),
                 Num(summary, "frame_wall_us"), Num(summary, "stage_sum_median_us"));
-    if (summary.Has("realtime_lateness_us")) {
-      const auto& l = summary["realtime_lateness_us"];
+    if (summary.contains("realtime_lateness_us")) {
+      const auto& l = summary.at("realtime_lateness_us");
       std::printf(
           "  pacing: each arm step started after its wall-clock time by p50 %.0f us, p99 %.0f us, max %.0f us\n",
           Num(l, "p50"), Num(l, "p99"), Num(l, "max"));
     }
     const double whole = Num(summary, "command_wall_sec");
     std::printf("  whole command: %.2f s (%.1fx real time), %.2f CPU seconds over all its processes\n", whole,
-                Num(summary, "simulated_sec") / whole, Num(summary["resources"], "total_cpu_sec"));
+                Num(summary, "simulated_sec") / whole, Num(summary.at("resources"), "total_cpu_sec"));
   }
-  if (summary.Has("bad_messages") || summary.Has("camera")) {
-    const bool cam = summary.Has("camera") && summary["camera"].type() == io::Json::Type::kObject;
+  if (summary.contains("bad_messages") || summary.contains("camera")) {
+    const bool cam = summary.contains("camera") && summary.at("camera").is_object();
     std::printf(
         "  bus: run %s, %.0f re-requests; bad messages %.0f (controller), %.0f (camera); foreign messages "
         "%.0f (controller), %.0f (camera)\n",
         run_id.c_str(), Num(summary, "frame_retries"), Num(summary, "bad_messages"),
-        cam ? Num(summary["camera"], "bad_messages") : 0.0, Num(summary, "foreign_messages"),
-        cam ? Num(summary["camera"], "foreign_messages") : 0.0);
-    if (external && cam && summary["camera"].Has("camera_id"))
+        cam ? Num(summary.at("camera"), "bad_messages") : 0.0, Num(summary, "foreign_messages"),
+        cam ? Num(summary.at("camera"), "foreign_messages") : 0.0);
+    if (external && cam && summary.at("camera").contains("camera_id"))
       std::printf("  camera: %s (its camera.mp4 stays on its host)\n",
-                  summary["camera"]["camera_id"].AsString().c_str());
+                  summary.at("camera").at("camera_id").get<std::string>().c_str());
   }
   if (!ok) {
-    if (summary.Has("error") && summary["error"].type() == io::Json::Type::kString &&
-        !summary["error"].AsString().empty())
-      std::printf("  error: %s\n", summary["error"].AsString().c_str());
-    if (summary.Has("camera") && summary["camera"].Has("error") &&
-        summary["camera"]["error"].type() == io::Json::Type::kString && !summary["camera"]["error"].AsString().empty())
-      std::printf("  camera: %s\n", summary["camera"]["error"].AsString().c_str());
+    if (summary.contains("error") && summary.at("error").is_string() && !summary.at("error").get<std::string>().empty())
+      std::printf("  error: %s\n", summary.at("error").get<std::string>().c_str());
+    if (summary.contains("camera") && summary.at("camera").contains("error") &&
+        summary.at("camera").at("error").is_string() && !summary.at("camera").at("error").get<std::string>().empty())
+      std::printf("  camera: %s\n", summary.at("camera").at("error").get<std::string>().c_str());
   }
   if (!plot_note.empty()) std::printf("  plots: %s\n", plot_note.c_str());
   if (!report_note.empty()) std::printf("  report: %s\n", report_note.c_str());

@@ -76,20 +76,20 @@ const std::vector<std::string> kColumns = {
     "sampled_phase_deg", "cross_gain_db"};
 
 io::Json MatchJson(const arm::MatchSummary& m) {
-  io::Json j = io::Json::Object();
-  j.Set("max_gain_error_db", m.max_gain_error_db);
-  j.Set("max_phase_error_deg", m.max_phase_error_deg);
+  io::Json j = io::Json::object();
+  j["max_gain_error_db"] = m.max_gain_error_db;
+  j["max_phase_error_deg"] = m.max_phase_error_deg;
   return j;
 }
 
 io::Json AxisModelJson(const arm::AxisModel& m) {
-  io::Json j = io::Json::Object();
-  j.Set("period_sec", m.period_sec);
-  io::Json a = io::Json::Array();
-  for (int i = 0; i < m.A.rows(); ++i) a.Push(io::Json::Numbers({m.A(i, 0), m.A(i, 1)}));
-  j.Set("A", a);
-  j.Set("b", io::Json::Numbers({m.b(0), m.b(1)}));
-  j.Set("c", io::Json::Numbers({m.c(0), m.c(1)}));
+  io::Json j = io::Json::object();
+  j["period_sec"] = m.period_sec;
+  io::Json a = io::Json::array();
+  for (int i = 0; i < m.A.rows(); ++i) a.push_back(io::Json::array({m.A(i, 0), m.A(i, 1)}));
+  j["A"] = a;
+  j["b"] = io::Json::array({m.b(0), m.b(1)});
+  j["c"] = io::Json::array({m.c(0), m.c(1)});
   return j;
 }
 
@@ -106,7 +106,7 @@ int Run(const cli::Args& args) {
   case_columns.insert(case_columns.begin(), "case");
   io::CsvWriter cases_csv(dir + "/arm_response_cases.csv", case_columns);
 
-  io::Json cases = io::Json::Array();
+  io::Json cases = io::Json::array();
   std::printf("arm response of %s: h = %s s, %zu frequencies per axis from %s Hz to %s Hz\n", s.name.c_str(),
               FormatDouble(h).c_str(), periods.size(), FormatDouble(kMinFrequencyHz).c_str(),
               FormatDouble(f_max).c_str());
@@ -149,20 +149,20 @@ int Run(const cli::Args& args) {
       singular += r.near_singular_steps;
     }
     const bool meets = eq26_lo.max_gain_error_db <= kBoundGainDb && eq26_lo.max_phase_error_deg <= kBoundPhaseDeg;
-    io::Json j = io::Json::Object();
-    j.Set("name", c.name);
-    j.Set("dob_enabled", c.params.dob_enabled);
-    j.Set("nominal_inertia_scale", c.params.nominal_inertia_scale);
-    j.Set("payload_kg", c.params.payload_kg);
-    j.Set("eq26_up_to_10_hz", MatchJson(eq26_lo));
-    j.Set("eq26_up_to_nyquist", MatchJson(eq26_all));
-    j.Set("sampled_up_to_10_hz", MatchJson(sampled_lo));
-    j.Set("sampled_up_to_nyquist", MatchJson(sampled_all));
-    j.Set("max_cross_coupling_db", eq26_all.max_cross_db);
-    j.Set("meets_eq26_bound", meets);
-    j.Set("saturated_steps", static_cast<long long>(saturated));
-    j.Set("near_singular_steps", static_cast<long long>(singular));
-    cases.Push(j);
+    io::Json j = io::Json::object();
+    j["name"] = c.name;
+    j["dob_enabled"] = c.params.dob_enabled;
+    j["nominal_inertia_scale"] = c.params.nominal_inertia_scale;
+    j["payload_kg"] = c.params.payload_kg;
+    j["eq26_up_to_10_hz"] = MatchJson(eq26_lo);
+    j["eq26_up_to_nyquist"] = MatchJson(eq26_all);
+    j["sampled_up_to_10_hz"] = MatchJson(sampled_lo);
+    j["sampled_up_to_nyquist"] = MatchJson(sampled_all);
+    j["max_cross_coupling_db"] = eq26_all.max_cross_db;
+    j["meets_eq26_bound"] = meets;
+    j["saturated_steps"] = static_cast<long long>(saturated);
+    j["near_singular_steps"] = static_cast<long long>(singular);
+    cases.push_back(j);
     auto cell = [](const arm::MatchSummary& m) {
       char b[64];
       std::snprintf(b, sizeof b, "%7.3f dB %6.2f deg", m.max_gain_error_db, m.max_phase_error_deg);
@@ -174,22 +174,24 @@ int Run(const cli::Args& args) {
   main_csv.Close();
   cases_csv.Close();
 
-  io::Json root = io::Json::Object();
-  root.Set("scenario", s.name);
-  root.Set("provenance", Provenance(args, s));
-  root.Set("arm_period_sec", h);
-  root.Set("input_period_sec", s.timing.input_period_sec);
-  root.Set("nyquist_hz", f_max);
-  root.Set("min_frequency_hz", kMinFrequencyHz);
-  root.Set("amplitude_m", arm::ResponseOptions{}.amplitude_m);
-  root.Set("eq26", io::Json::Object().Set("kp", s.plant.kp).Set("kd", s.plant.kd));
-  io::Json bound = io::Json::Object();
-  bound.Set("up_to_hz", kBoundUpToHz).Set("gain_db", kBoundGainDb).Set("phase_deg", kBoundPhaseDeg);
-  root.Set("bound", bound);
-  io::Json models = io::Json::Array();
-  for (int axis = 0; axis < 2; ++axis) models.Push(AxisModelJson(arm::SampledInnerLoopAxisModel(s.arm, h, axis)));
-  root.Set("sampled_inner_loop_model", models);
-  root.Set("cases", cases);
+  io::Json root = io::Json::object();
+  root["scenario"] = s.name;
+  root["provenance"] = Provenance(args, s);
+  root["arm_period_sec"] = h;
+  root["input_period_sec"] = s.timing.input_period_sec;
+  root["nyquist_hz"] = f_max;
+  root["min_frequency_hz"] = kMinFrequencyHz;
+  root["amplitude_m"] = arm::ResponseOptions{}.amplitude_m;
+  root["eq26"] = io::Json{{"kp", s.plant.kp}, {"kd", s.plant.kd}};
+  io::Json bound = io::Json::object();
+  bound["up_to_hz"] = kBoundUpToHz;
+  bound["gain_db"] = kBoundGainDb;
+  bound["phase_deg"] = kBoundPhaseDeg;
+  root["bound"] = bound;
+  io::Json models = io::Json::array();
+  for (int axis = 0; axis < 2; ++axis) models.push_back(AxisModelJson(arm::SampledInnerLoopAxisModel(s.arm, h, axis)));
+  root["sampled_inner_loop_model"] = models;
+  root["cases"] = cases;
   io::WriteJson(dir + "/arm_response.json", root);
 
   if (s.output.plots) io::RunPlotScript("arm_response.py", {dir});

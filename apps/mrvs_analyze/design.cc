@@ -25,63 +25,68 @@ int Run(const cli::Args& args) {
   const double Ty = s.timing.output_period_sec;
   const control::ObserverFeedbackDesign& fb = d.feedforward ? d.feedforward->c2 : *d.feedback;
 
-  io::Json root = io::Json::Object();
-  root.Set("scenario", s.name).Set("scenario_file", s.file).Set("scenario_hash", s.resolved_hash);
-  root.Set("provenance", Provenance(args, s));
-  root.Set("controller", control::ControllerTypeName(s.controller.type));
+  io::Json root = io::Json::object();
+  root["scenario"] = s.name;
+  root["scenario_file"] = s.file;
+  root["scenario_hash"] = s.resolved_hash;
+  root["provenance"] = Provenance(args, s);
+  root["controller"] = control::ControllerTypeName(s.controller.type);
   const control::ContinuousSystem e = control::AxisErrorSystem(s.plant);
-  io::Json plant = io::Json::Object();
-  plant.Set("model", s.plant.model).Set("kp", s.plant.kp).Set("kd", s.plant.kd);
-  plant.Set("error_system", io::Json::Object()
-                                .Set("A_cp", MatrixJson(e.A))
-                                .Set("b_cp", VectorJson(e.b))
-                                .Set("c_cp", VectorJson(e.c.transpose()))
-                                .Set("state", "[e, de/dt], e = X_o - X_c, input u - d (eqs (8)-(9))"));
-  root.Set("plant", plant);
-  root.Set("timing", io::Json::Object()
-                         .Set("output_period_sec", Ty)
-                         .Set("input_period_sec", s.timing.input_period_sec)
-                         .Set("measurement_delay_sec", s.timing.measurement_delay_sec)
-                         .Set("N", fb.N())
-                         .Set("M", fb.timing.M())
-                         .Set("mu", io::Json::Numbers(fb.timing.mu))
-                         .Set("nu", io::Json::Numbers(fb.timing.nu)));
-  root.Set("design", DesignJson(fb));
+  io::Json plant = io::Json::object();
+  plant["model"] = s.plant.model;
+  plant["kp"] = s.plant.kp;
+  plant["kd"] = s.plant.kd;
+  plant["error_system"] = io::Json{{"A_cp", MatrixJson(e.A)},
+                                   {"b_cp", VectorJson(e.b)},
+                                   {"c_cp", VectorJson(e.c.transpose())},
+                                   {"state", "[e, de/dt], e = X_o - X_c, input u - d (eqs (8)-(9))"}};
+  root["plant"] = plant;
+  root["timing"] = io::Json{{"output_period_sec", Ty},
+                            {"input_period_sec", s.timing.input_period_sec},
+                            {"measurement_delay_sec", s.timing.measurement_delay_sec},
+                            {"N", fb.N()},
+                            {"M", fb.timing.M()},
+                            {"mu", io::Json(fb.timing.mu)},
+                            {"nu", io::Json(fb.timing.nu)}};
+  root["design"] = DesignJson(fb);
   if (d.feedforward) {
     const control::FeedforwardDesign& f = *d.feedforward;
-    io::Json ff = io::Json::Object();
-    ff.Set("F_d_full", MatrixJson(f.F_d_full)).Set("F_dh", MatrixJson(f.F_dh)).Set("A_dd", MatrixJson(f.A_dd));
-    ff.Set("harmonic_offset", f.harmonic_offset);
-    ff.Set("switch_time_sec", f.switch_time_sec).Set("switch_frame", f.switch_frame);
-    ff.Set("switch_instant_sec", f.switch_frame * Ty);
+    io::Json ff = io::Json::object();
+    ff["F_d_full"] = MatrixJson(f.F_d_full);
+    ff["F_dh"] = MatrixJson(f.F_dh);
+    ff["A_dd"] = MatrixJson(f.A_dd);
+    ff["harmonic_offset"] = f.harmonic_offset;
+    ff["switch_time_sec"] = f.switch_time_sec;
+    ff["switch_frame"] = f.switch_frame;
+    ff["switch_instant_sec"] = f.switch_frame * Ty;
     const bool kalman = f.estimator_kind == control::EstimatorKind::kKalman;
-    ff.Set("estimator_kind", kalman ? "kalman" : "gopinath");
+    ff["estimator_kind"] = kalman ? "kalman" : "gopinath";
     if (kalman) {
       // The estimator in use: the minimum-variance (least-squares) filter of the full state.
-      io::Json k = io::Json::Object();
-      k.Set("P0_diagonal", VectorJson(f.kalman.P0.diagonal()))
-          .Set("measurement_variance_m2", f.kalman.measurement_variance)
-          .Set("measurements_before_latch", f.kalman.measurements)
-          .Set("P_switch", MatrixJson(f.kalman.P_switch));
-      ff.Set("estimator", k);
+      io::Json k = io::Json::object();
+      k["P0_diagonal"] = VectorJson(f.kalman.P0.diagonal());
+      k["measurement_variance_m2"] = f.kalman.measurement_variance;
+      k["measurements_before_latch"] = f.kalman.measurements;
+      k["P_switch"] = MatrixJson(f.kalman.P_switch);
+      ff["estimator"] = k;
       // The Gopinath observer of the same model, designed from controller.estimator_poles_rad_per_sec for
       // comparison (not the estimator in use).
-      ff.Set("gopinath_alternative", ObserverJson(f.estimator, Ty));
+      ff["gopinath_alternative"] = ObserverJson(f.estimator, Ty);
     } else {
-      ff.Set("estimator", ObserverJson(f.estimator, Ty));
+      ff["estimator"] = ObserverJson(f.estimator, Ty);
     }
-    ff.Set("estimator_poles_rad_per_sec", io::Json::Numbers(f.estimator_poles_rad_per_sec));
-    ff.Set("estimator_residual", f.estimator_residual);
-    ff.Set("estimator_residual_limit", control::FeedforwardDesign::kMaxEstimatorResidual);
-    ff.Set("estimator_noise_gain", f.estimator_noise_gain);
-    root.Set("feedforward", ff);
+    ff["estimator_poles_rad_per_sec"] = io::Json(f.estimator_poles_rad_per_sec);
+    ff["estimator_residual"] = f.estimator_residual;
+    ff["estimator_residual_limit"] = control::FeedforwardDesign::kMaxEstimatorResidual;
+    ff["estimator_noise_gain"] = f.estimator_noise_gain;
+    root["feedforward"] = ff;
   }
   const control::LiftedLoop loop = control::CloseLoop(s.plant, d);
   const auto poles = control::SortedEigenvalues(loop.A_cl);
-  root.Set("closed_loop_poles", PolesJson(poles, Ty));
+  root["closed_loop_poles"] = PolesJson(poles, Ty);
   double rho = 0.0;
   for (const auto& z : poles) rho = std::max(rho, std::abs(z));
-  root.Set("closed_loop_spectral_radius", rho);
+  root["closed_loop_spectral_radius"] = rho;
   io::WriteJson(dir + "/design.json", root);
 
   std::printf("%s: %s, N = %d inputs per frame, M = %d rejection points, %s%d augmented states, %d controller states\n",

@@ -32,22 +32,26 @@ int Run(const cli::Args& args) {
   const std::string dir = OutputDir(args, s);
   WriteScenarioFile(dir, args, s);
   io::CsvWriter csv(dir + "/error_ratio.csv", {"k", "multirate", "single_rate"});
-  io::Json rows = io::Json::Array();
+  io::Json rows = io::Json::array();
   std::printf("%s: E_R(k) of eq (28), t_s = %g s, window k T0\n", s.name.c_str(), s.analysis.settle_time_sec);
   std::printf("%4s %14s %14s %10s\n", "k", "multirate", "single_rate", "ratio");
   for (int k : s.analysis.error_ratio_orders) {
     const double mr = ErFor(s, control::ControllerType::kMultirateFeedbackRepetitive, k);
     const double sr = ErFor(s, control::ControllerType::kSingleRate, k);
     csv.Row({static_cast<double>(k), mr, sr});
-    rows.Push(io::Json::Object().Set("k", k).Set("multirate", mr).Set("single_rate", sr));
+    rows.push_back(io::Json{{"k", k}, {"multirate", mr}, {"single_rate", sr}});
     std::printf("%4d %14.6e %14.6e %10.3g\n", k, mr, sr, sr / mr);
   }
   csv.Close();
-  io::Json root = io::Json::Object();
-  root.Set("scenario", s.name).Set("scenario_file", s.file).Set("scenario_hash", s.resolved_hash);
-  root.Set("provenance", Provenance(args, s));
-  root.Set("settle_time_sec", s.analysis.settle_time_sec).Set("base_period_sec", s.controller.base_period_sec);
-  root.Set("multirate_controller", "multirate_feedback_repetitive").Set("rows", rows);
+  io::Json root = io::Json::object();
+  root["scenario"] = s.name;
+  root["scenario_file"] = s.file;
+  root["scenario_hash"] = s.resolved_hash;
+  root["provenance"] = Provenance(args, s);
+  root["settle_time_sec"] = s.analysis.settle_time_sec;
+  root["base_period_sec"] = s.controller.base_period_sec;
+  root["multirate_controller"] = "multirate_feedback_repetitive";
+  root["rows"] = rows;
   io::WriteJson(dir + "/error_ratio.json", root);
   if (s.output.plots) io::RunPlotScript("error_ratio.py", {dir});
   std::printf("wrote %s/error_ratio.csv, error_ratio.json%s\n", dir.c_str(), s.output.plots ? ", error_ratio.png" : "");

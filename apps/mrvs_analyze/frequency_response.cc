@@ -65,32 +65,38 @@ int Run(const cli::Args& args) {
   }
   csv.Close();
 
-  io::Json root = io::Json::Object();
-  root.Set("scenario", s.name).Set("scenario_file", s.file).Set("scenario_hash", s.resolved_hash);
-  root.Set("provenance", Provenance(args, s));
-  root.Set("definition", "S = e / X_o and T = X_c / X_o at t = i Ty in steady state for X_o = exp(j w t)");
-  root.Set("nyquist_hz", nyquist_hz).Set("points", static_cast<int>(grid.size()));
-  io::Json h = io::Json::Array();
-  for (int k : s.controller.harmonics) h.Push(k);
-  root.Set("harmonics", h).Set("base_period_sec", T0);
+  io::Json root = io::Json::object();
+  root["scenario"] = s.name;
+  root["scenario_file"] = s.file;
+  root["scenario_hash"] = s.resolved_hash;
+  root["provenance"] = Provenance(args, s);
+  root["definition"] = "S = e / X_o and T = X_c / X_o at t = i Ty in steady state for X_o = exp(j w t)";
+  root["nyquist_hz"] = nyquist_hz;
+  root["points"] = static_cast<int>(grid.size());
+  io::Json h = io::Json::array();
+  for (int k : s.controller.harmonics) h.push_back(k);
+  root["harmonics"] = h;
+  root["base_period_sec"] = T0;
   std::printf("%s: S and T at the sampling instants, %zu frequencies up to %g Hz\n", s.name.c_str(), grid.size(),
               nyquist_hz);
   std::printf("%-12s %22s %22s %s\n", "design", "peak |S|", "peak |T|", "|S| at the harmonics [dB]");
   for (const Curve& c : curves) {
-    io::Json j = io::Json::Object();
-    j.Set("peak_S_db", c.peak_s_db).Set("peak_S_hz", c.peak_s_hz);
-    j.Set("peak_T_db", c.peak_t_db).Set("peak_T_hz", c.peak_t_hz);
-    io::Json at = io::Json::Array();
+    io::Json j = io::Json::object();
+    j["peak_S_db"] = c.peak_s_db;
+    j["peak_S_hz"] = c.peak_s_hz;
+    j["peak_T_db"] = c.peak_t_db;
+    j["peak_T_hz"] = c.peak_t_hz;
+    io::Json at = io::Json::array();
     std::string line;
     for (double f : harmonic_hz) {
       const double db = Db(control::EvaluateLoop(c.loop, f).S);
-      at.Push(io::Json::Object().Set("freq_hz", f).Set("S_db", db));
+      at.push_back(io::Json{{"freq_hz", f}, {"S_db", db}});
       char b[32];
       std::snprintf(b, sizeof b, " %.0f", db);
       line += b;
     }
-    j.Set("S_at_harmonics", at);
-    root.Set(c.key, j);
+    j["S_at_harmonics"] = at;
+    root[c.key] = j;
     std::printf("%-12s %8.2f dB at %6.3f Hz %8.2f dB at %6.3f Hz %s\n", c.key, c.peak_s_db, c.peak_s_hz, c.peak_t_db,
                 c.peak_t_hz, line.c_str());
   }

@@ -23,16 +23,17 @@ int Run(const cli::Args& args) {
   const std::string dir = OutputDir(args, s);
   WriteScenarioFile(dir, args, s);
   io::Json sum = pipeline::SimulateLinearCounterpart(s, design, dir);
-  sum.Set("provenance", Provenance(args, s));
+  sum["provenance"] = Provenance(args, s);
   io::WriteJson(dir + "/summary.json", sum);
 
-  const io::Json& err = sum["errors"];
+  const io::Json& err = sum.at("errors");
   std::printf("%s: %s, exact linear model, %g s\n", s.name.c_str(), control::ControllerTypeName(s.controller.type),
               s.duration_sec);
   std::printf("steady state (last %g s): RMS %.4g m (x %.4g, y %.4g), max %.4g m, max at the rejection points %.3g m\n",
-              err["steady_window_sec"][1].AsNumber() - err["steady_window_sec"][0].AsNumber(),
-              err["steady_rms_m"].AsNumber(), err["steady_rms_x_m"].AsNumber(), err["steady_rms_y_m"].AsNumber(),
-              err["steady_max_m"].AsNumber(), err["steady_max_at_rejection_points_m"].AsNumber());
+              err.at("steady_window_sec").at(1).get<double>() - err.at("steady_window_sec").at(0).get<double>(),
+              err.at("steady_rms_m").get<double>(), err.at("steady_rms_x_m").get<double>(),
+              err.at("steady_rms_y_m").get<double>(), err.at("steady_max_m").get<double>(),
+              err.at("steady_max_at_rejection_points_m").get<double>());
   if (s.output.plots) io::RunPlotScript("simulate_errors.py", {dir});
   std::printf("wrote %s/errors.csv, summary.json%s\n", dir.c_str(), s.output.plots ? ", errors.png" : "");
   return 0;

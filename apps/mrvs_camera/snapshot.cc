@@ -42,19 +42,19 @@ int Snapshot(const cli::Args& args) {
 
   io::WritePng(png, image);
 
-  io::Json j = io::Json::Object();
-  j.Set("u_px", f.u_px)
-      .Set("v_px", f.v_px)
-      .Set("valid", f.valid)
-      .Set("area_px", f.area_px)
-      .Set("u_true_px", uv_true.x())
-      .Set("v_true_px", uv_true.y())
-      .Set("reason", f.reason)
-      .Set("backend", s.feature.backend == vision::FeatureBackend::kOpenCv ? "opencv" : "visp_dot2")
-      .Set("render_time_us", renderer.last_render_time_us())
-      .Set("extract_time_us", f.extract_time_us)
-      .Set("png", png);
-  std::printf("%s\n", j.Dump(-1).c_str());
+  io::Json j = io::Json::object();
+  j["u_px"] = f.u_px;
+  j["v_px"] = f.v_px;
+  j["valid"] = f.valid;
+  j["area_px"] = f.area_px;
+  j["u_true_px"] = uv_true.x();
+  j["v_true_px"] = uv_true.y();
+  j["reason"] = f.reason;
+  j["backend"] = s.feature.backend == vision::FeatureBackend::kOpenCv ? "opencv" : "visp_dot2";
+  j["render_time_us"] = renderer.last_render_time_us();
+  j["extract_time_us"] = f.extract_time_us;
+  j["png"] = png;
+  std::printf("%s\n", io::DumpJson(j).c_str());
   return 0;
 }
 

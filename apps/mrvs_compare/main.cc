@@ -115,23 +115,30 @@ struct RunInfo {
   double duration_sec = std::nan("");  // scenario.yaml's duration_sec; NaN when not readable
 };
 
+// The value of summary.json at a dotted path ("errors.steady_rms_m"); null when absent. Compared with a bool
+// (`At(s, "complete") == false`), only a boolean of that value is equal.
+const Json& At(const Json& j, const std::string& path) {
+  static const Json null;
+  const Json* node = &j;
+  for (size_t begin = 0;;) {
+    const size_t dot = path.find('.', begin);
+    const auto it = node->find(path.substr(begin, dot == std::string::npos ? std::string::npos : dot - begin));
+    if (it == node->end()) return null;
+    node = &*it;
+    if (dot == std::string::npos) return *node;
+    begin = dot + 1;
+  }
+}
+
 std::string Str(const Json& j, const std::string& key) {
-  return j.Has(key) && j[key].type() == Json::Type::kString ? j[key].AsString() : "";
+  const Json& v = At(j, key);
+  return v.is_string() ? v.get<std::string>() : "";
 }
 
 // A number of summary.json at a dotted path; NaN when absent, null or not a number.
 double Num(const Json& j, const std::string& path) {
-  const Json* node = &j;
-  size_t begin = 0;
-  while (true) {
-    const size_t dot = path.find('.', begin);
-    const std::string key = path.substr(begin, dot == std::string::npos ? std::string::npos : dot - begin);
-    if (!node->Has(key)) return std::nan("");
-    node = &(*node)[key];
-    if (dot == std::string::npos) break;
-    begin = dot + 1;
-  }
-  return node->type() == Json::Type::kNumber ? node->AsNumber() : std::nan("");
+  const Json& v = At(j, path);
+  return v.is_number() ? v.get<double>() : std::nan("");
 }
 
 RunInfo ReadRun(const std::string& dir) {
@@ -148,14 +155,14 @@ RunInfo ReadRun(const std::string& dir) {
   } catch (const RunError& e) {
     throw UserError(e.what());
   }
-  if (r.summary.type() != Json::Type::kObject) throw UserError(dir + "/summary.json: not a JSON object");
-  if (!r.summary.Has("timing") || r.summary["timing"].type() != Json::Type::kObject) {
+  if (!r.summary.is_object()) throw UserError(dir + "/summary.json: not a JSON object");
+  if (!At(r.summary, "timing").is_object()) {
     const std::string why = Str(r.summary, "error");
     throw UserError(dir + "/summary.json has no timing (the run did not finish" + (why.empty() ? "" : ": " + why) +
                     ")");
   }
   for (const char* k : {"output_period_sec", "input_period_sec", "arm_period_sec", "measurement_delay_sec"})
-    if (!std::isfinite(Num(r.summary["timing"], k)))
+    if (!std::isfinite(Num(r.summary.at("timing"), k)))
       throw UserError(dir + "/summary.json: timing." + k + " is missing or not a number");
   mrvs::io::CsvTable errors;
   try {
@@ -196,10 +203,10 @@ bool Same(double a, double b, double tol) { return std::fabs(a - b) <= tol; }
 // the time axis (the steady-state plot then uses the longest T0).
 void CheckSameTiming(const std::vector<RunInfo>& runs) {
   const RunInfo& a = runs.front();
-  const Json& ta = a.summary["timing"];
+  const Json& ta = a.summary.at("timing");
   for (size_t i = 1; i < runs.size(); ++i) {
     const RunInfo& b = runs[i];
-    const Json& tb = b.summary["timing"];
+    const Json& tb = b.summary.at("timing");
     auto refuse = [&](const std::string& what, const std::string& va, const std::string& vb) {
       throw UserError("runs differ in timing: " + what + " = " + va + " (" + a.label + ") vs " + vb + " (" + b.label +
                       ")");
@@ -215,9 +222,7 @@ void CheckSameTiming(const std::vector<RunInfo>& runs) {
     const double h = Num(ta, "arm_period_sec");
     auto span = [](const RunInfo& r) {
       std::string s = mrvs::FormatDouble(r.t_first) + " to " + mrvs::FormatDouble(r.t_last) + " s";
-      if (r.summary.Has("complete") && r.summary["complete"].type() == Json::Type::kBool &&
-          !r.summary["complete"].AsBool())
-        s += ", an incomplete run";
+      if (At(r.summary, "complete") == false) s += ", an incomplete run";
       return s;
     };
     if (!Same(a.t_first, b.t_first, 0.5 * h) || !Same(a.t_last, b.t_last, 0.5 * h))
@@ -277,9 +282,8 @@ std::vector<Metric> Metrics(const std::vector<RunInfo>& runs) {
     m.push_back({k, std::string("errors.") + k});
   // The feedforward controller's switch: only when a run has one.
   for (const char* k : {"switch_instant_sec", "error_at_switch_m", "peak_after_switch_m", "settle_after_switch_sec"}) {
-    const bool any = std::any_of(runs.begin(), runs.end(), [&](const RunInfo& r) {
-      return r.summary.Has("errors") && r.summary["errors"].Has(k);
-    });
+    const bool any =
+        std::any_of(runs.begin(), runs.end(), [&](const RunInfo& r) { return At(r.summary, "errors").contains(k); });
     if (any) m.push_back({k, std::string("errors.") + k});
   }
   for (const char* k : {"frames_valid", "frames_dropped", "frames_invalid", "feature_error_rms_px"})
@@ -365,47 +369,45 @@ int Main(int argc, char** argv) {
   std::string csv = "metric";
   for (const auto& r : runs) csv += "," + mrvs::io::CsvCell(r.label);
   csv += "\n";
-  Json mj = Json::Object();
+  Json mj = Json::object();
   for (const auto& m : metrics) {
     csv += m.name;
-    Json per = Json::Object();
+    Json per = Json::object();
     for (const auto& r : runs) {
       const double v = Num(r.summary, m.path);
       csv += "," + (std::isfinite(v) ? mrvs::FormatDouble(v) : std::string());
-      per.Set(r.label, std::isfinite(v) ? Json(v) : Json(nullptr));
+      const Json& value = At(r.summary, m.path);  // as summary.json has it: counts stay integers
+      per[r.label] = value.is_number() ? value : Json(nullptr);
     }
     csv += "\n";
-    mj.Set(m.name, per);
+    mj[m.name] = per;
   }
-  Json rj = Json::Array();
+  Json rj = Json::array();
   std::string name;
   double t0_max = 0;
   for (const auto& r : runs) {
-    const bool complete = r.summary.Has("complete") && r.summary["complete"].type() == Json::Type::kBool &&
-                          r.summary["complete"].AsBool();
-    rj.Push(Json::Object()
-                .Set("label", r.label)
-                .Set("dir", r.abs_dir)
-                .Set("scenario", Str(r.summary, "scenario"))
-                .Set("controller", Str(r.summary, "controller"))
-                .Set("scenario_hash", Str(r.summary, "scenario_hash"))
-                .Set("complete", complete));
+    rj.push_back(Json{{"label", r.label},
+                      {"dir", r.abs_dir},
+                      {"scenario", Str(r.summary, "scenario")},
+                      {"controller", Str(r.summary, "controller")},
+                      {"scenario_hash", Str(r.summary, "scenario_hash")},
+                      {"complete", At(r.summary, "complete") == true}});
     name += (name.empty() ? "" : " vs ") + r.label;
     const double t0 = Num(r.summary, "timing.base_period_sec");
     if (std::isfinite(t0)) t0_max = std::max(t0_max, t0);
   }
-  const Json& timing = runs.front().summary["timing"];
-  Json json = Json::Object();
-  json.Set("name", name).Set("runs", rj);
-  json.Set("timing", Json::Object()
-                         .Set("output_period_sec", Num(timing, "output_period_sec"))
-                         .Set("input_period_sec", Num(timing, "input_period_sec"))
-                         .Set("arm_period_sec", Num(timing, "arm_period_sec"))
-                         .Set("measurement_delay_sec", Num(timing, "measurement_delay_sec"))
-                         .Set("t_first_sec", runs.front().t_first)
-                         .Set("t_last_sec", runs.front().t_last)
-                         .Set("steady_window_sec", t0_max > 0 ? Json(t0_max) : Json(nullptr)));
-  json.Set("metrics", mj);
+  const Json& timing = runs.front().summary.at("timing");
+  Json json = Json::object();
+  json["name"] = name;
+  json["runs"] = rj;
+  json["timing"] = {{"output_period_sec", Num(timing, "output_period_sec")},
+                    {"input_period_sec", Num(timing, "input_period_sec")},
+                    {"arm_period_sec", Num(timing, "arm_period_sec")},
+                    {"measurement_delay_sec", Num(timing, "measurement_delay_sec")},
+                    {"t_first_sec", runs.front().t_first},
+                    {"t_last_sec", runs.front().t_last},
+                    {"steady_window_sec", t0_max > 0 ? Json(t0_max) : Json(nullptr)}};
+  json["metrics"] = mj;
   mrvs::io::WriteFileAtomic(out + "/compare.csv", csv);
   mrvs::io::WriteJson(out + "/compare.json", json);
 
@@ -415,7 +417,7 @@ int Main(int argc, char** argv) {
       mrvs::io::RunPlotScript("compare.py", {out});
     } catch (const RunError& e) {
       plot_note = e.what();
-      json.Set("plot_error", plot_note);
+      json["plot_error"] = plot_note;
       mrvs::io::WriteJson(out + "/compare.json", json);
     }
   }
@@ -435,10 +437,7 @@ int Main(int argc, char** argv) {
   for (const auto& r : runs) {
     std::printf("  %s: %s (%s), %s%s\n", r.label.c_str(), Str(r.summary, "scenario").c_str(),
                 Str(r.summary, "controller").c_str(), r.abs_dir.c_str(),
-                r.summary.Has("complete") && r.summary["complete"].type() == Json::Type::kBool &&
-                        !r.summary["complete"].AsBool()
-                    ? "  [incomplete run]"
-                    : "");
+                At(r.summary, "complete") == false ? "  [incomplete run]" : "");
   }
   std::vector<std::vector<std::string>> table;
   table.push_back({"metric"});

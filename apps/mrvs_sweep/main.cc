@@ -155,12 +155,21 @@ std::string Duration(double sec) {
 
 // ---- the plan: DIR/sweep.json and DIR/points/NAME/point.yaml ------------------------------------------
 
+struct PlanPoint {
+  std::string name;
+  std::string scenario_hash;
+  std::map<std::string, std::string> values;  // swept key -> its value at this point
+};
+
+// sweep.json, as written, and what the subcommands read of it (checked once, in ReadPlan).
 struct Plan {
   std::string dir;
-  Json json;  // sweep.json
-  size_t size() const { return json["points"].size(); }
-  const Json& point(size_t i) const { return json["points"][i]; }
-  std::string PointDir(size_t i) const { return dir + "/points/" + point(i)["name"].AsString(); }
+  Json json;
+  std::string sweep_file, lcm_url;
+  std::vector<std::string> swept_keys, analysis;
+  std::vector<PlanPoint> points;
+  size_t size() const { return points.size(); }
+  std::string PointDir(size_t i) const { return dir + "/points/" + points[i].name; }
 };
 
 Plan ReadPlan(const std::string& dir) {
@@ -172,46 +181,53 @@ Plan ReadPlan(const std::string& dir) {
   Plan p;
   p.dir = dir;
   try {
+    using mrvs::io::Get;
     p.json = mrvs::io::ReadJson(path);
-    if (!p.json.Has("points") || p.json["points"].type() != Json::Type::kArray || !p.json.Has("sweep_file"))
-      throw RunError("no points");
-    for (size_t i = 0; i < p.size(); ++i) (void)p.point(i)["name"].AsString();
+    p.sweep_file = Get<std::string>(p.json, "sweep_file", path);
+    p.lcm_url = p.json.contains("lcm_url") ? Get<std::string>(p.json, "lcm_url", path) : "";
+    p.swept_keys = Get<std::vector<std::string>>(p.json, "swept_keys", path);
+    p.analysis = Get<std::vector<std::string>>(p.json, "analysis", path);
+    const auto points = Get<Json::array_t>(p.json, "points", path);
+    for (size_t i = 0; i < points.size(); ++i) {
+      const std::string where = path + ": points[" + std::to_string(i) + "]";
+      p.points.push_back({Get<std::string>(points[i], "name", where),
+                          Get<std::string>(points[i], "scenario_hash", where),
+                          Get<std::map<std::string, std::string>>(points[i], "values", where)});
+    }
   } catch (const RunError& e) {
-    throw UserError(path + ": not a sweep plan written by mrvs_sweep run (" + e.what() + ")");
+    throw UserError(std::string(e.what()) + " (not a sweep plan written by mrvs_sweep run)");
   }
   return p;
 }
 
 Json PlanJson(const mrvs::experiment::SweepSpec& spec, const std::vector<mrvs::experiment::SweepPoint>& points,
               const std::string& lcm_url) {
-  Json keys = Json::Array(), metrics = Json::Array(), analysis = Json::Array(), ps = Json::Array();
-  for (const auto& k : mrvs::experiment::SweptKeys(spec)) keys.Push(k);
-  Json zip_keys = Json::Array();
-  for (const auto& k : spec.zip) zip_keys.Push(k.key);
-  for (const auto& m : mrvs::experiment::MetricNames(spec)) metrics.Push(m);
-  for (const auto& a : spec.analysis) analysis.Push(a);
+  Json keys = Json::array(), metrics = Json::array(), analysis = Json::array(), ps = Json::array();
+  for (const auto& k : mrvs::experiment::SweptKeys(spec)) keys.push_back(k);
+  Json zip_keys = Json::array();
+  for (const auto& k : spec.zip) zip_keys.push_back(k.key);
+  for (const auto& m : mrvs::experiment::MetricNames(spec)) metrics.push_back(m);
+  for (const auto& a : spec.analysis) analysis.push_back(a);
   for (const auto& p : points) {
-    Json values = Json::Object(), overrides = Json::Array();
-    for (const auto& [k, v] : p.values) values.Set(k, v);
-    for (const auto& o : p.overrides) overrides.Push(o);
-    ps.Push(Json::Object()
-                .Set("index", p.index)
-                .Set("name", p.name)
-                .Set("values", values)
-                .Set("overrides", overrides)
-                .Set("scenario_hash", p.scenario.resolved_hash));
+    Json values = Json::object(), overrides = Json::array();
+    for (const auto& [k, v] : p.values) values[k] = v;
+    for (const auto& o : p.overrides) overrides.push_back(o);
+    ps.push_back(Json{{"index", p.index},
+                      {"name", p.name},
+                      {"values", values},
+                      {"overrides", overrides},
+                      {"scenario_hash", p.scenario.resolved_hash}});
   }
-  return Json::Object()
-      .Set("sweep_file", fs::absolute(spec.file).lexically_normal().string())
-      .Set("base", fs::absolute(spec.base).lexically_normal().string())
-      .Set("mrvs_version", mrvs::cli::Version())
-      .Set("git_describe", mrvs::cli::GitDescribe())
-      .Set("lcm_url", lcm_url)
-      .Set("swept_keys", keys)
-      .Set("zip_keys", zip_keys)
-      .Set("metrics", metrics)
-      .Set("analysis", analysis)
-      .Set("points", ps);
+  return Json{{"sweep_file", fs::absolute(spec.file).lexically_normal().string()},
+              {"base", fs::absolute(spec.base).lexically_normal().string()},
+              {"mrvs_version", mrvs::cli::Version()},
+              {"git_describe", mrvs::cli::GitDescribe()},
+              {"lcm_url", lcm_url},
+              {"swept_keys", keys},
+              {"zip_keys", zip_keys},
+              {"metrics", metrics},
+              {"analysis", analysis},
+              {"points", ps}};
 }
 
 // A point's status file, point.json: written by run-point when the point ends.
@@ -223,10 +239,21 @@ Json PointStatus(const std::string& point_dir) {
   }
 }
 
+// A member of a point's point.json or of a row of sweep.json: "" or NaN where `j` has none of that type.
+std::string Text(const Json& j, const std::string& key) {
+  const auto it = j.find(key);
+  return it != j.end() && it->is_string() ? it->get<std::string>() : "";
+}
+
+double Number(const Json& j, const std::string& key) {
+  const auto it = j.find(key);
+  return it != j.end() && it->is_number() ? it->get<double>() : std::nan("");
+}
+
 bool Done(const Plan& plan, size_t i) {
   mrvs::experiment::SweepPoint p;
   p.dir = plan.PointDir(i);
-  p.scenario.resolved_hash = plan.point(i)["scenario_hash"].AsString();
+  p.scenario.resolved_hash = plan.points[i].scenario_hash;
   return mrvs::experiment::PointIsDone(p);
 }
 
@@ -246,7 +273,7 @@ int RunPoint(const std::vector<std::string>& argv) {
     throw UserError("run-point: INDEX " + a.positional[1] + " is not a point of " + plan.dir + " (0 to " +
                     std::to_string(plan.size() - 1) + ")");
   const size_t i = static_cast<size_t>(index);
-  const std::string name = plan.point(i)["name"].AsString();
+  const std::string name = plan.points[i].name;
   const std::string dir = plan.PointDir(i);
   if (!a.switches.count("force") && Done(plan, i)) {
     std::printf("mrvs_sweep: %s already done\n", name.c_str());
@@ -263,10 +290,9 @@ int RunPoint(const std::vector<std::string>& argv) {
   ::dup2(fd, STDERR_FILENO);
   ::close(fd);
   std::vector<std::string> run = {SelfDir() + "/mrvs_run", "--config", dir + "/point.yaml", "--out", dir};
-  const std::string url = plan.json.Has("lcm_url") ? plan.json["lcm_url"].AsString() : "";
-  if (!url.empty()) {
+  if (!plan.lcm_url.empty()) {
     run.push_back("--lcm-url");
-    run.push_back(url);
+    run.push_back(plan.lcm_url);
   }
   char host[256] = "";
   ::gethostname(host, sizeof(host) - 1);
@@ -278,16 +304,15 @@ int RunPoint(const std::vector<std::string>& argv) {
   const bool ok = c.ok() && Done(plan, i);
   std::string error;
   if (!ok) error = g_stop.load() ? "interrupted" : c.last_line.empty() ? "mrvs_run " + c.HowEnded() : c.last_line;
-  mrvs::io::WriteJson(dir + "/point.json", Json::Object()
-                                               .Set("name", name)
-                                               .Set("index", static_cast<int>(i))
-                                               .Set("status", ok              ? "done"
-                                                              : g_stop.load() ? "interrupted"
-                                                                              : "failed")
-                                               .Set("exit_status", c.status())
-                                               .Set("error", error)
-                                               .Set("wall_sec", wall)
-                                               .Set("host", host));
+  mrvs::io::WriteJson(dir + "/point.json", Json{{"name", name},
+                                                {"index", static_cast<int>(i)},
+                                                {"status", ok              ? "done"
+                                                           : g_stop.load() ? "interrupted"
+                                                                           : "failed"},
+                                                {"exit_status", c.status()},
+                                                {"error", error},
+                                                {"wall_sec", wall},
+                                                {"host", host}});
   return ok ? 0 : 1;
 }
 
@@ -298,43 +323,41 @@ std::string Cell(double v) { return std::isfinite(v) ? mrvs::FormatDouble(v) : "
 int Collect(const std::string& dir, bool quiet) {
   const Plan plan = ReadPlan(dir);
   mrvs::experiment::SweepSpec spec;
-  spec.file = plan.json["sweep_file"].AsString();
-  for (size_t i = 0; i < plan.json["analysis"].size(); ++i)
-    spec.analysis.push_back(plan.json["analysis"][i].AsString());
-  std::vector<std::string> keys, metrics;
-  for (size_t i = 0; i < plan.json["swept_keys"].size(); ++i) keys.push_back(plan.json["swept_keys"][i].AsString());
-  metrics = mrvs::experiment::MetricNames(spec);  // this version's metrics, also for a folder planned before
+  spec.file = plan.sweep_file;
+  spec.analysis = plan.analysis;
+  const std::vector<std::string>& keys = plan.swept_keys;
+  // This version's metrics, also for a folder planned before.
+  const std::vector<std::string> metrics = mrvs::experiment::MetricNames(spec);
   std::vector<std::string> columns = {"point", "status"};
   columns.insert(columns.end(), keys.begin(), keys.end());
   columns.insert(columns.end(), metrics.begin(), metrics.end());
   columns.push_back("error");
   mrvs::io::CsvWriter csv(dir + "/sweep.csv", columns);
-  Json rows = Json::Array();
+  Json rows = Json::array();
   int done = 0, failed = 0, pending = 0;
   std::vector<std::string> failures;
   for (size_t i = 0; i < plan.size(); ++i) {
-    const Json& pj = plan.point(i);
+    const PlanPoint& pp = plan.points[i];
     const std::string pdir = plan.PointDir(i);
     const bool ok = Done(plan, i);
     const Json st = PointStatus(pdir);
-    std::string status = ok                                                     ? "done"
-                         : st.type() == Json::Type::kObject && st.Has("status") ? st["status"].AsString()
-                                                                                : "pending";
+    std::string status = ok ? "done" : st.contains("status") ? Text(st, "status") : "pending";
     if (status == "done" && !ok) status = "failed";  // its summary is gone or of another scenario
-    std::string error = !ok && st.type() == Json::Type::kObject && st.Has("error") ? st["error"].AsString() : "";
-    std::vector<std::string> cells = {pj["name"].AsString(), status};
-    Json values = Json::Object();
+    std::string error = ok ? "" : Text(st, "error");
+    std::vector<std::string> cells = {pp.name, status};
+    Json values = Json::object();
     for (const auto& k : keys) {
-      const std::string v = pj["values"].Has(k) ? pj["values"][k].AsString() : "";
+      const auto it = pp.values.find(k);
+      const std::string v = it == pp.values.end() ? "" : it->second;
       cells.push_back(v);
-      values.Set(k, v);
+      values[k] = v;
     }
-    Json mj = Json::Object();
+    Json mj = Json::object();
     if (ok) {
       ++done;
       mrvs::experiment::SweepPoint p;
       p.index = static_cast<int>(i);
-      p.name = pj["name"].AsString();
+      p.name = pp.name;
       p.dir = pdir;
       try {
         p.scenario = mrvs::scenario::LoadScenario(pdir + "/point.yaml");
@@ -343,7 +366,8 @@ int Collect(const std::string& dir, bool quiet) {
         for (const auto& name : metrics) {
           const double v = byname.count(name) ? byname[name] : std::nan("");
           cells.push_back(Cell(v));
-          mj.Set(name, v);
+          // Counts as integers, as summary.json has them.
+          mj[name] = name.rfind("frames_", 0) == 0 && std::isfinite(v) ? Json(std::llround(v)) : Json(v);
         }
       } catch (const std::exception& e) {
         error = std::string("cannot collect: ") + e.what();
@@ -351,19 +375,18 @@ int Collect(const std::string& dir, bool quiet) {
       }
     } else {
       (status == "pending" || status == "running" ? pending : failed) += 1;
-      if (status != "pending") failures.push_back(pj["name"].AsString() + ": " + (error.empty() ? status : error));
+      if (status != "pending") failures.push_back(pp.name + ": " + (error.empty() ? status : error));
       for (size_t k = 0; k < metrics.size(); ++k) cells.push_back("");
     }
     cells.resize(2 + keys.size() + metrics.size());
     cells.push_back(error);
     csv.TextRow(cells);
-    rows.Push(Json::Object()
-                  .Set("name", pj["name"].AsString())
-                  .Set("index", static_cast<int>(i))
-                  .Set("status", status)
-                  .Set("error", error)
-                  .Set("values", values)
-                  .Set("metrics", mj));
+    rows.push_back(Json{{"name", pp.name},
+                        {"index", static_cast<int>(i)},
+                        {"status", status},
+                        {"error", error},
+                        {"values", values},
+                        {"metrics", mj}});
   }
   csv.Close();
   // fig10: E_R(k) through the pipeline beside the exact linear model, per controller type.
@@ -372,15 +395,11 @@ int Collect(const std::string& dir, bool quiet) {
     std::map<int, std::map<std::string, std::pair<double, double>>> by_k;  // k -> type -> (analysis, pipeline)
     for (size_t i = 0; i < rows.size(); ++i) {
       const Json& r = rows[i];
-      if (r["status"].AsString() != "done") continue;
-      const int k = std::atoi(r["values"]["target.order"].AsString().c_str());
-      const std::string type = r["values"]["controller.type"].AsString();
-      by_k[k][type] = {r["metrics"]["error_ratio_analysis"].type() == Json::Type::kNumber
-                           ? r["metrics"]["error_ratio_analysis"].AsNumber()
-                           : std::nan(""),
-                       r["metrics"]["error_ratio_pipeline"].type() == Json::Type::kNumber
-                           ? r["metrics"]["error_ratio_pipeline"].AsNumber()
-                           : std::nan("")};
+      if (Text(r, "status") != "done") continue;
+      const int k = std::atoi(Text(r.at("values"), "target.order").c_str());
+      const std::string type = Text(r.at("values"), "controller.type");
+      by_k[k][type] = {Number(r.at("metrics"), "error_ratio_analysis"),
+                       Number(r.at("metrics"), "error_ratio_pipeline")};
     }
     mrvs::io::CsvWriter f(dir + "/fig10_pipeline.csv", {"k", "analysis_multirate", "pipeline_multirate",
                                                         "analysis_single_rate", "pipeline_single_rate"});
@@ -395,11 +414,13 @@ int Collect(const std::string& dir, bool quiet) {
     f.Close();
   }
   Json out = plan.json;
-  Json metric_list = Json::Array();
-  for (const auto& m : metrics) metric_list.Push(m);
-  out.Set("metrics", metric_list);
-  out.Set("results", rows);
-  out.Set("done", done).Set("failed", failed).Set("pending", pending);
+  Json metric_list = Json::array();
+  for (const auto& m : metrics) metric_list.push_back(m);
+  out["metrics"] = metric_list;
+  out["results"] = rows;
+  out["done"] = done;
+  out["failed"] = failed;
+  out["pending"] = pending;
   mrvs::io::WriteJson(dir + "/sweep.json", out);
   std::string plot_error;
   try {
@@ -504,9 +525,9 @@ int RunSweep(const std::vector<std::string>& argv) {
   if (fs::exists(dir + "/sweep.json")) {  // the same folder for another sweep would mix their points
     try {
       const Json old = mrvs::io::ReadJson(dir + "/sweep.json");
-      if (old.Has("sweep_file") && old["sweep_file"].AsString() != fs::absolute(spec.file).lexically_normal().string())
-        throw UserError(dir + " holds the sweep " + old["sweep_file"].AsString() + ", not " + spec.file +
-                        "; give another --out");
+      const std::string planned = Text(old, "sweep_file");
+      if (!planned.empty() && planned != fs::absolute(spec.file).lexically_normal().string())
+        throw UserError(dir + " holds the sweep " + planned + ", not " + spec.file + "; give another --out");
     } catch (const RunError&) {
     }
   }
@@ -558,7 +579,7 @@ int RunSweep(const std::vector<std::string>& argv) {
       const size_t i = todo[next++];
       std::vector<std::string> cmd = {self, "run-point", dir, std::to_string(i)};
       if (force) cmd.push_back("--force");
-      running.emplace_back(&procs.Start(plan.point(i)["name"].AsString(), cmd, "", /*forward_stderr=*/false), i);
+      running.emplace_back(&procs.Start(plan.points[i].name, cmd, "", /*forward_stderr=*/false), i);
     }
     progress(false);
     procs.Poll(200);
@@ -571,21 +592,20 @@ int RunSweep(const std::vector<std::string>& argv) {
         continue;
       }
       const size_t i = it->second;
-      const std::string name = plan.point(i)["name"].AsString();
+      const std::string name = plan.points[i].name;
       const Json st = PointStatus(plan.PointDir(i));
-      const bool interrupted =
-          st.type() == Json::Type::kObject && st.Has("status") && st["status"].AsString() == "interrupted";
+      const bool interrupted = Text(st, "status") == "interrupted";
       if (!interrupted) {
         ++finished;
         std::string error;
         if (!c->ok()) {
           ++failed;
-          error = st.type() == Json::Type::kObject && st.Has("error") ? st["error"].AsString() : c->last_line;
+          error = st.contains("error") ? Text(st, "error") : c->last_line;
           if (error.empty()) error = "run-point " + c->HowEnded();
           failures.push_back(name + ": " + error + " (" + plan.PointDir(i) + "/run.log)");
         }
         if (!tty) {
-          const double wall = st.type() == Json::Type::kObject && st.Has("wall_sec") ? st["wall_sec"].AsNumber() : 0.0;
+          const double wall = st.contains("wall_sec") ? Number(st, "wall_sec") : 0.0;
           std::printf("mrvs_sweep: [%zu/%zu] %s %s in %.1f s%s\n", finished + skipped, plan.size(), name.c_str(),
                       c->ok() ? "done" : "FAILED", wall, error.empty() ? "" : (": " + error).c_str());
           std::fflush(stdout);
@@ -608,11 +628,10 @@ int RunSweep(const std::vector<std::string>& argv) {
   std::fflush(stdout);
   // The pool's own time (without the plan and collect), for bench/sweep.sh.
   Json planned = plan.json;
-  planned.Set("last_run", Json::Object()
-                              .Set("jobs", jobs)
-                              .Set("points_run", static_cast<long>(todo.size()))
-                              .Set("failed", static_cast<long>(failed))
-                              .Set("pool_wall_sec", elapsed));
+  planned["last_run"] = {{"jobs", jobs},
+                         {"points_run", static_cast<long>(todo.size())},
+                         {"failed", static_cast<long>(failed)},
+                         {"pool_wall_sec", elapsed}};
   mrvs::io::WriteJson(dir + "/sweep.json", planned);
   const int rc = Collect(dir, false);
   return failed > 0 || rc != 0 ? 1 : 0;
@@ -630,10 +649,10 @@ int Status(const std::string& dir) {
       continue;
     }
     const Json st = PointStatus(plan.PointDir(i));
-    const std::string s = st.type() == Json::Type::kObject && st.Has("status") ? st["status"].AsString() : "";
+    const std::string s = Text(st, "status");
     if (s == "failed" || s == "done") {
       ++failed;
-      failures.push_back(plan.point(i)["name"].AsString() + ": " + (st.Has("error") ? st["error"].AsString() : s));
+      failures.push_back(plan.points[i].name + ": " + (st.contains("error") ? Text(st, "error") : s));
     } else if (s == "interrupted") {
       ++interrupted;
     } else {

@@ -125,22 +125,22 @@ int Run(const mrvs::cli::Args& args) {
       roundtrip.push_back(Us(t0));
     }
   }
-  io::Json j = io::Json::Object();
+  io::Json j = io::Json::object();
   using pipeline::Median;
-  j.Set("frames", frames)
-      .Set("render_us", Median(render))
-      .Set("extract_us", Median(extract))
-      .Set("encode_us", Median(encode))
-      .Set("control_us", Median(control))
-      .Set("arm_us", Median(arm_us))
-      .Set("roundtrip_us", Median(roundtrip))
-      .Set("log_us", Median(log))
-      .Set("world_video_us", Median(world));
+  j["frames"] = frames;
+  j["render_us"] = Median(render);
+  j["extract_us"] = Median(extract);
+  j["encode_us"] = Median(encode);
+  j["control_us"] = Median(control);
+  j["arm_us"] = Median(arm_us);
+  j["roundtrip_us"] = Median(roundtrip);
+  j["log_us"] = Median(log);
+  j["world_video_us"] = Median(world);
   double sum = 0;
-  for (const auto& kv : j.items())
-    if (kv.first != "frames") sum += kv.second.AsNumber();
-  j.Set("sum_us", sum);
-  std::printf("%s\n", j.Dump(-1).c_str());
+  for (const auto& [key, value] : j.items())
+    if (key != "frames") sum += value.get<double>();
+  j["sum_us"] = sum;
+  std::printf("%s\n", io::DumpJson(j).c_str());
   return 0;
 }
 

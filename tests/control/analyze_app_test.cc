@@ -58,15 +58,15 @@ TEST(AnalyzeApp, Design) {
   const Result r = RunApp("design --config config/paper_fig9_feedforward.yaml --out " + out);
   ASSERT_EQ(r.rc, 0) << r.output;
   const io::Json j = io::ReadJson(out + "/design.json");
-  EXPECT_EQ(j["controller"].AsString(), "multirate_feedforward_repetitive");
-  EXPECT_EQ(j["design"]["F_p"].size(), 4u);
-  EXPECT_EQ(j["design"]["lifted"]["A_tilde"].size(), 2u);
-  EXPECT_EQ(j["feedforward"]["switch_frame"].AsNumber(), 13);
-  EXPECT_LT(j["closed_loop_spectral_radius"].AsNumber(), 1.0);
+  EXPECT_EQ(j.at("controller").get<std::string>(), "multirate_feedforward_repetitive");
+  EXPECT_EQ(j.at("design").at("F_p").size(), 4u);
+  EXPECT_EQ(j.at("design").at("lifted").at("A_tilde").size(), 2u);
+  EXPECT_EQ(j.at("feedforward").at("switch_frame").get<int>(), 13);
+  EXPECT_LT(j.at("closed_loop_spectral_radius").get<double>(), 1.0);
   // The same number as the library gives for the scenario.
   const scenario::Scenario s = scenario::LoadScenario("config/paper_fig9_feedforward.yaml");
   const control::ControllerDesign d = control::DesignController(s.plant, s.timing, s.controller);
-  EXPECT_EQ(j["design"]["F_d"][0][0].AsNumber(), d.feedforward->c2.F_d(0, 0));
+  EXPECT_EQ(j.at("design").at("F_d").at(0).at(0).get<double>(), d.feedforward->c2.F_d(0, 0));
   EXPECT_TRUE(NonEmpty(out + "/design.png"));
 }
 
@@ -131,9 +131,9 @@ TEST(AnalyzeApp, SimulateFig9) {
     EXPECT_NEAR(t.rows[0][3], p_WC0.x(), 1e-15);
     EXPECT_NEAR(t.rows[0][6], p_WO0.y() - p_WC0.y(), 1e-15);
     const io::Json j = io::ReadJson(out + "/summary.json");
-    const double rms = j["errors"]["steady_rms_m"].AsNumber();
+    const double rms = j.at("errors").at("steady_rms_m").get<double>();
     // The sampled and the exact RMS describe the same error (1 ms samples of micrometre ripples): 1 %.
-    EXPECT_NEAR(j["errors"]["steady_rms_sampled_m"].AsNumber() / rms, 1.0, 0.01);
+    EXPECT_NEAR(j.at("errors").at("steady_rms_sampled_m").get<double>() / rms, 1.0, 0.01);
     if (std::string(name) == "paper_fig9_single_rate") {
       EXPECT_GT(rms, 1e-4);
     } else {

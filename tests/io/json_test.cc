@@ -4,9 +4,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "io_test_util.h"
 #include "mrvs/common/error.h"
@@ -16,37 +20,81 @@ namespace {
 
 using testing::ErrorOf;
 
-TEST(Json, DumpsAndParsesBack) {
-  Json j = Json::Object();
-  j.Set("name", "a \"b\"\n").Set("n", 3).Set("x", 0.1).Set("ok", true).Set("none", nullptr);
-  j.Set("v", Json::Numbers({1.5, -2, 1e-9}));
-  Json rows = Json::Array();
-  rows.Push(Json::Numbers({1, 2})).Push(Json::Numbers({3, 4}));
-  j.Set("m", rows);
-  j.Set("nan", std::nan(""));
-  const std::string text = j.Dump();
-  const Json k = ParseJson(text);
-  EXPECT_EQ(k["name"].AsString(), "a \"b\"\n");
-  EXPECT_EQ(k["n"].AsNumber(), 3.0);
-  EXPECT_EQ(k["x"].AsNumber(), 0.1);
-  EXPECT_TRUE(k["ok"].AsBool());
-  EXPECT_TRUE(k["none"].is_null());
-  EXPECT_EQ(k["v"][2].AsNumber(), 1e-9);
-  EXPECT_EQ(k["m"][1][0].AsNumber(), 3.0);
-  EXPECT_TRUE(std::isnan(k["nan"].AsNumber()));   // written as null
-  EXPECT_EQ(ParseJson(k.Dump(-1)).Dump(), text);  // one-line and pretty forms agree
-  EXPECT_EQ(Json::Numbers({1, 2}).Dump(), "[1, 2]");
+// What the files rely on: doubles read back to the same bits (17 significant digits where needed), counts
+// stay integers, and a non-finite number is written as null (JSON has no NaN), which reads back as null.
+TEST(Json, NumbersReadBackExactly) {
+  const std::vector<double> doubles = {0.1 + 0.2, 1.0 / 3.0, -2.0 / 7.0, 5e-324, 1.7976931348623157e308, 0.04, 1e-9};
+  Json j = Json::object();
+  j["doubles"] = doubles;
+  j["frames"] = 250;
+  j["steps"] = static_cast<int64_t>(1) << 40;
+  j["whole"] = 2.0;
+  j["nan"] = std::nan("");
+  j["inf"] = -HUGE_VAL;
+  const std::string dir = testing::FreshDir();
+  WriteJson(dir + "/numbers.json", j);
+  const std::string text = testing::Slurp(dir + "/numbers.json");
+  EXPECT_NE(text.find("0.30000000000000004"), std::string::npos) << text;
+  EXPECT_NE(text.find("\"frames\": 250,"), std::string::npos) << text;
+  EXPECT_NE(text.find("\"whole\": 2.0,"), std::string::npos) << text;
+  EXPECT_NE(text.find("\"nan\": null,"), std::string::npos) << text;
+  EXPECT_NE(text.find("\"inf\": null\n"), std::string::npos) << text;
+  const Json k = ReadJson(dir + "/numbers.json");
+  const auto back = k.at("doubles").get<std::vector<double>>();
+  ASSERT_EQ(back.size(), doubles.size());
+  for (size_t i = 0; i < doubles.size(); ++i) EXPECT_EQ(back[i], doubles[i]) << i;  // bit for bit, not near
+  EXPECT_TRUE(k.at("frames").is_number_integer());
+  EXPECT_EQ(k.at("steps").get<int64_t>(), static_cast<int64_t>(1) << 40);
+  EXPECT_TRUE(k.at("whole").is_number_float());
+  EXPECT_TRUE(k.at("nan").is_null());
+  EXPECT_TRUE(k.at("inf").is_null());
+  // Keys in the order they were set, not sorted; the one-line form.
+  EXPECT_EQ(DumpJson(Json{{"b", 1}, {"a", 2}}), "{\"b\":1,\"a\":2}");
 }
 
-TEST(Json, ParseErrorsAndFiles) {
-  EXPECT_THROW(ParseJson("{\"a\": }"), RunError);
-  EXPECT_THROW(ParseJson("[1, 2"), RunError);
-  EXPECT_THROW(ParseJson("{} x"), RunError);
-  EXPECT_THROW(ParseJson("1")["a"], RunError);
-  const std::string path = (std::filesystem::temp_directory_path() / "mrvs_json_test.json").string();
-  WriteJson(path, Json::Object().Set("a", 1));
-  EXPECT_EQ(ReadJson(path)["a"].AsNumber(), 1.0);
-  EXPECT_THROW(WriteJson("/nonexistent/dir/x.json", Json()), RunError);
+// A string that is not UTF-8 (a path, a message of the system) is written with U+FFFD, not refused.
+TEST(Json, InvalidUtf8IsReplacedNotRefused) {
+  EXPECT_EQ(DumpJson(Json("a\xff!")), "\"a\xef\xbf\xbd!\"");
+  EXPECT_EQ(DumpJson(Json("tab\t\"q\"")), "\"tab\\t\\\"q\\\"\"");
+}
+
+// One line naming the byte offset (from 0), the line and the column where the parser found the problem;
+// ReadJson adds the file.
+TEST(Json, ParseErrorsNameTheOffset) {
+  EXPECT_EQ(ErrorOf([] { ParseJson("{\"a\": }"); }),
+            "JSON parse error at offset 6 (line 1, column 7): syntax error while parsing value - unexpected '}'; "
+            "expected '[', '{', or a literal");
+  EXPECT_EQ(ErrorOf([] { ParseJson("[1, 2"); }),
+            "JSON parse error at offset 5 (line 1, column 6): syntax error while parsing array - unexpected end of "
+            "input; expected ']'");
+  EXPECT_EQ(ErrorOf([] { ParseJson(""); }),
+            "JSON parse error at offset 0 (line 1, column 1): syntax error while parsing value - unexpected end of "
+            "input; expected '[', '{', or a literal");
+  const std::string second_line = ErrorOf([] { ParseJson("{\n  \"a\": 1,\n  x\n}"); });
+  EXPECT_EQ(second_line.rfind("JSON parse error at offset 14 (line 3, column 3): ", 0), 0u) << second_line;
+  EXPECT_EQ(ErrorOf([] { ParseJson("{} x"); }).rfind("JSON parse error at offset 3 (line 1, column 4): ", 0), 0u);
+  EXPECT_EQ(ErrorOf([] { ParseJson("[1e999]"); }), "JSON parse error: number overflow parsing '1e999'");
+  const std::string dir = testing::FreshDir();
+  const std::string path = dir + "/summary.json";
+  std::ofstream(path) << "{\"complete\": tru}";
+  EXPECT_EQ(ErrorOf([&] { ReadJson(path); }).rfind(path + ": JSON parse error at offset 16 (line 1, column 17): ", 0),
+            0u);
+  EXPECT_EQ(ErrorOf([&] { ReadJson(dir + "/none.json"); }),
+            "cannot read " + dir + "/none.json: No such file or directory");
+}
+
+// Reading a user's file: a missing key or a value of another type is one line naming the file and the key.
+TEST(Json, GetNamesTheFileAndTheKey) {
+  const Json j = ParseJson("{\"name\": \"p0\", \"index\": 3, \"values\": {\"a\": \"1\"}, \"keys\": [\"a\", 2]}");
+  EXPECT_EQ(Get<std::string>(j, "name", "sweep.json"), "p0");
+  EXPECT_EQ(Get<int>(j, "index", "sweep.json"), 3);
+  EXPECT_EQ((Get<std::map<std::string, std::string>>(j, "values", "sweep.json").at("a")), "1");
+  EXPECT_EQ(ErrorOf([&] { Get<std::string>(j, "scenario_hash", "sweep.json"); }), "sweep.json: no key 'scenario_hash'");
+  EXPECT_EQ(ErrorOf([&] { Get<std::string>(j, "index", "sweep.json"); }),
+            "sweep.json: 'index': type must be string, but is number");
+  EXPECT_EQ(ErrorOf([&] { Get<std::vector<std::string>>(j, "keys", "sweep.json"); }),
+            "sweep.json: 'keys': type must be string, but is number");
+  EXPECT_EQ(ErrorOf([&] { Get<bool>(Json::array(), "complete", "summary.json"); }), "summary.json: no key 'complete'");
 }
 
 // The files of a folder, by name, so that a temporary file left behind shows.
@@ -62,8 +110,8 @@ std::string Listing(const std::string& dir) {
 TEST(Json, WriteReplacesTheFileWhole) {
   const std::string dir = testing::FreshDir();
   const std::string path = dir + "/summary.json";
-  WriteJson(path, Json::Object().Set("run", 1));
-  WriteJson(path, Json::Object().Set("run", 2));
+  WriteJson(path, Json{{"run", 1}});
+  WriteJson(path, Json{{"run", 2}});
   EXPECT_EQ(testing::Slurp(path), "{\n  \"run\": 2\n}\n");
   EXPECT_EQ(Listing(dir), "summary.json ");
 }
@@ -76,7 +124,9 @@ TEST(Json, FailedWritesNameTheFileAndLeaveNoTemporaryFile) {
   EXPECT_EQ(ErrorOf([&] { WriteJson(file + "/summary.json", Json()); }),
             "cannot create " + file + "/summary.json: Not a directory");
   std::filesystem::create_directories(dir + "/taken/inside");
-  EXPECT_EQ(ErrorOf([&] { WriteJson(dir + "/taken", Json::Object().Set("a", 1)); }),
+  EXPECT_EQ(ErrorOf([&] {
+              WriteJson(dir + "/taken", Json{{"a", 1}});
+            }),
             "cannot write " + dir + "/taken: not a regular file");
   EXPECT_EQ(ErrorOf([] { WriteJson("/dev/full", Json()); }), "cannot write /dev/full: not a regular file");
   EXPECT_TRUE(std::filesystem::is_character_file("/dev/full"));
@@ -88,10 +138,10 @@ TEST(Json, FailedWritesNameTheFileAndLeaveNoTemporaryFile) {
 TEST(Json, FailedWriteKeepsThePreviousFile) {
   const std::string dir = testing::FreshDir();
   const std::string path = dir + "/summary.json";
-  WriteJson(path, Json::Object().Set("run", 1));
+  WriteJson(path, Json{{"run", 1}});
   const std::string error = testing::WithFileSizeLimit(64, [&] {
-    Json big = Json::Object();
-    for (int i = 0; i < 100; ++i) big.Set("key_" + std::to_string(i), i);
+    Json big = Json::object();
+    for (int i = 0; i < 100; ++i) big["key_" + std::to_string(i)] = i;
     return ErrorOf([&] { WriteJson(path, big); });
   });
   EXPECT_EQ(error, "cannot write " + path + ": File too large");
@@ -103,10 +153,10 @@ TEST(Json, FailedWriteKeepsThePreviousFile) {
 TEST(Json, FullDiskKeepsThePreviousFile) {
   const auto result = testing::InOwnMount(testing::Mount::kSmall, 64, [](const std::string& dir) {
     const std::string path = dir + "/summary.json";
-    WriteJson(path, Json::Object().Set("run", 1));
+    WriteJson(path, Json{{"run", 1}});
     testing::FillUp(dir);
-    Json big = Json::Object();
-    for (int i = 0; i < 2000; ++i) big.Set("key_" + std::to_string(i), Json::Numbers({1.5, 2.5, 3.5}));
+    Json big = Json::object();
+    for (int i = 0; i < 2000; ++i) big["key_" + std::to_string(i)] = {1.5, 2.5, 3.5};
     const std::string error = ErrorOf([&] { WriteJson(path, big); });
     std::filesystem::remove(dir + "/filler");
     return error + "\n" + path + "\n" + Listing(dir) + "\n" + testing::Slurp(path);

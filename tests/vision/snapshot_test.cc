@@ -64,15 +64,15 @@ TEST(Snapshot, PrintsTheFeatureAndWritesTheFrame) {
     const vision::CameraModel model(s.camera);
     const Eigen::Vector2d p_WC(0.2854, 0.4022), p_WO(0.3012, 0.3871);
     const Eigen::Vector2d truth = model.Project(p_WC, 0.3, p_WO);
-    EXPECT_TRUE(j["valid"].AsBool()) << r.out;
-    EXPECT_EQ(j["backend"].AsString(), backend);
-    EXPECT_NEAR(j["u_true_px"].AsNumber(), truth.x(), 1e-9);  // printed in round-trip precision
-    EXPECT_NEAR(j["v_true_px"].AsNumber(), truth.y(), 1e-9);
-    EXPECT_NEAR(j["u_px"].AsNumber(), truth.x(), 0.05);  // the extractors' budget on a noiseless frame
-    EXPECT_NEAR(j["v_px"].AsNumber(), truth.y(), 0.05);
+    EXPECT_TRUE(j.at("valid").get<bool>()) << r.out;
+    EXPECT_EQ(j.at("backend").get<std::string>(), backend);
+    EXPECT_NEAR(j.at("u_true_px").get<double>(), truth.x(), 1e-9);  // printed in round-trip precision
+    EXPECT_NEAR(j.at("v_true_px").get<double>(), truth.y(), 1e-9);
+    EXPECT_NEAR(j.at("u_px").get<double>(), truth.x(), 0.05);  // the extractors' budget on a noiseless frame
+    EXPECT_NEAR(j.at("v_px").get<double>(), truth.y(), 0.05);
     const double r_px = s.target.disc_radius_m / model.metres_per_px();
-    EXPECT_NEAR(j["area_px"].AsNumber(), kPi * r_px * r_px, 0.01 * kPi * r_px * r_px);
-    EXPECT_EQ(j["reason"].AsString(), "");
+    EXPECT_NEAR(j.at("area_px").get<double>(), kPi * r_px * r_px, 0.01 * kPi * r_px * r_px);
+    EXPECT_EQ(j.at("reason").get<std::string>(), "");
     // The PNG is the frame a renderer of the same scenario draws here.
     const cv::Mat frame = cv::imread(png, cv::IMREAD_UNCHANGED);
     ASSERT_FALSE(frame.empty());
@@ -86,10 +86,10 @@ TEST(Snapshot, TargetOutOfViewIsInvalid) {
   const AppRun r = Snapshot("--p_WC 0.2854,0.4022 --p_WO 0.9,0.4 --out " + (kTmp / "empty.png").string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const io::Json j = io::ParseJson(r.out);
-  EXPECT_FALSE(j["valid"].AsBool());
-  EXPECT_TRUE(j["u_px"].is_null());  // NaN prints as null
-  EXPECT_EQ(j["reason"].AsString(), "no target in view");
-  EXPECT_GT(j["u_true_px"].AsNumber(), 640.0);  // the camera model puts it right of the image
+  EXPECT_FALSE(j.at("valid").get<bool>());
+  EXPECT_TRUE(j.at("u_px").is_null());  // NaN prints as null
+  EXPECT_EQ(j.at("reason").get<std::string>(), "no target in view");
+  EXPECT_GT(j.at("u_true_px").get<double>(), 640.0);  // the camera model puts it right of the image
 }
 
 TEST(Snapshot, UsageErrorsAreOneLineAndExitCode2) {

@@ -74,15 +74,18 @@ const std::vector<std::string>& BaseMetrics() {
   return names;
 }
 
+// A number of a summary; NaN when `j` is not an object, has no `key`, or its value is null (a non-finite
+// number) or not a number.
 double Number(const io::Json& j, const std::string& key) {
-  if (j.type() != io::Json::Type::kObject || !j.Has(key)) return std::nan("");
-  const io::Json& v = j[key];
-  return v.type() == io::Json::Type::kNumber ? v.AsNumber() : std::nan("");
+  const auto it = j.find(key);
+  return it != j.end() && it->is_number() ? it->get<double>() : std::nan("");
 }
 
+// The member `key` of `j`; null when `j` is not an object or has none.
 const io::Json& Member(const io::Json& j, const std::string& key) {
   static const io::Json null;
-  return j.type() == io::Json::Type::kObject && j.Has(key) ? j[key] : null;
+  const auto it = j.find(key);
+  return it != j.end() ? *it : null;
 }
 
 }  // namespace
@@ -342,9 +345,10 @@ bool PointIsDone(const SweepPoint& point) {
   if (!fs::is_regular_file(path, ec)) return false;
   try {
     const io::Json s = io::ReadJson(path);
-    return s.Has("complete") && s["complete"].type() == io::Json::Type::kBool && s["complete"].AsBool() &&
-           s.Has("scenario_hash") && s["scenario_hash"].type() == io::Json::Type::kString &&
-           s["scenario_hash"].AsString() == point.scenario.resolved_hash && s.Has("exit_status");
+    const io::Json& complete = Member(s, "complete");
+    const io::Json& hash = Member(s, "scenario_hash");
+    return complete.is_boolean() && complete.get<bool>() && hash.is_string() &&
+           hash.get<std::string>() == point.scenario.resolved_hash && s.contains("exit_status");
   } catch (const RunError&) {
     return false;
   }

@@ -1,77 +1,51 @@
 #pragma once
-// A small JSON value for design.json and summary.json: null, bool, number, string, array, object
-// (keys kept in insertion order so files are stable). Numbers print in shortest round-trip form;
-// non-finite numbers print as null (JSON has no NaN).
-#include <map>
-#include <memory>
+// JSON for design.json, summary.json and the other files the apps write: nlohmann::ordered_json, whose
+// objects keep their keys in insertion order (stable files). Doubles print in the shortest form that reads
+// back to the same double, integers as integers, non-finite doubles as null (JSON has no NaN). What is here
+// is what the files need around it: the atomic write, parse errors as one line naming the file and the byte
+// offset, and reading a file with one clear line for a missing key or a value of another type.
 #include <string>
-#include <utility>
-#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "mrvs/common/error.h"
 
 namespace mrvs::io {
 
-class Json {
- public:
-  enum class Type { kNull, kBool, kNumber, kString, kArray, kObject };
+using Json = nlohmann::ordered_json;
 
-  Json() = default;
-  Json(std::nullptr_t) {}
-  Json(bool b) : type_(Type::kBool), bool_(b) {}
-  Json(double x) : type_(Type::kNumber), number_(x) {}
-  Json(int x) : type_(Type::kNumber), number_(x) {}
-  Json(long x) : type_(Type::kNumber), number_(static_cast<double>(x)) {}
-  Json(long long x) : type_(Type::kNumber), number_(static_cast<double>(x)) {}
-  Json(unsigned long x) : type_(Type::kNumber), number_(static_cast<double>(x)) {}
-  Json(unsigned long long x) : type_(Type::kNumber), number_(static_cast<double>(x)) {}
-  Json(const char* s) : type_(Type::kString), string_(s) {}
-  Json(std::string s) : type_(Type::kString), string_(std::move(s)) {}
-  /// An array of numbers.
-  static Json Numbers(const std::vector<double>& v);
-  static Json Object();
-  static Json Array();
-
-  Type type() const { return type_; }
-  bool is_null() const { return type_ == Type::kNull; }
-
-  /// Object: sets (or replaces) a key; returns *this for chaining.
-  Json& Set(const std::string& key, Json value);
-  /// Array: appends.
-  Json& Push(Json value);
-
-  // Reading (RunError on a type mismatch or a missing key).
-  bool Has(const std::string& key) const;
-  const Json& operator[](const std::string& key) const;
-  const Json& operator[](size_t i) const;
-  size_t size() const;
-  double AsNumber() const;
-  bool AsBool() const;
-  const std::string& AsString() const;
-  const std::vector<std::pair<std::string, Json>>& items() const { return object_; }
-
-  /// Text; indent < 0 gives one line.
-  std::string Dump(int indent = 2) const;
-
- private:
-  void DumpTo(std::string* out, int indent, int depth) const;
-
-  Type type_ = Type::kNull;
-  bool bool_ = false;
-  double number_ = 0.0;
-  std::string string_;
-  std::vector<Json> array_;
-  std::vector<std::pair<std::string, Json>> object_;
-};
-
-/// Writes `json.Dump()` and a newline to `path` atomically: a temporary file in the same folder, written,
-/// fsync'ed and renamed over `path`, so that `path` is always the old complete file or the new one.
+/// The text of `json`: one line (indent < 0) or indented by `indent` spaces. Invalid UTF-8 in a string (a
+/// path or an error message from the system) is written as U+FFFD, not refused.
+std::string DumpJson(const Json& json, int indent = -1);
+/// Writes `DumpJson(json, 2)` and a newline to `path` atomically: a temporary file in the same folder,
+/// written, fsync'ed and renamed over `path`, so that `path` is always the old complete file or the new one.
 /// RunError "cannot create PATH: REASON" or "cannot write PATH: REASON" (ENOSPC, EACCES, ...); the
 /// temporary file is removed on failure.
 void WriteJson(const std::string& path, const Json& json);
 /// Writes `text` to `path` the same way (atomically, with the same errors).
 void WriteFileAtomic(const std::string& path, const std::string& text);
-/// Parses JSON text; RunError with the offset of the first problem.
+/// Parses JSON text; RunError "JSON parse error at offset N (line L, column C): WHAT", N the byte offset
+/// (from 0) where the parser found the problem.
 Json ParseJson(const std::string& text);
-/// Reads and parses a file.
+/// Reads and parses a file; RunError "cannot read PATH: REASON" or "PATH: JSON parse error at offset N ...".
 Json ReadJson(const std::string& path);
+
+/// nlohmann's message without its "[json.exception.type_error.302] " prefix.
+std::string JsonErrorText(const Json::exception& e);
+
+/// For JSON read from a file, which a person may have edited or another version written: the member `key`
+/// of the object `j` as a T (std::string, bool, double, int, std::vector<std::string>, ...). RunError
+/// "WHERE: no key 'KEY'" when `j` is not an object or lacks it, "WHERE: 'KEY': type must be string, but is
+/// number" when the value is of another type; WHERE names the file (and the part of it).
+template <class T>
+T Get(const Json& j, const std::string& key, const std::string& where) {
+  const auto it = j.find(key);
+  if (it == j.end()) throw RunError(where + ": no key '" + key + "'");
+  try {
+    return it->template get<T>();
+  } catch (const Json::exception& e) {
+    throw RunError(where + ": '" + key + "': " + JsonErrorText(e));
+  }
+}
 
 }  // namespace mrvs::io

@@ -22,20 +22,18 @@ using namespace link_detail;  // NOLINT(build/namespaces): the two sides' shared
 }  // namespace
 
 std::string CameraServeResult::Json() const {
-  io::Json bad = io::Json::Object();
-  for (const auto& [channel, n] : bad_messages_by_channel) bad.Set(channel, n);
-  return io::Json::Object()
-      .Set("ok", ok)
-      .Set("error", error)
-      .Set("run_id", run_id)
-      .Set("frames_rendered", frames)
-      .Set("requests", requests)
-      .Set("repeated_requests", repeated_requests)
-      .Set("unsound_requests", unsound_requests)
-      .Set("bad_messages", bad_messages)
-      .Set("bad_messages_by_channel", bad)
-      .Set("foreign_messages", foreign_messages)
-      .Dump(-1);
+  io::Json bad = io::Json::object();
+  for (const auto& [channel, n] : bad_messages_by_channel) bad[channel] = n;
+  return io::DumpJson({{"ok", ok},
+                       {"error", error},
+                       {"run_id", run_id},
+                       {"frames_rendered", frames},
+                       {"requests", requests},
+                       {"repeated_requests", repeated_requests},
+                       {"unsound_requests", unsound_requests},
+                       {"bad_messages", bad_messages},
+                       {"bad_messages_by_channel", bad},
+                       {"foreign_messages", foreign_messages}});
 }
 
 CameraServeResult ServeCamera(messaging::Bus& bus, CameraServer& server, const scenario::Scenario& s,

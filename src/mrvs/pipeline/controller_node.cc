@@ -337,47 +337,53 @@ RunResult ControllerNode::Run(FrameSource& frames) {
 
   // Summary.
   const double sim_sec = result.frames_done * Ty;
-  io::Json sum = io::Json::Object();
-  sum.Set("scenario", s_.name).Set("scenario_file", s_.file).Set("scenario_hash", s_.resolved_hash);
-  sum.Set("run_id", opt_.run_id);
-  sum.Set("controller", control::ControllerTypeName(s_.controller.type));
+  io::Json sum = io::Json::object();
+  sum["scenario"] = s_.name;
+  sum["scenario_file"] = s_.file;
+  sum["scenario_hash"] = s_.resolved_hash;
+  sum["run_id"] = opt_.run_id;
+  sum["controller"] = control::ControllerTypeName(s_.controller.type);
   // Rejection points of the design: t = i Ty + nu_k Ty (every Ty / M for uniform timing; Ty for single rate).
-  io::Json rejection = io::Json::Array();
-  for (double nu : timing.nu) rejection.Push(nu);
-  sum.Set("timing", io::Json::Object()
-                        .Set("output_period_sec", Ty)
-                        .Set("input_period_sec", T.input_period_sec)
-                        .Set("arm_period_sec", h)
-                        .Set("measurement_delay_sec", T.measurement_delay_sec)
-                        .Set("N", N)
-                        .Set("M", timing.M)
-                        .Set("nu", rejection)
-                        .Set("base_period_sec", s_.controller.base_period_sec));
-  sum.Set("complete", result.complete).Set("error", result.error);
-  sum.Set("frames_total", frames_total).Set("frames_done", result.frames_done);
-  sum.Set("frames_valid", valid_frames).Set("frames_dropped", dropped_frames).Set("frames_invalid", invalid_frames);
-  sum.Set("feature_error_rms_px", valid_frames ? std::sqrt(feature_err_sum2 / valid_frames) : 0.0);
-  sum.Set("feature_error_max_px", feature_err_max);
-  sum.Set("measurement_error_rms_m", valid_frames ? std::sqrt(meas_err_sum2 / valid_frames) : 0.0);
+  io::Json rejection = io::Json::array();
+  for (double nu : timing.nu) rejection.push_back(nu);
+  sum["timing"] = {{"output_period_sec", Ty},
+                   {"input_period_sec", T.input_period_sec},
+                   {"arm_period_sec", h},
+                   {"measurement_delay_sec", T.measurement_delay_sec},
+                   {"N", N},
+                   {"M", timing.M},
+                   {"nu", rejection},
+                   {"base_period_sec", s_.controller.base_period_sec}};
+  sum["complete"] = result.complete;
+  sum["error"] = result.error;
+  sum["frames_total"] = frames_total;
+  sum["frames_done"] = result.frames_done;
+  sum["frames_valid"] = valid_frames;
+  sum["frames_dropped"] = dropped_frames;
+  sum["frames_invalid"] = invalid_frames;
+  sum["feature_error_rms_px"] = valid_frames ? std::sqrt(feature_err_sum2 / valid_frames) : 0.0;
+  sum["feature_error_max_px"] = feature_err_max;
+  sum["measurement_error_rms_m"] = valid_frames ? std::sqrt(meas_err_sum2 / valid_frames) : 0.0;
   {
     // What the design says about noise: for the feedforward controller, the RMS error of the latched
     // feedforward per unit RMS measurement noise (the least-squares latch of docs/CONTROL.md).
-    io::Json design_json = io::Json::Object();
+    io::Json design_json = io::Json::object();
     if (design.feedforward) {
-      design_json.Set("estimator_noise_gain", design.feedforward->estimator_noise_gain)
-          .Set("estimator_residual", design.feedforward->estimator_residual)
-          .Set("switch_frame", design.feedforward->switch_frame);
+      design_json["estimator_noise_gain"] = design.feedforward->estimator_noise_gain;
+      design_json["estimator_residual"] = design.feedforward->estimator_residual;
+      design_json["switch_frame"] = design.feedforward->switch_frame;
     }
-    sum.Set("design", design_json);
+    sum["design"] = design_json;
   }
   const double switch_time = s_.controller.type == control::ControllerType::kMultirateFeedforwardRepetitive
                                  ? s_.controller.switch_time_sec
                                  : -1;
   if (!samples.t_sec.empty())
-    sum.Set("errors", ToJson(ComputeErrorMetrics(samples, s_.controller.base_period_sec, Ty, switch_time)));
-  sum.Set("simulated_sec", sim_sec).Set("wall_sec", wall_sec);
-  sum.Set("realtime_factor", wall_sec > 0 ? sim_sec / wall_sec : 0.0);
-  sum.Set("realtime_paced", opt_.realtime);
+    sum["errors"] = ToJson(ComputeErrorMetrics(samples, s_.controller.base_period_sec, Ty, switch_time));
+  sum["simulated_sec"] = sim_sec;
+  sum["wall_sec"] = wall_sec;
+  sum["realtime_factor"] = wall_sec > 0 ? sim_sec / wall_sec : 0.0;
+  sum["realtime_paced"] = opt_.realtime;
   if (opt_.realtime && !lateness_us.empty()) {
     // Nearest-rank percentiles of how late each arm step started against the wall clock.
     std::vector<float> l = lateness_us;
@@ -385,31 +391,33 @@ RunResult ControllerNode::Run(FrameSource& frames) {
     auto rank = [&](double p) {
       return static_cast<double>(l[std::min(l.size() - 1, static_cast<size_t>(std::ceil(p * l.size())) - 1)]);
     };
-    sum.Set("realtime_lateness_us", io::Json::Object()
-                                        .Set("steps", static_cast<long>(l.size()))
-                                        .Set("p50", rank(0.50))
-                                        .Set("p99", rank(0.99))
-                                        .Set("max", static_cast<double>(l.back())));
+    sum["realtime_lateness_us"] = {{"steps", static_cast<long>(l.size())},
+                                   {"p50", rank(0.50)},
+                                   {"p99", rank(0.99)},
+                                   {"max", static_cast<double>(l.back())}};
   }
-  io::Json med = io::Json::Object();
+  io::Json med = io::Json::object();
   const char* names[8] = {"render_us", "extract_us",   "encode_us", "control_us",
                           "arm_us",    "roundtrip_us", "log_us",    "world_video_us"};
   double stage_sum = 0;
   for (int k = 0; k < 8; ++k) {
     const double m = Median(stage[k]);
-    med.Set(names[k], m);
+    med[names[k]] = m;
     stage_sum += m;
   }
-  sum.Set("stage_median_us", med);
-  sum.Set("frame_wall_us", result.frames_done ? 1e6 * wall_sec / result.frames_done : 0.0);
-  sum.Set("stage_sum_median_us", stage_sum);
-  sum.Set("frame_retries", frames.retries()).Set("bad_messages", frames.bad_messages());
-  io::Json bad = io::Json::Object();
-  for (const auto& [channel, n] : frames.bad_messages_by_channel()) bad.Set(channel, n);
-  sum.Set("bad_messages_by_channel", bad).Set("foreign_messages", frames.foreign_messages());
-  sum.Set("unsound_answers", frames.unsound_answers()).Set("unsound_frames", frames.unsound_frames());
-  sum.Set("arm_torque_saturated_steps", arm.saturated_steps())
-      .Set("arm_near_singular_steps", arm.near_singular_steps());
+  sum["stage_median_us"] = med;
+  sum["frame_wall_us"] = result.frames_done ? 1e6 * wall_sec / result.frames_done : 0.0;
+  sum["stage_sum_median_us"] = stage_sum;
+  sum["frame_retries"] = frames.retries();
+  sum["bad_messages"] = frames.bad_messages();
+  io::Json bad = io::Json::object();
+  for (const auto& [channel, n] : frames.bad_messages_by_channel()) bad[channel] = n;
+  sum["bad_messages_by_channel"] = bad;
+  sum["foreign_messages"] = frames.foreign_messages();
+  sum["unsound_answers"] = frames.unsound_answers();
+  sum["unsound_frames"] = frames.unsound_frames();
+  sum["arm_torque_saturated_steps"] = arm.saturated_steps();
+  sum["arm_near_singular_steps"] = arm.near_singular_steps();
   try {
     io::WriteJson(opt_.out_dir + "/summary.json", sum);
   } catch (const RunError& e) {  // the run's own failure, if any, stays the one reported first

@@ -11,7 +11,6 @@
 
 #include "mrvs/common/error.h"
 #include "mrvs/common/format.h"
-#include "mrvs/io/json.h"
 #include "mrvs/pipeline/lcm_link_detail.h"
 #include "mrvs/pipeline/signals.h"
 

@@ -71,34 +71,36 @@ io::Json SimulateLinearCounterpart(const scenario::Scenario& s, const control::C
     for (double nu : fb.timing.nu)
       at_points = std::max(at_points, std::hypot(sims[0]->Error((i + nu) * Ty), sims[1]->Error((i + nu) * Ty)));
 
-  io::Json sum = io::Json::Object();
-  sum.Set("scenario", s.name).Set("scenario_file", s.file).Set("scenario_hash", s.resolved_hash);
-  sum.Set("kind", "exact linear model (mrvs_analyze simulate)");
-  sum.Set("controller", control::ControllerTypeName(s.controller.type));
-  sum.Set("timing", io::Json::Object()
-                        .Set("output_period_sec", Ty)
-                        .Set("input_period_sec", s.timing.input_period_sec)
-                        .Set("arm_period_sec", h)
-                        .Set("measurement_delay_sec", s.timing.measurement_delay_sec)
-                        .Set("N", fb.N())
-                        .Set("M", fb.timing.M())
-                        .Set("nu", io::Json::Numbers(fb.timing.nu))
-                        .Set("base_period_sec", T0));
-  sum.Set("initial_p_WC_m", io::Json::Numbers({p_WC0.x(), p_WC0.y()}));
-  io::Json missing_json = io::Json::Array();
-  for (int i : missing) missing_json.Push(i);
-  sum.Set("missing_frames", missing_json);
-  io::Json err = io::Json::Object();
-  err.Set("steady_window_sec", io::Json::Numbers({t0, t1}));
-  err.Set("steady_rms_m", std::sqrt((ix + iy) / (t1 - t0)));
-  err.Set("steady_rms_x_m", std::sqrt(ix / (t1 - t0)));
-  err.Set("steady_rms_y_m", std::sqrt(iy / (t1 - t0)));
-  err.Set("steady_rms_sampled_m", sampled.steady_rms_m);
-  err.Set("steady_max_m", sampled.steady_max_m);
-  err.Set("steady_max_at_rejection_points_m", at_points);
-  err.Set("initial_error_m", sampled.initial_error_m).Set("peak_error_m", sampled.peak_error_m);
-  if (design.feedforward) err.Set("switch_instant_sec", design.feedforward->switch_frame * Ty);
-  sum.Set("errors", err);
+  io::Json sum = io::Json::object();
+  sum["scenario"] = s.name;
+  sum["scenario_file"] = s.file;
+  sum["scenario_hash"] = s.resolved_hash;
+  sum["kind"] = "exact linear model (mrvs_analyze simulate)";
+  sum["controller"] = control::ControllerTypeName(s.controller.type);
+  sum["timing"] = io::Json{{"output_period_sec", Ty},
+                           {"input_period_sec", s.timing.input_period_sec},
+                           {"arm_period_sec", h},
+                           {"measurement_delay_sec", s.timing.measurement_delay_sec},
+                           {"N", fb.N()},
+                           {"M", fb.timing.M()},
+                           {"nu", io::Json(fb.timing.nu)},
+                           {"base_period_sec", T0}};
+  sum["initial_p_WC_m"] = io::Json::array({p_WC0.x(), p_WC0.y()});
+  io::Json missing_json = io::Json::array();
+  for (int i : missing) missing_json.push_back(i);
+  sum["missing_frames"] = missing_json;
+  io::Json err = io::Json::object();
+  err["steady_window_sec"] = io::Json::array({t0, t1});
+  err["steady_rms_m"] = std::sqrt((ix + iy) / (t1 - t0));
+  err["steady_rms_x_m"] = std::sqrt(ix / (t1 - t0));
+  err["steady_rms_y_m"] = std::sqrt(iy / (t1 - t0));
+  err["steady_rms_sampled_m"] = sampled.steady_rms_m;
+  err["steady_max_m"] = sampled.steady_max_m;
+  err["steady_max_at_rejection_points_m"] = at_points;
+  err["initial_error_m"] = sampled.initial_error_m;
+  err["peak_error_m"] = sampled.peak_error_m;
+  if (design.feedforward) err["switch_instant_sec"] = design.feedforward->switch_frame * Ty;
+  sum["errors"] = err;
   return sum;
 }
 

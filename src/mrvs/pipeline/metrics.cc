@@ -49,20 +49,20 @@ ErrorMetrics ComputeErrorMetrics(const ErrorSamples& e, double T0, double Ty, do
 }
 
 io::Json ToJson(const ErrorMetrics& m) {
-  io::Json j = io::Json::Object();
-  j.Set("steady_rms_m", m.steady_rms_m)
-      .Set("steady_rms_x_m", m.steady_rms_x_m)
-      .Set("steady_rms_y_m", m.steady_rms_y_m)
-      .Set("steady_max_m", m.steady_max_m)
-      .Set("initial_error_m", m.initial_error_m)
-      .Set("peak_error_m", m.peak_error_m)
-      .Set("settle_band_m", m.settle_band_m)
-      .Set("settle_time_sec", m.settle_time_sec);
+  io::Json j = io::Json::object();
+  j["steady_rms_m"] = m.steady_rms_m;
+  j["steady_rms_x_m"] = m.steady_rms_x_m;
+  j["steady_rms_y_m"] = m.steady_rms_y_m;
+  j["steady_max_m"] = m.steady_max_m;
+  j["initial_error_m"] = m.initial_error_m;
+  j["peak_error_m"] = m.peak_error_m;
+  j["settle_band_m"] = m.settle_band_m;
+  j["settle_time_sec"] = m.settle_time_sec;
   if (m.switch_instant_sec >= 0) {
-    j.Set("switch_instant_sec", m.switch_instant_sec)
-        .Set("error_at_switch_m", m.error_at_switch_m)
-        .Set("peak_after_switch_m", m.peak_after_switch_m)
-        .Set("settle_after_switch_sec", m.settle_after_switch_sec);
+    j["switch_instant_sec"] = m.switch_instant_sec;
+    j["error_at_switch_m"] = m.error_at_switch_m;
+    j["peak_after_switch_m"] = m.peak_after_switch_m;
+    j["settle_after_switch_sec"] = m.settle_after_switch_sec;
   }
   return j;
 }
