@@ -82,15 +82,14 @@ int Run(const mrvs::cli::Args& args) {
   source.Stop(!r.complete, r.error, r.frames_done * s.timing.output_period_sec, /*wait_sec=*/3.0);
   if (external && !source.camera_report().empty()) {
     // The camera's own summary, as it reported it in DONE (its files stay on its host).
-    io::Json cam = io::Json::Object();
+    io::Json cam = io::Json::object();
     try {
       cam = io::ParseJson(source.camera_report());
-      if (cam.type() != io::Json::Type::kObject)
-        cam = io::Json::Object().Set("error", "camera report is not an object");
+      if (!cam.is_object()) cam = io::Json{{"error", "camera report is not an object"}};
     } catch (const RunError& e) {
-      cam.Set("error", std::string("unreadable camera report: ") + e.what());
+      cam["error"] = std::string("unreadable camera report: ") + e.what();
     }
-    cam.Set("camera_id", source.camera_id());
+    cam["camera_id"] = source.camera_id();
     try {
       io::WriteJson(out + "/camera_summary.json", cam);
     } catch (const RunError&) {

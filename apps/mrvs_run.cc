@@ -219,13 +219,14 @@ int Run(const mrvs::cli::Args& args) {
     } catch (const RunError& e) {
       pipeline::CameraReport unreadable;
       unreadable.error = std::string("unreadable camera_summary.json: ") + e.what();
-      unreadable.json = io::Json::Object().Set("error", unreadable.error);
+      unreadable.json = io::Json{{"error", unreadable.error}};
       summary.camera = unreadable;
     }
   }
   summary.run_wall_sec = wall;
   summary.provenance = apps::Provenance(args, s);
-  for (ChildProcess* c : run) summary.exit_status[c->name == "mrvs_camera" ? "camera" : "controller"] = c->status();
+  summary.exit_status.emplace();
+  for (ChildProcess* c : run) (*summary.exit_status)[c->name == "mrvs_camera" ? "camera" : "controller"] = c->status();
   if (logger && !logger->ok() && logger->signal != SIGINT) {
     failure += std::string(failure.empty() ? "" : "; ") + "lcm-logger " + logger->HowEnded() +
                (logger->last_line.empty() ? "" : ": " + logger->last_line);
@@ -241,7 +242,7 @@ int Run(const mrvs::cli::Args& args) {
       fs::create_directories(linear);
       apps::WriteScenarioFile(linear, args, s);
       io::Json lin_summary = pipeline::SimulateLinearCounterpart(s, design, linear);
-      lin_summary.Set("provenance", apps::Provenance(args, s));
+      lin_summary["provenance"] = apps::Provenance(args, s);
       io::WriteJson(linear + "/summary.json", lin_summary);
       linear_sec = std::chrono::duration<double>(Clock::now() - t_linear).count();
       const auto lin = pipeline::ComputeErrorMetrics(pipeline::ReadErrorSamples(linear + "/errors.csv"),
@@ -252,10 +253,10 @@ int Run(const mrvs::cli::Args& args) {
     }
   }
   auto list_files = [&] {
-    summary.files.clear();
+    summary.files.emplace();
     for (const char* f : {"scenario.yaml", "errors.csv", "frames.csv", "timing.csv", "summary.json", "camera.mp4",
                           "world.mp4", "errors.png", "errors_steady.png", "camera_summary.json", "report.html"})
-      if (fs::exists(fs::path(out) / f) || std::string(f) == "summary.json") summary.files.push_back(f);
+      if (fs::exists(fs::path(out) / f) || std::string(f) == "summary.json") summary.files->push_back(f);
   };
   list_files();
   // What the whole command cost, start to exit: each process as it ended (wait4: with the processes it
@@ -268,11 +269,10 @@ int Run(const mrvs::cli::Args& args) {
     ::getrusage(RUSAGE_SELF, &self);
     ::getrusage(RUSAGE_CHILDREN, &children);
     pipeline::Resources r;
-    for (ChildProcess* c : run)
-      r.processes[c->name == "mrvs_camera" ? "camera" : "controller"] = Usage(c->cpu_sec, c->max_rss_kb);
-    if (plot_usage) r.processes["plots"] = Usage(plot_usage->cpu_sec, plot_usage->max_rss_kb);
+    for (ChildProcess* c : run) (c->name == "mrvs_camera" ? r.camera : r.controller) = Usage(c->cpu_sec, c->max_rss_kb);
+    if (plot_usage) r.plots = Usage(plot_usage->cpu_sec, plot_usage->max_rss_kb);
     r.linear_wall_sec = linear_sec;
-    r.processes["launcher"] = Usage(CpuSec(self) - CpuSec(self0), self.ru_maxrss);
+    r.launcher = Usage(CpuSec(self) - CpuSec(self0), self.ru_maxrss);
     r.total_cpu_sec = CpuSec(self) - CpuSec(self0) + CpuSec(children) - CpuSec(children0);
     summary.resources = r;
     summary.command_wall_sec = std::chrono::duration<double>(Clock::now() - t_start).count();
@@ -314,7 +314,7 @@ int Run(const mrvs::cli::Args& args) {
   } catch (const RunError& e) {
     (plots ? plot_note : report_note) = e.what();
   }
-  summary.plot_error = plot_note;
+  if (!plot_note.empty()) summary.plot_error = plot_note;
   list_files();
   resources();
   try {

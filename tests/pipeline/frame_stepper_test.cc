@@ -219,7 +219,7 @@ SteadyRms ClosedLoop(const std::vector<std::string>& sets, const std::string& na
   const std::string dir = ::testing::TempDir() + "/frame_stepper_" + name;
   std::filesystem::create_directories(dir);
   const io::Json lin = SimulateLinearCounterpart(run.s, run.design, dir);
-  return {m.steady_rms_m, lin["errors"]["steady_rms_m"].AsNumber()};
+  return {m.steady_rms_m, lin.at("errors").at("steady_rms_m").get<double>()};
 }
 
 // Bounds: the arm is the nonlinear two-link with its disturbance observer, not plant (26), and runs

@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iterator>
+#include <map>
 
 #include "mrvs/common/error.h"
 
@@ -60,15 +62,18 @@ RunSummary Full() {
   l.unsound_frames = 0;
   l.arm_torque_saturated_steps = 5;
   l.arm_near_singular_steps = 0;
-  s.camera = CameraReport::FromJson(
-      io::Json::Object().Set("ok", true).Set("error", "").Set("bad_messages", 4).Set("foreign_messages", 6));
+  s.camera =
+      CameraReport::FromJson(io::Json{{"ok", true}, {"error", ""}, {"bad_messages", 4}, {"foreign_messages", 6}});
   s.run_wall_sec = 1.5;
-  s.provenance = io::Json::Object().Set("version", "1.0");
-  s.exit_status = {{"camera", 0}, {"controller", 0}};
+  s.provenance = io::Json{{"version", "1.0"}};
+  s.exit_status = std::map<std::string, int>{{"camera", 0}, {"controller", 0}};
   s.linear = LinearFigures{"out/linear/errors.csv", 1.0e-5, 2.0e-5};
-  s.files = {"scenario.yaml", "errors.csv", "summary.json"};
+  s.files = std::vector<std::string>{"scenario.yaml", "errors.csv", "summary.json"};
   Resources r;
-  r.processes = {{"camera", {1.2, 80}}, {"controller", {0.6, 58}}, {"plots", {1.0, 90}}, {"launcher", {0.2, 30}}};
+  r.camera = ProcessUsage{1.2, 80};
+  r.controller = ProcessUsage{0.6, 58};
+  r.plots = ProcessUsage{1.0, 90};
+  r.launcher = ProcessUsage{0.2, 30};
   r.linear_wall_sec = 0.05;
   r.total_cpu_sec = 4.4;
   s.resources = r;
@@ -79,10 +84,10 @@ RunSummary Full() {
 TEST(RunSummary, WritesAndReadsBackEveryField) {
   const RunSummary s = Full();
   const io::Json j = s.ToJson();
-  const std::string text = j.Dump();
+  const std::string text = io::DumpJson(j, 2);
   // Through text, as a run folder holds it.
   const RunSummary back = RunSummary::FromJson(io::ParseJson(text));
-  EXPECT_EQ(back.ToJson().Dump(), text);
+  EXPECT_EQ(io::DumpJson(back.ToJson(), 2), text);
   ASSERT_TRUE(back.loop && back.loop->errors && back.loop->design && back.loop->realtime_lateness_us);
   EXPECT_EQ(back.loop->frames_valid, 247);
   EXPECT_EQ(back.loop->timing.nu, (std::vector<double>{0.0, 0.25, 0.5, 0.75}));
@@ -90,17 +95,18 @@ TEST(RunSummary, WritesAndReadsBackEveryField) {
   EXPECT_EQ(back.loop->stage_median_us[static_cast<size_t>(Stage::kRoundtrip)], 500);
   EXPECT_EQ(back.loop->bad_messages_by_channel.at("MRVS_abc123_FEATURE"), 2);
   EXPECT_EQ(back.camera->bad_messages, 4);
-  EXPECT_EQ(back.resources->processes.at("plots").peak_rss_mb, 90);
+  EXPECT_EQ(back.resources->plots->peak_rss_mb, 90);
   EXPECT_EQ(back.files, s.files);
 }
 
 TEST(RunSummary, DerivedFiguresAreComputedFromTheFields) {
   const io::Json j = Full().ToJson();
-  EXPECT_DOUBLE_EQ(j["realtime_factor"].AsNumber(), 10.0 / 1.25);
-  EXPECT_DOUBLE_EQ(j["stage_sum_median_us"].AsNumber(), 2000 + 300 + 400 + 20 + 300 + 500 + 100 + 600);
-  EXPECT_DOUBLE_EQ(j["steady_rms_vs_linear"].AsNumber(), 5.4e-5 / 1.0e-5);
-  EXPECT_EQ(j["stage_median_us"].items().size(), static_cast<size_t>(kStageCount));
-  EXPECT_EQ(j["stage_median_us"].items()[5].first, "roundtrip_us");
+  EXPECT_DOUBLE_EQ(j.at("realtime_factor").get<double>(), 10.0 / 1.25);
+  EXPECT_DOUBLE_EQ(j.at("stage_sum_median_us").get<double>(), 2000 + 300 + 400 + 20 + 300 + 500 + 100 + 600);
+  EXPECT_DOUBLE_EQ(j.at("steady_rms_vs_linear").get<double>(), 5.4e-5 / 1.0e-5);
+  ASSERT_EQ(j.at("stage_median_us").size(), static_cast<size_t>(kStageCount));
+  EXPECT_EQ(std::next(j.at("stage_median_us").begin(), 5).key(), "roundtrip_us");
+  EXPECT_TRUE(j.at("frames_valid").is_number_integer()) << "counts are written as integers";
 }
 
 TEST(RunSummary, ARunThatNeverReachedTheLoopWritesOnlyWhatIsKnown) {
@@ -111,7 +117,7 @@ TEST(RunSummary, ARunThatNeverReachedTheLoopWritesOnlyWhatIsKnown) {
   s.error = "no camera answered";
   const io::Json j = s.ToJson();
   std::vector<std::string> keys;
-  for (const auto& [k, v] : j.items()) keys.push_back(k);
+  for (const auto& item : j.items()) keys.push_back(item.key());
   EXPECT_EQ(keys,
             (std::vector<std::string>{"scenario", "scenario_hash", "run_id", "complete", "error", "frames_done"}));
   const RunSummary back = RunSummary::FromJson(j);
@@ -125,18 +131,16 @@ TEST(RunSummary, ANonFiniteFigureIsNullAndReadsBackAsNaN) {
   RunSummary s = Full();
   s.linear->steady_rms_m = 0.0;  // a ratio over zero
   s.loop->errors->steady_rms_m = 0.0;
-  const io::Json j = io::ParseJson(s.ToJson().Dump());  // as the file holds it
-  EXPECT_TRUE(j["steady_rms_vs_linear"].is_null());
+  const io::Json j = io::ParseJson(io::DumpJson(s.ToJson()));  // as the file holds it
+  EXPECT_TRUE(j.at("steady_rms_vs_linear").is_null());
   s.loop->feature_error_rms_px = std::nan("");
-  const RunSummary back = RunSummary::FromJson(io::ParseJson(s.ToJson().Dump()));
+  const RunSummary back = RunSummary::FromJson(io::ParseJson(io::DumpJson(s.ToJson())));
   EXPECT_TRUE(std::isnan(back.loop->feature_error_rms_px));
 }
 
 TEST(RunSummary, AValueOfTheWrongKindNamesItsKey) {
   io::Json j = Full().ToJson();
-  io::Json errors = j["errors"];
-  errors.Set("steady_rms_m", "small");
-  j.Set("errors", errors);
+  j["errors"]["steady_rms_m"] = "small";
   try {
     RunSummary::FromJson(j);
     FAIL() << "no error";
@@ -144,7 +148,7 @@ TEST(RunSummary, AValueOfTheWrongKindNamesItsKey) {
     EXPECT_THAT(e.what(), HasSubstr("errors.steady_rms_m: not a number"));
   }
   io::Json k = Full().ToJson();
-  k.Set("frames_valid", 2.5);
+  k["frames_valid"] = 2.5;
   EXPECT_THROW(
       {
         try {

@@ -26,8 +26,13 @@ std::string Bytes(const std::string& path) {
 WorldFrame FrameAt(const scenario::TargetTrajectory& target, int i) {
   const double t = 0.04 * i;
   const Eigen::Vector2d p_WO = target.Position(t);
-  return {t, Eigen::Vector2d(0.3 + 0.01 * i, 1.6 - 0.005 * i), p_WO - Eigen::Vector2d(0.002, 0.001), p_WO, 0.01 * i,
-          i % 7 != 3, i > 20};
+  return {t,
+          Eigen::Vector2d(0.3 + 0.01 * i, 1.6 - 0.005 * i),
+          p_WO - Eigen::Vector2d(0.002, 0.001),
+          p_WO,
+          0.01 * i,
+          i % 7 != 3,
+          i > 20};
 }
 
 TEST(WorldVideo, DrawsTheImagesOfTheViewDrawnInLine) {

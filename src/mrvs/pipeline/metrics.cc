@@ -48,25 +48,6 @@ ErrorMetrics ComputeErrorMetrics(const ErrorSamples& e, double T0, double Ty, do
   return m;
 }
 
-io::Json ToJson(const ErrorMetrics& m) {
-  io::Json j = io::Json::Object();
-  j.Set("steady_rms_m", m.steady_rms_m)
-      .Set("steady_rms_x_m", m.steady_rms_x_m)
-      .Set("steady_rms_y_m", m.steady_rms_y_m)
-      .Set("steady_max_m", m.steady_max_m)
-      .Set("initial_error_m", m.initial_error_m)
-      .Set("peak_error_m", m.peak_error_m)
-      .Set("settle_band_m", m.settle_band_m)
-      .Set("settle_time_sec", m.settle_time_sec);
-  if (m.switch_instant_sec >= 0) {
-    j.Set("switch_instant_sec", m.switch_instant_sec)
-        .Set("error_at_switch_m", m.error_at_switch_m)
-        .Set("peak_after_switch_m", m.peak_after_switch_m)
-        .Set("settle_after_switch_sec", m.settle_after_switch_sec);
-  }
-  return j;
-}
-
 ErrorSamples ReadErrorSamples(const std::string& errors_csv) {
   const io::CsvTable t = io::ReadCsv(errors_csv);
   return {t.Column("t_sec"), t.Column("e_x"), t.Column("e_y")};

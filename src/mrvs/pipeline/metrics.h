@@ -1,9 +1,8 @@
 #pragma once
 // Error figures of a run, computed the same way for a pipeline run and for its exact linear counterpart
 // (mrvs_analyze simulate), from the error samples at the arm period.
+#include <string>
 #include <vector>
-
-#include "mrvs/io/json.h"
 
 namespace mrvs::pipeline {
 
@@ -32,8 +31,6 @@ struct ErrorMetrics {
 /// `switch_time_sec` < 0: no switch figures. `frame_period_sec` places the switch on the frame grid.
 ErrorMetrics ComputeErrorMetrics(const ErrorSamples& e, double base_period_sec, double frame_period_sec,
                                  double switch_time_sec);
-
-io::Json ToJson(const ErrorMetrics& m);
 
 /// Reads t_sec, e_x, e_y from an errors.csv (pipeline or mrvs_analyze simulate). RunError if unreadable.
 ErrorSamples ReadErrorSamples(const std::string& errors_csv);

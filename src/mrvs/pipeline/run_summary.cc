@@ -5,6 +5,8 @@
 #include <cstdarg>
 #include <cstdio>
 #include <numeric>
+#include <type_traits>
+#include <utility>
 
 #include "mrvs/common/error.h"
 
@@ -15,110 +17,284 @@ const std::array<const char*, kStageCount> kStageNames = {"render_us", "extract_
 
 namespace {
 
-// Reads the members of one JSON object into typed fields: a missing key leaves the field as it is, a
-// value of the wrong kind is a RunError naming its path in the document ("errors.steady_rms_m").
-class Reader {
- public:
-  Reader(const io::Json& j, std::string path) : j_(j), path_(std::move(path)) {
-    if (j_.type() != io::Json::Type::kObject) Fail("", "not an object");
-  }
-  bool Has(const std::string& k) const { return j_.Has(k) && !j_[k].is_null(); }
-  Reader Object(const std::string& k) const { return Reader(j_[k], Path(k)); }
-  const io::Json& Raw(const std::string& k) const { return j_[k]; }
+// One list of summary.json's keys for writing and for reading: each part's Visit names its keys in order,
+// and an archive either writes the fields (Writer) or reads them (Reader), as Drake's Serialize names each
+// field once with its value.
 
-  // null reads as NaN: JSON has no NaN, and the writer writes a non-finite number as null.
-  void Number(const std::string& k, double* v) const {
-    if (!j_.Has(k)) return;
-    const io::Json& x = j_[k];
-    if (x.is_null()) {
-      *v = std::nan("");
-    } else if (x.type() == io::Json::Type::kNumber) {
-      *v = x.AsNumber();
-    } else {
-      Fail(k, "not a number");
-    }
+class Writer;
+class Reader;
+
+// The parts of the document (defined below); an archive visits a part's fields with a Visit of its own.
+template <class A>
+void Visit(A& a, SummaryTiming& t);
+template <class A>
+void Visit(A& a, SummaryDesign& d);
+template <class A>
+void Visit(A& a, Lateness& l);
+template <class A>
+void Visit(A& a, ErrorMetrics& m);
+template <class A>
+void Visit(A& a, LoopFigures& l);
+template <class A>
+void Visit(A& a, ProcessUsage& u);
+template <class A>
+void Visit(A& a, LinearFigures& l);
+template <class A>
+void Visit(A& a, Resources& r);
+template <class A>
+void Visit(A& a, RunSummary& s);
+
+// Writes each visited field into a JSON object; an absent optional writes nothing.
+class Writer {
+ public:
+  static constexpr bool kReading = false;
+  explicit Writer(io::Json* j) : j_(j) {}
+  template <class T>
+  void operator()(const char* k, const T& v) {
+    Put(k, v);
   }
-  void Number(const std::string& k, std::optional<double>* v) const {
-    if (!j_.Has(k)) return;
-    double x = 0;
-    Number(k, &x);
-    *v = x;
-  }
-  template <typename Int>
-  void Integer(const std::string& k, Int* v) const {
-    if (!Has(k)) return;
-    double x = 0;
-    Number(k, &x);
-    if (x != std::floor(x)) Fail(k, "not a whole number");
-    *v = static_cast<Int>(x);
-  }
-  void String(const std::string& k, std::string* v) const {
-    if (!j_.Has(k)) return;
-    if (j_[k].type() != io::Json::Type::kString) Fail(k, "not a string");
-    *v = j_[k].AsString();
-  }
-  void Bool(const std::string& k, bool* v) const {
-    if (!j_.Has(k)) return;
-    if (j_[k].type() != io::Json::Type::kBool) Fail(k, "not true or false");
-    *v = j_[k].AsBool();
-  }
-  void Numbers(const std::string& k, std::vector<double>* v) const {
-    if (!j_.Has(k)) return;
-    const io::Json& a = j_[k];
-    if (a.type() != io::Json::Type::kArray) Fail(k, "not a list of numbers");
-    v->clear();
-    for (size_t i = 0; i < a.size(); ++i) {
-      if (a[i].type() != io::Json::Type::kNumber) Fail(k, "not a list of numbers");
-      v->push_back(a[i].AsNumber());
-    }
-  }
-  template <typename Int>
-  void Counts(const std::string& k, std::map<std::string, Int>* v) const {
-    if (!j_.Has(k)) return;
-    const Reader r = Object(k);
-    v->clear();
-    for (const auto& [name, value] : r.j_.items()) {
-      Int n = 0;
-      r.Integer(name, &n);
-      (*v)[name] = n;
-    }
-  }
-  [[noreturn]] void Fail(const std::string& k, const std::string& why) const {
-    throw RunError("summary.json: " + (k.empty() ? (path_.empty() ? "the document" : path_) : Path(k)) + ": " + why);
+  /// A figure computed from the fields: written, not read back.
+  void Derived(const char* k, double v) { (*j_)[k] = v; }
+  /// A part whose fields stand at this level of the document (present when it has a value).
+  template <class T>
+  void Inline(const char* /*marker*/, const std::optional<T>& v) {
+    if (v) Visit(*this, const_cast<T&>(*v));
   }
 
  private:
+  template <class T>
+  void Put(const char* k, const T& v) {
+    if constexpr (std::is_arithmetic_v<T> || std::is_same_v<T, std::string> || std::is_same_v<T, io::Json> ||
+                  std::is_same_v<T, std::vector<double>> || std::is_same_v<T, std::vector<std::string>> ||
+                  std::is_same_v<T, std::map<std::string, int>> || std::is_same_v<T, std::map<std::string, int64_t>>) {
+      (*j_)[k] = v;
+    } else {
+      io::Json sub = io::Json::object();
+      Writer w(&sub);
+      Visit(w, const_cast<T&>(v));
+      (*j_)[k] = std::move(sub);
+    }
+  }
+  template <class T>
+  void Put(const char* k, const std::optional<T>& v) {
+    if (v) Put(k, *v);
+  }
+  void Put(const char* k, const StageTimes& v) {
+    io::Json sub = io::Json::object();
+    for (int i = 0; i < kStageCount; ++i) sub[kStageNames[static_cast<size_t>(i)]] = v[static_cast<size_t>(i)];
+    (*j_)[k] = std::move(sub);
+  }
+  void Put(const char* k, const CameraReport& v) { (*j_)[k] = v.json; }
+
+  io::Json* j_;
+};
+
+// Reads each visited field from a JSON object: a missing key leaves the field as it is, a value of the
+// wrong kind is a RunError naming its path in the document ("errors.steady_rms_m").
+class Reader {
+ public:
+  static constexpr bool kReading = true;
+  Reader(const io::Json& j, std::string path) : j_(j), path_(std::move(path)) {
+    if (!j_.is_object()) Fail(path_.empty() ? "the document" : path_, "not an object");
+  }
+  template <class T>
+  void operator()(const char* k, T& v) const {
+    const auto it = j_.find(k);
+    if (it != j_.end()) Get(*it, Path(k), v);
+  }
+  void Derived(const char* /*k*/, double /*v*/) const {}
+  template <class T>
+  void Inline(const char* marker, std::optional<T>& v) const {
+    if (!j_.contains(marker)) return;
+    Visit(*this, v.emplace());
+  }
+
+ private:
+  [[noreturn]] static void Fail(const std::string& path, const std::string& why) {
+    throw RunError("summary.json: " + path + ": " + why);
+  }
+  // null reads as NaN: JSON has no NaN, and the writer writes a non-finite number as null.
+  static void Get(const io::Json& x, const std::string& path, double& v) {
+    if (x.is_null())
+      v = std::nan("");
+    else if (x.is_number())
+      v = x.get<double>();
+    else
+      Fail(path, "not a number");
+  }
+  template <class Int, std::enable_if_t<std::is_integral_v<Int> && !std::is_same_v<Int, bool>, int> = 0>
+  static void Get(const io::Json& x, const std::string& path, Int& v) {
+    if (x.is_number_integer()) {
+      v = x.get<Int>();
+    } else if (x.is_number_float() && x.get<double>() == std::floor(x.get<double>())) {
+      v = static_cast<Int>(x.get<double>());
+    } else {
+      Fail(path, "not a whole number");
+    }
+  }
+  static void Get(const io::Json& x, const std::string& path, bool& v) {
+    if (!x.is_boolean()) Fail(path, "not true or false");
+    v = x.get<bool>();
+  }
+  static void Get(const io::Json& x, const std::string& path, std::string& v) {
+    if (!x.is_string()) Fail(path, "not a string");
+    v = x.get<std::string>();
+  }
+  static void Get(const io::Json& x, const std::string& /*path*/, io::Json& v) { v = x; }
+  template <class T>
+  static void Get(const io::Json& x, const std::string& path, std::vector<T>& v) {
+    if (!x.is_array()) Fail(path, "not a list");
+    v.assign(x.size(), T{});
+    for (size_t i = 0; i < x.size(); ++i) Get(x[i], path + "[" + std::to_string(i) + "]", v[i]);
+  }
+  template <class Int>
+  static void Get(const io::Json& x, const std::string& path, std::map<std::string, Int>& v) {
+    if (!x.is_object()) Fail(path, "not an object");
+    v.clear();
+    for (const auto& [name, value] : x.items()) Get(value, path + "." + name, v[name]);
+  }
+  template <class T>
+  static void Get(const io::Json& x, const std::string& path, std::optional<T>& v) {
+    Get(x, path, v.emplace());
+  }
+  static void Get(const io::Json& x, const std::string& path, StageTimes& v) {
+    const Reader r(x, path);
+    for (int i = 0; i < kStageCount; ++i) r(kStageNames[static_cast<size_t>(i)], v[static_cast<size_t>(i)]);
+  }
+  static void Get(const io::Json& x, const std::string& path, CameraReport& v) {
+    if (!x.is_object()) Fail(path, "not an object");
+    v = CameraReport::FromJson(x);
+  }
+  template <class T, class = decltype(Visit(std::declval<Reader&>(), std::declval<T&>()))>
+  static void Get(const io::Json& x, const std::string& path, T& v) {
+    const Reader r(x, path);
+    Visit(r, v);
+  }
+
   std::string Path(const std::string& k) const { return path_.empty() ? k : path_ + "." + k; }
   const io::Json& j_;
   std::string path_;
 };
 
-template <typename Int>
-io::Json Counts(const std::map<std::string, Int>& m) {
-  io::Json j = io::Json::Object();
-  for (const auto& [k, n] : m) j.Set(k, static_cast<long long>(n));
-  return j;
+template <class A>
+void Visit(A& a, SummaryTiming& t) {
+  a("output_period_sec", t.output_period_sec);
+  a("input_period_sec", t.input_period_sec);
+  a("arm_period_sec", t.arm_period_sec);
+  a("measurement_delay_sec", t.measurement_delay_sec);
+  a("N", t.N);
+  a("M", t.M);
+  a("nu", t.nu);  // rejection points t = i Ty + nu_k Ty (every Ty / M for uniform timing; Ty for single rate)
+  a("base_period_sec", t.base_period_sec);
 }
 
-io::Json UsageJson(const ProcessUsage& u) {
-  return io::Json::Object().Set("cpu_sec", u.cpu_sec).Set("peak_rss_mb", u.peak_rss_mb);
+template <class A>
+void Visit(A& a, SummaryDesign& d) {
+  a("estimator_noise_gain", d.estimator_noise_gain);
+  a("estimator_residual", d.estimator_residual);
+  a("switch_frame", d.switch_frame);
 }
 
-ErrorMetrics ReadErrorMetrics(const Reader& r) {
-  ErrorMetrics m;
-  r.Number("steady_rms_m", &m.steady_rms_m);
-  r.Number("steady_rms_x_m", &m.steady_rms_x_m);
-  r.Number("steady_rms_y_m", &m.steady_rms_y_m);
-  r.Number("steady_max_m", &m.steady_max_m);
-  r.Number("initial_error_m", &m.initial_error_m);
-  r.Number("peak_error_m", &m.peak_error_m);
-  r.Number("settle_band_m", &m.settle_band_m);
-  r.Number("settle_time_sec", &m.settle_time_sec);
-  r.Number("switch_instant_sec", &m.switch_instant_sec);
-  r.Number("error_at_switch_m", &m.error_at_switch_m);
-  r.Number("peak_after_switch_m", &m.peak_after_switch_m);
-  r.Number("settle_after_switch_sec", &m.settle_after_switch_sec);
-  return m;
+template <class A>
+void Visit(A& a, Lateness& l) {
+  a("steps", l.steps);
+  a("p50", l.p50);
+  a("p99", l.p99);
+  a("max", l.max);
+}
+
+template <class A>
+void Visit(A& a, ErrorMetrics& m) {
+  a("steady_rms_m", m.steady_rms_m);
+  a("steady_rms_x_m", m.steady_rms_x_m);
+  a("steady_rms_y_m", m.steady_rms_y_m);
+  a("steady_max_m", m.steady_max_m);
+  a("initial_error_m", m.initial_error_m);
+  a("peak_error_m", m.peak_error_m);
+  a("settle_band_m", m.settle_band_m);
+  a("settle_time_sec", m.settle_time_sec);
+  if (A::kReading || m.switch_instant_sec >= 0) {  // the feedforward controller's switch
+    a("switch_instant_sec", m.switch_instant_sec);
+    a("error_at_switch_m", m.error_at_switch_m);
+    a("peak_after_switch_m", m.peak_after_switch_m);
+    a("settle_after_switch_sec", m.settle_after_switch_sec);
+  }
+}
+
+template <class A>
+void Visit(A& a, LoopFigures& l) {
+  a("scenario_file", l.scenario_file);
+  a("controller", l.controller);
+  a("timing", l.timing);
+  a("frames_total", l.frames_total);
+  a("frames_valid", l.frames_valid);
+  a("frames_dropped", l.frames_dropped);
+  a("frames_invalid", l.frames_invalid);
+  a("feature_error_rms_px", l.feature_error_rms_px);
+  a("feature_error_max_px", l.feature_error_max_px);
+  a("measurement_error_rms_m", l.measurement_error_rms_m);
+  a("design", l.design);
+  a("errors", l.errors);
+  a("simulated_sec", l.simulated_sec);
+  a("wall_sec", l.wall_sec);
+  a.Derived("realtime_factor", l.realtime_factor());
+  a("realtime_paced", l.realtime_paced);
+  a("realtime_lateness_us", l.realtime_lateness_us);
+  a("stage_median_us", l.stage_median_us);
+  a("frame_wall_us", l.frame_wall_us);
+  a.Derived("stage_sum_median_us", l.stage_sum_median_us());
+  a("frame_retries", l.frame_retries);
+  a("bad_messages", l.bad_messages);
+  a("bad_messages_by_channel", l.bad_messages_by_channel);
+  a("foreign_messages", l.foreign_messages);
+  a("unsound_answers", l.unsound_answers);
+  a("unsound_frames", l.unsound_frames);
+  a("arm_torque_saturated_steps", l.arm_torque_saturated_steps);
+  a("arm_near_singular_steps", l.arm_near_singular_steps);
+}
+
+template <class A>
+void Visit(A& a, ProcessUsage& u) {
+  a("cpu_sec", u.cpu_sec);
+  a("peak_rss_mb", u.peak_rss_mb);
+}
+
+template <class A>
+void Visit(A& a, LinearFigures& l) {
+  a("errors_csv", l.errors_csv);
+  a("steady_rms_m", l.steady_rms_m);
+  a("steady_max_m", l.steady_max_m);
+}
+
+template <class A>
+void Visit(A& a, Resources& r) {
+  a("camera", r.camera);
+  a("controller", r.controller);
+  a("plots", r.plots);
+  a("linear_wall_sec", r.linear_wall_sec);
+  a("launcher", r.launcher);
+  a("total_cpu_sec", r.total_cpu_sec);
+}
+
+template <class A>
+void Visit(A& a, RunSummary& s) {
+  a("scenario", s.scenario);
+  a("scenario_hash", s.scenario_hash);
+  a("run_id", s.run_id);
+  a("complete", s.complete);
+  a("error", s.error);
+  a("frames_done", s.frames_done);
+  a.Inline("frames_total", s.loop);  // the frame loop's figures, at the top level
+  a("camera", s.camera);
+  a("run_wall_sec", s.run_wall_sec);
+  a("provenance", s.provenance);
+  a("exit_status", s.exit_status);
+  a("linear", s.linear);
+  if (s.linear) a.Derived("steady_rms_vs_linear", s.steady_rms_vs_linear());
+  a("files", s.files);
+  a("resources", s.resources);
+  a("command_wall_sec", s.command_wall_sec);
+  a("plot_error", s.plot_error);
 }
 
 void Appendf(std::string* out, const char* format, ...) __attribute__((format(printf, 2, 3)));
@@ -154,11 +330,19 @@ double LoopFigures::stage_sum_median_us() const {
 CameraReport CameraReport::FromJson(const io::Json& j) {
   CameraReport c;
   c.json = j;
-  const Reader r(j, "camera");
-  r.String("error", &c.error);
-  r.String("camera_id", &c.camera_id);
-  r.Integer("bad_messages", &c.bad_messages);
-  r.Integer("foreign_messages", &c.foreign_messages);
+  // The camera's document has its own keys; these are the ones the console report shows.
+  auto text = [&](const char* k, std::string* v) {
+    const auto it = j.find(k);
+    if (it != j.end() && it->is_string()) *v = it->get<std::string>();
+  };
+  auto count = [&](const char* k, int64_t* v) {
+    const auto it = j.find(k);
+    if (it != j.end() && it->is_number()) *v = it->get<int64_t>();
+  };
+  text("error", &c.error);
+  text("camera_id", &c.camera_id);
+  count("bad_messages", &c.bad_messages);
+  count("foreign_messages", &c.foreign_messages);
   return c;
 }
 
@@ -168,205 +352,16 @@ double RunSummary::steady_rms_vs_linear() const {
 }
 
 io::Json RunSummary::ToJson() const {
-  io::Json sum = io::Json::Object();
-  sum.Set("scenario", scenario);
-  if (loop) sum.Set("scenario_file", loop->scenario_file);
-  sum.Set("scenario_hash", scenario_hash).Set("run_id", run_id);
-  if (loop) {
-    const SummaryTiming& t = loop->timing;
-    sum.Set("controller", loop->controller);
-    // Rejection points of the design: t = i Ty + nu_k Ty (every Ty / M for uniform timing; Ty for single rate).
-    sum.Set("timing", io::Json::Object()
-                          .Set("output_period_sec", t.output_period_sec)
-                          .Set("input_period_sec", t.input_period_sec)
-                          .Set("arm_period_sec", t.arm_period_sec)
-                          .Set("measurement_delay_sec", t.measurement_delay_sec)
-                          .Set("N", t.N)
-                          .Set("M", t.M)
-                          .Set("nu", io::Json::Numbers(t.nu))
-                          .Set("base_period_sec", t.base_period_sec));
-  }
-  sum.Set("complete", complete).Set("error", error);
-  if (loop) sum.Set("frames_total", loop->frames_total);
-  sum.Set("frames_done", frames_done);
-  if (loop) {
-    const LoopFigures& l = *loop;
-    sum.Set("frames_valid", l.frames_valid)
-        .Set("frames_dropped", l.frames_dropped)
-        .Set("frames_invalid", l.frames_invalid);
-    sum.Set("feature_error_rms_px", l.feature_error_rms_px).Set("feature_error_max_px", l.feature_error_max_px);
-    sum.Set("measurement_error_rms_m", l.measurement_error_rms_m);
-    io::Json design = io::Json::Object();
-    if (l.design) {
-      design.Set("estimator_noise_gain", l.design->estimator_noise_gain)
-          .Set("estimator_residual", l.design->estimator_residual)
-          .Set("switch_frame", l.design->switch_frame);
-    }
-    sum.Set("design", design);
-    if (l.errors) sum.Set("errors", pipeline::ToJson(*l.errors));
-    sum.Set("simulated_sec", l.simulated_sec).Set("wall_sec", l.wall_sec);
-    sum.Set("realtime_factor", l.realtime_factor());
-    sum.Set("realtime_paced", l.realtime_paced);
-    if (l.realtime_lateness_us) {
-      const Lateness& r = *l.realtime_lateness_us;
-      sum.Set("realtime_lateness_us", io::Json::Object()
-                                          .Set("steps", static_cast<long long>(r.steps))
-                                          .Set("p50", r.p50)
-                                          .Set("p99", r.p99)
-                                          .Set("max", r.max));
-    }
-    io::Json med = io::Json::Object();
-    for (int k = 0; k < kStageCount; ++k)
-      med.Set(kStageNames[static_cast<size_t>(k)], l.stage_median_us[static_cast<size_t>(k)]);
-    sum.Set("stage_median_us", med);
-    sum.Set("frame_wall_us", l.frame_wall_us);
-    sum.Set("stage_sum_median_us", l.stage_sum_median_us());
-    sum.Set("frame_retries", static_cast<long long>(l.frame_retries))
-        .Set("bad_messages", static_cast<long long>(l.bad_messages));
-    sum.Set("bad_messages_by_channel", Counts(l.bad_messages_by_channel))
-        .Set("foreign_messages", static_cast<long long>(l.foreign_messages));
-    sum.Set("unsound_answers", static_cast<long long>(l.unsound_answers))
-        .Set("unsound_frames", static_cast<long long>(l.unsound_frames));
-    sum.Set("arm_torque_saturated_steps", static_cast<long long>(l.arm_torque_saturated_steps))
-        .Set("arm_near_singular_steps", static_cast<long long>(l.arm_near_singular_steps));
-  }
-  if (camera) sum.Set("camera", camera->json);
-  if (run_wall_sec) sum.Set("run_wall_sec", *run_wall_sec);
-  if (provenance) sum.Set("provenance", *provenance);
-  if (!exit_status.empty()) sum.Set("exit_status", Counts(exit_status));
-  if (linear) {
-    sum.Set("linear", io::Json::Object()
-                          .Set("errors_csv", linear->errors_csv)
-                          .Set("steady_rms_m", linear->steady_rms_m)
-                          .Set("steady_max_m", linear->steady_max_m));
-    sum.Set("steady_rms_vs_linear", steady_rms_vs_linear());
-  }
-  if (!files.empty()) {
-    io::Json f = io::Json::Array();
-    for (const std::string& name : files) f.Push(name);
-    sum.Set("files", f);
-  }
-  if (resources) {
-    io::Json r = io::Json::Object();
-    for (const char* p : {"camera", "controller", "plots"})
-      if (resources->processes.count(p)) r.Set(p, UsageJson(resources->processes.at(p)));
-    r.Set("linear_wall_sec", resources->linear_wall_sec);
-    if (resources->processes.count("launcher")) r.Set("launcher", UsageJson(resources->processes.at("launcher")));
-    r.Set("total_cpu_sec", resources->total_cpu_sec);
-    sum.Set("resources", r);
-  }
-  if (command_wall_sec) sum.Set("command_wall_sec", *command_wall_sec);
-  if (!plot_error.empty()) sum.Set("plot_error", plot_error);
-  return sum;
+  io::Json j = io::Json::object();
+  Writer w(&j);
+  Visit(w, const_cast<RunSummary&>(*this));
+  return j;
 }
 
 RunSummary RunSummary::FromJson(const io::Json& j) {
-  const Reader r(j, "");
   RunSummary s;
-  r.String("scenario", &s.scenario);
-  r.String("scenario_hash", &s.scenario_hash);
-  r.String("run_id", &s.run_id);
-  r.Bool("complete", &s.complete);
-  r.String("error", &s.error);
-  r.Integer("frames_done", &s.frames_done);
-  if (r.Has("frames_total")) {  // the frame loop ran
-    LoopFigures l;
-    r.String("scenario_file", &l.scenario_file);
-    r.String("controller", &l.controller);
-    if (r.Has("timing")) {
-      const Reader t = r.Object("timing");
-      t.Number("output_period_sec", &l.timing.output_period_sec);
-      t.Number("input_period_sec", &l.timing.input_period_sec);
-      t.Number("arm_period_sec", &l.timing.arm_period_sec);
-      t.Number("measurement_delay_sec", &l.timing.measurement_delay_sec);
-      t.Integer("N", &l.timing.N);
-      t.Integer("M", &l.timing.M);
-      t.Numbers("nu", &l.timing.nu);
-      t.Number("base_period_sec", &l.timing.base_period_sec);
-    }
-    r.Integer("frames_total", &l.frames_total);
-    r.Integer("frames_valid", &l.frames_valid);
-    r.Integer("frames_dropped", &l.frames_dropped);
-    r.Integer("frames_invalid", &l.frames_invalid);
-    r.Number("feature_error_rms_px", &l.feature_error_rms_px);
-    r.Number("feature_error_max_px", &l.feature_error_max_px);
-    r.Number("measurement_error_rms_m", &l.measurement_error_rms_m);
-    if (r.Has("design")) {
-      const Reader d = r.Object("design");
-      if (d.Has("estimator_noise_gain")) {
-        SummaryDesign sd;
-        d.Number("estimator_noise_gain", &sd.estimator_noise_gain);
-        d.Number("estimator_residual", &sd.estimator_residual);
-        d.Integer("switch_frame", &sd.switch_frame);
-        l.design = sd;
-      }
-    }
-    if (r.Has("errors")) l.errors = ReadErrorMetrics(r.Object("errors"));
-    r.Number("simulated_sec", &l.simulated_sec);
-    r.Number("wall_sec", &l.wall_sec);
-    r.Bool("realtime_paced", &l.realtime_paced);
-    if (r.Has("realtime_lateness_us")) {
-      const Reader t = r.Object("realtime_lateness_us");
-      Lateness lt;
-      t.Integer("steps", &lt.steps);
-      t.Number("p50", &lt.p50);
-      t.Number("p99", &lt.p99);
-      t.Number("max", &lt.max);
-      l.realtime_lateness_us = lt;
-    }
-    if (r.Has("stage_median_us")) {
-      const Reader m = r.Object("stage_median_us");
-      for (int k = 0; k < kStageCount; ++k)
-        m.Number(kStageNames[static_cast<size_t>(k)], &l.stage_median_us[static_cast<size_t>(k)]);
-    }
-    r.Number("frame_wall_us", &l.frame_wall_us);
-    r.Integer("frame_retries", &l.frame_retries);
-    r.Integer("bad_messages", &l.bad_messages);
-    r.Counts("bad_messages_by_channel", &l.bad_messages_by_channel);
-    r.Integer("foreign_messages", &l.foreign_messages);
-    r.Integer("unsound_answers", &l.unsound_answers);
-    r.Integer("unsound_frames", &l.unsound_frames);
-    r.Integer("arm_torque_saturated_steps", &l.arm_torque_saturated_steps);
-    r.Integer("arm_near_singular_steps", &l.arm_near_singular_steps);
-    s.loop = l;
-  }
-  if (r.Has("camera")) s.camera = CameraReport::FromJson(r.Raw("camera"));
-  r.Number("run_wall_sec", &s.run_wall_sec);
-  if (r.Has("provenance")) s.provenance = r.Raw("provenance");
-  r.Counts("exit_status", &s.exit_status);
-  if (r.Has("linear")) {
-    const Reader l = r.Object("linear");
-    LinearFigures lf;
-    l.String("errors_csv", &lf.errors_csv);
-    l.Number("steady_rms_m", &lf.steady_rms_m);
-    l.Number("steady_max_m", &lf.steady_max_m);
-    s.linear = lf;
-  }
-  if (r.Has("files")) {
-    const io::Json& f = r.Raw("files");
-    if (f.type() != io::Json::Type::kArray) r.Fail("files", "not a list of names");
-    for (size_t i = 0; i < f.size(); ++i) {
-      if (f[i].type() != io::Json::Type::kString) r.Fail("files", "not a list of names");
-      s.files.push_back(f[i].AsString());
-    }
-  }
-  if (r.Has("resources")) {
-    const Reader res = r.Object("resources");
-    Resources rs;
-    for (const char* p : {"camera", "controller", "plots", "launcher"}) {
-      if (!res.Has(p)) continue;
-      const Reader u = res.Object(p);
-      ProcessUsage pu;
-      u.Number("cpu_sec", &pu.cpu_sec);
-      u.Number("peak_rss_mb", &pu.peak_rss_mb);
-      rs.processes[p] = pu;
-    }
-    res.Number("linear_wall_sec", &rs.linear_wall_sec);
-    res.Number("total_cpu_sec", &rs.total_cpu_sec);
-    s.resources = rs;
-  }
-  r.Number("command_wall_sec", &s.command_wall_sec);
-  r.String("plot_error", &s.plot_error);
+  const Reader r(j, "");
+  Visit(r, s);
   return s;
 }
 

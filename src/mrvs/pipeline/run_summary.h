@@ -93,9 +93,11 @@ struct LinearFigures {
 
 /// The whole command's cost (mrvs_run): each process and all together.
 struct Resources {
-  std::map<std::string, ProcessUsage> processes;  // "camera", "controller", "plots", "launcher"
-  double linear_wall_sec = 0;
-  double total_cpu_sec = 0;
+  std::optional<ProcessUsage> camera, controller;  // as each ended (wait4: with the processes it waited for)
+  std::optional<ProcessUsage> plots;               // the plots' and the page's Python process, once it has run
+  double linear_wall_sec = 0;                      // the exact linear counterpart, in the launcher
+  std::optional<ProcessUsage> launcher;
+  double total_cpu_sec = 0;  // the launcher and every process it reaped
 };
 
 struct RunSummary {
@@ -110,20 +112,21 @@ struct RunSummary {
   std::optional<CameraReport> camera;
   std::optional<double> run_wall_sec;
   std::optional<io::Json> provenance;
-  std::map<std::string, int> exit_status;  // "camera", "controller"
+  std::optional<std::map<std::string, int>> exit_status;  // "camera", "controller"
   std::optional<LinearFigures> linear;
-  std::vector<std::string> files;
+  std::optional<std::vector<std::string>> files;  // the run folder's files
   std::optional<Resources> resources;
   std::optional<double> command_wall_sec;
-  std::string plot_error;
+  std::optional<std::string> plot_error;
 
   /// The run's steady-state RMS over the exact linear counterpart's (NaN when either is missing).
   double steady_rms_vs_linear() const;
 
-  /// summary.json. Keys without a value (an absent part) are left out.
+  /// summary.json. Keys without a value (an absent part) are left out. Its keys are named once, in
+  /// run_summary.cc's Visit functions, for writing and reading alike.
   io::Json ToJson() const;
   /// Reads what ToJson wrote; keys of parts that are absent may be missing. RunError "summary.json: KEY:
-  /// REASON" for a value of the wrong kind.
+  /// REASON" for a value of the wrong kind (KEY a dotted path: "errors.steady_rms_m").
   static RunSummary FromJson(const io::Json& j);
   /// Reads a run folder's summary.json (RunError naming the file when it is missing or unsound).
   static RunSummary Read(const std::string& path);
