@@ -5,7 +5,9 @@
 //   no_aa         the same scene without anti-aliasing (camera.supersampling = 1)
 //   clear_read    OSMesa's floor: clear the renderer's own 8-bit framebuffer and read it back
 //   read          the read-back alone
-// Prints one JSON object per size, with render / no_aa and render / clear_read; medians over the frames.
+// Prints one JSON object per size, with render / no_aa and render / clear_read (medians over the frames),
+// and the renderer's start-up: its construction (context, shaders compiled, texture made and uploaded, one
+// warm-up frame; the first renderer of the process also creates llvmpipe's threads) and the texture alone.
 //   usage: build/release/bench/render_floor [FRAMES=400]
 #include <GL/osmesa.h>
 
@@ -18,6 +20,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "mrvs/render/plane_texture.h"
 #include "mrvs/render/scene_renderer.h"
 #include "mrvs/vision/params.h"
 
@@ -59,7 +62,12 @@ void Measure(int width, int height, double focal, int frames) {
   cam.principal_point_px = {width / 2.0, height / 2.0};
   mrvs::vision::CameraParams plain = cam;
   plain.supersampling = 1;
+  const auto c0 = Clock::now();
   mrvs::render::SceneRenderer renderer(cam, 0.02, 1);
+  const double start_ms = std::chrono::duration<double, std::milli>(Clock::now() - c0).count();
+  const auto c1 = Clock::now();
+  const mrvs::render::PlaneTexture texture = mrvs::render::MakePlaneTexture(2);
+  const double texture_ms = std::chrono::duration<double, std::milli>(Clock::now() - c1).count();
   mrvs::render::SceneRenderer no_aa(plain, 0.02, 1);
   auto clear_colour = Gl<void (*)(GLfloat, GLfloat, GLfloat, GLfloat)>("glClearColor");
   auto clear = Gl<void (*)(GLbitfield)>("glClear");
@@ -93,9 +101,9 @@ void Measure(int width, int height, double focal, int frames) {
   std::printf(
       "{\"width\": %d, \"height\": %d, \"frames\": %d, \"renderer\": \"%s\", \"render_us\": %.1f, \"no_aa_us\": "
       "%.1f, \"clear_read_us\": %.1f, \"read_us\": %.1f, \"render_over_no_aa\": %.3f, \"render_over_clear_read\": "
-      "%.3f}\n",
+      "%.3f, \"start_ms\": %.1f, \"texture_ms\": %.1f, \"texels\": %d}\n",
       width, height, frames, renderer.gl_renderer().c_str(), render, plain_us, floor, Median(t_read), render / plain_us,
-      render / floor);
+      render / floor, start_ms, texture_ms, texture.texels.cols);
   std::fflush(stdout);
 }
 
