@@ -58,8 +58,13 @@ foreach(app ${apps})
   endif()
   expect(${app} 2 "^${app}: error: unknown option '--bogus'" ${sub} --bogus)
   expect(${app} 2 "^${app}: error: ${tmp}/syntax.yaml:3:1: YAML syntax error" --config ${tmp}/syntax.yaml --check)
-  expect(${app} 2 "^${app}: error: config/default.yaml: timing.input_period_sec = 0.015 must divide timing.output_period_sec = 0.04"
+  expect(${app} 2 "^${app}: error: config/default.yaml: timing.input_period_sec = 0.015 must divide output_period_sec = 0.04"
          --config config/default.yaml --set timing.input_period_sec=0.015 --check)
+  # The parameter structs' own rules (their IsValid), reported at the key with the value as written.
+  expect(${app} 2 "^${app}: error: config/default.yaml: controller.switch_time_sec = -1 must be non-negative$"
+         --config config/default.yaml --set controller.switch_time_sec=-1 --check)
+  expect(${app} 2 "^${app}: error: config/default.yaml: arm.nominal_inertia_scale = 2e1 must lie in \\[0.1, 10\\]$"
+         --config config/default.yaml --set arm.nominal_inertia_scale=2e1 --check)
   expect(${app} 2 "^${app}: error: config/default.yaml: plant.kq is not a known key"
          --config config/default.yaml --set plant.kq=1 --check)
   expect(${app} 2 "^${app}: error: --set plant.kp: expected key.path=value"
@@ -150,9 +155,9 @@ endforeach()
 # A scenario whose controller cannot be designed is a bad scenario too: the launcher and the controller
 # process refuse it before anything runs (the camera does not design a controller).
 foreach(app mrvs_run mrvs_controller)
-  expect(${app} 2 "^${app}: error: config/default.yaml: controller.switch_time_sec = 0.2 is too early"
+  expect(${app} 2 "^${app}: error: config/default.yaml: switch_time_sec = 0.2 is too early"
          --config config/default.yaml --set controller.switch_time_sec=0.2 --check)
-  expect(${app} 2 "^${app}: error: config/default.yaml: controller.switch_time_sec = 0.2 is too early"
+  expect(${app} 2 "^${app}: error: config/default.yaml: switch_time_sec = 0.2 is too early"
          --config config/default.yaml --set controller.switch_time_sec=0.2 --out ${tmp}/never)
 endforeach()
 # A scenario over a limit is refused before anything runs, not only by --check.

@@ -86,9 +86,9 @@ std::string IkError(const Eigen::Vector2d& p_WC) {
 TEST(Kinematics, InverseRejectsPointsOutOfReach) {
   const std::string lo = FormatDouble(0.4 - 0.3);  // |l1 - l2| as the double it is
   EXPECT_EQ(IkError({0.8, 0.0}), "p_WC = (0.8, 0) m is out of the arm's reach: |p_WC| = 0.8 m, reach is [" + lo +
-                                     ", 0.7] m (arm.link_lengths_m)");
+                                     ", 0.7] m (link_lengths_m)");
   EXPECT_EQ(IkError({0.0, 0.05}), "p_WC = (0, 0.05) m is out of the arm's reach: |p_WC| = 0.05 m, reach is [" + lo +
-                                      ", 0.7] m (arm.link_lengths_m)");
+                                      ", 0.7] m (link_lengths_m)");
   // The boundary itself is reachable (straight arm).
   EXPECT_EQ(IkError({0.7, 0.0}), "");
 }

@@ -153,20 +153,20 @@ std::string DesignError(const ArmParams& p, double h = kH) {
   return "";
 }
 
-TEST(ArmSimulator, DesignChecksNameTheKeys) {
+TEST(ArmSimulator, DesignChecksNameTheFields) {
   EXPECT_EQ(DesignError(ArmParams{}), "");
   ArmParams bad;
-  bad.integrator_substeps = 0;
-  EXPECT_EQ(DesignError(bad), "arm.integrator_substeps = 0 must be at least 1");
-  EXPECT_EQ(DesignError(ArmParams{}, 0.0), "timing.arm_period_sec = 0 must be positive");
+  bad.integrator_substeps = 0;  // invalid parameters: ArmParams::IsValid's rule (params_test.cc)
+  EXPECT_EQ(DesignError(bad), "integrator_substeps = 0 must lie in [1, 1000]");
+  EXPECT_THROW(ArmSimulator(bad, kH), UserError);
+  EXPECT_EQ(DesignError(ArmParams{}, 0.0), "arm_period_sec = 0 must be positive");
   ArmParams fast;
   fast.workspace_kd = {2500.0, 60.0};  // Kd h = 2.5: the sampled PD is unstable
   const std::string e = DesignError(fast);
-  EXPECT_EQ(e.substr(0, 105),
-            "the arm's digital loop is unstable at arm.initial_joint_rad: the spectral radius of its linearisation "
-            "is ");
-  EXPECT_NE(e.find(" >= 1 (arm.workspace_kp, arm.workspace_kd, arm.dob_cutoff_rad_per_sec, arm.nominal_inertia_scale, "
-                   "arm.payload_kg, timing.arm_period_sec = 0.001)"),
+  EXPECT_EQ(e.substr(0, 101),
+            "the arm's digital loop is unstable at initial_joint_rad: the spectral radius of its linearisation is ");
+  EXPECT_NE(e.find(" >= 1 (workspace_kp, workspace_kd, dob_cutoff_rad_per_sec, nominal_inertia_scale, payload_kg, "
+                   "arm_period_sec = 0.001)"),
             std::string::npos)
       << e;
   ArmParams heavy;
@@ -195,8 +195,7 @@ TEST(ArmSimulator, FrictionTooStiffToIntegrateIsRefused) {
   p.coulomb_friction_nm = {1.0, 1.0};
   p.coulomb_smoothing_rad_per_sec = 1e-9;  // a slope of 1e9 N m s: about 1e8 substeps per period
   const std::string e = DesignError(p);
-  EXPECT_NE(e.find("arm.coulomb_friction_nm / arm.coulomb_smoothing_rad_per_sec make the friction so stiff"),
-            std::string::npos)
+  EXPECT_NE(e.find("coulomb_friction_nm / coulomb_smoothing_rad_per_sec make the friction so stiff"), std::string::npos)
       << e;
   EXPECT_THAT(e, ::testing::HasSubstr("more than the limit of 1000"));
   EXPECT_THROW(ArmSimulator(p, kH), UserError);

@@ -58,6 +58,27 @@ TEST(YamlReader, WrongTypesMissingKeysAndRules) {
   EXPECT_EQ(ErrorOf([&] { m.Section("t", true); }), "f.yaml: t is required (missing section)");
 }
 
+TEST(YamlReader, AStructsBrokenRuleIsReportedAtItsKey) {
+  // The value as written when the key was read, the struct's text of it when it was left out.
+  YamlSource src("f.yaml");
+  const YAML::Node root = LoadYamlString("s: {x: 1e-3, z: ~}\n", "f.yaml");
+  YamlMap m(root, &src, "");
+  YamlMap s = m.Section("s", true);
+  double x = 0, y = 2, z = 3;
+  s.Required("x", &x);
+  s.Optional("y", &y);
+  s.Optional("z", &z);
+  EXPECT_EQ(ErrorOf([&] {
+              s.Fail(ParamError{"x", "0.001", "must be at least 1"});
+            }),
+            "f.yaml: s.x = 1e-3 must be at least 1");
+  EXPECT_EQ(ErrorOf([&] {
+              s.Fail(ParamError{"y", "2", "must be below x = 0.001"});
+            }),
+            "f.yaml: s.y = 2 must be below x = 0.001");
+  EXPECT_EQ(ErrorOf([&] { s.Fail(ParamError{"z", "3", "must be 0"}); }), "f.yaml: s.z = 3 must be 0");
+}
+
 TEST(YamlReader, SyntaxErrorNamesLineAndColumn) {
   EXPECT_EQ(ErrorOf([] { LoadYamlString("a: 1\nb: [1, 2\n", "f.yaml"); }).substr(0, 35),
             "f.yaml:3:1: YAML syntax error: end ");

@@ -148,7 +148,7 @@ TEST(AnalyzeApp, BadDesignIsOneLineAndExitCode2) {
       "design --config config/paper_fig9_feedforward.yaml --set controller.switch_time_sec=0.2 --out " + OutDir("bad"));
   EXPECT_EQ(r.rc, 2);
   EXPECT_EQ(r.output,
-            "mrvs_analyze: error: config/paper_fig9_feedforward.yaml: controller.switch_time_sec = 0.2 is too early: "
+            "mrvs_analyze: error: config/paper_fig9_feedforward.yaml: switch_time_sec = 0.2 is too early: "
             "the disturbance estimate latched at frame 5 is not converged, the 9 states of the full model are not "
             "observable from the 6 frames before it (prior error left 1 > 0.001); use a later switch time\n");
   // A `multirate` scenario needs no harmonics, but Fig. 8's repetitive designs do.
@@ -158,7 +158,7 @@ TEST(AnalyzeApp, BadDesignIsOneLineAndExitCode2) {
       OutDir("bad2"));
   EXPECT_EQ(m.rc, 2);
   EXPECT_EQ(m.output,
-            "mrvs_analyze: error: config/paper_fig8.yaml: controller.harmonics must list at least one order for a "
+            "mrvs_analyze: error: config/paper_fig8.yaml: harmonics = [] must list at least one order for a "
             "repetitive controller\n");
 }
 

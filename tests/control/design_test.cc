@@ -223,23 +223,22 @@ TEST(Design, BadDesignsAreOneClearLine) {
   DesignOptions unstable;
   unstable.regulator_poles_rad_per_sec = {-20.0, 5.0};
   EXPECT_EQ(DesignError([&] { DesignMultirate(kPlant, Harmonics({1}), kTiming, unstable); }),
-            "controller.regulator_poles_rad_per_sec = [-20, 5] must hold negative (stable) continuous-time poles "
-            "[rad/s]");
+            "regulator_poles_rad_per_sec = [-20, 5] must hold negative (stable) continuous-time poles [rad/s]");
   DesignOptions count;
   count.observer_poles_rad_per_sec = {-40.0, -50.0, -60.0};
   EXPECT_EQ(DesignError([&] { DesignMultirate(kPlant, Harmonics({1}), kTiming, count); }),
-            "controller.observer_poles_rad_per_sec = [-40, -50, -60] lists 3 poles, but the reduced-order observer "
-            "has 4 (or give one value for all)");
+            "observer_poles_rad_per_sec = [-40, -50, -60] lists 3 poles, but the reduced-order observer has 4 (or "
+            "give one value for all)");
   EXPECT_EQ(DesignError([&] { DesignMultirate(kPlant, Harmonics({13}), kTiming, DesignOptions{}); }),
-            "controller.harmonics: order k = 13 lies at or above the Nyquist order base_period_sec / (2 Ty) = 12.5 "
-            "of the output period Ty = 0.04 s");
+            "harmonics = [13] must lie below the Nyquist order of the output period Ty = 0.04 s: k < base_period_sec "
+            "/ (2 Ty) = 12.5 (k = 13)");
   EXPECT_EQ(DesignError([&] {
               DesignFeedforward(kPlant, Harmonics({1, 3, 5}), kTiming, DesignOptions{}, {-30.0}, 0.5,
                                 EstimatorKind::kGopinath);
             }),
-            "controller.estimator_poles_rad_per_sec = [-30] leave the disturbance estimator unconverged at the switch "
-            "(t0 = 0.5 s, frame 13): ||A^^k|| = 3.32 > 0.001 after k = 13 updates; use faster poles or a later "
-            "controller.switch_time_sec");
+            "estimator_poles_rad_per_sec = [-30] leave the disturbance estimator unconverged at the switch (t0 = 0.5 "
+            "s, frame 13): ||A^^k|| = 3.32 > 0.001 after k = 13 updates; use faster poles or a later "
+            "switch_time_sec");
   // The Kalman estimator has no poles to converge; it needs the full state observable before t0.
   EXPECT_EQ(DesignError([&] {
               DesignFeedforward(kPlant, Harmonics({1, 3, 5}), kTiming, DesignOptions{}, {-30.0}, 0.5);
@@ -248,17 +247,60 @@ TEST(Design, BadDesignsAreOneClearLine) {
   EXPECT_EQ(DesignError([&] {
               DesignFeedforward(kPlant, Harmonics({1, 3, 5}), kTiming, DesignOptions{}, {-80.0}, 0.2);
             }),
-            "controller.switch_time_sec = 0.2 is too early: the disturbance estimate latched at frame 5 is not "
+            "switch_time_sec = 0.2 is too early: the disturbance estimate latched at frame 5 is not "
             "converged, the 9 states of the full model are not observable from the 6 frames before it (prior error "
             "left 1 > 0.001); use a later switch time");
   DesignOptions late;
   late.delay_sec = 0.05;
   EXPECT_EQ(DesignError([&] { DesignMultirate(kPlant, Harmonics({1}), kTiming, late); }),
-            "timing.measurement_delay_sec = 0.05 must lie in [0, timing.output_period_sec = 0.04]");
+            "delay_sec = 0.05 must lie in [0, output_period_sec = 0.04]");
+  EXPECT_EQ(DesignError([&] {
+              DesignFeedforward(kPlant, Harmonics({1, 3, 5}), kTiming, DesignOptions{}, {-80.0}, -1.0);
+            }),
+            "switch_time_sec = -1 must be non-negative");
+  EXPECT_EQ(DesignError([&] { DesignFeedforward(kPlant, Harmonics({}), kTiming, DesignOptions{}, {-80.0}, 0.5); }),
+            "harmonics = [] must list at least one order for a repetitive controller");
+  EXPECT_EQ(DesignError([&] {
+              DesignMultirate(kPlant, Harmonics({3, 3}), kTiming, DesignOptions{});
+            }),
+            "harmonics = [3, 3] must not repeat an order");
   PlantParams other;
   other.model = "pid";
-  EXPECT_EQ(DesignError([&] { AxisErrorSystem(other); }),
-            "plant.model = pid must be one of: continuous, sampled_inner_loop");
+  EXPECT_EQ(DesignError([&] { AxisErrorSystem(other); }), "model = pid must be one of: continuous, sampled_inner_loop");
+}
+
+// Parameters given to the library directly are refused with their struct's first broken rule, as
+// IsValid words it (params_test.cc tests each rule).
+TEST(Design, InvalidParametersAreRefusedWithTheFieldsRule) {
+  const auto error = [](const PlantParams& p, const TimingParams& t, const ControllerParams& c) {
+    return DesignError([&] { DesignController(p, t, c); });
+  };
+  EXPECT_EQ(error(PlantParams{}, TimingParams{}, ControllerParams{}), "");
+  PlantParams p;
+  p.kd = 0.0;
+  EXPECT_EQ(error(p, TimingParams{}, ControllerParams{}), "kd = 0 must be positive");
+  TimingParams t;
+  t.measurement_delay_sec = 0.05;
+  EXPECT_EQ(error(PlantParams{}, t, ControllerParams{}),
+            "measurement_delay_sec = 0.05 must lie in [0, output_period_sec = 0.04]");
+  TimingParams odd;
+  odd.output_period_sec = 0.03;  // N = 3
+  EXPECT_EQ(error(PlantParams{}, odd, ControllerParams{}),
+            "input_period_sec = 0.01 gives N = output_period_sec / input_period_sec = 3, which must be a multiple of "
+            "the plant order n = 2 (M = N / n) for a multirate controller");
+  ControllerParams c;
+  c.switch_time_sec = -1.0;
+  EXPECT_EQ(error(PlantParams{}, TimingParams{}, c), "switch_time_sec = -1 must be non-negative");
+  ControllerParams feedback;
+  feedback.type = ControllerType::kMultirateFeedbackRepetitive;
+  feedback.harmonics.clear();
+  EXPECT_EQ(error(PlantParams{}, TimingParams{}, feedback),
+            "harmonics = [] must list at least one order for a repetitive controller");
+  ControllerParams high;
+  high.harmonics = {1, 13};
+  EXPECT_EQ(error(PlantParams{}, TimingParams{}, high),
+            "harmonics = [1, 13] must lie below the Nyquist order of the output period Ty = 0.04 s: k < "
+            "base_period_sec / (2 Ty) = 12.5 (k = 13)");
 }
 
 // plant.model = sampled_inner_loop: the continuous equivalent's zero-order-hold discretisation at the arm

@@ -204,7 +204,7 @@ TEST(FeedforwardEstimator, TooEarlySwitchIsOneLine) {
   } catch (const UserError& e) {
     msg = e.what();
   }
-  EXPECT_EQ(msg.find("controller.switch_time_sec = 0.2 is too early"), 0u) << msg;
+  EXPECT_EQ(msg.find("switch_time_sec = 0.2 is too early"), 0u) << msg;
   EXPECT_THAT(msg, ::testing::Not(::testing::HasSubstr("\n")));
   std::printf("%s\n", msg.c_str());
 }

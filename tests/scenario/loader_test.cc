@@ -102,11 +102,10 @@ INSTANTIATE_TEST_SUITE_P(
         RuleCase{{"timing.arm_period_sec=0"}, "timing.arm_period_sec = 0 must be positive"},
         // Tu divides Ty; the arm period divides Tu.
         RuleCase{{"timing.input_period_sec=0.015"},
-                 "timing.input_period_sec = 0.015 must divide timing.output_period_sec = 0.04"},
+                 "timing.input_period_sec = 0.015 must divide output_period_sec = 0.04"},
         RuleCase{{"timing.input_period_sec=0.08"},
-                 "timing.input_period_sec = 0.08 must divide timing.output_period_sec = 0.04"},
-        RuleCase{{"timing.arm_period_sec=0.003"},
-                 "timing.arm_period_sec = 0.003 must divide timing.input_period_sec = 0.01"},
+                 "timing.input_period_sec = 0.08 must divide output_period_sec = 0.04"},
+        RuleCase{{"timing.arm_period_sec=0.003"}, "timing.arm_period_sec = 0.003 must divide input_period_sec = 0.01"},
         // N a multiple of n = 2 for multirate controllers (single rate has N = 1 by design).
         RuleCase{{"timing.input_period_sec=0.04/3"}, "timing.input_period_sec = 0.04/3 must be a number"},
         RuleCase{{"timing.output_period_sec=0.03"},
@@ -114,9 +113,9 @@ INSTANTIATE_TEST_SUITE_P(
                  "multiple of the plant order n = 2 (M = N / n) for a multirate controller"},
         // 0 <= Td <= Ty.
         RuleCase{{"timing.measurement_delay_sec=-0.001"},
-                 "timing.measurement_delay_sec = -0.001 must lie in [0, timing.output_period_sec = 0.04]"},
+                 "timing.measurement_delay_sec = -0.001 must lie in [0, output_period_sec = 0.04]"},
         RuleCase{{"timing.measurement_delay_sec=0.05"},
-                 "timing.measurement_delay_sec = 0.05 must lie in [0, timing.output_period_sec = 0.04]"},
+                 "timing.measurement_delay_sec = 0.05 must lie in [0, output_period_sec = 0.04]"},
         // Non-uniform timings.
         RuleCase{{"timing.mu=[0.25, 0.5]"},
                  "timing.mu = [0.25, 0.5] must list 3 fractions of the output period (or be empty for uniform)"},
@@ -128,15 +127,14 @@ INSTANTIATE_TEST_SUITE_P(
         RuleCase{{"controller.harmonics=[1, 1.5]"}, "controller.harmonics = [1, 1.5] must be a list of integers"},
         RuleCase{{"controller.harmonics=[3, 3]"}, "controller.harmonics = [3, 3] must not repeat an order"},
         RuleCase{{"controller.harmonics=[1, 13]"},
-                 "controller.harmonics = [1, 13] must lie below the Nyquist order of timing.output_period_sec: "
+                 "controller.harmonics = [1, 13] must lie below the Nyquist order of the output period Ty = 0.04 s: "
                  "k < base_period_sec / (2 Ty) = 12.5 (k = 13)"},
         RuleCase{{"controller.harmonics=[]"},
                  "controller.harmonics = [] must list at least one order for a repetitive controller"},
         // The switch time lies inside the run.
         RuleCase{{"controller.switch_time_sec=10"},
                  "controller.switch_time_sec = 10 must lie inside the run [0, duration_sec = 10.0)"},
-        RuleCase{{"controller.switch_time_sec=-1"},
-                 "controller.switch_time_sec = -1 must lie inside the run [0, duration_sec = 10.0)"},
+        RuleCase{{"controller.switch_time_sec=-1"}, "controller.switch_time_sec = -1 must be non-negative"},
         // The principal point lies inside the image.
         RuleCase{{"camera.principal_point_px=[700, 240]"},
                  "camera.principal_point_px = [700, 240] must lie inside the image [0, 640] x [0, 480]"},
@@ -166,9 +164,15 @@ INSTANTIATE_TEST_SUITE_P(
         RuleCase{{"controller.regulator_poles_rad_per_sec=[-10, 5]"},
                  "controller.regulator_poles_rad_per_sec = [-10, 5] must hold negative (stable) continuous-time "
                  "poles [rad/s]"},
+        RuleCase{{"controller.observer_poles_rad_per_sec=[]"},
+                 "controller.observer_poles_rad_per_sec = [] must list at least one pole"},
+        RuleCase{{"plant.model=pid"}, "plant.model = pid must be one of: continuous, sampled_inner_loop"},
         RuleCase{{"camera.focal_px=0"}, "camera.focal_px = 0 must be positive"},
         RuleCase{{"feature.threshold=300"}, "feature.threshold = 300 must be -1 (Otsu) or a grey level in [1, 254]"},
         RuleCase{{"arm.masses_kg=[5, 0]"}, "arm.masses_kg = [5, 0] must hold two positive values"},
+        // A key left at its default that another value breaks: its value is the default's.
+        RuleCase{{"arm.link_lengths_m=[0.1, 0.1]"},
+                 "arm.com_m = [0.2, 0.15] must lie on the links (0 <= com_m <= link_lengths_m)"},
         RuleCase{{"arm.initial_joint_rad=[0.3, 0.01]"},
                  "arm.initial_joint_rad = [0.3, 0.01] is too close to a singular pose: |det J| / (l1 l2) = |sin q2| "
                  "= 0.009999833334166664 < arm.min_manipulability = 0.05"},
@@ -220,7 +224,7 @@ INSTANTIATE_TEST_SUITE_P(
         RuleCase{{"timing.input_period_sec=0.0004", "timing.arm_period_sec=0.0004"},
                  "timing.input_period_sec = 0.0004 gives N = output_period_sec / input_period_sec = 100, more than the "
                  "limit of 50"},
-        RuleCase{{"timing.input_period_sec=1e-300"},
+        RuleCase{{"timing.input_period_sec=1e-300", "timing.arm_period_sec=1e-300"},
                  "timing.input_period_sec = 1e-300 gives N = output_period_sec / input_period_sec = 4e+298, more than "
                  "the limit of 50"},
         RuleCase{{"timing.mu=" + Sequence(1000)},
@@ -376,6 +380,13 @@ TEST(Loader, TargetPathMustStayInReach) {
                 FormatDouble(r_max) + "] m (arm.link_lengths_m, arm.min_manipulability)");
   EXPECT_EQ(ErrorWith({"target.center_m=[0.0, 0.0]", "target.radius_m=0.05"}).substr(0, 76),
             "config/default.yaml: target path leaves the arm's well-conditioned reach: |p");
+}
+
+TEST(Loader, UnsoundArmLoopNamesTheSection) {
+  // The arm's own design check (arm/simulator.h) words its fields as the arm does; the loader says where.
+  const std::string e = ErrorWith({"arm.nominal_inertia_scale=9"});
+  EXPECT_EQ(e.rfind("config/default.yaml: arm: the arm's digital loop is unstable at initial_joint_rad: ", 0), 0u) << e;
+  EXPECT_THAT(e, ::testing::HasSubstr("nominal_inertia_scale"));
 }
 
 TEST(Loader, SingleRateAllowsAnyN) {

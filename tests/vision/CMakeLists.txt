@@ -1,5 +1,5 @@
 mrvs_add_gtest(vision_test
-  SOURCES camera_model_test.cc feature_params_test.cc extractor_test.cc noise_test.cc
+  SOURCES params_test.cc camera_model_test.cc feature_params_test.cc extractor_test.cc noise_test.cc
   DEPS mrvs_test_util mrvs::vision mrvs::render mrvs::scenario opencv_imgproc)
 
 # Runs the mrvs_camera binary (built first) from the source tree.

@@ -45,7 +45,7 @@ Eigen::Vector2d InverseKinematics(const ArmParams& p, const Eigen::Vector2d& p_W
   if (!(r >= lo && r <= hi))
     throw UserError("p_WC = (" + FormatDouble(p_WC_m(0)) + ", " + FormatDouble(p_WC_m(1)) +
                     ") m is out of the arm's reach: |p_WC| = " + FormatDouble(r) + " m, reach is [" + FormatDouble(lo) +
-                    ", " + FormatDouble(hi) + "] m (arm.link_lengths_m)");
+                    ", " + FormatDouble(hi) + "] m (link_lengths_m)");
   // Law of cosines; the clamp only absorbs round-off at the boundary of the annulus.
   const double c2 = std::clamp((r * r - l1 * l1 - l2 * l2) / (2.0 * l1 * l2), -1.0, 1.0);
   const double q2 = ElbowSign(p) * std::acos(c2);

@@ -5,6 +5,8 @@
 // and the controller are described in docs/ARM.md.
 #include <array>
 
+#include "mrvs/common/param_error.h"
+
 namespace mrvs::arm {
 
 struct ArmParams {
@@ -32,6 +34,16 @@ struct ArmParams {
   double min_manipulability = 0.05;
   /// Classical Runge-Kutta (RK4) steps per arm period, the torque held over all of them.
   int integrator_substeps = 1;
+
+  /// The most RK4 steps per period: the integrator_substeps asked for, and those friction needs
+  /// (arm/simulator.h, CheckArmDesign).
+  static constexpr int kMaxIntegratorSubsteps = 1000;
+
+  /// Each field in its range: lengths, masses, gains, torque limits, the smoothing and the DOB cutoff
+  /// positive; centres of mass on the links; inertias, payload and friction non-negative;
+  /// nominal_inertia_scale in [0.1, 10]; min_manipulability in [0, 1]; integrator_substeps in
+  /// [1, kMaxIntegratorSubsteps]. Whether the digital loop they make is sound is CheckArmDesign's question.
+  bool IsValid(ParamError* error) const;
 };
 
 }  // namespace mrvs::arm

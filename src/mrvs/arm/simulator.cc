@@ -20,8 +20,6 @@ constexpr double kMinDampingThreshold = 1e-3;  // floor of w_th, so that J^-1 st
 // RK4 is stable for h * rate < 2.78 on the negative real axis; at 0.5 its error on that mode is ~4e-4
 // per step relative, small against the friction's own modelling error.
 constexpr double kMaxFrictionRateTimesStep = 0.5;
-// As many substeps as arm.integrator_substeps may ask for (the loader's limit).
-constexpr int kMaxIntegratorSubsteps = 1000;
 
 }  // namespace
 
@@ -57,29 +55,26 @@ int IntegratorSubsteps(const ArmParams& p, double h) {
 }
 
 void CheckArmDesign(const ArmParams& p, double h) {
-  if (!(h > 0.0 && std::isfinite(h)))
-    throw UserError("timing.arm_period_sec = " + FormatDouble(h) + " must be positive");
-  if (p.integrator_substeps < 1)
-    throw UserError("arm.integrator_substeps = " + std::to_string(p.integrator_substeps) + " must be at least 1");
+  ParamError e;
+  if (!p.IsValid(&e)) throw UserError(e.Message());
+  if (!(h > 0.0 && std::isfinite(h))) throw UserError("arm_period_sec = " + FormatDouble(h) + " must be positive");
   // Stiff Coulomb friction (a large coulomb_friction_nm over a small coulomb_smoothing_rad_per_sec) needs
-  // ever more integrator substeps: beyond those of an explicit arm.integrator_substeps limit, the run would
-  // take practically forever.
+  // ever more integrator substeps: beyond the most integrator_substeps may ask for, the run would take
+  // practically forever.
   const double needed = NeededSubsteps(p, h);
-  if (!(needed <= kMaxIntegratorSubsteps))
+  if (!(needed <= ArmParams::kMaxIntegratorSubsteps))
     throw UserError(
-        "arm.coulomb_friction_nm / arm.coulomb_smoothing_rad_per_sec make the friction so stiff that the "
-        "arm needs " +
+        "coulomb_friction_nm / coulomb_smoothing_rad_per_sec make the friction so stiff that the arm needs " +
         FormatDouble(needed) + " integrator substeps per period, more than the limit of " +
-        std::to_string(kMaxIntegratorSubsteps) + " (raise arm.coulomb_smoothing_rad_per_sec)");
+        std::to_string(ArmParams::kMaxIntegratorSubsteps) + " (raise coulomb_smoothing_rad_per_sec)");
   const InnerLoopModel lin = LinearizedInnerLoop(p, h);
   const double radius = lin.A.eigenvalues().cwiseAbs().maxCoeff();
   if (!(radius < 1.0))
     throw UserError(
-        "the arm's digital loop is unstable at arm.initial_joint_rad: the spectral radius of its "
-        "linearisation is " +
+        "the arm's digital loop is unstable at initial_joint_rad: the spectral radius of its linearisation is " +
         FormatDouble(radius) +
-        " >= 1 (arm.workspace_kp, arm.workspace_kd, arm.dob_cutoff_rad_per_sec, "
-        "arm.nominal_inertia_scale, arm.payload_kg, timing.arm_period_sec = " +
+        " >= 1 (workspace_kp, workspace_kd, dob_cutoff_rad_per_sec, nominal_inertia_scale, payload_kg, "
+        "arm_period_sec = " +
         FormatDouble(h) + ")");
 }
 

@@ -51,8 +51,10 @@ struct ArmState {
   bool command_clamped = false;   // the last step's command lay outside the well-conditioned reach
 };
 
-/// Checks that a parameter set gives a sound 1 ms loop: the linearised digital loop (inner_loop_model.h)
-/// must be stable at the initial pose. UserError with one line naming the keys otherwise.
+/// Checks that a parameter set gives a sound 1 ms loop: valid parameters (ArmParams::IsValid) and a
+/// positive period, friction that the integrator can take in at most kMaxIntegratorSubsteps, and a
+/// linearised digital loop (inner_loop_model.h) stable at the initial pose. UserError with one line naming
+/// the fields otherwise.
 void CheckArmDesign(const ArmParams& p, double arm_period_sec);
 
 /// RK4 steps per arm period: integrator_substeps, raised where the friction needs more so that

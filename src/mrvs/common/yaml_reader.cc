@@ -523,6 +523,12 @@ void YamlMap::Finish() const {
 
 void YamlMap::Fail(const std::string& key, const std::string& rule) const { source_->Fail(PathOf(key), rule); }
 
+void YamlMap::Fail(const ParamError& error) const {
+  const std::string path = PathOf(error.field);
+  source_->RecordDefault(path, error.value);
+  source_->Fail(path, error.rule);
+}
+
 void YamlMap::CheckPositive(const std::string& key, double value) const {
   if (!(value > 0)) Fail(key, "must be positive");
 }

@@ -2,7 +2,7 @@
 // Strict YAML reading for parameter structs: one reader per map, every key read through it;
 // unknown keys, missing required keys and wrong types are UserErrors whose one-line message names the
 // file, the key path, the value as written and the rule broken, e.g.
-//   config/x.yaml: timing.input_period_sec = 0.015 must divide timing.output_period_sec = 0.04
+//   config/x.yaml: timing.input_period_sec = 0.015 must divide output_period_sec = 0.04
 #include <array>
 #include <map>
 #include <memory>
@@ -11,6 +11,8 @@
 #include <vector>
 
 #include <yaml-cpp/yaml.h>
+
+#include "mrvs/common/param_error.h"
 
 namespace mrvs {
 
@@ -138,6 +140,9 @@ class YamlMap {
 
   // Rule checks on a key that has been read: throw "<file>: <path> = <value> <rule>".
   [[noreturn]] void Fail(const std::string& key, const std::string& rule) const;
+  /// The first rule that a struct read from this map breaks (its IsValid), at the field's key: the value as
+  /// written, or the struct's text of it when the key was left out (a default that another value breaks).
+  [[noreturn]] void Fail(const ParamError& error) const;
   void CheckPositive(const std::string& key, double value) const;
   void CheckNonNegative(const std::string& key, double value) const;
   void CheckRange(const std::string& key, double value, double lo, double hi) const;  // lo <= v <= hi

@@ -17,10 +17,6 @@ namespace mrvs::control {
 
 namespace {
 
-const char* kRegulatorKey = "controller.regulator_poles_rad_per_sec";
-const char* kObserverKey = "controller.observer_poles_rad_per_sec";
-const char* kEstimatorKey = "controller.estimator_poles_rad_per_sec";
-
 // Below this ratio of extreme singular values a matrix that must be inverted is singular to working
 // precision (double round-off is 1e-16; the lifted matrices carry a few digits less).
 constexpr double kSingularRatio = 1e-12;
@@ -45,10 +41,11 @@ std::vector<double> ToZ(const std::vector<double>& s, double Ty) {
   return z;
 }
 
-void CheckDelay(double delay_sec, double Ty) {
-  if (!(delay_sec >= 0.0 && delay_sec <= Ty))
-    throw UserError("timing.measurement_delay_sec = " + FormatDouble(delay_sec) +
-                    " must lie in [0, timing.output_period_sec = " + FormatDouble(Ty) + "]");
+// The design's own inputs, given directly or derived from valid parameters: one line naming the field.
+void CheckInputs(const DisturbanceModel& disturbance, const DesignOptions& options, double Ty) {
+  ParamError e;
+  if (!disturbance.IsValid(Ty, &e) || !DelayIsValid("delay_sec", options.delay_sec, Ty, &e))
+    throw UserError(e.Message());
 }
 
 // Eq (22): F_d = -B~_p^{-1} A~_pd for M = N / n_p (B~_p square).
@@ -123,9 +120,9 @@ RowVectorXd DisturbanceRow(int np, const DisturbanceModel& model) {
 }
 
 GopinathObserver ObserverFor(const LiftedSystem& lifted, const std::vector<double>& poles_s, double Ty,
-                             const std::string& key, const std::string& block) {
+                             const char* field, const std::string& block) {
   const int n = static_cast<int>(lifted.A.rows());
-  const std::vector<double> s = ExpandPoles(key, poles_s, n - 1, block);
+  const std::vector<double> s = ExpandPoles(field, poles_s, n - 1, block);
   GopinathObserver o;
   if (!DesignGopinath(lifted.A, lifted.B, lifted.C, ToZ(s, Ty), &o))
     throw UserError("the " + block + " cannot be placed: the lifted model of order " + std::to_string(n) +
@@ -200,7 +197,7 @@ void DesignKalman(FeedforwardDesign* f) {
   const VectorXd Dinv = D.cwiseInverse();
   f->estimator_residual = SpectralNorm(Dinv.asDiagonal() * Q * Dinv.asDiagonal()) / (s0 * s0);
   if (!(f->estimator_residual <= FeedforwardDesign::kMaxEstimatorResidual))
-    throw UserError("controller.switch_time_sec = " + FormatDouble(f->switch_time_sec) +
+    throw UserError("switch_time_sec = " + FormatDouble(f->switch_time_sec) +
                     " is too early: the disturbance estimate latched at frame " + std::to_string(f->switch_frame) +
                     " is not converged, the " + std::to_string(n) +
                     " states of the full model are not observable from the " + std::to_string(m) +
@@ -210,15 +207,14 @@ void DesignKalman(FeedforwardDesign* f) {
 
 }  // namespace
 
-std::vector<double> ExpandPoles(const std::string& key, const std::vector<double>& poles, int count,
+std::vector<double> ExpandPoles(const char* field, const std::vector<double>& poles, int count,
                                 const std::string& block) {
-  for (double s : poles)
-    if (!(std::isfinite(s) && s < 0.0))
-      throw UserError(key + " = " + FormatList(poles) + " must hold negative (stable) continuous-time poles [rad/s]");
+  ParamError e;
+  if (!PolesAreValid(field, poles, &e)) throw UserError(e.Message());
   if (poles.size() == 1) return std::vector<double>(count, poles[0]);
   if (static_cast<int>(poles.size()) != count)
-    throw UserError(key + " = " + FormatList(poles) + " lists " + std::to_string(poles.size()) + " poles, but the " +
-                    block + " has " + std::to_string(count) + " (or give one value for all)");
+    throw UserError(std::string(field) + " = " + FormatList(poles) + " lists " + std::to_string(poles.size()) +
+                    " poles, but the " + block + " has " + std::to_string(count) + " (or give one value for all)");
   return poles;
 }
 
@@ -235,8 +231,7 @@ ObserverFeedbackDesign DesignMultirate(const ContinuousSystem& plant, const Dist
                                        const MultirateTiming& timing, const DesignOptions& options) {
   timing.Validate();
   const double Ty = timing.output_period_sec;
-  disturbance.Validate(Ty);
-  CheckDelay(options.delay_sec, Ty);
+  CheckInputs(disturbance, options, Ty);
   ObserverFeedbackDesign d;
   d.name = disturbance.harmonics.empty() ? "multirate" : "multirate_feedback_repetitive";
   d.plant = plant;
@@ -249,7 +244,8 @@ ObserverFeedbackDesign DesignMultirate(const ContinuousSystem& plant, const Dist
   d.F_d = PerfectRejectionFd(d.lifted, np, nd, timing);
 
   // F_p: the continuous design K_c, sampled exactly, reached by the least-norm lifted gain.
-  const std::vector<double> s = ExpandPoles(kRegulatorKey, options.regulator_poles_rad_per_sec, np, "regulator");
+  const std::vector<double> s =
+      ExpandPoles("regulator_poles_rad_per_sec", options.regulator_poles_rad_per_sec, np, "regulator");
   RowVectorXd Kc;
   if (!PlaceSingleInput(plant.A, plant.b, s, &Kc))
     throw UserError("the regulator cannot be placed: the plant is not controllable");
@@ -264,7 +260,8 @@ ObserverFeedbackDesign DesignMultirate(const ContinuousSystem& plant, const Dist
 
   d.F.resize(timing.N(), np + nd);
   d.F << d.F_p, d.F_d;
-  d.observer = ObserverFor(d.lifted, options.observer_poles_rad_per_sec, Ty, kObserverKey, "reduced-order observer");
+  d.observer = ObserverFor(d.lifted, options.observer_poles_rad_per_sec, Ty, "observer_poles_rad_per_sec",
+                           "reduced-order observer");
   d.pre_slot = PreSlots(timing, options.delay_sec);
   d.controller = BuildController(d.lifted, d.F, d.observer, d.pre_slot, DisturbanceRow(np, disturbance));
   return d;
@@ -274,8 +271,7 @@ ObserverFeedbackDesign DesignSingleRate(const ContinuousSystem& plant, const Dis
                                         double output_period_sec, const DesignOptions& options) {
   const double Ty = output_period_sec;
   const MultirateTiming timing = MultirateTiming::SingleRate(Ty);
-  disturbance.Validate(Ty);
-  CheckDelay(options.delay_sec, Ty);
+  CheckInputs(disturbance, options, Ty);
   ObserverFeedbackDesign d;
   d.name = "single_rate";
   d.single_rate = true;
@@ -292,7 +288,8 @@ ObserverFeedbackDesign DesignSingleRate(const ContinuousSystem& plant, const Dis
   const VectorXd bp = d.lifted.B.topRows(np).col(0);
   const RowVectorXd cp = plant.c;
 
-  const std::vector<double> s = ExpandPoles(kRegulatorKey, options.regulator_poles_rad_per_sec, np, "regulator");
+  const std::vector<double> s =
+      ExpandPoles("regulator_poles_rad_per_sec", options.regulator_poles_rad_per_sec, np, "regulator");
   d.regulator_poles_z = ToZ(s, Ty);
   RowVectorXd K;
   if (!PlaceSingleInput(Ap, bp, d.regulator_poles_z, &K))
@@ -327,7 +324,8 @@ ObserverFeedbackDesign DesignSingleRate(const ContinuousSystem& plant, const Dis
   d.F_d = d.Gamma - d.F_p * d.Pi;
   d.F.resize(1, np + nd);
   d.F << d.F_p, d.F_d;
-  d.observer = ObserverFor(d.lifted, options.observer_poles_rad_per_sec, Ty, kObserverKey, "reduced-order observer");
+  d.observer = ObserverFor(d.lifted, options.observer_poles_rad_per_sec, Ty, "observer_poles_rad_per_sec",
+                           "reduced-order observer");
   d.pre_slot = PreSlots(timing, options.delay_sec);
   d.controller = BuildController(d.lifted, d.F, d.observer, d.pre_slot, DisturbanceRow(np, disturbance));
   return d;
@@ -338,14 +336,16 @@ FeedforwardDesign DesignFeedforward(const ContinuousSystem& plant, const Disturb
                                     const std::vector<double>& estimator_poles, double switch_time_sec,
                                     EstimatorKind estimator_kind) {
   if (disturbance.harmonics.empty())
-    throw UserError("controller.harmonics must list at least one order for a repetitive controller");
+    throw UserError("harmonics = [] must list at least one order for a repetitive controller");
+  ParamError e;
+  if (!SwitchTimeIsValid(switch_time_sec, &e)) throw UserError(e.Message());
   const double Ty = timing.output_period_sec;
   FeedforwardDesign f;
   DisturbanceModel c2_model = disturbance;
   c2_model.harmonics.clear();
   f.c2 = DesignMultirate(plant, c2_model, timing, options);
   f.c2.name = "c2";
-  disturbance.Validate(Ty);
+  CheckInputs(disturbance, options, Ty);
   f.full_disturbance = disturbance;
   f.full_augmented = Augment(plant, disturbance);
   f.full_lifted = Lift(f.full_augmented, timing);
@@ -356,10 +356,7 @@ FeedforwardDesign DesignFeedforward(const ContinuousSystem& plant, const Disturb
   f.F_dh = f.F_d_full.rightCols(nh);
   f.A_dd = f.full_lifted.A.block(f.harmonic_offset, f.harmonic_offset, nh, nh);
   f.estimator_poles_rad_per_sec = estimator_poles;
-  f.estimator = ObserverFor(f.full_lifted, estimator_poles, Ty, kEstimatorKey, "disturbance estimator");
-
-  if (!(switch_time_sec >= 0.0 && std::isfinite(switch_time_sec)))
-    throw UserError("controller.switch_time_sec = " + FormatDouble(switch_time_sec) + " must be non-negative");
+  f.estimator = ObserverFor(f.full_lifted, estimator_poles, Ty, "estimator_poles_rad_per_sec", "disturbance estimator");
   f.switch_time_sec = switch_time_sec;
   f.switch_frame = PeriodsCovering(switch_time_sec, Ty);  // the first sampling instant at or after t0
   f.estimator_kind = estimator_kind;
@@ -382,16 +379,20 @@ FeedforwardDesign DesignFeedforward(const ContinuousSystem& plant, const Disturb
   }
   if (!(f.estimator_residual <= FeedforwardDesign::kMaxEstimatorResidual))
     throw UserError(
-        std::string(kEstimatorKey) + " = " + FormatList(estimator_poles) +
+        "estimator_poles_rad_per_sec = " + FormatList(estimator_poles) +
         " leave the disturbance estimator unconverged at the switch (t0 = " + FormatDouble(switch_time_sec) +
         " s, frame " + std::to_string(f.switch_frame) + "): ||A^^k|| = " + Short(f.estimator_residual) + " > " +
         Short(FeedforwardDesign::kMaxEstimatorResidual) + " after k = " + std::to_string(std::max(updates, 0)) +
-        " updates; use faster poles or a later controller.switch_time_sec");
+        " updates; use faster poles or a later switch_time_sec");
   return f;
 }
 
 ControllerDesign DesignController(const PlantParams& plant_params, const TimingParams& timing_params,
                                   const ControllerParams& c) {
+  ParamError e;
+  if (!plant_params.IsValid(&e) || !timing_params.IsValid(&e) || !timing_params.IsValidFor(c.type, &e) ||
+      !c.IsValid(&e) || !c.IsValidFor(timing_params, &e))
+    throw UserError(e.Message());
   const ContinuousSystem plant = AxisErrorSystem(plant_params);
   DesignOptions options;
   options.regulator_poles_rad_per_sec = c.regulator_poles_rad_per_sec;
@@ -412,8 +413,6 @@ ControllerDesign DesignController(const PlantParams& plant_params, const TimingP
       d.feedback = DesignMultirate(plant, model, MultirateTiming::FromParams(timing_params, plant.order()), options);
       break;
     case ControllerType::kMultirateFeedbackRepetitive:
-      if (model.harmonics.empty())
-        throw UserError("controller.harmonics must list at least one order for a repetitive controller");
       d.feedback = DesignMultirate(plant, model, MultirateTiming::FromParams(timing_params, plant.order()), options);
       break;
     case ControllerType::kMultirateFeedforwardRepetitive:

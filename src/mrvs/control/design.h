@@ -98,7 +98,7 @@ struct ObserverFeedbackDesign {
 ///    before the switch, a time-varying Kalman filter on the lifted model with no process noise (the
 ///    disturbance model is exact), i.e. recursive least squares of the initial state. Joseph-form updates.
 ///  kGopinath: the reduced-order observer (15)-(16) of the full model with its own poles
-///    (controller.estimator_poles_rad_per_sec), which must have converged by the switch.
+///    (estimator_poles_rad_per_sec), which must have converged by the switch.
 enum class EstimatorKind { kKalman, kGopinath };
 
 /// The Kalman estimator's data. Prior x^[0|-1] = 0 with covariance P0 = (s0 D)^2, D = diag of the state
@@ -161,8 +161,9 @@ struct FeedforwardDesign {
   double estimator_noise_gain = 0.0;
 };
 
-/// Multirate design: F_d of eq (22), F_p by the rule above, Gopinath observer. Throws UserError when
-/// M != N / n_p, when B~_p is singular, for bad poles or an unobservable model.
+/// Multirate design: F_d of eq (22), F_p by the rule above, Gopinath observer. Throws UserError for an
+/// invalid disturbance model (DisturbanceModel::IsValid) or delay, when M != N / n_p, when B~_p is
+/// singular, for bad poles or an unobservable model; each one line naming the field.
 ObserverFeedbackDesign DesignMultirate(const ContinuousSystem& plant, const DisturbanceModel& disturbance,
                                        const MultirateTiming& timing, const DesignOptions& options);
 
@@ -171,7 +172,7 @@ ObserverFeedbackDesign DesignSingleRate(const ContinuousSystem& plant, const Dis
                                         double output_period_sec, const DesignOptions& options);
 
 /// Feedforward repetitive design; `disturbance` is the full model (constant and harmonics). Throws
-/// UserError (naming controller.switch_time_sec) when the estimate is not converged at the switch.
+/// UserError (naming switch_time_sec) when the estimate is not converged at the switch.
 FeedforwardDesign DesignFeedforward(const ContinuousSystem& plant, const DisturbanceModel& disturbance,
                                     const MultirateTiming& timing, const DesignOptions& options,
                                     const std::vector<double>& estimator_poles_rad_per_sec, double switch_time_sec,
@@ -185,12 +186,14 @@ struct ControllerDesign {
   std::optional<FeedforwardDesign> feedforward;    // multirate_feedforward_repetitive
 };
 
+/// Refuses invalid parameters first (their IsValid and IsValidFor: UserError with the first broken rule,
+/// naming the struct's field), then designs; the design's own failures are UserErrors too.
 ControllerDesign DesignController(const PlantParams& plant, const TimingParams& timing,
                                   const ControllerParams& controller);
 
 /// Expands a pole request to `count` values: one value repeated, or exactly `count` values; each must be
-/// finite and negative. Throws UserError naming `key` otherwise.
-std::vector<double> ExpandPoles(const std::string& key, const std::vector<double>& poles_rad_per_sec, int count,
+/// finite and negative (PolesAreValid). Throws UserError naming `field` otherwise.
+std::vector<double> ExpandPoles(const char* field, const std::vector<double>& poles_rad_per_sec, int count,
                                 const std::string& block);
 
 /// The pre/post split of the N input slots for a delay (see above).

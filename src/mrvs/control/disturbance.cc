@@ -2,9 +2,6 @@
 
 #include <cmath>
 
-#include "mrvs/common/error.h"
-#include "mrvs/common/format.h"
-
 namespace mrvs::control {
 
 double DisturbanceModel::omega0_rad_per_sec() const { return 2.0 * M_PI / base_period_sec; }
@@ -27,21 +24,9 @@ Eigen::RowVectorXd DisturbanceModel::c() const {
   return c;
 }
 
-void DisturbanceModel::Validate(double output_period_sec) const {
-  if (!(base_period_sec > 0.0))
-    throw UserError("controller.base_period_sec = " + FormatDouble(base_period_sec) + " must be positive");
-  const double nyquist_order = base_period_sec / (2.0 * output_period_sec);  // k w_0 Ty < pi
-  for (size_t h = 0; h < harmonics.size(); ++h) {
-    const int k = harmonics[h];
-    if (k <= 0) throw UserError("controller.harmonics: order k = " + std::to_string(k) + " must be positive");
-    for (size_t g = 0; g < h; ++g)
-      if (harmonics[g] == k)
-        throw UserError("controller.harmonics: order k = " + std::to_string(k) + " is listed twice");
-    if (k >= nyquist_order)
-      throw UserError("controller.harmonics: order k = " + std::to_string(k) +
-                      " lies at or above the Nyquist order base_period_sec / (2 Ty) = " + FormatDouble(nyquist_order) +
-                      " of the output period Ty = " + FormatDouble(output_period_sec) + " s");
-  }
+bool DisturbanceModel::IsValid(double output_period_sec, ParamError* error) const {
+  return CheckPositive(error, "base_period_sec", base_period_sec) && HarmonicOrdersAreValid(harmonics, error) &&
+         HarmonicsBelowNyquist(harmonics, base_period_sec, output_period_sec, error);
 }
 
 ContinuousSystem Augment(const ContinuousSystem& plant, const DisturbanceModel& model) {

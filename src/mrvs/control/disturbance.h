@@ -14,6 +14,7 @@
 
 #include <Eigen/Core>
 
+#include "mrvs/common/param_error.h"
 #include "mrvs/control/lifting.h"
 
 namespace mrvs::control {
@@ -31,9 +32,9 @@ struct DisturbanceModel {
   Eigen::MatrixXd A() const;     // A_cd
   Eigen::RowVectorXd c() const;  // c_cd
 
-  /// Throws UserError when a harmonic lies at or above the Nyquist frequency of Ty (k w_0 Ty >= pi: the
-  /// sampled disturbance is not observable there) or an order is not positive or repeats.
-  void Validate(double output_period_sec) const;
+  /// base_period_sec positive and the harmonic orders valid (params.h: positive, none repeated, each below
+  /// the Nyquist order of Ty, where the sampled disturbance is not observable).
+  bool IsValid(double output_period_sec, ParamError* error) const;
 };
 
 /// Eqs (12)-(13): the plant (8)-(9) driven by u - d, with d from the model (10).

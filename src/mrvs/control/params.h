@@ -1,8 +1,10 @@
 #pragma once
 // Parameters of the visual loop: the plant model (eq 26), the timing (Fig. 2) and the controller design.
-// Plain structs with defaults; read and validated by scenario/loader.cc.
+// Plain structs with defaults that validate themselves (common/param_error.h); read by scenario/loader.cc.
 #include <string>
 #include <vector>
+
+#include "mrvs/common/param_error.h"
 
 namespace mrvs::control {
 
@@ -15,6 +17,9 @@ struct PlantParams {
   std::string model = "continuous";
   /// The arm period h of the sampled inner loop (the loader copies timing.arm_period_sec here).
   double inner_loop_period_sec = 0.001;
+
+  /// kp, kd and inner_loop_period_sec positive, model one of the two.
+  bool IsValid(ParamError* error) const;
 };
 
 /// The states of one workspace axis of eq (26): a multirate controller rejects the disturbance at
@@ -38,6 +43,14 @@ struct TimingParams {
 
   int N() const;                     // input multiplicity, Ty / Tu
   int M(ControllerType type) const;  // rejection points per frame: N / kPlantOrder, 1 for single rate
+
+  /// The periods positive, Tu dividing Ty and the arm period dividing Tu, 0 <= Td <= Ty, and mu / nu empty
+  /// or N - 1 / N / kPlantOrder - 1 fractions strictly increasing inside (0, 1). Safe for any values (N is
+  /// not bounded here).
+  bool IsValid(ParamError* error) const;
+  /// The rule between a valid timing and the controller type: a multirate controller needs N to be a
+  /// multiple of kPlantOrder (M = N / n rejection points).
+  bool IsValidFor(ControllerType type, ParamError* error) const;
 };
 
 const char* ControllerTypeName(ControllerType type);
@@ -55,6 +68,27 @@ struct ControllerParams {
   /// Poles of the feedforward controller's Gopinath estimator option (EstimatorKind::kGopinath, which must
   /// converge by t0); validated always, unused by the default Kalman estimator.
   std::vector<double> estimator_poles_rad_per_sec = {-80.0};
+
+  /// Harmonic orders positive and none repeated (at least one for a repetitive type), base_period_sec
+  /// positive, switch_time_sec finite and non-negative, each pole list non-empty, finite and negative.
+  bool IsValid(ParamError* error) const;
+  /// The rule between a valid controller and a valid timing: every harmonic below the Nyquist order of Ty.
+  bool IsValidFor(const TimingParams& timing, ParamError* error) const;
 };
+
+// The rules that the structs above share with the design's own inputs (design.h: DisturbanceModel,
+// DesignOptions, the switch time of DesignFeedforward), so that each is written once.
+/// Harmonic orders k positive, none repeated (field "harmonics").
+bool HarmonicOrdersAreValid(const std::vector<int>& harmonics, ParamError* error);
+/// Every harmonic order below the Nyquist order T0 / (2 Ty) (k w_0 Ty < pi: above it the sampled
+/// harmonic aliases and is not observable).
+bool HarmonicsBelowNyquist(const std::vector<int>& harmonics, double base_period_sec, double output_period_sec,
+                           ParamError* error);
+/// A pole request [rad/s]: at least one pole, each finite and negative (stable).
+bool PolesAreValid(const char* field, const std::vector<double>& poles_rad_per_sec, ParamError* error);
+/// A measurement delay Td in [0, Ty].
+bool DelayIsValid(const char* field, double delay_sec, double output_period_sec, ParamError* error);
+/// The feedforward switch time t0 (field "switch_time_sec"): finite and non-negative.
+bool SwitchTimeIsValid(double switch_time_sec, ParamError* error);
 
 }  // namespace mrvs::control

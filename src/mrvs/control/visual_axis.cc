@@ -7,6 +7,7 @@
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include "mrvs/common/error.h"
+#include "mrvs/common/format.h"
 #include "mrvs/common/sampled_pd_loop.h"
 
 namespace mrvs::control {
@@ -23,7 +24,6 @@ namespace {
 // sinusoid of the same frequency).
 ContinuousSystem SampledInnerLoopEquivalent(const PlantParams& params) {
   const double h = params.inner_loop_period_sec;
-  if (!(h > 0.0)) throw UserError("plant.model = sampled_inner_loop needs a positive timing.arm_period_sec");
   const SampledPdLoop loop = SampledPdLoopOf(params.kp, params.kd, h);
   const Eigen::Matrix2d& Ad = loop.A;
   const Eigen::Vector2d& bd = loop.b;
@@ -31,8 +31,9 @@ ContinuousSystem SampledInnerLoopEquivalent(const PlantParams& params) {
   for (int i = 0; i < 2; ++i) {
     const std::complex<double> z = eig.eigenvalues()[i];
     if (std::abs(z.imag()) < 1e-12 && z.real() <= 0.0)
-      throw UserError("plant.model = sampled_inner_loop: the arm loop's sampled pole " + std::to_string(z.real()) +
-                      " has no continuous equivalent (plant.kp, plant.kd too large for timing.arm_period_sec)");
+      throw UserError("model = sampled_inner_loop: the arm loop's sampled pole " + std::to_string(z.real()) +
+                      " has no continuous equivalent (kp, kd too large for inner_loop_period_sec = " + FormatDouble(h) +
+                      ")");
   }
   const Eigen::Matrix2d Ac = Ad.log() / h;
   const Eigen::Vector2d bc = (Ad - Eigen::Matrix2d::Identity()).partialPivLu().solve(Ac * bd);
@@ -47,10 +48,10 @@ ContinuousSystem SampledInnerLoopEquivalent(const PlantParams& params) {
 }  // namespace
 
 ContinuousSystem AxisPlant(const PlantParams& params) {
+  ParamError e;
+  if (!params.IsValid(&e)) throw UserError(e.Message());
   if (params.model == "sampled_inner_loop") return SampledInnerLoopEquivalent(params);
-  if (params.model != "continuous")
-    throw UserError("plant.model = " + params.model + " must be one of: continuous, sampled_inner_loop");
-  ContinuousSystem s;
+  ContinuousSystem s;  // "continuous"
   s.A.resize(2, 2);
   s.A << 0.0, 1.0, -params.kp, -params.kd;
   s.b.resize(2);

@@ -17,8 +17,9 @@
 
 namespace mrvs::control {
 
-/// The plant of one axis, state [X_c, dX_c/dt]: eq (26) for plant.model = "continuous", the continuous
-/// equivalent of the arm's sampled inner loop for "sampled_inner_loop"; UserError for another model.
+/// The plant of one axis, state [X_c, dX_c/dt]: eq (26) for model = "continuous", the continuous
+/// equivalent of the arm's sampled inner loop for "sampled_inner_loop"; UserError for invalid parameters
+/// (PlantParams::IsValid) or a sampled loop without a continuous equivalent.
 ContinuousSystem AxisPlant(const PlantParams& params);
 
 /// The error system (8)-(9) of one axis: state [e, de/dt], input u - d, output e.

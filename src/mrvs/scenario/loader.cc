@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <stdexcept>
 #include <tuple>
+#include <utility>
 
 #include "mrvs/arm/kinematics.h"
 #include "mrvs/arm/simulator.h"
@@ -42,47 +43,28 @@ constexpr long kMaxErrorRatioInputPeriods = 10000000;  // one error-ratio run, (
 // A count computed from periods in decimal seconds, e.g. 3600 / 0.0001: the nearest integer, for messages.
 std::string CountText(double count) { return count < 1e15 ? std::to_string(std::llround(count)) : FormatDouble(count); }
 
-// Ratio test for "a divides b": b / a within 1e-9 of an integer >= 1 (periods are given in decimal
-// seconds, so 0.04 / 0.01 is 4 only up to round-off).
-bool Divides(double a, double b) {
-  const double r = b / a;
-  return std::lround(r) >= 1 && std::fabs(r - std::round(r)) < 1e-9 * std::max(1.0, r);
-}
-
+// Each section is read whole, then validated by its struct (IsValid, in the struct's own words), and the
+// first broken rule is reported at its key: "<file>: <section>.<field> = <value as written> <rule>". The
+// loader itself adds only its limits and the rules across sections.
 void ReadPlant(YamlMap m, control::PlantParams* p) {
   m.Required("kp", &p->kp);
-  m.CheckPositive("kp", p->kp);
   m.Required("kd", &p->kd);
-  m.CheckPositive("kd", p->kd);
-  if (m.Optional("model", &p->model) && p->model != "continuous" && p->model != "sampled_inner_loop")
-    m.Fail("model", "must be one of: continuous, sampled_inner_loop");
+  m.Optional("model", &p->model);
   m.Finish();
-}
-
-void CheckFractions(YamlMap& m, const std::string& key, const std::vector<double>& v, int expected) {
-  if (v.empty()) return;
-  if (static_cast<int>(v.size()) != expected)
-    m.Fail(key, "must list " + std::to_string(expected) + " fractions of the output period (or be empty for uniform)");
-  double prev = 0.0;
-  for (double x : v) {
-    if (!(x > prev && x < 1.0)) m.Fail(key, "must be strictly increasing inside (0, 1)");
-    prev = x;
-  }
+  if (ParamError e; !p->IsValid(&e)) m.Fail(e);
 }
 
 void ReadTiming(YamlMap m, control::TimingParams* t, ControllerType type) {
   m.Required("output_period_sec", &t->output_period_sec);
-  m.CheckPositive("output_period_sec", t->output_period_sec);
   m.Required("input_period_sec", &t->input_period_sec);
-  m.CheckPositive("input_period_sec", t->input_period_sec);
   m.Optional("arm_period_sec", &t->arm_period_sec);
-  m.CheckPositive("arm_period_sec", t->arm_period_sec);
   m.Optional("measurement_delay_sec", &t->measurement_delay_sec);
   m.Optional("mu", &t->mu);
   m.Optional("nu", &t->nu);
   m.Finish();
   auto* src = m.source();
   src->RecordDefault("timing.arm_period_sec", FormatDouble(t->arm_period_sec));
+  if (ParamError e; !t->IsValid(&e)) m.Fail(e);
   // The ratios are bounded before they are rounded to integers.
   const double inputs_per_frame = t->output_period_sec / t->input_period_sec;
   if (!(inputs_per_frame < kMaxInputsPerFrame + 0.5))
@@ -94,29 +76,7 @@ void ReadTiming(YamlMap m, control::TimingParams* t, ControllerType type) {
     src->Fail("timing.arm_period_sec", "gives output_period_sec / arm_period_sec = " + CountText(steps_per_frame) +
                                            " arm steps per frame, more than the limit of " +
                                            std::to_string(kMaxArmSteps));
-  if (t->input_period_sec > t->output_period_sec || !Divides(t->input_period_sec, t->output_period_sec))
-    src->Fail("timing.input_period_sec",
-              "must divide timing.output_period_sec = " + src->Text("timing.output_period_sec"));
-  if (t->arm_period_sec > t->input_period_sec || !Divides(t->arm_period_sec, t->input_period_sec))
-    src->Fail("timing.arm_period_sec", "must divide timing.input_period_sec = " + src->Text("timing.input_period_sec"));
-  const int N = t->N();
-  if (type != ControllerType::kSingleRate && N % control::kPlantOrder != 0)
-    src->Fail("timing.input_period_sec",
-              "gives N = output_period_sec / input_period_sec = " + std::to_string(N) +
-                  ", which must be a multiple of the plant order n = 2 (M = N / n) for a multirate controller");
-  if (!(t->measurement_delay_sec >= 0.0 && t->measurement_delay_sec <= t->output_period_sec))
-    src->Fail("timing.measurement_delay_sec",
-              "must lie in [0, timing.output_period_sec = " + src->Text("timing.output_period_sec") + "]");
-  CheckFractions(m, "mu", t->mu, N - 1);
-  CheckFractions(m, "nu", t->nu, N / control::kPlantOrder - 1);
-}
-
-void ReadPoles(YamlMap& m, const std::string& key, std::vector<double>* poles) {
-  if (!m.Optional(key, poles)) return;
-  m.CheckLength(key, poles->size(), kMaxPoles);
-  if (poles->empty()) m.Fail(key, "must list at least one pole");
-  for (double s : *poles)
-    if (!(s < 0.0)) m.Fail(key, "must hold negative (stable) continuous-time poles [rad/s]");
+  if (ParamError e; !t->IsValidFor(type, &e)) m.Fail(e);
 }
 
 ControllerType ParseControllerType(YamlMap& m, const std::string& s) {
@@ -136,65 +96,44 @@ void ReadController(YamlMap m, control::ControllerParams* c) {
   m.CheckLength("harmonics", c->harmonics.size(), kMaxHarmonics);
   m.Optional("include_constant", &c->include_constant);
   m.Optional("base_period_sec", &c->base_period_sec);
-  m.CheckPositive("base_period_sec", c->base_period_sec);
-  m.CheckAtMost("base_period_sec", c->base_period_sec, kMaxBasePeriodSec);
   m.Optional("switch_time_sec", &c->switch_time_sec);
   // Both take part in rules across sections, also when left at their defaults.
   m.source()->RecordDefault(m.PathOf("base_period_sec"), FormatDouble(c->base_period_sec));
   m.source()->RecordDefault(m.PathOf("switch_time_sec"), FormatDouble(c->switch_time_sec));
-  ReadPoles(m, "regulator_poles_rad_per_sec", &c->regulator_poles_rad_per_sec);
-  ReadPoles(m, "observer_poles_rad_per_sec", &c->observer_poles_rad_per_sec);
-  ReadPoles(m, "estimator_poles_rad_per_sec", &c->estimator_poles_rad_per_sec);
-  m.Finish();
-  for (size_t i = 0; i < c->harmonics.size(); ++i) {
-    if (c->harmonics[i] <= 0) m.Fail("harmonics", "must hold positive integers");
-    for (size_t j = 0; j < i; ++j)
-      if (c->harmonics[j] == c->harmonics[i]) m.Fail("harmonics", "must not repeat an order");
+  for (const auto& [key, poles] : {std::pair{"regulator_poles_rad_per_sec", &c->regulator_poles_rad_per_sec},
+                                   std::pair{"observer_poles_rad_per_sec", &c->observer_poles_rad_per_sec},
+                                   std::pair{"estimator_poles_rad_per_sec", &c->estimator_poles_rad_per_sec}}) {
+    m.Optional(key, poles);
+    m.CheckLength(key, poles->size(), kMaxPoles);
   }
-  if ((c->type == ControllerType::kMultirateFeedbackRepetitive ||
-       c->type == ControllerType::kMultirateFeedforwardRepetitive) &&
-      c->harmonics.empty())
-    m.Fail("harmonics", "must list at least one order for a repetitive controller");
+  m.Finish();
+  if (ParamError e; !c->IsValid(&e)) m.Fail(e);
+  m.CheckAtMost("base_period_sec", c->base_period_sec, kMaxBasePeriodSec);
 }
 
 void ReadArm(YamlMap m, arm::ArmParams* a) {
-  auto positive2 = [&](const std::string& key, std::array<double, 2>* v) {
-    m.Optional(key, v);
-    if (!((*v)[0] > 0 && (*v)[1] > 0)) m.Fail(key, "must hold two positive values");
-  };
-  auto nonneg2 = [&](const std::string& key, std::array<double, 2>* v) {
-    m.Optional(key, v);
-    if (!((*v)[0] >= 0 && (*v)[1] >= 0)) m.Fail(key, "must hold two non-negative values");
-  };
-  positive2("link_lengths_m", &a->link_lengths_m);
-  positive2("masses_kg", &a->masses_kg);
-  nonneg2("com_m", &a->com_m);
-  for (int i = 0; i < 2; ++i)
-    if (a->com_m[i] > a->link_lengths_m[i]) m.Fail("com_m", "must lie on the links (0 <= com_m <= link_lengths_m)");
-  nonneg2("inertias_kgm2", &a->inertias_kgm2);
-  nonneg2("rotor_inertias_kgm2", &a->rotor_inertias_kgm2);
+  m.Optional("link_lengths_m", &a->link_lengths_m);
+  m.Optional("masses_kg", &a->masses_kg);
+  m.Optional("com_m", &a->com_m);
+  m.Optional("inertias_kgm2", &a->inertias_kgm2);
+  m.Optional("rotor_inertias_kgm2", &a->rotor_inertias_kgm2);
   m.Optional("payload_kg", &a->payload_kg);
-  m.CheckNonNegative("payload_kg", a->payload_kg);
-  nonneg2("viscous_friction_nms", &a->viscous_friction_nms);
-  nonneg2("coulomb_friction_nm", &a->coulomb_friction_nm);
+  m.Optional("viscous_friction_nms", &a->viscous_friction_nms);
+  m.Optional("coulomb_friction_nm", &a->coulomb_friction_nm);
   m.Optional("coulomb_smoothing_rad_per_sec", &a->coulomb_smoothing_rad_per_sec);
-  m.CheckPositive("coulomb_smoothing_rad_per_sec", a->coulomb_smoothing_rad_per_sec);
   m.Optional("initial_joint_rad", &a->initial_joint_rad);
   m.Optional("nominal_inertia_scale", &a->nominal_inertia_scale);
-  m.CheckRange("nominal_inertia_scale", a->nominal_inertia_scale, 0.1, 10.0);
   m.Optional("dob_enabled", &a->dob_enabled);
   m.Optional("dob_cutoff_rad_per_sec", &a->dob_cutoff_rad_per_sec);
-  m.CheckPositive("dob_cutoff_rad_per_sec", a->dob_cutoff_rad_per_sec);
-  positive2("workspace_kp", &a->workspace_kp);
-  positive2("workspace_kd", &a->workspace_kd);
-  positive2("torque_limit_nm", &a->torque_limit_nm);
+  m.Optional("workspace_kp", &a->workspace_kp);
+  m.Optional("workspace_kd", &a->workspace_kd);
+  m.Optional("torque_limit_nm", &a->torque_limit_nm);
   m.Optional("min_manipulability", &a->min_manipulability);
-  m.CheckRange("min_manipulability", a->min_manipulability, 0.0, 1.0);
   m.Optional("integrator_substeps", &a->integrator_substeps);
-  if (a->integrator_substeps < 1 || a->integrator_substeps > 1000)
-    m.Fail("integrator_substeps", "must lie in [1, 1000]");
   m.Finish();
-  // |det J| = l1 l2 |sin q2|: the initial pose must be well away from the straight and folded arm.
+  if (ParamError e; !a->IsValid(&e)) m.Fail(e);
+  // A run starts well away from the straight and folded arm, |det J| = l1 l2 |sin q2|: a rule of the
+  // scenario, not of the arm, whose simulator takes any pose (damped near the singularity).
   const double manip = std::fabs(std::sin(a->initial_joint_rad[1]));
   if (manip < a->min_manipulability)
     m.Fail("initial_joint_rad",
@@ -204,27 +143,16 @@ void ReadArm(YamlMap m, arm::ArmParams* a) {
 
 void ReadCamera(YamlMap m, vision::CameraParams* c) {
   m.Optional("width_px", &c->width_px);
-  if (c->width_px < 16 || c->width_px > 4096) m.Fail("width_px", "must lie in [16, 4096]");
   m.Optional("height_px", &c->height_px);
-  if (c->height_px < 16 || c->height_px > 4096) m.Fail("height_px", "must lie in [16, 4096]");
   m.Optional("focal_px", &c->focal_px);
-  m.CheckPositive("focal_px", c->focal_px);
   m.Optional("principal_point_px", &c->principal_point_px);
-  if (!(c->principal_point_px[0] >= 0 && c->principal_point_px[0] <= c->width_px && c->principal_point_px[1] >= 0 &&
-        c->principal_point_px[1] <= c->height_px))
-    m.Fail("principal_point_px", "must lie inside the image [0, " + std::to_string(c->width_px) + "] x [0, " +
-                                     std::to_string(c->height_px) + "]");
   m.Optional("depth_m", &c->depth_m);
-  m.CheckPositive("depth_m", c->depth_m);
   m.Optional("noise_stddev", &c->noise_stddev);
-  m.CheckRange("noise_stddev", c->noise_stddev, 0.0, 64.0);
   m.Optional("blur_sigma_px", &c->blur_sigma_px);
-  m.CheckRange("blur_sigma_px", c->blur_sigma_px, 0.0, 20.0);
   m.Optional("light_gain", &c->light_gain);
-  m.CheckRange("light_gain", c->light_gain, 0.05, 4.0);
   m.Optional("supersampling", &c->supersampling);
-  if (c->supersampling < 1 || c->supersampling > 8) m.Fail("supersampling", "must lie in [1, 8]");
   m.Finish();
+  if (ParamError e; !c->IsValid(&e)) m.Fail(e);
 }
 
 void ReadFeature(YamlMap m, vision::FeatureParams* f) {
@@ -238,15 +166,11 @@ void ReadFeature(YamlMap m, vision::FeatureParams* f) {
       m.Fail("backend", "must be one of: opencv, visp_dot2");
   }
   m.Optional("threshold", &f->threshold);
-  if (f->threshold != -1 && (f->threshold < 1 || f->threshold > 254))
-    m.Fail("threshold", "must be -1 (Otsu) or a grey level in [1, 254]");
   m.Optional("min_area_px", &f->min_area_px);
-  m.CheckNonNegative("min_area_px", f->min_area_px);
   m.Optional("border_margin_px", &f->border_margin_px);
-  m.CheckRange("border_margin_px", f->border_margin_px, 0.0, 100.0);
   m.Optional("min_contrast", &f->min_contrast);
-  m.CheckRange("min_contrast", f->min_contrast, 1.0, 254.0);
   m.Finish();
+  if (ParamError e; !f->IsValid(&e)) m.Fail(e);
 }
 
 void ReadTarget(YamlMap m, TargetParams* t) {
@@ -402,7 +326,8 @@ Scenario ReadScenario(const YAML::Node& root, const std::string& file) {
   m.CheckPositive("duration_sec", s.duration_sec);
   m.CheckAtMost("duration_sec", s.duration_sec, kMaxDurationSec);
   ReadPlant(m.Section("plant", true), &s.plant);
-  ReadController(m.Section("controller", true), &s.controller);
+  const YamlMap controller = m.Section("controller", true);  // kept for its rule across sections
+  ReadController(controller, &s.controller);
   ReadTiming(m.Section("timing", true), &s.timing, s.controller.type);
   s.plant.inner_loop_period_sec = s.timing.arm_period_sec;
   ReadArm(m.Section("arm", false), &s.arm);
@@ -445,12 +370,8 @@ Scenario ReadScenario(const YAML::Node& root, const std::string& file) {
     source.Fail("controller.base_period_sec",
                 "gives the Nyquist order base_period_sec / (2 timing.output_period_sec) = " +
                     FormatDouble(nyquist_order) + ", more than the limit of " + std::to_string(kMaxNyquistOrder));
-  for (int k : s.controller.harmonics)
-    if (k >= nyquist_order)
-      source.Fail("controller.harmonics",
-                  "must lie below the Nyquist order of timing.output_period_sec: k < base_period_sec / (2 Ty) = " +
-                      FormatDouble(nyquist_order) + " (k = " + std::to_string(k) + ")");
-  if (!(s.controller.switch_time_sec >= 0.0 && s.controller.switch_time_sec < s.duration_sec))
+  if (ParamError e; !s.controller.IsValidFor(s.timing, &e)) controller.Fail(e);
+  if (!(s.controller.switch_time_sec < s.duration_sec))  // >= 0: ControllerParams::IsValid
     source.Fail("controller.switch_time_sec",
                 "must lie inside the run [0, duration_sec = " + source.Text("duration_sec") + ")");
   if (s.analysis.error_ratio_orders.empty()) {
@@ -495,7 +416,7 @@ Scenario ReadScenario(const YAML::Node& root, const std::string& file) {
   try {  // the arm's 1 ms loop must be sound with these parameters (arm/simulator.h)
     arm::CheckArmDesign(s.arm, s.timing.arm_period_sec);
   } catch (const UserError& e) {
-    source.FailPlain(e.what());
+    source.FailPlain(std::string("arm: ") + e.what());
   }
   if (s.output.dir.empty()) {
     s.output.dir = "out/" + s.name;

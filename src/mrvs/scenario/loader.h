@@ -1,7 +1,7 @@
 #pragma once
 // Strict loading and validation of scenario files. Every error is a UserError with one line naming the
 // file, the key path, the value and the rule, e.g.
-//   config/x.yaml: timing.input_period_sec = 0.015 must divide timing.output_period_sec = 0.04
+//   config/x.yaml: timing.input_period_sec = 0.015 must divide output_period_sec = 0.04
 // Values whose consequence (memory, time, an int count, a file name) grows with them are bounded
 // (docs/SCENARIO.md, "Limits").
 #include <string>
