@@ -288,6 +288,17 @@ INSTANTIATE_TEST_SUITE_P(
                  "output.camera_video_width_px = 4097 must be 0 (the camera's width) or lie in [16, 4096]"}),
     RuleName);
 
+TEST(Loader, TheSwitchTimeBindsOnlyTheFeedforwardController) {
+  // The default t0 = 0.5 s lies after the end of a 0.2 s run: refused for the controller that switches,
+  // unused (and accepted) for the others.
+  for (const char* type : {"single_rate", "multirate", "multirate_feedback_repetitive"}) {
+    const Scenario s =
+        LoadScenario("config/default.yaml", {std::string("controller.type=") + type, "duration_sec=0.2"});
+    EXPECT_EQ(s.duration_sec, 0.2) << type;
+  }
+  EXPECT_THROW(LoadScenario("config/default.yaml", {"duration_sec=0.2"}), UserError);
+}
+
 TEST(Loader, LimitsLeaveRoomAboveTheShippedScenarios) {
   // Each value at its limit loads.
   EXPECT_EQ(ErrorWith({"duration_sec=3600"}), "");

@@ -371,7 +371,9 @@ Scenario ReadScenario(const YAML::Node& root, const std::string& file) {
                 "gives the Nyquist order base_period_sec / (2 timing.output_period_sec) = " +
                     FormatDouble(nyquist_order) + ", more than the limit of " + std::to_string(kMaxNyquistOrder));
   if (ParamError e; !s.controller.IsValidFor(s.timing, &e)) controller.Fail(e);
-  if (!(s.controller.switch_time_sec < s.duration_sec))  // >= 0: ControllerParams::IsValid
+  // Only the feedforward controller switches: another one leaves switch_time_sec unused.
+  if (s.controller.type == control::ControllerType::kMultirateFeedforwardRepetitive &&
+      !(s.controller.switch_time_sec < s.duration_sec))  // >= 0: ControllerParams::IsValid
     source.Fail("controller.switch_time_sec",
                 "must lie inside the run [0, duration_sec = " + source.Text("duration_sec") + ")");
   if (s.analysis.error_ratio_orders.empty()) {
