@@ -1,7 +1,6 @@
 # Camera speed: render, extract, render + extract, and ViSP's vpImageSimulator on the same scene.
-# ViSP 3.5's headers are not valid C++20: the file that includes them is compiled as C++17.
+# ViSP's vpImageSimulator is included by one file only, which links ViSP's robot module.
 add_library(mrvs_bench_visp_simulator OBJECT visp_simulator_scene.cc)
-set_target_properties(mrvs_bench_visp_simulator PROPERTIES CXX_STANDARD 17)
 target_include_directories(mrvs_bench_visp_simulator PRIVATE $<TARGET_PROPERTY:mrvs_vision,INTERFACE_INCLUDE_DIRECTORIES>)
 target_link_libraries(mrvs_bench_visp_simulator PRIVATE mrvs_warnings opencv_core visp_core visp_robot)
 
