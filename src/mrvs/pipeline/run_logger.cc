@@ -33,59 +33,30 @@ std::vector<std::string> TimingColumns() {
 WorldVideo::WorldVideo(const scenario::Scenario& s, const std::string& path)
     : view_(s),
       video_(path, 1.0 / s.timing.output_period_sec, cv::Size(WorldView::kWidth, WorldView::kHeight)),
-      thread_([this] { Loop(); }) {}
+      worker_(/*depth=*/4, [this](Job& job) { Draw(job); }) {}
 
 WorldVideo::~WorldVideo() {
   const std::string e = Close();
   if (!e.empty()) std::fprintf(stderr, "%s\n", e.c_str());
 }
 
-void WorldVideo::Submit(const WorldFrame& frame) {
-  std::unique_lock<std::mutex> lock(mutex_);
-  changed_.wait(lock, [&] { return queue_.size() < kDepth || !error_.empty(); });
-  if (!error_.empty()) throw RunError(error_);
-  queue_.push_back(Job{std::move(pending_), frame});
-  pending_.clear();  // moved from: made empty
-  if (!spare_.empty()) {
-    pending_ = std::move(spare_.back());
-    spare_.pop_back();
-  }
-  changed_.notify_all();
+void WorldVideo::Draw(Job& job) {
+  for (const auto& [t, e] : job.errors) view_.AddError(t, e);
+  video_.Write(view_.Draw(job.frame));
+  job.errors.clear();
 }
 
-void WorldVideo::Loop() {
-  std::unique_lock<std::mutex> lock(mutex_);
-  for (;;) {
-    changed_.wait(lock, [&] { return !queue_.empty() || closing_; });
-    if (queue_.empty()) return;  // closing, and every frame drawn
-    Job job = std::move(queue_.front());
-    lock.unlock();
-    std::string failure;
-    try {
-      for (const auto& [t, e] : job.errors) view_.AddError(t, e);
-      video_.Write(view_.Draw(job.frame));
-    } catch (const std::exception& e) {
-      failure = e.what();
-    }
-    lock.lock();
-    queue_.pop_front();  // only now: Close waits until the frame reached the encoder
-    job.errors.clear();
-    spare_.push_back(std::move(job.errors));
-    if (!failure.empty() && error_.empty()) error_ = failure;
-    if (!error_.empty()) queue_.clear();  // nothing more reaches a failed encoder
-    changed_.notify_all();
-  }
+void WorldVideo::Submit(const WorldFrame& frame) {
+  pending_.frame = frame;
+  worker_.Submit(std::move(pending_));
+  pending_ = worker_.Recycled();  // a drawn job's buffer
+  pending_.errors.clear();
 }
 
 std::string WorldVideo::Close() {
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (closed_) return "";
-    closed_ = closing_ = true;
-    changed_.notify_all();
-  }
-  thread_.join();
-  std::string first = error_;
+  if (closed_) return "";
+  closed_ = true;
+  std::string first = worker_.Close();
   try {
     video_.Close();
   } catch (const RunError& e) {

@@ -6,18 +6,15 @@
 // The top view is drawn beside the frame loop, in a thread of its own (WorldVideo): the loop hands over each
 // frame's state and the error samples since the last one, and goes on with the next frame. The images are
 // the same as when drawn in line: the view gets the same calls in the same order.
-#include <condition_variable>
-#include <deque>
 #include <memory>
-#include <mutex>
 #include <string>
-#include <thread>
 #include <utility>
 #include <vector>
 
 #include <Eigen/Core>
 
 #include "mrvs/arm/simulator.h"
+#include "mrvs/common/worker.h"
 #include "mrvs/io/csv.h"
 #include "mrvs/io/video.h"
 #include "mrvs/pipeline/frame_stepper.h"
@@ -39,7 +36,7 @@ class WorldVideo {
   WorldVideo& operator=(const WorldVideo&) = delete;
 
   /// One sample of the error trace, for the next frame's image.
-  void AddError(double t_sec, double e_norm_m) { pending_.emplace_back(t_sec, e_norm_m); }
+  void AddError(double t_sec, double e_norm_m) { pending_.errors.emplace_back(t_sec, e_norm_m); }
   /// Hands over one frame (with the samples added since the last); waits only when the thread is several
   /// frames behind. RunError when drawing or encoding an earlier frame failed (e.g. a full disk).
   void Submit(const WorldFrame& frame);
@@ -49,21 +46,15 @@ class WorldVideo {
  private:
   struct Job {
     std::vector<std::pair<double, double>> errors;  // (t, |e|) since the previous frame
-    WorldFrame frame{};
+    WorldFrame frame;
   };
-  void Loop();
+  void Draw(Job& job);
 
-  static constexpr size_t kDepth = 4;  // frames handed over and not yet drawn, at most
   WorldView view_;
   io::VideoWriter video_;
-  std::vector<std::pair<double, double>> pending_;  // the samples for the next frame
-  std::mutex mutex_;
-  std::condition_variable changed_;
-  std::deque<Job> queue_;
-  std::vector<std::vector<std::pair<double, double>>> spare_;  // drawn jobs' sample buffers, reused
-  bool closing_ = false, closed_ = false;
-  std::string error_;  // the thread's first failure
-  std::thread thread_;
+  Job pending_;  // the samples for the next frame
+  bool closed_ = false;
+  Worker<Job> worker_;  // last: its thread uses the members above
 };
 
 class RunLogger {

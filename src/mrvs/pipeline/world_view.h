@@ -12,12 +12,12 @@
 namespace mrvs::pipeline {
 
 struct WorldFrame {
-  double t_sec;
-  Eigen::Vector2d q_rad;
-  Eigen::Vector2d p_WC_m, p_WO_m;
-  double theta_rad;
-  bool feature_valid;
-  bool switched;
+  double t_sec = 0;
+  Eigen::Vector2d q_rad = Eigen::Vector2d::Zero();
+  Eigen::Vector2d p_WC_m = Eigen::Vector2d::Zero(), p_WO_m = Eigen::Vector2d::Zero();
+  double theta_rad = 0;
+  bool feature_valid = false;
+  bool switched = false;
 };
 
 class WorldView {
