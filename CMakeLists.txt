@@ -21,6 +21,9 @@ add_link_options(LINKER:--as-needed)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3.11 REQUIRED)
+# fmt builds messages and console text inside the sources only (linked PRIVATE); a static library still
+# passes it on to what links it, so cmake/mrvsConfig.cmake.in finds it too.
+find_package(fmt 9 REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
 find_package(VISP REQUIRED COMPONENTS visp_core visp_blob)
 find_package(GTest REQUIRED)

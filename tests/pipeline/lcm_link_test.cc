@@ -112,6 +112,8 @@ TEST(CheckFeatureAnswer, RefusesUnsoundValues) {
   f = Answer(r);
   f.render_time_us = -1;
   EXPECT_EQ(CheckFeatureAnswer(f, r, cam), "a stage time of -1 us");
+  f.render_time_us = 1e9;  // as FormatDouble writes it, the CSV files' form (fmt's "{}" writes 1000000000)
+  EXPECT_EQ(CheckFeatureAnswer(f, r, cam), "a stage time of 1e+09 us");
 }
 
 }  // namespace

@@ -1,3 +1,4 @@
 mrvs_add_module(experiment
   SOURCES sweep.cc
   DEPS mrvs::scenario mrvs::control mrvs::io mrvs::common yaml-cpp)
+target_link_libraries(mrvs_experiment PRIVATE fmt::fmt)

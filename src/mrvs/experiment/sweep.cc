@@ -6,6 +6,7 @@
 #include <limits>
 #include <set>
 
+#include <fmt/core.h>
 #include <yaml-cpp/yaml.h>
 
 #include "mrvs/common/error.h"
@@ -46,8 +47,7 @@ std::vector<SweptKey> ReadSwept(const std::string& file, const YAML::Node& node,
       Fail(file, path + " = " + ShortText(NodeText(kv.second)) + " must be a list of values");
     if (kv.second.size() == 0) Fail(file, path + " must list at least one value");
     if (kv.second.size() > kMaxValues)
-      Fail(file, path + " must list at most " + std::to_string(kMaxValues) + " values (it lists " +
-                     std::to_string(kv.second.size()) + ")");
+      Fail(file, fmt::format("{} must list at most {} values (it lists {})", path, kMaxValues, kv.second.size()));
     SweptKey k{key, {}};
     for (const auto& v : kv.second) {
       if (v.IsNull()) Fail(file, path + " must not list an empty value");
@@ -59,9 +59,8 @@ std::vector<SweptKey> ReadSwept(const std::string& file, const YAML::Node& node,
 }
 
 std::string PadIndex(int i, size_t total) {
-  const size_t width = std::max<size_t>(3, std::to_string(total > 0 ? total - 1 : 0).size());
-  std::string s = std::to_string(i);
-  return std::string(width > s.size() ? width - s.size() : 0, '0') + s;
+  const size_t width = std::max<size_t>(3, fmt::formatted_size("{}", total > 0 ? total - 1 : 0));
+  return fmt::format("{:0{}}", i, width);
 }
 
 const std::vector<std::string>& BaseMetrics() {
@@ -123,8 +122,8 @@ SweepSpec LoadSweep(const std::string& file) {
   for (const auto& k : spec.zip) claim("zip", k.key);
   for (const auto& k : spec.zip)
     if (k.values.size() != spec.zip.front().values.size())
-      Fail(file, "zip." + k.key + " lists " + std::to_string(k.values.size()) + " values, zip." + spec.zip.front().key +
-                     " lists " + std::to_string(spec.zip.front().values.size()) + ": zip lists go together");
+      Fail(file, fmt::format("zip.{} lists {} values, zip.{} lists {}: zip lists go together", k.key, k.values.size(),
+                             spec.zip.front().key, spec.zip.front().values.size()));
   if (const YAML::Node rep = root["repeats"]; rep && !rep.IsNull()) {
     if (!rep.IsMap()) Fail(file, "repeats must be a map with seeds: [list] or count: N");
     for (const auto& kv : rep)
@@ -142,7 +141,7 @@ SweepSpec LoadSweep(const std::string& file) {
         }
         if (v < 0) Fail(file, "repeats.seeds = " + ShortText(NodeText(seeds)) + " must hold non-negative integers");
         if (std::find(spec.seeds.begin(), spec.seeds.end(), v) != spec.seeds.end())
-          Fail(file, "repeats.seeds must not repeat a seed (" + std::to_string(v) + ")");
+          Fail(file, fmt::format("repeats.seeds must not repeat a seed ({})", v));
         spec.seeds.push_back(v);
       }
     } else if (const YAML::Node count = rep["count"]) {
@@ -152,8 +151,7 @@ SweepSpec LoadSweep(const std::string& file) {
       } catch (const YAML::Exception&) {
       }
       if (n < 1 || static_cast<size_t>(n) > kMaxValues)
-        Fail(file,
-             "repeats.count = " + ShortText(NodeText(count)) + " must lie in [1, " + std::to_string(kMaxValues) + "]");
+        Fail(file, fmt::format("repeats.count = {} must lie in [1, {}]", ShortText(NodeText(count)), kMaxValues));
       for (int i = 1; i <= n; ++i) spec.seeds.push_back(i);
     }
   }
@@ -181,8 +179,8 @@ SweepSpec LoadSweep(const std::string& file) {
   if (!spec.zip.empty()) n *= static_cast<double>(spec.zip.front().values.size());
   if (!spec.seeds.empty()) n *= static_cast<double>(spec.seeds.size());
   if (n > static_cast<double>(kMaxPoints))
-    Fail(file, "the sweep has " + (n < 1e15 ? std::to_string(static_cast<long long>(n)) : std::string("over 1e15")) +
-                   " points, more than the limit of " + std::to_string(kMaxPoints));
+    Fail(file, fmt::format("the sweep has {} points, more than the limit of {}",
+                           n < 1e15 ? fmt::format("{}", static_cast<long long>(n)) : "over 1e15", kMaxPoints));
   return spec;
 }
 
@@ -278,8 +276,8 @@ double RunErrorRatio(const std::string& errors_csv, const std::array<double, 2>&
   const auto& px = t.Column("p_WO_x");
   const auto& py = t.Column("p_WO_y");
   if (time.empty() || time.back() < t1 - 1e-9)
-    throw RunError(errors_csv + ": the run ends at " + (time.empty() ? std::string("0") : std::to_string(time.back())) +
-                   " s, before the end of the E_R window " + std::to_string(t1) + " s");
+    throw RunError(fmt::format("{}: the run ends at {} s, before the end of the E_R window {:f} s", errors_csv,
+                               time.empty() ? "0" : fmt::format("{:f}", time.back()), t1));
   double ee = 0, xx = 0;
   for (size_t i = 1; i < time.size(); ++i) {
     if (time[i - 1] < t0 - 1e-9 || time[i] > t1 + 1e-9) continue;

@@ -9,6 +9,8 @@
 #include <cstring>
 #include <fstream>
 
+#include <fmt/core.h>
+
 #include "mrvs/common/error.h"
 #include "mrvs/common/format.h"
 
@@ -50,6 +52,7 @@ CsvWriter::~CsvWriter() {
   try {
     Close();
   } catch (const RunError& e) {
+    // std::fprintf: fmt::print throws when stderr cannot be written, and a destructor must not throw.
     std::fprintf(stderr, "%s\n", e.what());  // rows were lost: say so even without a Close() call
   }
 }
@@ -177,7 +180,7 @@ class CsvReader {
         if (!quoted) break;
         // A line break inside quotes belongs to the cell.
         if (!std::getline(in_, line))
-          throw RunError(path_ + ":" + std::to_string(*first_line) + ": unterminated quoted cell");
+          throw RunError(fmt::format("{}:{}: unterminated quoted cell", path_, *first_line));
         ++line_;
         cell += '\n';
         i = 0;
@@ -226,8 +229,7 @@ void ReadRecords(const std::string& path, std::vector<std::string>* columns, Row
   std::vector<std::string> cells;
   while (reader.Next(&cells, &line)) {
     if (cells.size() != columns->size())
-      throw RunError(path + ":" + std::to_string(line) + ": " + std::to_string(cells.size()) + " cells, header has " +
-                     std::to_string(columns->size()));
+      throw RunError(fmt::format("{}:{}: {} cells, header has {}", path, line, cells.size(), columns->size()));
     row(cells);
   }
 }

@@ -12,6 +12,8 @@
 #include <fstream>
 #include <sstream>
 
+#include <fmt/core.h>
+
 namespace mrvs::io {
 
 std::string DumpJson(const Json& json, int indent) {
@@ -30,7 +32,7 @@ void WriteFileAtomic(const std::string& path, const std::string& text) {
   // sees the old file or the new one, never a part. The process id and a counter keep two writers of the
   // same path (processes or threads) apart.
   static std::atomic<unsigned> counter{0};
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
+  const std::string tmp = fmt::format("{}.tmp.{}.{}", path, ::getpid(), counter++);
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
   if (fd < 0) throw RunError("cannot create " + path + ": " + std::strerror(errno));
   auto fail = [&](const std::string& reason) {
@@ -82,8 +84,7 @@ Json ParseJson(const std::string& text) {
     std::string what = JsonErrorText(e);
     const size_t colon = what.find(": ");
     if (colon != std::string::npos) what = what.substr(colon + 2);
-    throw RunError("JSON parse error at offset " + std::to_string(offset) + " (line " + std::to_string(line) +
-                   ", column " + std::to_string(column) + "): " + what);
+    throw RunError(fmt::format("JSON parse error at offset {} (line {}, column {}): {}", offset, line, column, what));
   } catch (const Json::exception& e) {  // a number out of range
     throw RunError("JSON parse error: " + JsonErrorText(e));
   }

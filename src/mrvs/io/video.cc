@@ -13,6 +13,7 @@
 #include <cstdlib>
 #include <cstring>
 
+#include <fmt/core.h>
 #include <opencv2/imgproc.hpp>
 
 #include "mrvs/common/error.h"
@@ -75,8 +76,8 @@ std::string EncoderReason(const std::string& log) {
 
 VideoWriter::VideoWriter(const std::string& path, double fps, cv::Size size) : path_(path), size_(size) {
   if (size.width < 2 || size.height < 2 || size.width % 2 || size.height % 2)
-    throw RunError("cannot create " + path + ": H.264 in 4:2:0 needs an even width and height, not " +
-                   std::to_string(size.width) + " x " + std::to_string(size.height));
+    throw RunError(fmt::format("cannot create {}: H.264 in 4:2:0 needs an even width and height, not {} x {}", path,
+                               size.width, size.height));
   const std::string ffmpeg = Ffmpeg();
   if (::access(ffmpeg.c_str(), X_OK) != 0)
     throw RunError("cannot create " + path + ": " + ffmpeg + " not found (Debian package ffmpeg)");
@@ -87,8 +88,6 @@ VideoWriter::VideoWriter(const std::string& path, double fps, cv::Size size) : p
   // A dead encoder must surface as an error from Write(), not as SIGPIPE killing this process.
   ::signal(SIGPIPE, SIG_IGN);
 
-  char fps_text[32];
-  std::snprintf(fps_text, sizeof(fps_text), "%.9g", fps);
   // A keyframe, and so a fragment, every second of video: what a crash or a full disk can lose.
   const std::string keyframe_interval = std::to_string(std::max(1L, std::lround(fps)));
   // Fragmented MP4: the empty moov up front, then self-contained fragments (browsers play these; the
@@ -106,9 +105,9 @@ VideoWriter::VideoWriter(const std::string& path, double fps, cv::Size size) : p
                                          "-pix_fmt",
                                          "bgr24",
                                          "-s",
-                                         std::to_string(size.width) + "x" + std::to_string(size.height),
+                                         fmt::format("{}x{}", size.width, size.height),
                                          "-r",
-                                         fps_text,
+                                         fmt::format("{:.9g}", fps),
                                          "-i",
                                          "-",
                                          "-an",
@@ -197,6 +196,7 @@ VideoWriter::~VideoWriter() {
   try {
     Close();
   } catch (const RunError& e) {
+    // std::fprintf: fmt::print throws when stderr cannot be written, and a destructor must not throw.
     std::fprintf(stderr, "%s\n", e.what());  // the video is cut: say so even without a Close() call
   }
 }
@@ -264,9 +264,9 @@ void VideoWriter::Finish() {
   std::string reason = EncoderReason(log);
   if (reason.empty()) {
     if (WIFSIGNALED(status))
-      reason = "ffmpeg killed by signal " + std::to_string(WTERMSIG(status));
+      reason = fmt::format("ffmpeg killed by signal {}", WTERMSIG(status));
     else if (WEXITSTATUS(status) != 0)
-      reason = "ffmpeg exit status " + std::to_string(WEXITSTATUS(status));
+      reason = fmt::format("ffmpeg exit status {}", WEXITSTATUS(status));
     else
       reason = "ffmpeg stopped reading frames";
   }

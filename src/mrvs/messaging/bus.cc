@@ -10,6 +10,8 @@
 #include <cstring>
 #include <utility>
 
+#include <fmt/core.h>
+
 #include "mrvs/messaging/channels.h"
 
 namespace mrvs::messaging {
@@ -87,7 +89,7 @@ void Bus::CountForeignExcept(const std::string& own_prefix) {
 void Bus::NoteBad(const std::string& channel, int size) {
   ++bad_messages_;
   ++bad_by_channel_[channel];
-  last_bad_ = channel + " (" + std::to_string(size) + " bytes)";
+  last_bad_ = fmt::format("{} ({} bytes)", channel, size);
 }
 
 bool Bus::HandleFor(int timeout_ms) {

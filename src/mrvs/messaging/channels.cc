@@ -4,7 +4,8 @@
 
 #include <cerrno>
 #include <cstdint>
-#include <cstdio>
+
+#include <fmt/format.h>
 
 #include "mrvs/common/error.h"
 
@@ -41,9 +42,7 @@ std::string NewRunId() {
     if (n < 0) throw RunError("cannot read the system's random source for a run id");
     got += static_cast<size_t>(n);
   }
-  char text[2 * sizeof(bytes) + 1];
-  for (size_t i = 0; i < sizeof(bytes); ++i) std::snprintf(text + 2 * i, 3, "%02x", bytes[i]);
-  return text;
+  return fmt::format("{:02x}", fmt::join(bytes, ""));
 }
 
 bool IsDiscoveryChannel(const std::string& channel) {

@@ -3,3 +3,4 @@ mrvs_add_module(pipeline
           plant_model.cc run_logger.cc run_summary.cc signals.cc world_view.cc
   DEPS mrvs::scenario mrvs::control mrvs::arm mrvs::vision mrvs::render mrvs::messaging mrvs::io
        opencv_core opencv_imgproc)
+target_link_libraries(mrvs_pipeline PRIVATE fmt::fmt)

@@ -3,12 +3,12 @@
 #include <unistd.h>
 
 #include <chrono>
-#include <cstdio>
 #include <filesystem>
 #include <memory>
 
+#include <fmt/core.h>
+
 #include "mrvs/common/error.h"
-#include "mrvs/common/format.h"
 #include "mrvs/io/json.h"
 #include "mrvs/pipeline/lcm_link_detail.h"
 #include "mrvs/pipeline/signals.h"
@@ -109,12 +109,10 @@ CameraServeResult ServeCamera(messaging::Bus& bus, CameraServer& server, const s
       }
       const double silent = SecondsSince(last_heard);
       const double limit = started ? s.pipeline.peer_timeout_sec : s.pipeline.peer_timeout_sec + startup_allowance_sec;
-      if (silent > limit) {
-        char buf[160];
-        std::snprintf(buf, sizeof(buf), "the controller sent no capture request for %.1f s%s", silent,
-                      started ? " (did mrvs_controller stop?)" : " after start-up (is mrvs_controller running?)");
-        throw RunError(buf);
-      }
+      if (silent > limit)
+        throw RunError(
+            fmt::format("the controller sent no capture request for {:.1f} s{}", silent,
+                        started ? " (did mrvs_controller stop?)" : " after start-up (is mrvs_controller running?)"));
     }
     server.Finish();
     r.ok = true;
@@ -150,7 +148,7 @@ CameraServeResult ServeCameras(messaging::Bus& bus, const scenario::Scenario& s,
                                const std::atomic<bool>* stop_requested,
                                const std::function<void(const std::string&)>& log) {
   const scenario::CameraIdentity id = scenario::CameraIdentityOf(s);
-  const std::string camera_id = HostName() + ":" + std::to_string(getpid());
+  const std::string camera_id = fmt::format("{}:{}", HostName(), getpid());
   std::string serving;   // run id being served ("" when free)
   std::string accepted;  // a call accepted, waiting to be served
   std::string accepted_from;
@@ -217,8 +215,8 @@ CameraServeResult ServeCameras(messaging::Bus& bus, const scenario::Scenario& s,
     } catch (const RunError& e) {
       log(std::string("run ") + serving + ": " + e.what());
     }
-    log("run " + serving + ": " + (last.ok ? "done" : "failed: " + last.error) + ", " + std::to_string(last.frames) +
-        " frames rendered");
+    log(fmt::format("run {}: {}, {} frames rendered", serving, last.ok ? "done" : "failed: " + last.error,
+                    last.frames));
     serving.clear();
     bus.CountForeignExcept("");
     if (once) return last;

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 
+#include <fmt/core.h>
 #include <opencv2/imgproc.hpp>
 
 #include "mrvs/common/error.h"
@@ -128,10 +129,9 @@ void CameraServer::EncodeLast() {
     cv::line(annotated_, fixed(c + cv::Point2d(0, -12)), fixed(c + cv::Point2d(0, 12)), kDetected, 2, cv::LINE_AA,
              kShift);
   }
-  char text[160];
-  std::snprintf(text, sizeof(text), "t = %6.3f s  frame %lld  %s", last_.t_capture_sec,
-                static_cast<long long>(last_.seq),
-                last_.status == Feature::STATUS_VALID ? "feature ok" : last_.reason.c_str());
+  // '>': a NaN or an infinity is right-aligned too (fmt 9 left-aligns them unless told).
+  const std::string text = fmt::format("t = {:>6.3f} s  frame {}  {}", last_.t_capture_sec, last_.seq,
+                                       last_.status == Feature::STATUS_VALID ? "feature ok" : last_.reason);
   cv::putText(annotated_, text, {8, 18}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 255, 255), 2, cv::LINE_AA);
   cv::putText(annotated_, text, {8, 18}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(20, 20, 20), 1, cv::LINE_AA);
   const cv::Point2d pp = to_video(s_.camera.principal_point_px[0], s_.camera.principal_point_px[1]);

@@ -10,6 +10,8 @@
 #include <optional>
 #include <vector>
 
+#include <fmt/core.h>
+
 #include "mrvs/common/error.h"
 #include "mrvs/common/periods.h"
 #include "mrvs/control/design.h"
@@ -213,8 +215,8 @@ RunResult ControllerNode::Run(FrameSource& frames) {
         last_progress = Clock::now();
         const double wall = std::chrono::duration<double>(last_progress - wall_start).count();
         const double sim = (i + 1) * Ty;
-        std::fprintf(opt_.progress, "\r  t = %.2f / %.2f s, frame %d of %d, |e| = %.3f mm, %.1fx real time\033[K", sim,
-                     s_.duration_sec, i + 1, frames_total, 1e3 * e_true.norm(), wall > 0 ? sim / wall : 0.0);
+        fmt::print(opt_.progress, "\r  t = {:.2f} / {:.2f} s, frame {} of {}, |e| = {:.3f} mm, {:.1f}x real time\033[K",
+                   sim, s_.duration_sec, i + 1, frames_total, 1e3 * e_true.norm(), wall > 0 ? sim / wall : 0.0);
         std::fflush(opt_.progress);
       }
       log.EndFrame(i);
@@ -228,7 +230,7 @@ RunResult ControllerNode::Run(FrameSource& frames) {
   }
   const double wall_sec = std::chrono::duration<double>(Clock::now() - wall_start).count();
   if (opt_.progress) {  // the line goes: what follows is the summary
-    std::fprintf(opt_.progress, "\r\033[K");
+    fmt::print(opt_.progress, "\r\033[K");
     std::fflush(opt_.progress);
   }
   // A write error found only now (the last flush, the encoder's end) still ends the run as failed and

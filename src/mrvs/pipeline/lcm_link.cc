@@ -5,9 +5,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <memory>
+
+#include <fmt/core.h>
 
 #include "mrvs/common/error.h"
 #include "mrvs/common/format.h"
@@ -31,21 +32,23 @@ bool Finite(std::initializer_list<double> values) {
 
 std::string CheckFeatureAnswer(const mrvs::lcmt_mrvs_feature& m, const mrvs::lcmt_mrvs_capture_request& request,
                                const vision::CameraParams& camera) {
+  // The values as FormatDouble writes them: fmt's "{}" differs for some (0.0001 for 1e-04, 100000 for 1e+05).
   if (m.status != Feature::STATUS_VALID && m.status != Feature::STATUS_NOT_FOUND && m.status != Feature::STATUS_DROPPED)
-    return "status = " + std::to_string(m.status);
+    return fmt::format("status = {}", m.status);
   if (m.t_capture_sec != request.t_sec)
-    return "t_capture_sec = " + FormatDouble(m.t_capture_sec) + " for a request at " + FormatDouble(request.t_sec);
+    return fmt::format("t_capture_sec = {} for a request at {}", FormatDouble(m.t_capture_sec),
+                       FormatDouble(request.t_sec));
   if (!Finite({m.u_true_px, m.v_true_px, m.p_WO_true_m[0], m.p_WO_true_m[1]}))
     return "a true centre or position that is not finite";
   for (double us : {m.render_time_us, m.extract_time_us, m.encode_time_us})
-    if (!(us >= 0.0 && us < 1e9)) return "a stage time of " + FormatDouble(us) + " us";
+    if (!(us >= 0.0 && us < 1e9)) return fmt::format("a stage time of {} us", FormatDouble(us));
   if (m.status == Feature::STATUS_VALID) {
     if (!Finite({m.u_px, m.v_px, m.area_px}))
-      return "u_px = " + FormatDouble(m.u_px) + ", v_px = " + FormatDouble(m.v_px) +
-             ", area_px = " + FormatDouble(m.area_px);
+      return fmt::format("u_px = {}, v_px = {}, area_px = {}", FormatDouble(m.u_px), FormatDouble(m.v_px),
+                         FormatDouble(m.area_px));
     if (m.u_px < -0.5 || m.u_px > camera.width_px - 0.5 || m.v_px < -0.5 || m.v_px > camera.height_px - 0.5)
-      return "centre (" + FormatDouble(m.u_px) + ", " + FormatDouble(m.v_px) + ") px outside the " +
-             std::to_string(camera.width_px) + " x " + std::to_string(camera.height_px) + " image";
+      return fmt::format("centre ({}, {}) px outside the {} x {} image", FormatDouble(m.u_px), FormatDouble(m.v_px),
+                         camera.width_px, camera.height_px);
     if (m.area_px <= 0.0) return "area_px = " + FormatDouble(m.area_px);
   }
   return "";
@@ -53,11 +56,10 @@ std::string CheckFeatureAnswer(const mrvs::lcmt_mrvs_feature& m, const mrvs::lcm
 
 std::string CheckCaptureRequest(const mrvs::lcmt_mrvs_capture_request& m, int64_t last_seq,
                                 const scenario::Scenario& s) {
-  if (m.seq != last_seq && m.seq != last_seq + 1)
-    return "seq " + std::to_string(m.seq) + " after " + std::to_string(last_seq);
-  if (m.attempt < 0) return "attempt " + std::to_string(m.attempt);
+  if (m.seq != last_seq && m.seq != last_seq + 1) return fmt::format("seq {} after {}", m.seq, last_seq);
+  if (m.attempt < 0) return fmt::format("attempt {}", m.attempt);
   if (m.t_sec != static_cast<double>(m.seq) * s.timing.output_period_sec)  // as the controller computes it
-    return "t_sec = " + FormatDouble(m.t_sec) + " for frame " + std::to_string(m.seq);
+    return fmt::format("t_sec = {} for frame {}", FormatDouble(m.t_sec), m.seq);
   if (!Finite({m.p_WC_m[0], m.p_WC_m[1], m.theta_rad})) return "a camera pose that is not finite";
   const double reach = s.arm.link_lengths_m[0] + s.arm.link_lengths_m[1];
   if (std::hypot(m.p_WC_m[0], m.p_WC_m[1]) > reach * (1 + 1e-9))  // relative slack: rounding of p_WC
@@ -156,11 +158,9 @@ void LcmFrameSource::WaitForReady(double limit_sec, const std::string& what) {
 
 void LcmFrameSource::WaitForCamera(double startup_allowance_sec) {
   const double limit = s_.pipeline.peer_timeout_sec + startup_allowance_sec;
-  char buf[240];
-  std::snprintf(buf, sizeof(buf),
-                "the camera did not start within %.1f s (is mrvs_camera serve --run-id %s running on %s?)", limit,
-                run_id_.c_str(), bus_.url_text().c_str());
-  WaitForReady(limit, buf);
+  WaitForReady(limit, fmt::format("the camera did not start within {:.1f} s (is mrvs_camera serve --run-id {} "
+                                  "running on {}?)",
+                                  limit, run_id_, bus_.url_text()));
 }
 
 void LcmFrameSource::FindCamera(double startup_allowance_sec) {
@@ -189,15 +189,11 @@ void LcmFrameSource::FindCamera(double startup_allowance_sec) {
                        " (here); differing: " + (diff.empty() ? std::string("none listed") : diff));
       }
     }
-    if (SecondsSince(t0) > limit) {
-      char buf[300];
-      std::snprintf(buf, sizeof(buf),
-                    "no camera answered on %s within %.1f s%s (start mrvs_camera serve --config ... on the camera "
-                    "host; check the multicast route and the URL's ttl)",
-                    bus_.url_text().c_str(), limit,
-                    busy_.empty() ? "" : (" (" + std::to_string(busy_.size()) + " busy with other runs)").c_str());
-      throw RunError(buf);
-    }
+    if (SecondsSince(t0) > limit)
+      throw RunError(fmt::format(
+          "no camera answered on {} within {:.1f} s{} (start mrvs_camera serve --config ... on "
+          "the camera host; check the multicast route and the URL's ttl)",
+          bus_.url_text(), limit, busy_.empty() ? "" : fmt::format(" ({} busy with other runs)", busy_.size())));
     if (SecondsSince(last_call) > kReadyIntervalSec) {
       bus_.Publish(messaging::kCameraCallChannel, call);
       ++call.seq;
@@ -208,9 +204,9 @@ void LcmFrameSource::FindCamera(double startup_allowance_sec) {
   camera_id_ = accepted_by_;
   bus_.Unsubscribe(token);
   const double left = std::max(0.0, limit - SecondsSince(t0));
-  WaitForReady(left + s_.pipeline.peer_timeout_sec, "the camera " + camera_id_ +
-                                                        " accepted the run but did not start it within " +
-                                                        FormatDouble(s_.pipeline.peer_timeout_sec) + " s");
+  WaitForReady(left + s_.pipeline.peer_timeout_sec,
+               fmt::format("the camera {} accepted the run but did not start it within {} s", camera_id_,
+                           FormatDouble(s_.pipeline.peer_timeout_sec)));
 }
 
 void LcmFrameSource::Expect(const mrvs::lcmt_mrvs_capture_request& request) {
@@ -235,12 +231,9 @@ mrvs::lcmt_mrvs_feature LcmFrameSource::Capture(const mrvs::lcmt_mrvs_capture_re
       break;
     }
     const double waited = SecondsSince(t0);
-    if (waited > s_.pipeline.peer_timeout_sec) {
-      char buf[200];
-      std::snprintf(buf, sizeof(buf), "the camera did not answer frame %lld (t = %.3f s) within %.1f s",
-                    static_cast<long long>(request.seq), request.t_sec, s_.pipeline.peer_timeout_sec);
-      throw RunError(buf);
-    }
+    if (waited > s_.pipeline.peer_timeout_sec)
+      throw RunError(fmt::format("the camera did not answer frame {} (t = {:.3f} s) within {:.1f} s", request.seq,
+                                 request.t_sec, s_.pipeline.peer_timeout_sec));
     if (SecondsSince(last_send) > s_.pipeline.retry_interval_sec) {
       ++request_.attempt;
       ++retries_;

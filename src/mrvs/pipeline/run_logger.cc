@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include <fmt/core.h>
+
 #include "mrvs/common/error.h"
 #include "mrvs/common/format.h"
 
@@ -17,7 +19,7 @@ std::vector<std::string> FrameColumns(int N) {
   std::vector<std::string> cols = {"frame",     "t_capture_sec", "valid",    "u_px",     "v_px",     "u_true_px",
                                    "v_true_px", "area_px",       "e_meas_x", "e_meas_y", "e_true_x", "e_true_y"};
   for (const char* a : {"x", "y"})
-    for (int j = 1; j <= N; ++j) cols.push_back(std::string("u_") + a + "_" + std::to_string(j));
+    for (int j = 1; j <= N; ++j) cols.push_back(fmt::format("u_{}_{}", a, j));
   for (const char* c : {"d_hat_x", "d_hat_y", "switched", "reason"}) cols.push_back(c);
   return cols;
 }
@@ -37,6 +39,7 @@ WorldVideo::WorldVideo(const scenario::Scenario& s, const std::string& path)
 
 WorldVideo::~WorldVideo() {
   const std::string e = Close();
+  // std::fprintf: fmt::print throws when stderr cannot be written, and a destructor must not throw.
   if (!e.empty()) std::fprintf(stderr, "%s\n", e.c_str());
 }
 

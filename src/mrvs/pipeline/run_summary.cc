@@ -2,11 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdarg>
-#include <cstdio>
+#include <iterator>
 #include <numeric>
 #include <type_traits>
 #include <utility>
+
+#include <fmt/core.h>
 
 #include "mrvs/common/error.h"
 
@@ -145,7 +146,7 @@ class Reader {
   static void Get(const io::Json& x, const std::string& path, std::vector<T>& v) {
     if (!x.is_array()) Fail(path, "not a list");
     v.assign(x.size(), T{});
-    for (size_t i = 0; i < x.size(); ++i) Get(x[i], path + "[" + std::to_string(i) + "]", v[i]);
+    for (size_t i = 0; i < x.size(); ++i) Get(x[i], fmt::format("{}[{}]", path, i), v[i]);
   }
   template <class Int>
   static void Get(const io::Json& x, const std::string& path, std::map<std::string, Int>& v) {
@@ -297,22 +298,6 @@ void Visit(A& a, RunSummary& s) {
   a("plot_error", s.plot_error);
 }
 
-void Appendf(std::string* out, const char* format, ...) __attribute__((format(printf, 2, 3)));
-void Appendf(std::string* out, const char* format, ...) {
-  va_list ap, again;
-  va_start(ap, format);
-  va_copy(again, ap);
-  const int n = std::vsnprintf(nullptr, 0, format, ap);
-  va_end(ap);
-  if (n > 0) {
-    const size_t at = out->size();
-    out->resize(at + static_cast<size_t>(n) + 1);
-    std::vsnprintf(out->data() + at, static_cast<size_t>(n) + 1, format, again);
-    out->resize(at + static_cast<size_t>(n));
-  }
-  va_end(again);
-}
-
 }  // namespace
 
 Lateness Lateness::Of(std::vector<float> l) {
@@ -375,44 +360,49 @@ RunSummary RunSummary::Read(const std::string& path) {
 
 std::string RunSummary::BriefReport() const {
   std::string out;
+  const auto to = std::back_inserter(out);
   if (loop && loop->errors) {
     const ErrorMetrics& e = *loop->errors;
-    Appendf(&out, "  steady-state error (last %.3g s): RMS %.3f mm, max %.3f mm", loop->timing.base_period_sec,
-            1e3 * e.steady_rms_m, 1e3 * e.steady_max_m);
-    if (linear) Appendf(&out, "   (exact linear model: RMS %.3f mm)", 1e3 * linear->steady_rms_m);
-    Appendf(&out, "\n  transient: initial %.1f mm, peak %.1f mm, settled (|e| <= %.2f mm) after %.2f s\n",
-            1e3 * e.initial_error_m, 1e3 * e.peak_error_m, 1e3 * e.settle_band_m, e.settle_time_sec);
+    fmt::format_to(to, "  steady-state error (last {:.3g} s): RMS {:.3f} mm, max {:.3f} mm",
+                   loop->timing.base_period_sec, 1e3 * e.steady_rms_m, 1e3 * e.steady_max_m);
+    if (linear) fmt::format_to(to, "   (exact linear model: RMS {:.3f} mm)", 1e3 * linear->steady_rms_m);
+    fmt::format_to(to, "\n  transient: initial {:.1f} mm, peak {:.1f} mm, settled (|e| <= {:.2f} mm) after {:.2f} s\n",
+                   1e3 * e.initial_error_m, 1e3 * e.peak_error_m, 1e3 * e.settle_band_m, e.settle_time_sec);
     if (e.switch_instant_sec >= 0)
-      Appendf(&out, "  switch at %.2f s: error before %.1f mm, peak after %.1f mm, settled %.2f s after it\n",
-              e.switch_instant_sec, 1e3 * e.error_at_switch_m, 1e3 * e.peak_after_switch_m, e.settle_after_switch_sec);
+      fmt::format_to(
+          to, "  switch at {:.2f} s: error before {:.1f} mm, peak after {:.1f} mm, settled {:.2f} s after it\n",
+          e.switch_instant_sec, 1e3 * e.error_at_switch_m, 1e3 * e.peak_after_switch_m, e.settle_after_switch_sec);
   }
   if (loop) {
     const LoopFigures& l = *loop;
-    Appendf(&out, "  frames: %d of %d done, %d valid, %d dropped, %d invalid; feature error RMS %.3f px\n", frames_done,
-            l.frames_total, l.frames_valid, l.frames_dropped, l.frames_invalid, l.feature_error_rms_px);
-    Appendf(&out, "  speed: %.2f s simulated in %.2f s (%.1fx real time); median frame %.0f us, stages sum %.0f us\n",
-            l.simulated_sec, l.wall_sec, l.realtime_factor(), l.frame_wall_us, l.stage_sum_median_us());
+    fmt::format_to(to, "  frames: {} of {} done, {} valid, {} dropped, {} invalid; feature error RMS {:.3f} px\n",
+                   frames_done, l.frames_total, l.frames_valid, l.frames_dropped, l.frames_invalid,
+                   l.feature_error_rms_px);
+    fmt::format_to(
+        to,
+        "  speed: {:.2f} s simulated in {:.2f} s ({:.1f}x real time); median frame {:.0f} us, stages sum {:.0f} us\n",
+        l.simulated_sec, l.wall_sec, l.realtime_factor(), l.frame_wall_us, l.stage_sum_median_us());
     if (l.realtime_lateness_us)
-      Appendf(&out,
-              "  pacing: each arm step started after its wall-clock time by p50 %.0f us, p99 %.0f us, max %.0f us\n",
-              l.realtime_lateness_us->p50, l.realtime_lateness_us->p99, l.realtime_lateness_us->max);
+      fmt::format_to(
+          to,
+          "  pacing: each arm step started after its wall-clock time by p50 {:.0f} us, p99 {:.0f} us, max {:.0f} us\n",
+          l.realtime_lateness_us->p50, l.realtime_lateness_us->p99, l.realtime_lateness_us->max);
     if (command_wall_sec && resources)
-      Appendf(&out, "  whole command: %.2f s (%.1fx real time), %.2f CPU seconds over all its processes\n",
-              *command_wall_sec, l.simulated_sec / *command_wall_sec, resources->total_cpu_sec);
+      fmt::format_to(to, "  whole command: {:.2f} s ({:.1f}x real time), {:.2f} CPU seconds over all its processes\n",
+                     *command_wall_sec, l.simulated_sec / *command_wall_sec, resources->total_cpu_sec);
   }
   if (loop || camera) {
-    const int64_t bad = loop ? loop->bad_messages : 0, foreign = loop ? loop->foreign_messages : 0;
-    Appendf(&out,
-            "  bus: run %s, %lld re-requests; bad messages %lld (controller), %lld (camera); foreign messages "
-            "%lld (controller), %lld (camera)\n",
-            run_id.c_str(), static_cast<long long>(loop ? loop->frame_retries : 0), static_cast<long long>(bad),
-            static_cast<long long>(camera ? camera->bad_messages : 0), static_cast<long long>(foreign),
-            static_cast<long long>(camera ? camera->foreign_messages : 0));
+    fmt::format_to(to,
+                   "  bus: run {}, {} re-requests; bad messages {} (controller), {} (camera); foreign messages {} "
+                   "(controller), {} (camera)\n",
+                   run_id, loop ? loop->frame_retries : 0, loop ? loop->bad_messages : 0,
+                   camera ? camera->bad_messages : 0, loop ? loop->foreign_messages : 0,
+                   camera ? camera->foreign_messages : 0);
     if (camera && !camera->camera_id.empty())
-      Appendf(&out, "  camera: %s (its camera.mp4 stays on its host)\n", camera->camera_id.c_str());
+      fmt::format_to(to, "  camera: {} (its camera.mp4 stays on its host)\n", camera->camera_id);
   }
-  if (!error.empty()) Appendf(&out, "  error: %s\n", error.c_str());
-  if (camera && !camera->error.empty()) Appendf(&out, "  camera: %s\n", camera->error.c_str());
+  if (!error.empty()) fmt::format_to(to, "  error: {}\n", error);
+  if (camera && !camera->error.empty()) fmt::format_to(to, "  camera: {}\n", camera->error);
   return out;
 }
 

@@ -1,8 +1,8 @@
 #include "mrvs/pipeline/world_view.h"
 
 #include <cmath>
-#include <cstdio>
 
+#include <fmt/core.h>
 #include <opencv2/imgproc.hpp>
 
 #include "mrvs/control/params.h"
@@ -94,17 +94,16 @@ const cv::Mat& WorldView::Draw(const WorldFrame& f) {
   cv::circle(image_, ToPixel(elbow), 5 * 16, kJoint, cv::FILLED, cv::LINE_AA, kShift);
   cv::circle(image_, ToPixel(f.p_WC_m), 4 * 16, kCamera, cv::FILLED, cv::LINE_AA, kShift);
   // Axis units: the world coordinates of the grid lines, every 0.2 m, along the left and bottom edges.
-  char text[200];
   for (double x = std::ceil(origin_m_.x() * 5) / 5; x < origin_m_.x() + kWidth / px_per_m_; x += 0.2) {
     const cv::Point a = ToPixel({x, origin_m_.y()});
-    std::snprintf(text, sizeof(text), "%.1f", std::fabs(x) < 1e-9 ? 0.0 : x);
-    cv::putText(image_, text, {a.x / 16 + 2, top_h - 6}, cv::FONT_HERSHEY_SIMPLEX, 0.35, kGridText, 1, cv::LINE_AA);
+    cv::putText(image_, fmt::format("{:.1f}", std::fabs(x) < 1e-9 ? 0.0 : x), {a.x / 16 + 2, top_h - 6},
+                cv::FONT_HERSHEY_SIMPLEX, 0.35, kGridText, 1, cv::LINE_AA);
   }
   for (double y = std::floor(origin_m_.y() * 5) / 5; y > origin_m_.y() - top_h / px_per_m_; y -= 0.2) {
     const cv::Point a = ToPixel({origin_m_.x(), y});
     if (a.y / 16 < 90 || a.y / 16 > top_h - 20) continue;  // clear of the text above and the x labels
-    std::snprintf(text, sizeof(text), "%.1f", std::fabs(y) < 1e-9 ? 0.0 : y);
-    cv::putText(image_, text, {3, a.y / 16 - 3}, cv::FONT_HERSHEY_SIMPLEX, 0.35, kGridText, 1, cv::LINE_AA);
+    cv::putText(image_, fmt::format("{:.1f}", std::fabs(y) < 1e-9 ? 0.0 : y), {3, a.y / 16 - 3},
+                cv::FONT_HERSHEY_SIMPLEX, 0.35, kGridText, 1, cv::LINE_AA);
   }
   cv::putText(image_, "world x, y [m], grid 0.1 m", {10, 58}, cv::FONT_HERSHEY_SIMPLEX, 0.38, kGridText, 1,
               cv::LINE_AA);
@@ -144,9 +143,11 @@ const cv::Mat& WorldView::Draw(const WorldFrame& f) {
   }
   // Text.
   const double e = (f.p_WO_m - f.p_WC_m).norm();
-  std::snprintf(text, sizeof(text), "t = %6.3f s  |e| = %7.3f mm%s%s", f.t_sec, 1e3 * e,
-                f.feature_valid ? "" : "  (no feature)", f.switched ? "  (switched)" : "");
-  cv::putText(image_, text, {10, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.5, kText, 1, cv::LINE_AA);
+  // '>': a NaN or an infinity is right-aligned too (fmt 9 left-aligns them unless told).
+  cv::putText(image_,
+              fmt::format("t = {:>6.3f} s  |e| = {:>7.3f} mm{}{}", f.t_sec, 1e3 * e,
+                          f.feature_valid ? "" : "  (no feature)", f.switched ? "  (switched)" : ""),
+              {10, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.5, kText, 1, cv::LINE_AA);
   cv::putText(image_, control::ControllerTypeName(s_.controller.type), {10, 40}, cv::FONT_HERSHEY_SIMPLEX, 0.45, kText,
               1, cv::LINE_AA);
   // Error trace panel.
@@ -164,18 +165,19 @@ const cv::Mat& WorldView::Draw(const WorldFrame& f) {
     }
     cv::polylines(image_, pts, false, kTarget, 1, cv::LINE_AA, kShift);
   }
-  std::snprintf(text, sizeof(text), "true error |e| = |p_WO - p_WC| [mm] over the last %.0f s of simulated time",
-                kTraceWindowSec);
-  cv::putText(image_, text, {10, y0 + 16}, cv::FONT_HERSHEY_SIMPLEX, 0.45, kText, 1, cv::LINE_AA);
+  cv::putText(
+      image_,
+      fmt::format("true error |e| = |p_WO - p_WC| [mm] over the last {:.0f} s of simulated time", kTraceWindowSec),
+      {10, y0 + 16}, cv::FONT_HERSHEY_SIMPLEX, 0.45, kText, 1, cv::LINE_AA);
   // Its axes: 0 and full scale (the largest |e| in the window) on the left, the time span below.
   const int y_full = y1 - (y1 - y0 - 25);
   cv::line(image_, {10, y1}, {kWidth - 10, y1}, kGrid, 1);
   cv::line(image_, {10, y_full}, {kWidth - 10, y_full}, kGrid, 1);
-  std::snprintf(text, sizeof(text), "%.3g mm", 1e3 * trace_max_m_);
-  cv::putText(image_, text, {kWidth - 90, y_full + 12}, cv::FONT_HERSHEY_SIMPLEX, 0.38, kGridText, 1, cv::LINE_AA);
+  cv::putText(image_, fmt::format("{:.3g} mm", 1e3 * trace_max_m_), {kWidth - 90, y_full + 12},
+              cv::FONT_HERSHEY_SIMPLEX, 0.38, kGridText, 1, cv::LINE_AA);
   cv::putText(image_, "0", {kWidth - 20, y1 - 3}, cv::FONT_HERSHEY_SIMPLEX, 0.38, kGridText, 1, cv::LINE_AA);
-  std::snprintf(text, sizeof(text), "t - %.0f s", kTraceWindowSec);
-  cv::putText(image_, text, {10, kHeight - 5}, cv::FONT_HERSHEY_SIMPLEX, 0.38, kGridText, 1, cv::LINE_AA);
+  cv::putText(image_, fmt::format("t - {:.0f} s", kTraceWindowSec), {10, kHeight - 5}, cv::FONT_HERSHEY_SIMPLEX, 0.38,
+              kGridText, 1, cv::LINE_AA);
   cv::putText(image_, "t", {kWidth - 16, kHeight - 5}, cv::FONT_HERSHEY_SIMPLEX, 0.38, kGridText, 1, cv::LINE_AA);
   return image_;
 }

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <string>
 
+#include <fmt/core.h>
 #include <opencv2/core.hpp>
 
 #include "mrvs/common/error.h"
@@ -133,7 +134,7 @@ struct SceneRenderer::Gl {
       std::array<char, 2048> log{};
       api.GetShaderInfoLog(s, log.size(), nullptr, log.data());
       api.DeleteShader(s);
-      throw RunError(std::string("renderer: the ") + what + " shader does not compile: " + log.data());
+      throw RunError(fmt::format("renderer: the {} shader does not compile: {}", what, log.data()));
     }
     return s;
   }
@@ -153,14 +154,14 @@ struct SceneRenderer::Gl {
       std::array<char, 2048> log{};
       api.GetProgramInfoLog(p, log.size(), nullptr, log.data());
       api.DeleteProgram(p);
-      throw RunError(std::string("renderer: the ") + what + " program does not link: " + log.data());
+      throw RunError(fmt::format("renderer: the {} program does not link: {}", what, log.data()));
     }
     return p;
   }
 
   void CheckError(const char* where) const {
     const GLenum e = api.GetError();
-    if (e != GL_NO_ERROR) throw RunError(std::string("renderer: OpenGL error ") + std::to_string(e) + " " + where);
+    if (e != GL_NO_ERROR) throw RunError(fmt::format("renderer: OpenGL error {} {}", e, where));
   }
 };
 
