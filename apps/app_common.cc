@@ -4,6 +4,8 @@
 #include <filesystem>
 #include <system_error>
 
+#include <fmt/core.h>
+
 #include "mrvs/common/error.h"
 #include "mrvs/common/yaml_reader.h"
 #include "mrvs/scenario/loader.h"
@@ -49,7 +51,7 @@ bool ReportCheck(const cli::Args& args, const scenario::Scenario& s) {
     return true;
   }
   if (!args.check) return false;
-  std::printf("%s: ok (%s, hash %s)\n", s.file.c_str(), s.name.c_str(), s.resolved_hash.c_str());
+  fmt::print("{}: ok ({}, hash {})\n", s.file, s.name, s.resolved_hash);
   return true;
 }
 

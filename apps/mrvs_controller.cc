@@ -7,6 +7,8 @@
 
 #include <cstdio>
 
+#include <fmt/core.h>
+
 #include "app_common.h"
 #include "mrvs/common/error.h"
 #include "mrvs/io/json.h"
@@ -55,14 +57,13 @@ int Run(const mrvs::cli::Args& args) {
   try {
     if (external) {
       if (!args.Has("run-id"))
-        std::printf("mrvs_controller: run %s: looking for a camera (mrvs_camera serve) on %s\n", run_id.c_str(),
-                    bus.url_text().c_str());
+        fmt::print("mrvs_controller: run {}: looking for a camera (mrvs_camera serve) on {}\n", run_id, bus.url_text());
       std::fflush(stdout);
       source.FindCamera(/*startup_allowance_sec=*/0.0);
     } else {
       if (!args.Has("quiet"))
-        std::printf("mrvs_controller: run %s: waiting for its camera (mrvs_camera serve --run-id %s) on %s\n",
-                    run_id.c_str(), run_id.c_str(), bus.url_text().c_str());
+        fmt::print("mrvs_controller: run {0}: waiting for its camera (mrvs_camera serve --run-id {0}) on {1}\n", run_id,
+                   bus.url_text());
       std::fflush(stdout);
       source.WaitForCamera(/*startup_allowance_sec=*/10.0);
     }
@@ -98,8 +99,7 @@ int Run(const mrvs::cli::Args& args) {
   }
   if (!r.complete && r.frames_total == 0) throw RunError(r.error);  // before the first frame
   if (!r.complete)
-    throw RunError(r.error + " (frames " + std::to_string(r.frames_done) + " of " + std::to_string(r.frames_total) +
-                   " logged in " + out + ")");
+    throw RunError(fmt::format("{} (frames {} of {} logged in {})", r.error, r.frames_done, r.frames_total, out));
   return 0;
 }
 

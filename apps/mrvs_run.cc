@@ -21,6 +21,8 @@
 #include <thread>
 #include <vector>
 
+#include <fmt/core.h>
+
 #include "app_common.h"
 #include "mrvs/common/error.h"
 #include "mrvs/common/process.h"
@@ -323,25 +325,24 @@ int Run(const mrvs::cli::Args& args) {
   }
 
   // One screen.
-  std::printf("mrvs_run: %s (%s), %s\n", s.name.c_str(), control::ControllerTypeName(s.controller.type),
-              ok ? "complete" : "FAILED");
+  fmt::print("mrvs_run: {} ({}), {}\n", s.name, control::ControllerTypeName(s.controller.type),
+             ok ? "complete" : "FAILED");
   pipeline::RunSummary shown = summary;
   if (ok) {  // a run that went well has nothing to say about errors
     shown.error.clear();
     if (shown.camera) shown.camera->error.clear();
   }
   std::fputs(shown.BriefReport().c_str(), stdout);
-  if (!plot_note.empty()) std::printf("  plots: %s\n", plot_note.c_str());
-  if (!report_note.empty()) std::printf("  report: %s\n", report_note.c_str());
+  if (!plot_note.empty()) fmt::print("  plots: {}\n", plot_note);
+  if (!report_note.empty()) fmt::print("  report: {}\n", report_note);
   std::string listed;
   for (const char* f : {"report.html", "scenario.yaml", "errors.csv", "frames.csv", "timing.csv", "summary.json",
                         "camera.mp4", "world.mp4", "errors.png", "errors_steady.png"})
     if (fs::exists(fs::path(out) / f)) listed += std::string(" ") + f;
-  std::printf("  outputs in %s/:%s\n", fs::absolute(out).lexically_normal().string().c_str(), listed.c_str());
+  fmt::print("  outputs in {}/:{}\n", fs::absolute(out).lexically_normal().string(), listed);
   if (fs::exists(fs::path(out) / "report.html"))
-    std::printf("  open in a browser: file://%s\n",
-                (fs::absolute(out).lexically_normal() / "report.html").string().c_str());
-  if (logger) std::printf("  LCM log: %s\n", lcm_log.c_str());
+    fmt::print("  open in a browser: file://{}\n", (fs::absolute(out).lexically_normal() / "report.html").string());
+  if (logger) fmt::print("  LCM log: {}\n", lcm_log);
   std::fflush(stdout);
   if (stop.load()) throw RunError(std::string(pipeline::StopReason()) + "; files so far are in " + out);
   if (!ok) throw RunError(failure.empty() ? std::string("the run failed") : failure);

@@ -8,10 +8,11 @@
 #include <atomic>
 #include <cmath>
 #include <complex>
-#include <cstdio>
 #include <string>
 #include <thread>
 #include <vector>
+
+#include <fmt/core.h>
 
 #include "mrvs/arm/inner_loop_model.h"
 #include "mrvs/arm/response.h"
@@ -107,10 +108,10 @@ int Run(const cli::Args& args) {
   io::CsvWriter cases_csv(dir + "/arm_response_cases.csv", case_columns);
 
   io::Json cases = io::Json::array();
-  std::printf("arm response of %s: h = %s s, %zu frequencies per axis from %s Hz to %s Hz\n", s.name.c_str(),
-              FormatDouble(h).c_str(), periods.size(), FormatDouble(kMinFrequencyHz).c_str(),
-              FormatDouble(f_max).c_str());
-  std::printf("%-28s %21s %21s %21s\n", "case", "vs eq (26) <= 10 Hz", "vs sampled <= 10 Hz", "vs sampled <= Nyq.");
+  fmt::print("arm response of {}: h = {} s, {} frequencies per axis from {} Hz to {} Hz\n", s.name, FormatDouble(h),
+             periods.size(), FormatDouble(kMinFrequencyHz), FormatDouble(f_max));
+  fmt::print("{:<28} {:>21} {:>21} {:>21}\n", "case", "vs eq (26) <= 10 Hz", "vs sampled <= 10 Hz",
+             "vs sampled <= Nyq.");
   // The cases are independent simulations: measured on every core, then written in their order.
   const std::vector<arm::ResponseCase> all_cases = arm::RobustnessCases(s.arm);
   std::vector<std::vector<arm::ResponseRow>> measured(all_cases.size());
@@ -164,12 +165,11 @@ int Run(const cli::Args& args) {
     j["near_singular_steps"] = static_cast<long long>(singular);
     cases.push_back(j);
     auto cell = [](const arm::MatchSummary& m) {
-      char b[64];
-      std::snprintf(b, sizeof b, "%7.3f dB %6.2f deg", m.max_gain_error_db, m.max_phase_error_deg);
-      return std::string(b);
+      // '>': a NaN or an infinity is right-aligned too (fmt 9 left-aligns them unless told).
+      return fmt::format("{:>7.3f} dB {:>6.2f} deg", m.max_gain_error_db, m.max_phase_error_deg);
     };
-    std::printf("%-28s %21s %21s %21s%s\n", c.name.c_str(), cell(eq26_lo).c_str(), cell(sampled_lo).c_str(),
-                cell(sampled_all).c_str(), meets ? "" : "  (misses the eq (26) bound)");
+    fmt::print("{:<28} {:>21} {:>21} {:>21}{}\n", c.name, cell(eq26_lo), cell(sampled_lo), cell(sampled_all),
+               meets ? "" : "  (misses the eq (26) bound)");
   }
   main_csv.Close();
   cases_csv.Close();
@@ -195,8 +195,8 @@ int Run(const cli::Args& args) {
   io::WriteJson(dir + "/arm_response.json", root);
 
   if (s.output.plots) io::RunPlotScript("arm_response.py", {dir});
-  std::printf("wrote %s/arm_response.csv, arm_response_cases.csv, arm_response.json%s\n", dir.c_str(),
-              s.output.plots ? ", arm_response.png" : "");
+  fmt::print("wrote {}/arm_response.csv, arm_response_cases.csv, arm_response.json{}\n", dir,
+             s.output.plots ? ", arm_response.png" : "");
   return 0;
 }
 

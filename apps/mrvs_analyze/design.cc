@@ -3,8 +3,9 @@
 // (eqs (15)-(16)), the controller in state-space form (eq (23), generalised for the measurement delay),
 // the closed-loop poles, and for the feedforward controller its estimator and switch; DIR/design.png
 // (the poles in the z-plane).
-#include <cstdio>
 #include <string>
+
+#include <fmt/core.h>
 
 #include "control_common.h"
 #include "mrvs/control/analysis.h"
@@ -89,19 +90,19 @@ int Run(const cli::Args& args) {
   root["closed_loop_spectral_radius"] = rho;
   io::WriteJson(dir + "/design.json", root);
 
-  std::printf("%s: %s, N = %d inputs per frame, M = %d rejection points, %s%d augmented states, %d controller states\n",
-              s.name.c_str(), control::ControllerTypeName(s.controller.type), fb.N(), fb.timing.M(),
-              d.feedforward ? "C2: " : "", fb.n(), fb.controller.order());
-  std::printf("closed loop: %zu poles, spectral radius %.6f\n", poles.size(), rho);
+  fmt::print("{}: {}, N = {} inputs per frame, M = {} rejection points, {}{} augmented states, {} controller states\n",
+             s.name, control::ControllerTypeName(s.controller.type), fb.N(), fb.timing.M(), d.feedforward ? "C2: " : "",
+             fb.n(), fb.controller.order());
+  fmt::print("closed loop: {} poles, spectral radius {:.6f}\n", poles.size(), rho);
   if (d.feedforward)
-    std::printf(
-        "feedforward: %s estimator, switch at frame %d (t = %g s), estimator residual %.3g (limit %g), noise gain "
-        "%.3g\n",
+    fmt::print(
+        "feedforward: {} estimator, switch at frame {} (t = {:g} s), estimator residual {:.3g} (limit {:g}), "
+        "noise gain {:.3g}\n",
         d.feedforward->estimator_kind == control::EstimatorKind::kKalman ? "least-squares (Kalman)" : "Gopinath",
         d.feedforward->switch_frame, d.feedforward->switch_frame * Ty, d.feedforward->estimator_residual,
         control::FeedforwardDesign::kMaxEstimatorResidual, d.feedforward->estimator_noise_gain);
   if (s.output.plots) io::RunPlotScript("design_poles.py", {dir});
-  std::printf("wrote %s/design.json%s\n", dir.c_str(), s.output.plots ? ", design.png" : "");
+  fmt::print("wrote {}/design.json{}\n", dir, s.output.plots ? ", design.png" : "");
   return 0;
 }
 

@@ -5,8 +5,9 @@
 // [t_s, t_s + k T0], t_s = analysis.settle_time_sec. Writes DIR/error_ratio.csv (plain ratios),
 // DIR/error_ratio.json and DIR/error_ratio.png (log scale).
 #include <cmath>
-#include <cstdio>
 #include <string>
+
+#include <fmt/core.h>
 
 #include "control_common.h"
 #include "mrvs/control/analysis.h"
@@ -33,14 +34,15 @@ int Run(const cli::Args& args) {
   WriteScenarioFile(dir, args, s);
   io::CsvWriter csv(dir + "/error_ratio.csv", {"k", "multirate", "single_rate"});
   io::Json rows = io::Json::array();
-  std::printf("%s: E_R(k) of eq (28), t_s = %g s, window k T0\n", s.name.c_str(), s.analysis.settle_time_sec);
-  std::printf("%4s %14s %14s %10s\n", "k", "multirate", "single_rate", "ratio");
+  fmt::print("{}: E_R(k) of eq (28), t_s = {:g} s, window k T0\n", s.name, s.analysis.settle_time_sec);
+  fmt::print("{:>4} {:>14} {:>14} {:>10}\n", "k", "multirate", "single_rate", "ratio");
   for (int k : s.analysis.error_ratio_orders) {
     const double mr = ErFor(s, control::ControllerType::kMultirateFeedbackRepetitive, k);
     const double sr = ErFor(s, control::ControllerType::kSingleRate, k);
     csv.Row({static_cast<double>(k), mr, sr});
     rows.push_back(io::Json{{"k", k}, {"multirate", mr}, {"single_rate", sr}});
-    std::printf("%4d %14.6e %14.6e %10.3g\n", k, mr, sr, sr / mr);
+    // '>': a NaN or an infinity is right-aligned too (fmt 9 left-aligns them unless told).
+    fmt::print("{:4} {:>14.6e} {:>14.6e} {:>10.3g}\n", k, mr, sr, sr / mr);
   }
   csv.Close();
   io::Json root = io::Json::object();
@@ -54,7 +56,7 @@ int Run(const cli::Args& args) {
   root["rows"] = rows;
   io::WriteJson(dir + "/error_ratio.json", root);
   if (s.output.plots) io::RunPlotScript("error_ratio.py", {dir});
-  std::printf("wrote %s/error_ratio.csv, error_ratio.json%s\n", dir.c_str(), s.output.plots ? ", error_ratio.png" : "");
+  fmt::print("wrote {}/error_ratio.csv, error_ratio.json{}\n", dir, s.output.plots ? ", error_ratio.png" : "");
   return 0;
 }
 

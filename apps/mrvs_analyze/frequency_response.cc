@@ -6,9 +6,11 @@
 // harmonic frequencies), DIR/frequency_response.json (peaks and the values at the harmonics) and
 // DIR/frequency_response.png.
 #include <cmath>
-#include <cstdio>
+#include <iterator>
 #include <string>
 #include <vector>
+
+#include <fmt/core.h>
 
 #include "control_common.h"
 #include "mrvs/control/analysis.h"
@@ -77,9 +79,8 @@ int Run(const cli::Args& args) {
   for (int k : s.controller.harmonics) h.push_back(k);
   root["harmonics"] = h;
   root["base_period_sec"] = T0;
-  std::printf("%s: S and T at the sampling instants, %zu frequencies up to %g Hz\n", s.name.c_str(), grid.size(),
-              nyquist_hz);
-  std::printf("%-12s %22s %22s %s\n", "design", "peak |S|", "peak |T|", "|S| at the harmonics [dB]");
+  fmt::print("{}: S and T at the sampling instants, {} frequencies up to {:g} Hz\n", s.name, grid.size(), nyquist_hz);
+  fmt::print("{:<12} {:>22} {:>22} {}\n", "design", "peak |S|", "peak |T|", "|S| at the harmonics [dB]");
   for (const Curve& c : curves) {
     io::Json j = io::Json::object();
     j["peak_S_db"] = c.peak_s_db;
@@ -91,19 +92,18 @@ int Run(const cli::Args& args) {
     for (double f : harmonic_hz) {
       const double db = Db(control::EvaluateLoop(c.loop, f).S);
       at.push_back(io::Json{{"freq_hz", f}, {"S_db", db}});
-      char b[32];
-      std::snprintf(b, sizeof b, " %.0f", db);
-      line += b;
+      fmt::format_to(std::back_inserter(line), " {:.0f}", db);
     }
     j["S_at_harmonics"] = at;
     root[c.key] = j;
-    std::printf("%-12s %8.2f dB at %6.3f Hz %8.2f dB at %6.3f Hz %s\n", c.key, c.peak_s_db, c.peak_s_hz, c.peak_t_db,
-                c.peak_t_hz, line.c_str());
+    // '>': a NaN or an infinity is right-aligned too (fmt 9 left-aligns them unless told).
+    fmt::print("{:<12} {:>8.2f} dB at {:>6.3f} Hz {:>8.2f} dB at {:>6.3f} Hz {}\n", c.key, c.peak_s_db, c.peak_s_hz,
+               c.peak_t_db, c.peak_t_hz, line);
   }
   io::WriteJson(dir + "/frequency_response.json", root);
   if (s.output.plots) io::RunPlotScript("frequency_response.py", {dir});
-  std::printf("wrote %s/frequency_response.csv, frequency_response.json%s\n", dir.c_str(),
-              s.output.plots ? ", frequency_response.png" : "");
+  fmt::print("wrote {}/frequency_response.csv, frequency_response.json{}\n", dir,
+             s.output.plots ? ", frequency_response.png" : "");
   return 0;
 }
 

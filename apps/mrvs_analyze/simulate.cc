@@ -4,8 +4,9 @@
 // DIR/summary.json (the steady-state RMS error over the last base period, exact and from the samples,
 // and the transient figures) and DIR/errors.png.
 #include <cmath>
-#include <cstdio>
 #include <string>
+
+#include <fmt/core.h>
 
 #include "control_common.h"
 #include "mrvs/control/controller.h"
@@ -27,15 +28,17 @@ int Run(const cli::Args& args) {
   io::WriteJson(dir + "/summary.json", sum);
 
   const io::Json& err = sum.at("errors");
-  std::printf("%s: %s, exact linear model, %g s\n", s.name.c_str(), control::ControllerTypeName(s.controller.type),
-              s.duration_sec);
-  std::printf("steady state (last %g s): RMS %.4g m (x %.4g, y %.4g), max %.4g m, max at the rejection points %.3g m\n",
-              err.at("steady_window_sec").at(1).get<double>() - err.at("steady_window_sec").at(0).get<double>(),
-              err.at("steady_rms_m").get<double>(), err.at("steady_rms_x_m").get<double>(),
-              err.at("steady_rms_y_m").get<double>(), err.at("steady_max_m").get<double>(),
-              err.at("steady_max_at_rejection_points_m").get<double>());
+  fmt::print("{}: {}, exact linear model, {:g} s\n", s.name, control::ControllerTypeName(s.controller.type),
+             s.duration_sec);
+  fmt::print(
+      "steady state (last {:g} s): RMS {:.4g} m (x {:.4g}, y {:.4g}), max {:.4g} m, "
+      "max at the rejection points {:.3g} m\n",
+      err.at("steady_window_sec").at(1).get<double>() - err.at("steady_window_sec").at(0).get<double>(),
+      err.at("steady_rms_m").get<double>(), err.at("steady_rms_x_m").get<double>(),
+      err.at("steady_rms_y_m").get<double>(), err.at("steady_max_m").get<double>(),
+      err.at("steady_max_at_rejection_points_m").get<double>());
   if (s.output.plots) io::RunPlotScript("simulate_errors.py", {dir});
-  std::printf("wrote %s/errors.csv, summary.json%s\n", dir.c_str(), s.output.plots ? ", errors.png" : "");
+  fmt::print("wrote {}/errors.csv, summary.json{}\n", dir, s.output.plots ? ", errors.png" : "");
   return 0;
 }
 

@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <memory>
 
+#include <fmt/core.h>
+
 #include "app_common.h"
 #include "mrvs/common/error.h"
 #include "mrvs/io/json.h"
@@ -27,7 +29,7 @@ int RunServe(const mrvs::cli::Args& args) {
     const std::string out = args.out ? *args.out : s.output.dir + "/camera";  // runs go to out/<run id>/
     messaging::Bus bus(url);
     auto log = [](const std::string& line) {
-      std::printf("mrvs_camera: %s\n", line.c_str());
+      fmt::print("mrvs_camera: {}\n", line);
       std::fflush(stdout);
     };
     const pipeline::CameraServeResult r = pipeline::ServeCameras(bus, s, out, args.Has("once"), &stop, log);
@@ -47,10 +49,10 @@ int RunServe(const mrvs::cli::Args& args) {
     throw;
   }
   if (!args.Has("quiet")) {
-    std::printf(
-        "mrvs_camera: run %s: serving scenario %s on %s into %s/; waiting for its controller "
-        "(mrvs_controller --run-id %s)\n",
-        run_id.c_str(), s.name.c_str(), bus.url_text().c_str(), out.c_str(), run_id.c_str());
+    fmt::print(
+        "mrvs_camera: run {0}: serving scenario {1} on {2} into {3}/; waiting for its controller "
+        "(mrvs_controller --run-id {0})\n",
+        run_id, s.name, bus.url_text(), out);
     std::fflush(stdout);
   }
   const pipeline::CameraServeResult r =

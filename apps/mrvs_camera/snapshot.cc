@@ -3,8 +3,9 @@
 // plane, radians), with the scenario's image effects; writes it as PNG; extracts the feature with the
 // scenario's backend and prints one JSON object: the extracted centre and its validity, the camera
 // model's centre (u_true_px, v_true_px), the area, the reason when invalid and the times taken.
-#include <cstdio>
 #include <string>
+
+#include <fmt/core.h>
 
 #include "mrvs/common/cli.h"
 #include "mrvs/common/error.h"
@@ -54,7 +55,7 @@ int Snapshot(const cli::Args& args) {
   j["render_time_us"] = renderer.last_render_time_us();
   j["extract_time_us"] = f.extract_time_us;
   j["png"] = png;
-  std::printf("%s\n", io::DumpJson(j).c_str());
+  fmt::print("{}\n", io::DumpJson(j));
   return 0;
 }
 

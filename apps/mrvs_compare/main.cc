@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include <fmt/core.h>
 #include <yaml-cpp/yaml.h>
 
 #include "mrvs/common/cli.h"
@@ -102,7 +103,7 @@ Options ParseArgs(const std::vector<std::string>& argv) {
   }
   if (!has_out) throw UserError("--out DIR is required; see --help");
   if (o.dirs.size() < 2)
-    throw UserError("at least two run folders are needed, " + std::to_string(o.dirs.size()) + " given; see --help");
+    throw UserError(fmt::format("at least two run folders are needed, {} given; see --help", o.dirs.size()));
   return o;
 }
 
@@ -208,8 +209,7 @@ void CheckSameTiming(const std::vector<RunInfo>& runs) {
     const RunInfo& b = runs[i];
     const Json& tb = b.summary.at("timing");
     auto refuse = [&](const std::string& what, const std::string& va, const std::string& vb) {
-      throw UserError("runs differ in timing: " + what + " = " + va + " (" + a.label + ") vs " + vb + " (" + b.label +
-                      ")");
+      throw UserError(fmt::format("runs differ in timing: {} = {} ({}) vs {} ({})", what, va, a.label, vb, b.label));
     };
     for (const char* k : {"output_period_sec", "input_period_sec", "arm_period_sec", "measurement_delay_sec"}) {
       const double x = Num(ta, k), y = Num(tb, k);
@@ -221,7 +221,7 @@ void CheckSameTiming(const std::vector<RunInfo>& runs) {
       refuse("duration_sec", mrvs::FormatDouble(a.duration_sec), mrvs::FormatDouble(b.duration_sec));
     const double h = Num(ta, "arm_period_sec");
     auto span = [](const RunInfo& r) {
-      std::string s = mrvs::FormatDouble(r.t_first) + " to " + mrvs::FormatDouble(r.t_last) + " s";
+      std::string s = fmt::format("{} to {} s", mrvs::FormatDouble(r.t_first), mrvs::FormatDouble(r.t_last));
       if (At(r.summary, "complete") == false) s += ", an incomplete run";
       return s;
     };
@@ -240,15 +240,14 @@ void AssignLabels(std::vector<RunInfo>& runs, const Options& o) {
       begin = comma + 1;
     }
     if (labels.size() != runs.size())
-      throw UserError("--labels " + o.labels + ": " + std::to_string(labels.size()) + " label" +
-                      (labels.size() == 1 ? "" : "s") + " for " + std::to_string(runs.size()) + " runs");
+      throw UserError(fmt::format("--labels {}: {} label{} for {} runs", o.labels, labels.size(),
+                                  labels.size() == 1 ? "" : "s", runs.size()));
     std::set<std::string> seen;
     for (size_t i = 0; i < labels.size(); ++i) {
       const std::string& l = labels[i];
-      if (l.empty()) throw UserError("--labels " + o.labels + ": label " + std::to_string(i + 1) + " is empty");
+      if (l.empty()) throw UserError(fmt::format("--labels {}: label {} is empty", o.labels, i + 1));
       for (unsigned char c : l)
-        if (c < 0x20 || c == 0x7f)
-          throw UserError("--labels: label " + std::to_string(i + 1) + " holds a control character");
+        if (c < 0x20 || c == 0x7f) throw UserError(fmt::format("--labels: label {} holds a control character", i + 1));
       if (!seen.insert(l).second) throw UserError("--labels " + o.labels + ": '" + l + "' is given twice");
       runs[i].label = l;
     }
@@ -267,7 +266,7 @@ void AssignLabels(std::vector<RunInfo>& runs, const Options& o) {
   std::map<std::string, int> again;
   for (const auto& r : runs) ++again[r.label];
   for (size_t i = 0; i < runs.size(); ++i)
-    if (again[runs[i].label] > 1) runs[i].label += "#" + std::to_string(i + 1);
+    if (again[runs[i].label] > 1) runs[i].label += fmt::format("#{}", i + 1);
 }
 
 struct Metric {
@@ -301,14 +300,9 @@ bool EndsWith(const std::string& s, const std::string& tail) {
 // One cell of the printed table: lengths in mm, counts as integers, the rest with 4 significant digits.
 std::string Shown(const std::string& metric, double v) {
   if (!std::isfinite(v)) return "-";
-  char buf[64];
-  if (EndsWith(metric, "_m"))
-    std::snprintf(buf, sizeof(buf), "%.4g", 1e3 * v);
-  else if (metric.rfind("frames_", 0) == 0)
-    std::snprintf(buf, sizeof(buf), "%.0f", v);
-  else
-    std::snprintf(buf, sizeof(buf), "%.4g", v);
-  return buf;
+  if (EndsWith(metric, "_m")) return fmt::format("{:.4g}", 1e3 * v);
+  if (metric.rfind("frames_", 0) == 0) return fmt::format("{:.0f}", v);
+  return fmt::format("{:.4g}", v);
 }
 
 std::string ShownName(const std::string& metric) {
@@ -336,13 +330,13 @@ int Main(int argc, char** argv) {
   for (const auto& s : args) {
     if (s == "--") break;
     if (s == "--help" || s == "-h") {
-      std::printf("mrvs_compare %s - compares finished run folders of the same timing\n\n%s", mrvs::cli::Version(),
-                  kUsage);
+      fmt::print("mrvs_compare {} - compares finished run folders of the same timing\n\n{}", mrvs::cli::Version(),
+                 kUsage);
       return 0;
     }
     if (s == "--version") {
-      std::printf("mrvs_compare %s%s\n", mrvs::cli::Version(),
-                  *mrvs::cli::GitDescribe() ? (std::string(" (") + mrvs::cli::GitDescribe() + ")").c_str() : "");
+      fmt::print("mrvs_compare {}{}\n", mrvs::cli::Version(),
+                 *mrvs::cli::GitDescribe() ? fmt::format(" ({})", mrvs::cli::GitDescribe()) : "");
       return 0;
     }
   }
@@ -428,16 +422,14 @@ int Main(int argc, char** argv) {
   }
 
   // The table.
-  std::printf("mrvs_compare: %zu runs, Ty %s s, Tu %s s, arm %s s, Td %s s, t %s to %s s\n", runs.size(),
-              mrvs::FormatDouble(Num(timing, "output_period_sec")).c_str(),
-              mrvs::FormatDouble(Num(timing, "input_period_sec")).c_str(),
-              mrvs::FormatDouble(Num(timing, "arm_period_sec")).c_str(),
-              mrvs::FormatDouble(Num(timing, "measurement_delay_sec")).c_str(),
-              mrvs::FormatDouble(runs.front().t_first).c_str(), mrvs::FormatDouble(runs.front().t_last).c_str());
+  fmt::print("mrvs_compare: {} runs, Ty {} s, Tu {} s, arm {} s, Td {} s, t {} to {} s\n", runs.size(),
+             mrvs::FormatDouble(Num(timing, "output_period_sec")), mrvs::FormatDouble(Num(timing, "input_period_sec")),
+             mrvs::FormatDouble(Num(timing, "arm_period_sec")),
+             mrvs::FormatDouble(Num(timing, "measurement_delay_sec")), mrvs::FormatDouble(runs.front().t_first),
+             mrvs::FormatDouble(runs.front().t_last));
   for (const auto& r : runs) {
-    std::printf("  %s: %s (%s), %s%s\n", r.label.c_str(), Str(r.summary, "scenario").c_str(),
-                Str(r.summary, "controller").c_str(), r.abs_dir.c_str(),
-                At(r.summary, "complete") == false ? "  [incomplete run]" : "");
+    fmt::print("  {}: {} ({}), {}{}\n", r.label, Str(r.summary, "scenario"), Str(r.summary, "controller"), r.abs_dir,
+               At(r.summary, "complete") == false ? "  [incomplete run]" : "");
   }
   std::vector<std::vector<std::string>> table;
   table.push_back({"metric"});
@@ -449,20 +441,20 @@ int Main(int argc, char** argv) {
   std::vector<size_t> width(runs.size() + 1, 0);
   for (const auto& row : table)
     for (size_t c = 0; c < row.size(); ++c) width[c] = std::max(width[c], Width(row[c]));
-  std::printf("\n");
+  fmt::print("\n");
   for (const auto& row : table) {
     std::string line = " ";
     for (size_t c = 0; c < row.size(); ++c)
       line += " " + Pad(row[c], width[c], c > 0) + (c + 1 < row.size() ? " " : "");
-    std::printf("%s\n", line.c_str());
+    fmt::print("{}\n", line);
   }
-  std::printf("\n");
-  if (!plot_note.empty()) std::printf("  plots: %s\n", plot_note.c_str());
-  if (!report_note.empty()) std::printf("  report: %s\n", report_note.c_str());
+  fmt::print("\n");
+  if (!plot_note.empty()) fmt::print("  plots: {}\n", plot_note);
+  if (!report_note.empty()) fmt::print("  report: {}\n", report_note);
   std::string listed;
   for (const char* f : {"compare.html", "compare.csv", "compare.json", "compare_errors.png", "compare_steady.png"})
     if (fs::exists(fs::path(out) / f)) listed += std::string(" ") + f;
-  std::printf("  outputs in %s/:%s\n", fs::absolute(out).lexically_normal().string().c_str(), listed.c_str());
+  fmt::print("  outputs in {}/:{}\n", fs::absolute(out).lexically_normal().string(), listed);
   std::fflush(stdout);
   return 0;
 }

@@ -23,6 +23,8 @@
 #include <string>
 #include <vector>
 
+#include <fmt/core.h>
+
 #include "mrvs/common/cli.h"
 #include "mrvs/common/error.h"
 #include "mrvs/common/format.h"
@@ -138,19 +140,15 @@ int PositiveInt(const std::string& flag, const std::string& text, int max) {
   } catch (const std::exception&) {
   }
   if (pos != text.size() || v < 1 || v > max)
-    throw UserError("--" + flag + " " + text + ": expected an integer in [1, " + std::to_string(max) + "]");
+    throw UserError(fmt::format("--{} {}: expected an integer in [1, {}]", flag, text, max));
   return static_cast<int>(v);
 }
 
 std::string Duration(double sec) {
   if (!std::isfinite(sec) || sec < 0) return "--:--";
   const long s = std::lround(sec);
-  char buf[32];
-  if (s >= 3600)
-    std::snprintf(buf, sizeof(buf), "%ld:%02ld:%02ld", s / 3600, s / 60 % 60, s % 60);
-  else
-    std::snprintf(buf, sizeof(buf), "%02ld:%02ld", s / 60, s % 60);
-  return buf;
+  if (s >= 3600) return fmt::format("{}:{:02}:{:02}", s / 3600, s / 60 % 60, s % 60);
+  return fmt::format("{:02}:{:02}", s / 60, s % 60);
 }
 
 // ---- the plan: DIR/sweep.json and DIR/points/NAME/point.yaml ------------------------------------------
@@ -189,7 +187,7 @@ Plan ReadPlan(const std::string& dir) {
     p.analysis = Get<std::vector<std::string>>(p.json, "analysis", path);
     const auto points = Get<Json::array_t>(p.json, "points", path);
     for (size_t i = 0; i < points.size(); ++i) {
-      const std::string where = path + ": points[" + std::to_string(i) + "]";
+      const std::string where = fmt::format("{}: points[{}]", path, i);
       p.points.push_back({Get<std::string>(points[i], "name", where),
                           Get<std::string>(points[i], "scenario_hash", where),
                           Get<std::map<std::string, std::string>>(points[i], "values", where)});
@@ -270,13 +268,13 @@ int RunPoint(const std::vector<std::string>& argv) {
   } catch (const std::exception&) {
   }
   if (pos != a.positional[1].size() || index < 0 || static_cast<size_t>(index) >= plan.size())
-    throw UserError("run-point: INDEX " + a.positional[1] + " is not a point of " + plan.dir + " (0 to " +
-                    std::to_string(plan.size() - 1) + ")");
+    throw UserError(
+        fmt::format("run-point: INDEX {} is not a point of {} (0 to {})", a.positional[1], plan.dir, plan.size() - 1));
   const size_t i = static_cast<size_t>(index);
   const std::string name = plan.points[i].name;
   const std::string dir = plan.PointDir(i);
   if (!a.switches.count("force") && Done(plan, i)) {
-    std::printf("mrvs_sweep: %s already done\n", name.c_str());
+    fmt::print("mrvs_sweep: {} already done\n", name);
     return 0;
   }
   InstallSignals();
@@ -430,13 +428,12 @@ int Collect(const std::string& dir, bool quiet) {
     plot_error = e.what();
   }
   if (!quiet) {
-    std::printf("mrvs_sweep: %s: %zu points: %d done, %d failed, %d pending\n", dir.c_str(), plan.size(), done, failed,
-                pending);
-    std::printf("  wrote %s/sweep.csv, sweep.json%s%s\n", dir.c_str(), fig10 ? ", fig10_pipeline.csv" : "",
-                plot_error.empty() ? ", plots and sweep.html" : "");
+    fmt::print("mrvs_sweep: {}: {} points: {} done, {} failed, {} pending\n", dir, plan.size(), done, failed, pending);
+    fmt::print("  wrote {}/sweep.csv, sweep.json{}{}\n", dir, fig10 ? ", fig10_pipeline.csv" : "",
+               plot_error.empty() ? ", plots and sweep.html" : "");
   }
-  if (!plot_error.empty()) std::printf("  plots: %s\n", plot_error.c_str());
-  for (const auto& f : failures) std::printf("  failed: %s\n", f.c_str());
+  if (!plot_error.empty()) fmt::print("  plots: {}\n", plot_error);
+  for (const auto& f : failures) fmt::print("  failed: {}\n", f);
   return failed > 0 ? 1 : 0;
 }
 
@@ -476,12 +473,12 @@ int SubmitSlurm(const Plan& plan, const Args& a, bool force) {
   std::string script = "#!/bin/bash\n";
   script += "# One array task per point of the sweep in " + dir + " (written by mrvs_sweep run --backend slurm).\n";
   script += "#SBATCH --job-name=mrvs_sweep\n";
-  script += "#SBATCH --array=0-" + std::to_string(plan.size() - 1) +
-            (max_parallel ? "%" + std::to_string(max_parallel) : "") + "\n";
+  script +=
+      fmt::format("#SBATCH --array=0-{}{}\n", plan.size() - 1, max_parallel ? fmt::format("%{}", max_parallel) : "");
   script += "#SBATCH --output=" + dir + "/slurm/task_%a.out\n";
   script += "#SBATCH --ntasks=1\n#SBATCH --cpus-per-task=1\n";
   if (a.values.count("partition")) script += "#SBATCH --partition=" + a.Value("partition") + "\n";
-  if (minutes) script += "#SBATCH --time=" + std::to_string(minutes) + "\n";
+  if (minutes) script += fmt::format("#SBATCH --time={}\n", minutes);
   script += "exec " + BashQuoted(SelfDir() + "/mrvs_sweep") + " run-point " + BashQuoted(dir) +
             " \"$SLURM_ARRAY_TASK_ID\"" + (force ? " --force" : "") + "\n";
   mrvs::io::WriteFileAtomic(sdir + "/array.sbatch", script);
@@ -492,9 +489,8 @@ int SubmitSlurm(const Plan& plan, const Args& a, bool force) {
   if (job.empty() || job.find_first_not_of("0123456789") != std::string::npos)
     throw RunError("sbatch printed no job id: " + out);
   mrvs::io::WriteFileAtomic(sdir + "/job_id", job + "\n");
-  std::printf("mrvs_sweep: submitted %zu points as Slurm job %s (%s/array.sbatch)\n", plan.size(), job.c_str(),
-              sdir.c_str());
-  std::printf("  follow it: mrvs_sweep status %s; then: mrvs_sweep collect %s\n", plan.dir.c_str(), plan.dir.c_str());
+  fmt::print("mrvs_sweep: submitted {} points as Slurm job {} ({}/array.sbatch)\n", plan.size(), job, sdir);
+  fmt::print("  follow it: mrvs_sweep status {0}; then: mrvs_sweep collect {0}\n", plan.dir);
   std::fflush(stdout);
   return 0;
 }
@@ -551,8 +547,8 @@ int RunSweep(const std::vector<std::string>& argv) {
     if (force || !Done(plan, i)) todo.push_back(i);
   const size_t skipped = plan.size() - todo.size();
   const bool tty = ::isatty(STDOUT_FILENO);
-  std::printf("mrvs_sweep: %zu points in %s, %d at once%s\n", plan.size(), dir.c_str(), jobs,
-              skipped ? (", " + std::to_string(skipped) + " already done (--force reruns them)").c_str() : "");
+  fmt::print("mrvs_sweep: {} points in {}, {} at once{}\n", plan.size(), dir, jobs,
+             skipped ? fmt::format(", {} already done (--force reruns them)", skipped) : "");
   std::fflush(stdout);
   const auto t0 = Clock::now();
   mrvs::Supervisor procs;
@@ -563,9 +559,9 @@ int RunSweep(const std::vector<std::string>& argv) {
     if (!tty) return;
     const double elapsed = std::chrono::duration<double>(Clock::now() - t0).count();
     const double eta = finished > 0 ? elapsed / finished * (todo.size() - finished) : std::nan("");
-    std::printf("\r\033[Kmrvs_sweep: %zu/%zu done, %zu failed, %zu running, %s elapsed, ETA %s", finished + skipped,
-                plan.size(), failed, running.size(), Duration(elapsed).c_str(), Duration(eta).c_str());
-    if (final) std::printf("\n");
+    fmt::print("\r\033[Kmrvs_sweep: {}/{} done, {} failed, {} running, {} elapsed, ETA {}", finished + skipped,
+               plan.size(), failed, running.size(), Duration(elapsed), Duration(eta));
+    if (final) fmt::print("\n");
     std::fflush(stdout);
   };
   const std::string self = SelfDir() + "/mrvs_sweep";
@@ -606,8 +602,8 @@ int RunSweep(const std::vector<std::string>& argv) {
         }
         if (!tty) {
           const double wall = st.contains("wall_sec") ? Number(st, "wall_sec") : 0.0;
-          std::printf("mrvs_sweep: [%zu/%zu] %s %s in %.1f s%s\n", finished + skipped, plan.size(), name.c_str(),
-                      c->ok() ? "done" : "FAILED", wall, error.empty() ? "" : (": " + error).c_str());
+          fmt::print("mrvs_sweep: [{}/{}] {} {} in {:.1f} s{}\n", finished + skipped, plan.size(), name,
+                     c->ok() ? "done" : "FAILED", wall, error.empty() ? "" : ": " + error);
           std::fflush(stdout);
         }
       }
@@ -617,14 +613,14 @@ int RunSweep(const std::vector<std::string>& argv) {
   progress(true);
   const double elapsed = std::chrono::duration<double>(Clock::now() - t0).count();
   if (g_stop.load()) {
-    std::printf("mrvs_sweep: stopped (%s) after %s: %zu of %zu points done; run the same command to go on\n",
-                g_signal.load() == SIGTERM ? "SIGTERM" : "SIGINT", Duration(elapsed).c_str(),
-                finished + skipped - failed, plan.size());
+    fmt::print("mrvs_sweep: stopped ({}) after {}: {} of {} points done; run the same command to go on\n",
+               g_signal.load() == SIGTERM ? "SIGTERM" : "SIGINT", Duration(elapsed), finished + skipped - failed,
+               plan.size());
     std::fflush(stdout);
     Collect(dir, /*quiet=*/true);
     return 130;
   }
-  std::printf("mrvs_sweep: %zu points run in %s (%zu failed)\n", todo.size(), Duration(elapsed).c_str(), failed);
+  fmt::print("mrvs_sweep: {} points run in {} ({} failed)\n", todo.size(), Duration(elapsed), failed);
   std::fflush(stdout);
   // The pool's own time (without the plan and collect), for bench/sweep.sh.
   Json planned = plan.json;
@@ -659,8 +655,8 @@ int Status(const std::string& dir) {
       ++pending;
     }
   }
-  std::printf("mrvs_sweep: %s: %zu points: %d done, %d failed, %d interrupted, %d not done\n", dir.c_str(), plan.size(),
-              done, failed, interrupted, pending);
+  fmt::print("mrvs_sweep: {}: {} points: {} done, {} failed, {} interrupted, {} not done\n", dir, plan.size(), done,
+             failed, interrupted, pending);
   const std::string job_file = dir + "/slurm/job_id";
   if (fs::exists(job_file)) {
     std::string job;
@@ -672,7 +668,7 @@ int Status(const std::string& dir) {
     job = job.substr(0, job.find('\n'));
     const std::string squeue = FindOnPath("squeue");
     if (squeue.empty()) {
-      std::printf("  Slurm job %s: squeue is not on the PATH (Debian package slurm-client)\n", job.c_str());
+      fmt::print("  Slurm job {}: squeue is not on the PATH (Debian package slurm-client)\n", job);
     } else {
       std::string out;
       const mrvs::ChildProcess r = mrvs::RunCaptured("squeue", {squeue, "-h", "-r", "-j", job, "-o", "%T"}, &out);
@@ -685,12 +681,12 @@ int Status(const std::string& dir) {
         begin = nl + 1;
       }
       std::string text;
-      for (const auto& [s, n] : states) text += (text.empty() ? "" : ", ") + std::to_string(n) + " " + s;
+      for (const auto& [s, n] : states) text += fmt::format("{}{} {}", text.empty() ? "" : ", ", n, s);
       if (!r.ok() && out.empty()) text = "not in the queue (finished)";
-      std::printf("  Slurm job %s: %s\n", job.c_str(), text.empty() ? "no task in the queue (finished)" : text.c_str());
+      fmt::print("  Slurm job {}: {}\n", job, text.empty() ? "no task in the queue (finished)" : text);
     }
   }
-  for (const auto& f : failures) std::printf("  failed: %s\n", f.c_str());
+  for (const auto& f : failures) fmt::print("  failed: {}\n", f);
   std::fflush(stdout);
   return failed > 0 ? 1 : 0;
 }
@@ -699,13 +695,11 @@ int Main(int argc, char** argv) {
   std::vector<std::string> args(argv + 1, argv + argc);
   for (const auto& s : args) {
     if (s == "--help" || s == "-h") {
-      std::fputs(("mrvs_sweep " + std::string(mrvs::cli::Version()) + " - parameter sweeps of mrvs runs\n\n").c_str(),
-                 stdout);
-      std::fputs(kUsage, stdout);
+      fmt::print("mrvs_sweep {} - parameter sweeps of mrvs runs\n\n{}", mrvs::cli::Version(), kUsage);
       return 0;
     }
     if (s == "--version") {
-      std::printf("mrvs_sweep %s\n", mrvs::cli::Version());
+      fmt::print("mrvs_sweep {}\n", mrvs::cli::Version());
       return 0;
     }
   }

@@ -9,8 +9,9 @@
 //   encode).
 //   usage: mrvs_bench_stages --config F [--set k=v]... [--lcm-url URL] (frames: the scenario's)
 #include <chrono>
-#include <cstdio>
 #include <filesystem>
+
+#include <fmt/core.h>
 
 #include "app_common.h"
 #include "mrvs/arm/simulator.h"
@@ -140,7 +141,7 @@ int Run(const mrvs::cli::Args& args) {
   for (const auto& [key, value] : j.items())
     if (key != "frames") sum += value.get<double>();
   j["sum_us"] = sum;
-  std::printf("%s\n", io::DumpJson(j).c_str());
+  fmt::print("{}\n", io::DumpJson(j));
   return 0;
 }
 

@@ -16,6 +16,7 @@
 #include <cstdlib>
 #include <vector>
 
+#include <fmt/core.h>
 #include <opencv2/core.hpp>
 
 #include "mrvs/render/scene_renderer.h"
@@ -45,7 +46,7 @@ template <typename F>
 F Gl(const char* name) {
   auto f = reinterpret_cast<F>(OSMesaGetProcAddress(name));
   if (!f) {
-    std::fprintf(stderr, "render_floor: OSMesa has no %s\n", name);
+    fmt::print(stderr, "render_floor: OSMesa has no {}\n", name);
     std::exit(1);
   }
   return f;
@@ -90,11 +91,11 @@ void Measure(int width, int height, double focal, int frames) {
     t_read.push_back(std::chrono::duration<double, std::micro>(t3 - t2).count());
   }
   const double render = Median(t_render), plain_us = Median(t_no_aa), floor = Median(t_clear_read);
-  std::printf(
-      "{\"width\": %d, \"height\": %d, \"frames\": %d, \"renderer\": \"%s\", \"render_us\": %.1f, \"no_aa_us\": "
-      "%.1f, \"clear_read_us\": %.1f, \"read_us\": %.1f, \"render_over_no_aa\": %.3f, \"render_over_clear_read\": "
-      "%.3f}\n",
-      width, height, frames, renderer.gl_renderer().c_str(), render, plain_us, floor, Median(t_read), render / plain_us,
+  fmt::print(
+      R"({{"width": {}, "height": {}, "frames": {}, "renderer": "{}", "render_us": {:.1f}, "no_aa_us": {:.1f}, )"
+      R"("clear_read_us": {:.1f}, "read_us": {:.1f}, "render_over_no_aa": {:.3f}, "render_over_clear_read": {:.3f}}})"
+      "\n",
+      width, height, frames, renderer.gl_renderer(), render, plain_us, floor, Median(t_read), render / plain_us,
       render / floor);
   std::fflush(stdout);
 }
@@ -104,7 +105,7 @@ void Measure(int width, int height, double focal, int frames) {
 int main(int argc, char** argv) {
   const int frames = argc > 1 ? std::atoi(argv[1]) : 400;
   if (frames < 1) {
-    std::fprintf(stderr, "usage: render_floor [FRAMES=400]\n");
+    fmt::print(stderr, "usage: render_floor [FRAMES=400]\n");
     return 2;
   }
   Measure(640, 480, 800.0, frames);

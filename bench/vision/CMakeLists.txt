@@ -7,9 +7,9 @@ target_link_libraries(mrvs_bench_visp_simulator PRIVATE mrvs_warnings opencv_cor
 
 add_executable(vision_bench vision_bench.cc $<TARGET_OBJECTS:mrvs_bench_visp_simulator>)
 target_link_libraries(vision_bench PRIVATE mrvs::render mrvs::vision opencv_imgproc visp_core visp_robot
-                                           benchmark::benchmark mrvs_warnings)
+                                           benchmark::benchmark fmt::fmt mrvs_warnings)
 set_target_properties(vision_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
 
 add_executable(vision_noise_survey noise_survey.cc)
-target_link_libraries(vision_noise_survey PRIVATE mrvs::render mrvs::vision mrvs_warnings)
+target_link_libraries(vision_noise_survey PRIVATE mrvs::render mrvs::vision fmt::fmt mrvs_warnings)
 set_target_properties(vision_noise_survey PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)

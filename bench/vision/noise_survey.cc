@@ -3,10 +3,11 @@
 // more than 0.5 px off (a wrong centre), and the reasons of the invalid ones. Not a test: a survey.
 //   build/<dir>/bench/vision_noise_survey
 #include <cmath>
-#include <cstdio>
 #include <map>
 #include <random>
 #include <string>
+
+#include <fmt/core.h>
 
 #include "mrvs/render/scene_renderer.h"
 #include "mrvs/vision/camera_model.h"
@@ -42,11 +43,11 @@ int main() {
         sq += e * e;
         wrong += e > 0.5;
       }
-      std::printf("noise_stddev %4.0f  %-9s  valid %3d / 200  rms per axis %.4f px  wrong %d", sigma,
-                  backend == vision::FeatureBackend::kOpenCv ? "opencv" : "visp_dot2", valid,
-                  valid ? std::sqrt(sq / (2.0 * valid)) : 0.0, wrong);
-      for (const auto& [reason, n] : reasons) std::printf("  [%s: %d]", reason.c_str(), n);
-      std::printf("\n");
+      fmt::print("noise_stddev {:4.0f}  {:<9}  valid {:3} / 200  rms per axis {:.4f} px  wrong {}", sigma,
+                 backend == vision::FeatureBackend::kOpenCv ? "opencv" : "visp_dot2", valid,
+                 valid ? std::sqrt(sq / (2.0 * valid)) : 0.0, wrong);
+      for (const auto& [reason, n] : reasons) fmt::print("  [{}: {}]", reason, n);
+      fmt::print("\n");
     }
   }
   return 0;

@@ -8,9 +8,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdio>
 #include <vector>
 
+#include <fmt/core.h>
 #include <opencv2/imgproc.hpp>
 
 #include "mrvs/render/scene_renderer.h"
@@ -145,7 +145,7 @@ int main(int argc, char** argv) {
   benchmark::Shutdown();
   using mrvs::bench::g_render_median_us, mrvs::bench::g_visp_median_us;
   if (g_render_median_us > 0.0 && g_visp_median_us > 0.0)
-    std::printf("vpImageSimulator / SceneRenderer, median per frame: %.0f us / %.0f us = %.2f\n", g_visp_median_us,
-                g_render_median_us, g_visp_median_us / g_render_median_us);
+    fmt::print("vpImageSimulator / SceneRenderer, median per frame: {:.0f} us / {:.0f} us = {:.2f}\n", g_visp_median_us,
+               g_render_median_us, g_visp_median_us / g_render_median_us);
   return 0;
 }
