@@ -5,6 +5,8 @@
 // the next (--once: exits after one run).
 #include <cstdio>
 #include <memory>
+#include <string>
+#include <system_error>
 
 #include <fmt/core.h>
 
@@ -29,8 +31,11 @@ int RunServe(const mrvs::cli::Args& args) {
     const std::string out = args.out ? *args.out : s.output.dir + "/camera";  // runs go to out/<run id>/
     messaging::Bus bus(url);
     auto log = [](const std::string& line) {
-      fmt::print("mrvs_camera: {}\n", line);
-      std::fflush(stdout);
+      try {  // a log line that cannot be written (its reader gone) is dropped: the server goes on serving
+        fmt::print("mrvs_camera: {}\n", line);
+        std::fflush(stdout);
+      } catch (const std::system_error&) {
+      }
     };
     const pipeline::CameraServeResult r = pipeline::ServeCameras(bus, s, out, args.Has("once"), &stop, log);
     if (stop.load()) log(std::string(pipeline::StopReason()) + ": stopped");

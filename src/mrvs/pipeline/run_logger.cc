@@ -56,6 +56,11 @@ void WorldVideo::Submit(const WorldFrame& frame) {
   pending_.errors.clear();
 }
 
+void WorldVideo::Drain() {
+  worker_.Drain();  // the thread is idle now: nothing else uses the writer until the next Submit
+  video_.Drain();
+}
+
 std::string WorldVideo::Close() {
   if (closed_) return "";
   closed_ = true;
@@ -139,6 +144,7 @@ void RunLogger::EndFrame(int frame) {
   errors_csv_.Flush();
   frames_csv_.Flush();
   timing_csv_.Flush();
+  if (world_video_) world_video_->Drain();
 }
 
 std::string RunLogger::Close() {

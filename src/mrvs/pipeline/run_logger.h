@@ -40,6 +40,8 @@ class WorldVideo {
   /// Hands over one frame (with the samples added since the last); waits only when the thread is several
   /// frames behind. RunError when drawing or encoding an earlier frame failed (e.g. a full disk).
   void Submit(const WorldFrame& frame);
+  /// Waits until every frame handed over is drawn and has reached the encoder (RunError as Submit).
+  void Drain();
   /// Waits for every frame handed over and finalises the file; the first failure ("" when none).
   std::string Close();
 
@@ -72,7 +74,8 @@ class RunLogger {
   double DrawWorld(const FrameRecord& frame, const Eigen::Vector2d& p_WO);
   /// timing.csv's row of a frame.
   void TimingRow(int frame, const StageTimes& us);
-  /// Flushes the logs every 25 frames: a crash of the process loses at most one second of them.
+  /// Flushes the logs every 25 frames, and waits for the world view's thread to catch up: a crash of the
+  /// process loses at most one second of them, and of world.mp4 (a fragment a second) no more than that.
   void EndFrame(int frame);
   /// Finalises every file (the video too). Every file is closed even when one fails; the first failure
   /// is returned ("" when none).
