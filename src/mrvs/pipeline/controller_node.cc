@@ -52,9 +52,9 @@ void PaceTo(std::chrono::steady_clock::time_point origin, double t_sec) {
 // messages, and (--realtime) the wall-clock pacing with each step's lateness.
 class StepActions final : public ArmStepObserver {
  public:
-  StepActions(const ControllerOptions& opt, const scenario::Scenario& s, const scenario::TargetTrajectory& target,
-              RunLogger& log, int arm_state_every)
-      : opt_(opt), s_(s), target_(target), log_(log), arm_state_every_(arm_state_every) {}
+  StepActions(const ControllerOptions& opt, const scenario::TargetTrajectory& target, RunLogger& log,
+              int arm_state_every)
+      : opt_(opt), target_(target), log_(log), arm_state_every_(arm_state_every) {}
 
   void BeforeArmStep(const ArmStep& step, const arm::ArmState& a) override {
     const auto tl = Clock::now();
@@ -119,7 +119,6 @@ class StepActions final : public ArmStepObserver {
 
  private:
   const ControllerOptions& opt_;
-  const scenario::Scenario& s_;
   const scenario::TargetTrajectory& target_;
   RunLogger& log_;
   const int arm_state_every_;
@@ -179,7 +178,7 @@ RunResult ControllerNode::Run(FrameSource& frames) {
   const int arm_state_every = s_.pipeline.arm_state_period_sec > 0
                                   ? std::max(1, WholePeriods(s_.pipeline.arm_state_period_sec, timing.arm_period_sec))
                                   : 0;
-  StepActions actions(opt_, s_, target, log, arm_state_every);
+  StepActions actions(opt_, target, log, arm_state_every);
   actions.set_steps_per_frame(timing.steps_per_frame, frames_total);
   FrameStatistics stats;
 
