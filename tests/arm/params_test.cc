@@ -11,26 +11,19 @@
 #include "mrvs/common/error.h"
 #include "mrvs/scenario/loader.h"
 #include "mrvs/test/scenario_util.h"
+#include "mrvs/test/test_util.h"
 
 namespace mrvs::arm {
 namespace {
 
 std::string ErrorWith(const std::vector<std::string>& sets) { return test::ScenarioError(sets); }
 
-// "" when valid, otherwise the first broken rule.
-std::string Rule(const ArmParams& p) {
-  ParamError e;
-  const bool valid = p.IsValid(&e);
-  EXPECT_EQ(p.IsValid(nullptr), valid);
-  return valid ? "" : e.Message();
-}
-
 TEST(ArmParams, EachRuleNamesItsField) {
-  EXPECT_EQ(Rule(ArmParams{}), "");
+  EXPECT_EQ(test::BrokenRule(ArmParams{}), "");
   const auto with = [](auto change) {
     ArmParams p;
     change(p);
-    return Rule(p);
+    return test::BrokenRule(p);
   };
   EXPECT_EQ(with([](ArmParams& p) {
               p.link_lengths_m = {0.4, -0.3};

@@ -1,7 +1,7 @@
 mrvs_add_gtest(control_test
   SOURCES params_test.cc lifting_test.cc design_test.cc controller_test.cc analysis_test.cc estimator_test.cc
           run_timing_test.cc
-  DEPS mrvs::control mrvs::scenario)
+  DEPS mrvs_test_util mrvs::control mrvs::scenario)
 # Step() must not allocate: a separate binary, because it interposes malloc for the whole process.
 mrvs_add_gtest(control_alloc_test SOURCES alloc_test.cc DEPS mrvs::control mrvs_test_alloc)
 # mrvs_analyze's control subcommands, run for real.

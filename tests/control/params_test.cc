@@ -9,41 +9,33 @@
 #include <string>
 
 #include "mrvs/control/disturbance.h"
+#include "mrvs/test/test_util.h"
 
 namespace mrvs::control {
 namespace {
 
-// "" when valid, otherwise the first broken rule; IsValid(nullptr) must agree.
-template <class Params>
-std::string Rule(const Params& p) {
-  ParamError e;
-  const bool valid = p.IsValid(&e);
-  EXPECT_EQ(p.IsValid(nullptr), valid);
-  return valid ? "" : e.Message();
-}
-
 const double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 TEST(PlantParams, EachRuleNamesItsField) {
-  EXPECT_EQ(Rule(PlantParams{}), "");
+  EXPECT_EQ(test::BrokenRule(PlantParams{}), "");
   PlantParams p;
   p.model = "sampled_inner_loop";
-  EXPECT_EQ(Rule(p), "");
+  EXPECT_EQ(test::BrokenRule(p), "");
   p = {};
   p.kp = 0.0;
-  EXPECT_EQ(Rule(p), "kp = 0 must be positive");
+  EXPECT_EQ(test::BrokenRule(p), "kp = 0 must be positive");
   p = {};
   p.kp = kNaN;
-  EXPECT_EQ(Rule(p), "kp = nan must be positive");
+  EXPECT_EQ(test::BrokenRule(p), "kp = nan must be positive");
   p = {};
   p.kd = -60.0;
-  EXPECT_EQ(Rule(p), "kd = -60 must be positive");
+  EXPECT_EQ(test::BrokenRule(p), "kd = -60 must be positive");
   p = {};
   p.model = "pid";
-  EXPECT_EQ(Rule(p), "model = pid must be one of: continuous, sampled_inner_loop");
+  EXPECT_EQ(test::BrokenRule(p), "model = pid must be one of: continuous, sampled_inner_loop");
   p = {};
   p.inner_loop_period_sec = 0.0;
-  EXPECT_EQ(Rule(p), "inner_loop_period_sec = 0 must be positive");
+  EXPECT_EQ(test::BrokenRule(p), "inner_loop_period_sec = 0 must be positive");
 }
 
 TEST(PlantParams, TheErrorNamesFieldValueAndRuleApart) {
@@ -57,11 +49,11 @@ TEST(PlantParams, TheErrorNamesFieldValueAndRuleApart) {
 }
 
 TEST(TimingParams, EachRuleNamesItsField) {
-  EXPECT_EQ(Rule(TimingParams{}), "");
+  EXPECT_EQ(test::BrokenRule(TimingParams{}), "");
   const auto with = [](auto change) {
     TimingParams t;
     change(t);
-    return Rule(t);
+    return test::BrokenRule(t);
   };
   EXPECT_EQ(with([](TimingParams& t) { t.output_period_sec = 0.0; }), "output_period_sec = 0 must be positive");
   EXPECT_EQ(with([](TimingParams& t) { t.input_period_sec = -0.01; }), "input_period_sec = -0.01 must be positive");
@@ -103,15 +95,16 @@ TEST(TimingParams, RatiosFarBeyondTheIntRangeAreSafe) {
   TimingParams t;
   t.input_period_sec = 1e-300;
   t.arm_period_sec = 1e-300;
-  EXPECT_EQ(Rule(t), "");
+  EXPECT_EQ(test::BrokenRule(t), "");
   t.mu = {0.5};
-  EXPECT_EQ(Rule(t), "mu = [0.5] must list 4e+298 fractions of the output period (or be empty for uniform)");
+  EXPECT_EQ(test::BrokenRule(t),
+            "mu = [0.5] must list 4e+298 fractions of the output period (or be empty for uniform)");
 }
 
 TEST(TimingParams, MultirateNeedsNAMultipleOfThePlantOrder) {
   TimingParams t;
   t.output_period_sec = 0.03;  // N = 3
-  ASSERT_EQ(Rule(t), "");
+  ASSERT_EQ(test::BrokenRule(t), "");
   ParamError e;
   EXPECT_TRUE(t.IsValidFor(ControllerType::kSingleRate, &e));
   for (ControllerType type : {ControllerType::kMultirate, ControllerType::kMultirateFeedbackRepetitive,
@@ -125,11 +118,11 @@ TEST(TimingParams, MultirateNeedsNAMultipleOfThePlantOrder) {
 }
 
 TEST(ControllerParams, EachRuleNamesItsField) {
-  EXPECT_EQ(Rule(ControllerParams{}), "");
+  EXPECT_EQ(test::BrokenRule(ControllerParams{}), "");
   const auto with = [](auto change) {
     ControllerParams c;
     change(c);
-    return Rule(c);
+    return test::BrokenRule(c);
   };
   EXPECT_EQ(with([](ControllerParams& c) { c.harmonics = {1, 0}; }), "harmonics = [1, 0] must hold positive integers");
   EXPECT_EQ(with([](ControllerParams& c) {

@@ -6,27 +6,20 @@
 
 #include <string>
 
+#include "mrvs/test/test_util.h"
+
 namespace mrvs::vision {
 namespace {
-
-// "" when valid, otherwise the first broken rule; IsValid(nullptr) must agree.
-template <class Params>
-std::string Rule(const Params& p) {
-  ParamError e;
-  const bool valid = p.IsValid(&e);
-  EXPECT_EQ(p.IsValid(nullptr), valid);
-  return valid ? "" : e.Message();
-}
 
 template <class Params, class Change>
 std::string With(Change change) {
   Params p;
   change(p);
-  return Rule(p);
+  return test::BrokenRule(p);
 }
 
 TEST(CameraParams, EachRuleNamesItsField) {
-  EXPECT_EQ(Rule(CameraParams{}), "");
+  EXPECT_EQ(test::BrokenRule(CameraParams{}), "");
   using C = CameraParams;
   EXPECT_EQ(With<C>([](C& c) { c.width_px = 15; }), "width_px = 15 must lie in [16, 4096]");
   EXPECT_EQ(With<C>([](C& c) { c.width_px = 4097; }), "width_px = 4097 must lie in [16, 4096]");
@@ -49,7 +42,7 @@ TEST(CameraParams, EachRuleNamesItsField) {
 }
 
 TEST(FeatureParams, EachRuleNamesItsField) {
-  EXPECT_EQ(Rule(FeatureParams{}), "");
+  EXPECT_EQ(test::BrokenRule(FeatureParams{}), "");
   using F = FeatureParams;
   EXPECT_EQ(With<F>([](F& f) { f.threshold = 128; }), "");
   EXPECT_EQ(With<F>([](F& f) { f.threshold = 0; }), "threshold = 0 must be -1 (Otsu) or a grey level in [1, 254]");

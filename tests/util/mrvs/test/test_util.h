@@ -1,5 +1,6 @@
 #pragma once
-// Helpers shared by the unit tests: the message of the error a call throws, a scratch folder of one test
+// Helpers shared by the unit tests: the message of the error a call throws, a parameter struct's broken
+// rule, a scratch folder of one test
 // (removed at its end), and the loader's message for the default scenario with overrides.
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -10,6 +11,7 @@
 #include <string>
 
 #include "mrvs/common/error.h"
+#include "mrvs/common/param_error.h"
 
 namespace mrvs::test {
 
@@ -22,6 +24,16 @@ std::string ErrorOf(const std::function<void()>& fn, const std::string& none = "
     return e.what();
   }
   return none;
+}
+
+/// "" when the parameter struct `p` is valid, otherwise its first broken rule (ParamError::Message());
+/// IsValid(nullptr) must give the same verdict.
+template <class Params>
+std::string BrokenRule(const Params& p) {
+  ParamError e;
+  const bool valid = p.IsValid(&e);
+  EXPECT_EQ(p.IsValid(nullptr), valid);
+  return valid ? "" : e.Message();
 }
 
 /// A fixture with a folder of its own under the system's temporary directory
