@@ -127,6 +127,57 @@ TEST_F(Resolved, OverridesAndEveryTargetTypeReadBack) {
   EXPECT_EQ(RoundTrip(s).camera.depth_m, 1.0000000000000002);
 }
 
+TEST_F(Resolved, IsWrittenFromTheStructs) {
+  // Values changed in the structs after loading, not through any file or override: scenario.yaml says
+  // what the structs hold, and loads back to it.
+  Scenario s = LoadScenario("config/default.yaml");
+  s.seed = 12;
+  s.camera.noise_stddev = 3.25;
+  s.camera.principal_point_px = {321.5, 239.25};
+  s.controller.type = control::ControllerType::kMultirateFeedbackRepetitive;
+  s.controller.harmonics = {1, 2};
+  s.feature.backend = vision::FeatureBackend::kVispDot2;
+  s.arm.dob_enabled = false;
+  s.target.type = TargetType::kHarmonics;
+  s.target.terms = {HarmonicTerm{2, {0.01, 0.02}, {0.25, 0.0}}};
+  s.faults.drop_frames = {4, 8};
+  s.output.video = false;
+  const Scenario back = RoundTrip(s);
+  ExpectSameValues(s, back);
+  EXPECT_EQ(back.arm.dob_enabled, false);
+  EXPECT_EQ(back.feature.backend, vision::FeatureBackend::kVispDot2);
+  const std::string text = ResolvedYaml(s, s.output.dir);
+  EXPECT_THAT(text, HasSubstr("\n  type: \"multirate_feedback_repetitive\"\n"));
+  EXPECT_THAT(text, HasSubstr("\n  terms:\n    - k: 2\n      amplitude_m: [0.01, 0.02]\n      phase_rad: [0.25, 0]\n"));
+  // Only the chosen motion's keys: a harmonics target has no radius.
+  EXPECT_THAT(text, Not(HasSubstr("\n  radius_m:")));
+}
+
+TEST_F(Resolved, EveryKeyWrittenIsAKeyTheLoaderReads) {
+  // Each leaf of scenario.yaml given again as an override with its own value: the loader knows the key
+  // and the scenario stays the same one.
+  const Scenario s = LoadScenario("config/paper_fig9_feedforward.yaml");
+  const YAML::Node tree = YAML::Load(s.resolved_yaml);
+  int leaves = 0;
+  for (const auto& section : tree) {
+    const std::string key = section.first.Scalar();
+    auto check = [&](const std::string& path, const YAML::Node& value) {
+      SCOPED_TRACE(path);
+      YAML::Emitter e;
+      e << YAML::Flow << value;
+      EXPECT_EQ(LoadScenario("config/paper_fig9_feedforward.yaml", {path + "=" + e.c_str()}).resolved_yaml,
+                s.resolved_yaml);
+      ++leaves;
+    };
+    if (!section.second.IsMap()) {
+      check(key, section.second);
+      continue;
+    }
+    for (const auto& leaf : section.second) check(key + "." + leaf.first.Scalar(), leaf.second);
+  }
+  EXPECT_GE(leaves, 70);  // every section but target.terms
+}
+
 TEST_F(Resolved, HoldsEveryKeyWithItsDefault) {
   const Scenario s = LoadScenario("config/default.yaml");
   // Keys that config/default.yaml does not set, with the defaults of the structs and of the loader.

@@ -94,20 +94,6 @@ bool ConvertList(const YAML::Node& n, std::vector<T>* out) {
 }
 bool Convert(const YAML::Node& n, std::vector<double>* out) { return ConvertList(n, out); }
 bool Convert(const YAML::Node& n, std::vector<int>* out) { return ConvertList(n, out); }
-ResolvedNode ToResolved(double v) { return ResolvedNode::Scalar(FormatDouble(v)); }
-ResolvedNode ToResolved(int v) { return ResolvedNode::Scalar(std::to_string(v)); }
-ResolvedNode ToResolved(bool v) { return ResolvedNode::Scalar(v ? "true" : "false"); }
-ResolvedNode ToResolved(const std::string& v) { return ResolvedNode::Text(v); }
-template <class Range>
-ResolvedNode ToResolvedList(const Range& values) {
-  std::vector<ResolvedNode> items;
-  for (const auto& x : values) items.push_back(ToResolved(x));
-  return ResolvedNode::List(std::move(items));
-}
-ResolvedNode ToResolved(const std::vector<double>& v) { return ToResolvedList(v); }
-ResolvedNode ToResolved(const std::vector<int>& v) { return ToResolvedList(v); }
-ResolvedNode ToResolved(const std::array<double, 2>& v) { return ToResolvedList(v); }
-
 bool Convert(const YAML::Node& n, std::array<double, 2>* out) {
   std::vector<double> v;
   if (!ConvertList(n, &v) || v.size() != 2) return false;
@@ -346,11 +332,33 @@ std::string ResolvedNode::Yaml() const {
   return std::string(e.c_str()) + "\n";
 }
 
-void YamlSource::Resolve(const std::string& path, ResolvedNode value) {
-  const size_t dot = path.rfind('.');
-  ResolvedNode* parent = dot == std::string::npos ? resolved_.get() : resolved_->Find(path.substr(0, dot));
-  if (!parent) throw std::logic_error("Resolve: no section read for " + path);
-  parent->Child(dot == std::string::npos ? path : path.substr(dot + 1)) = std::move(value);
+ResolvedNode ToResolved(double v) { return ResolvedNode::Scalar(FormatDouble(v)); }
+ResolvedNode ToResolved(int v) { return ResolvedNode::Scalar(std::to_string(v)); }
+ResolvedNode ToResolved(uint64_t v) { return ResolvedNode::Scalar(std::to_string(v)); }
+ResolvedNode ToResolved(bool v) { return ResolvedNode::Scalar(v ? "true" : "false"); }
+ResolvedNode ToResolved(const std::string& v) { return ResolvedNode::Text(v); }
+namespace {
+template <class Range>
+ResolvedNode ToResolvedList(const Range& values) {
+  std::vector<ResolvedNode> items;
+  for (const auto& x : values) items.push_back(ToResolved(x));
+  return ResolvedNode::List(std::move(items));
+}
+}  // namespace
+ResolvedNode ToResolved(const std::vector<double>& v) { return ToResolvedList(v); }
+ResolvedNode ToResolved(const std::vector<int>& v) { return ToResolvedList(v); }
+ResolvedNode ToResolved(const std::array<double, 2>& v) { return ToResolvedList(v); }
+
+std::string ResolvedNode::FlowText() const {
+  if (kind_ != Kind::kList) return text_;
+  // As NodeText: whole items while the text stays within kFlowTextChars, then ", ...".
+  std::string out = "[";
+  for (size_t i = 0; i < items_.size(); ++i) {
+    const std::string item = (i ? ", " : "") + items_[i]->FlowText();
+    if (out.size() + item.size() > kFlowTextChars) return out + (i ? ", ..." : "...");
+    out += item;
+  }
+  return out.size() + 1 > kFlowTextChars ? out + ", ..." : out + "]";
 }
 
 std::string YamlSource::Text(const std::string& path) const {
@@ -429,8 +437,8 @@ void ApplyOverride(YAML::Node& root, const std::string& assignment, const std::s
   cur[keys.back()] = value;
 }
 
-YamlMap::YamlMap(const YAML::Node& node, YamlSource* source, std::string path, ResolvedNode* resolved)
-    : node_(node), source_(source), path_(std::move(path)), resolved_(resolved ? resolved : source->resolved().get()) {
+YamlMap::YamlMap(const YAML::Node& node, YamlSource* source, std::string path)
+    : node_(node), source_(source), path_(std::move(path)) {
   if (node_.IsDefined() && !node_.IsNull()) {
     if (!node_.IsMap()) {
       source_->FailPlain((path_.empty() ? std::string("the scenario") : path_) + " must be a map of keys, not " +
@@ -466,12 +474,10 @@ bool YamlMap::Read(const std::string& key, T* out, bool required) {
   const std::string path = PathOf(key);
   if (!n || n->IsNull()) {
     if (required) source_->FailPlain(path + " is required (missing)");
-    resolved_->Child(key) = ToResolved(*out);
     return false;
   }
   source_->Record(path, NodeText(*n));
   if (!Convert(*n, out)) source_->Fail(path, std::string("must be ") + TypeName(out));
-  resolved_->Child(key) = ToResolved(*out);
   return true;
 }
 
@@ -480,11 +486,11 @@ YamlMap YamlMap::Section(const std::string& key, bool required) {
   const YAML::Node* n = Find(key);
   if (!n || n->IsNull()) {
     if (required) source_->FailPlain(PathOf(key) + " is required (missing section)");
-    return YamlMap(YAML::Node(), source_, PathOf(key), &resolved_->Child(key));
+    return YamlMap(YAML::Node(), source_, PathOf(key));
   }
   source_->Record(PathOf(key), NodeText(*n));
   if (!n->IsMap()) source_->Fail(PathOf(key), "must be a map of keys");
-  return YamlMap(*n, source_, PathOf(key), &resolved_->Child(key));
+  return YamlMap(*n, source_, PathOf(key));
 }
 
 std::vector<YamlMap> YamlMap::SectionList(const std::string& key, bool required) {
@@ -497,8 +503,6 @@ std::vector<YamlMap> YamlMap::SectionList(const std::string& key, bool required)
   }
   source_->Record(PathOf(key), NodeText(*n));
   if (!n->IsSequence()) source_->Fail(PathOf(key), "must be a list of maps");
-  ResolvedNode& list = resolved_->Child(key);
-  list = ResolvedNode::List({});
   for (size_t i = 0; i < n->size(); ++i) {
     const std::string p = PathOf(key) + "[" + std::to_string(i) + "]";
     const YAML::Node e = (*n)[i];
@@ -506,7 +510,7 @@ std::vector<YamlMap> YamlMap::SectionList(const std::string& key, bool required)
       source_->Record(p, NodeText(e));
       source_->Fail(p, "must be a map of keys");
     }
-    out.emplace_back(e, source_, p, &list.Append());
+    out.emplace_back(e, source_, p);
   }
   return out;
 }

@@ -4,6 +4,7 @@
 // file, the key path, the value as written and the rule broken, e.g.
 //   config/x.yaml: timing.input_period_sec = 0.015 must divide output_period_sec = 0.04
 #include <array>
+#include <cstdint>
 #include <map>
 #include <memory>
 #include <set>
@@ -16,9 +17,9 @@
 
 namespace mrvs {
 
-/// The resolved tree: every key a reader asked for, with the value it ended up with (the file's, or the
-/// default when absent), in the order the keys were read. Written back as YAML, it is a file that the same
-/// reader reads to the same values, so a run folder can say exactly what ran (scenario.yaml).
+/// A tree of values to write as YAML: maps keep their keys in the order they were added. The scenario
+/// loader writes the resolved scenario with it (every key with the value a run used, scenario.yaml), text
+/// that the loader reads back to the same values.
 class ResolvedNode {
  public:
   enum class Kind { kMap, kList, kScalar, kText };  // kScalar: number or bool (plain); kText: a string (quoted)
@@ -40,6 +41,8 @@ class ResolvedNode {
   void Erase(const std::string& path);
   /// Block-style YAML: maps one key per line, lists of scalars in flow style, strings double-quoted.
   std::string Yaml() const;
+  /// A scalar's or text's own text; a list of them in flow style, "[0.4, 0.3]" (for messages).
+  std::string FlowText() const;
 
  private:
   ResolvedNode(Kind kind, std::string text) : kind_(kind), text_(std::move(text)) {}
@@ -51,14 +54,24 @@ class ResolvedNode {
   std::vector<std::unique_ptr<ResolvedNode>> items_;
 };
 
+// The node of a value: numbers as the shortest text that reads back to the same double (FormatDouble).
+ResolvedNode ToResolved(double v);
+ResolvedNode ToResolved(int v);
+ResolvedNode ToResolved(uint64_t v);
+ResolvedNode ToResolved(bool v);
+ResolvedNode ToResolved(const std::string& v);
+ResolvedNode ToResolved(const std::vector<double>& v);
+ResolvedNode ToResolved(const std::vector<int>& v);
+ResolvedNode ToResolved(const std::array<double, 2>& v);
+
 /// Where values came from, and the text of every scalar read so far (for messages across sections).
 class YamlSource {
  public:
-  explicit YamlSource(std::string file) : file_(std::move(file)), resolved_(std::make_shared<ResolvedNode>()) {}
+  explicit YamlSource(std::string file) : file_(std::move(file)) {}
   const std::string& file() const { return file_; }
   /// Remembers the value of a key path as written (scalars) or in flow style (lists).
   void Record(const std::string& path, std::string text) { texts_[path] = std::move(text); }
-  /// Records the text of a default value used by a rule across sections, unless the path was read.
+  /// Records the text of a default value (a key left out), unless the path was read.
   void RecordDefault(const std::string& path, std::string text) { texts_.emplace(path, std::move(text)); }
   /// The value of an already-read key path as written (shortened by ShortText); "?" when it was never read.
   std::string Text(const std::string& path) const;
@@ -66,16 +79,10 @@ class YamlSource {
   [[noreturn]] void Fail(const std::string& path, const std::string& rule) const;
   /// Throws UserError "<file>: <message>".
   [[noreturn]] void FailPlain(const std::string& message) const;
-  /// The resolved tree of everything read so far (its root is the root map).
-  const std::shared_ptr<ResolvedNode>& resolved() const { return resolved_; }
-  /// Sets the resolved value of a key path that a rule across sections derived (e.g. a default computed
-  /// from other keys); its map must have been read.
-  void Resolve(const std::string& path, ResolvedNode value);
 
  private:
   std::string file_;
   std::map<std::string, std::string> texts_;
-  std::shared_ptr<ResolvedNode> resolved_;
 };
 
 /// The largest YAML file LoadYamlFile reads: 1 MiB. Parsing takes time and memory in proportion to the
@@ -106,9 +113,8 @@ std::string ShortText(const std::string& text);
 
 class YamlMap {
  public:
-  /// `node` must be a map (or null, read as empty); `path` is its key path ("" for the root). The values
-  /// read go into `resolved` (default: the source's root).
-  YamlMap(const YAML::Node& node, YamlSource* source, std::string path, ResolvedNode* resolved = nullptr);
+  /// `node` must be a map (or null, read as empty); `path` is its key path ("" for the root).
+  YamlMap(const YAML::Node& node, YamlSource* source, std::string path);
 
   bool Has(const std::string& key) const;
   /// Full key path of a key in this map ("timing.input_period_sec").
@@ -161,7 +167,6 @@ class YamlMap {
   YAML::Node node_;
   YamlSource* source_;
   std::string path_;
-  ResolvedNode* resolved_;
   std::vector<std::pair<std::string, YAML::Node>> entries_;
   std::set<std::string> read_;
 };

@@ -2,17 +2,12 @@
 // One scenario describes one run, for every app (config/*.yaml). Loaded and validated by loader.h.
 #include <array>
 #include <cstdint>
-#include <memory>
 #include <string>
 #include <vector>
 
 #include "mrvs/arm/params.h"
 #include "mrvs/control/params.h"
 #include "mrvs/vision/params.h"
-
-namespace mrvs {
-class ResolvedNode;  // common/yaml_reader.h
-}
 
 namespace mrvs::scenario {
 
@@ -98,12 +93,11 @@ struct Scenario {
   AnalysisParams analysis;
   OutputParams output;
   /// The resolved scenario: every key with the value it ended up with (the file's, an override's or the
-  /// default), as YAML that the loader reads back to the same values (docs/SCENARIO.md, "The resolved
-  /// scenario"). Its hash (FNV-1a, 64 bits) covers every resolved value but output.dir, which says where
-  /// a run's files go, not what it computes.
+  /// default), written from these structs as YAML that the loader reads back to the same values
+  /// (docs/SCENARIO.md, "The resolved scenario"; keys.h names each key). Its hash (FNV-1a, 64 bits)
+  /// covers every resolved value but output.dir, which says where a run's files go, not what it computes.
   std::string resolved_yaml;
   std::string resolved_hash;
-  std::shared_ptr<const ResolvedNode> resolved_tree;
 };
 
 }  // namespace mrvs::scenario
