@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <fmt/core.h>
+
 #include "mrvs/common/error.h"
 #include "mrvs/common/format.h"
 
@@ -43,9 +45,9 @@ Eigen::Vector2d InverseKinematics(const ArmParams& p, const Eigen::Vector2d& p_W
   const double r = p_WC_m.norm();
   const double lo = std::fabs(l1 - l2), hi = l1 + l2;
   if (!(r >= lo && r <= hi))
-    throw UserError("p_WC = (" + FormatDouble(p_WC_m(0)) + ", " + FormatDouble(p_WC_m(1)) +
-                    ") m is out of the arm's reach: |p_WC| = " + FormatDouble(r) + " m, reach is [" + FormatDouble(lo) +
-                    ", " + FormatDouble(hi) + "] m (link_lengths_m)");
+    throw UserError(fmt::format(
+        "p_WC = ({}, {}) m is out of the arm's reach: |p_WC| = {} m, reach is [{}, {}] m (link_lengths_m)",
+        FormatDouble(p_WC_m(0)), FormatDouble(p_WC_m(1)), FormatDouble(r), FormatDouble(lo), FormatDouble(hi)));
   // Law of cosines; the clamp only absorbs round-off at the boundary of the annulus.
   const double c2 = std::clamp((r * r - l1 * l1 - l2 * l2) / (2.0 * l1 * l2), -1.0, 1.0);
   const double q2 = ElbowSign(p) * std::acos(c2);

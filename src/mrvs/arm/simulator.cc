@@ -5,6 +5,7 @@
 #include <string>
 
 #include <Eigen/Eigenvalues>
+#include <fmt/core.h>
 
 #include "mrvs/arm/inner_loop_model.h"
 #include "mrvs/arm/kinematics.h"
@@ -57,25 +58,25 @@ int IntegratorSubsteps(const ArmParams& p, double h) {
 void CheckArmDesign(const ArmParams& p, double h) {
   ParamError e;
   if (!p.IsValid(&e)) throw UserError(e.Message());
-  if (!(h > 0.0 && std::isfinite(h))) throw UserError("arm_period_sec = " + FormatDouble(h) + " must be positive");
+  if (!(h > 0.0 && std::isfinite(h)))
+    throw UserError(fmt::format("arm_period_sec = {} must be positive", FormatDouble(h)));
   // Stiff Coulomb friction (a large coulomb_friction_nm over a small coulomb_smoothing_rad_per_sec) needs
   // ever more integrator substeps: beyond the most integrator_substeps may ask for, the run would take
   // practically forever.
   const double needed = NeededSubsteps(p, h);
   if (!(needed <= ArmParams::kMaxIntegratorSubsteps))
-    throw UserError(
-        "coulomb_friction_nm / coulomb_smoothing_rad_per_sec make the friction so stiff that the arm needs " +
-        FormatDouble(needed) + " integrator substeps per period, more than the limit of " +
-        std::to_string(ArmParams::kMaxIntegratorSubsteps) + " (raise coulomb_smoothing_rad_per_sec)");
+    throw UserError(fmt::format(
+        "coulomb_friction_nm / coulomb_smoothing_rad_per_sec make the friction so stiff that the arm needs "
+        "{} integrator substeps per period, more than the limit of {} (raise coulomb_smoothing_rad_per_sec)",
+        FormatDouble(needed), ArmParams::kMaxIntegratorSubsteps));
   const InnerLoopModel lin = LinearizedInnerLoop(p, h);
   const double radius = lin.A.eigenvalues().cwiseAbs().maxCoeff();
   if (!(radius < 1.0))
     throw UserError(
-        "the arm's digital loop is unstable at initial_joint_rad: the spectral radius of its linearisation is " +
-        FormatDouble(radius) +
-        " >= 1 (workspace_kp, workspace_kd, dob_cutoff_rad_per_sec, nominal_inertia_scale, payload_kg, "
-        "arm_period_sec = " +
-        FormatDouble(h) + ")");
+        fmt::format("the arm's digital loop is unstable at initial_joint_rad: the spectral radius of its linearisation "
+                    "is {} >= 1 (workspace_kp, workspace_kd, dob_cutoff_rad_per_sec, nominal_inertia_scale, "
+                    "payload_kg, arm_period_sec = {})",
+                    FormatDouble(radius), FormatDouble(h)));
 }
 
 ArmSimulator::ArmSimulator(const ArmParams& p, double arm_period_sec)

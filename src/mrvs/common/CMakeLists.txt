@@ -9,3 +9,4 @@ mrvs_add_module(common
   DEPS Eigen3::Eigen yaml-cpp)
 add_dependencies(mrvs_common mrvs_git_describe)
 target_compile_definitions(mrvs_common PRIVATE MRVS_VERSION="${PROJECT_VERSION}")
+target_link_libraries(mrvs_common PRIVATE fmt::fmt)

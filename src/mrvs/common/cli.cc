@@ -3,9 +3,10 @@
 #include <cmath>
 #include <cstdio>
 #include <exception>
-#include <iostream>
 #include <set>
 #include <sstream>
+
+#include <fmt/core.h>
 
 #include "mrvs/common/error.h"
 
@@ -27,13 +28,10 @@ std::string OneLine(const std::string& text) {
       out += "\\r";
     else if (c == '\t')
       out += "\\t";
-    else if (u < 0x20 || u == 0x7f) {
-      char buf[8];
-      std::snprintf(buf, sizeof(buf), "\\x%02x", u);
-      out += buf;
-    } else {
+    else if (u < 0x20 || u == 0x7f)
+      out += fmt::format("\\x{:02x}", u);
+    else
       out += c;
-    }
   }
   return out;
 }
@@ -80,12 +78,11 @@ std::optional<Args> Parse(const AppSpec& spec, int argc, const char* const* argv
   std::vector<std::string> rest(argv + 1, argv + argc);
   for (const auto& s : rest) {
     if (s == "--help" || s == "-h") {
-      std::cout << Usage(spec);
+      fmt::print("{}", Usage(spec));
       return std::nullopt;
     }
     if (s == "--version") {
-      std::cout << spec.name << " " << Version() << (*GitDescribe() ? std::string(" (") + GitDescribe() + ")" : "")
-                << "\n";
+      fmt::print("{} {}{}\n", spec.name, Version(), *GitDescribe() ? fmt::format(" ({})", GitDescribe()) : "");
       return std::nullopt;
     }
   }
@@ -170,6 +167,7 @@ int RunGuarded(const std::string& app, const std::function<int()>& fn) {
   try {
     return fn();
   } catch (const UserError& e) {
+    // std::fprintf: fmt::print throws when stderr cannot be written, and nothing may leave this guard.
     std::fprintf(stderr, "%s: error: %s\n", app.c_str(), OneLine(e.what()).c_str());
     return 2;
   } catch (const std::exception& e) {  // RunError and anything else

@@ -2,6 +2,8 @@
 
 #include <utility>
 
+#include <fmt/core.h>
+
 #include "mrvs/common/format.h"
 
 namespace mrvs {
@@ -23,12 +25,13 @@ bool CheckNonNegative(ParamError* error, const char* field, double value) {
 
 bool CheckRange(ParamError* error, const char* field, double value, double lo, double hi) {
   return (value >= lo && value <= hi) ||
-         Broken(error, field, FormatDouble(value), "must lie in [" + FormatDouble(lo) + ", " + FormatDouble(hi) + "]");
+         Broken(error, field, FormatDouble(value),
+                fmt::format("must lie in [{}, {}]", FormatDouble(lo), FormatDouble(hi)));
 }
 
 bool CheckRange(ParamError* error, const char* field, int value, int lo, int hi) {
-  return (value >= lo && value <= hi) || Broken(error, field, std::to_string(value),
-                                                "must lie in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  return (value >= lo && value <= hi) ||
+         Broken(error, field, fmt::format("{}", value), fmt::format("must lie in [{}, {}]", lo, hi));
 }
 
 bool CheckPositive(ParamError* error, const char* field, const std::array<double, 2>& value) {

@@ -16,6 +16,8 @@
 #include <cstdlib>
 #include <cstring>
 
+#include <fmt/core.h>
+
 #include "mrvs/common/error.h"
 
 extern char** environ;
@@ -80,14 +82,14 @@ std::string SignalName(int sig) {
     case SIGHUP:
       return "SIGHUP";
     default:
-      return "signal " + std::to_string(sig);
+      return fmt::format("signal {}", sig);
   }
 }
 
 std::string ChildProcess::HowEnded() const {
   if (!done) return "running";
   if (signal) return "killed by " + SignalName(signal);
-  return "exit " + std::to_string(exit_code);
+  return fmt::format("exit {}", exit_code);
 }
 
 Supervisor::~Supervisor() {

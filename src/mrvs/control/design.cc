@@ -1,10 +1,10 @@
 #include "mrvs/control/design.h"
 
 #include <cmath>
-#include <cstdio>
 
 #include <Eigen/LU>
 #include <Eigen/SVD>
+#include <fmt/core.h>
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include "mrvs/common/error.h"
@@ -20,13 +20,6 @@ namespace {
 // Below this ratio of extreme singular values a matrix that must be inverted is singular to working
 // precision (double round-off is 1e-16; the lifted matrices carry a few digits less).
 constexpr double kSingularRatio = 1e-12;
-
-// Three significant digits, for figures in messages that are results rather than user input.
-std::string Short(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof(buf), "%.3g", v);
-  return buf;
-}
 
 double SingularRatio(const MatrixXd& A) {
   if (A.size() == 0) return 1.0;
@@ -52,18 +45,19 @@ void CheckInputs(const DisturbanceModel& disturbance, const DesignOptions& optio
 MatrixXd PerfectRejectionFd(const LiftedSystem& lifted, int np, int nd, const MultirateTiming& timing) {
   const int N = timing.N(), M = timing.M();
   if (M * np != N)
-    throw UserError("multirate perfect rejection needs M = N / n: with N = " + std::to_string(N) +
-                    " inputs per frame and plant order n = " + std::to_string(np) + ", M = " + std::to_string(M) +
-                    " state evaluation points make B~_p of eq (22) " + std::to_string(M * np) + " x " +
-                    std::to_string(N) + ", not square");
+    throw UserError(
+        fmt::format("multirate perfect rejection needs M = N / n: with N = {} inputs per frame and plant order n = {}, "
+                    "M = {} state evaluation points make B~_p of eq (22) {} x {}, not square",
+                    N, np, M, M * np, N));
   MatrixXd Bp(M * np, N), Apd(M * np, nd);
   for (int k = 0; k < M; ++k) {
     Bp.block(k * np, 0, np, N) = lifted.B_tilde[k].topRows(np);
     Apd.block(k * np, 0, np, nd) = lifted.A_tilde[k].block(0, np, np, nd);
   }
   if (SingularRatio(Bp) < kSingularRatio)
-    throw UserError("B~_p of eq (22) is singular for the timings mu = " + FormatList(timing.mu) +
-                    ", nu = " + FormatList(timing.nu) + ": perfect rejection cannot be designed");
+    throw UserError(fmt::format(
+        "B~_p of eq (22) is singular for the timings mu = {}, nu = {}: perfect rejection cannot be designed",
+        FormatList(timing.mu), FormatList(timing.nu)));
   return -Bp.fullPivLu().solve(Apd);
 }
 
@@ -125,8 +119,10 @@ GopinathObserver ObserverFor(const LiftedSystem& lifted, const std::vector<doubl
   const std::vector<double> s = ExpandPoles(field, poles_s, n - 1, block);
   GopinathObserver o;
   if (!DesignGopinath(lifted.A, lifted.B, lifted.C, ToZ(s, Ty), &o))
-    throw UserError("the " + block + " cannot be placed: the lifted model of order " + std::to_string(n) +
-                    " is not observable from the sampled error (a modelled harmonic aliases with another mode)");
+    throw UserError(
+        fmt::format("the {} cannot be placed: the lifted model of order {} is not observable from the sampled error "
+                    "(a modelled harmonic aliases with another mode)",
+                    block, n));
   return o;
 }
 
@@ -196,13 +192,14 @@ void DesignKalman(FeedforwardDesign* f) {
   }
   const VectorXd Dinv = D.cwiseInverse();
   f->estimator_residual = SpectralNorm(Dinv.asDiagonal() * Q * Dinv.asDiagonal()) / (s0 * s0);
+  // The residuals with three significant digits ({:.3g}): results, not values a user types back.
   if (!(f->estimator_residual <= FeedforwardDesign::kMaxEstimatorResidual))
-    throw UserError("switch_time_sec = " + FormatDouble(f->switch_time_sec) +
-                    " is too early: the disturbance estimate latched at frame " + std::to_string(f->switch_frame) +
-                    " is not converged, the " + std::to_string(n) +
-                    " states of the full model are not observable from the " + std::to_string(m) +
-                    " frames before it (prior error left " + Short(f->estimator_residual) + " > " +
-                    Short(FeedforwardDesign::kMaxEstimatorResidual) + "); use a later switch time");
+    throw UserError(
+        fmt::format("switch_time_sec = {} is too early: the disturbance estimate latched at frame {} is not converged, "
+                    "the {} states of the full model are not observable from the {} frames before it "
+                    "(prior error left {:.3g} > {:.3g}); use a later switch time",
+                    FormatDouble(f->switch_time_sec), f->switch_frame, n, m, f->estimator_residual,
+                    FeedforwardDesign::kMaxEstimatorResidual));
 }
 
 }  // namespace
@@ -213,8 +210,8 @@ std::vector<double> ExpandPoles(const char* field, const std::vector<double>& po
   if (!PolesAreValid(field, poles, &e)) throw UserError(e.Message());
   if (poles.size() == 1) return std::vector<double>(count, poles[0]);
   if (static_cast<int>(poles.size()) != count)
-    throw UserError(std::string(field) + " = " + FormatList(poles) + " lists " + std::to_string(poles.size()) +
-                    " poles, but the " + block + " has " + std::to_string(count) + " (or give one value for all)");
+    throw UserError(fmt::format("{} = {} lists {} poles, but the {} has {} (or give one value for all)", field,
+                                FormatList(poles), poles.size(), block, count));
   return poles;
 }
 
@@ -379,11 +376,11 @@ FeedforwardDesign DesignFeedforward(const ContinuousSystem& plant, const Disturb
   }
   if (!(f.estimator_residual <= FeedforwardDesign::kMaxEstimatorResidual))
     throw UserError(
-        "estimator_poles_rad_per_sec = " + FormatList(estimator_poles) +
-        " leave the disturbance estimator unconverged at the switch (t0 = " + FormatDouble(switch_time_sec) +
-        " s, frame " + std::to_string(f.switch_frame) + "): ||A^^k|| = " + Short(f.estimator_residual) + " > " +
-        Short(FeedforwardDesign::kMaxEstimatorResidual) + " after k = " + std::to_string(std::max(updates, 0)) +
-        " updates; use faster poles or a later switch_time_sec");
+        fmt::format("estimator_poles_rad_per_sec = {} leave the disturbance estimator unconverged at the switch "
+                    "(t0 = {} s, frame {}): ||A^^k|| = {:.3g} > {:.3g} after k = {} updates; use faster poles or a "
+                    "later switch_time_sec",
+                    FormatList(estimator_poles), FormatDouble(switch_time_sec), f.switch_frame, f.estimator_residual,
+                    FeedforwardDesign::kMaxEstimatorResidual, std::max(updates, 0)));
   return f;
 }
 

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include <fmt/core.h>
+
 #include "mrvs/common/error.h"
 #include "mrvs/common/format.h"
 #include "mrvs/control/linalg.h"
@@ -37,17 +39,19 @@ MultirateTiming MultirateTiming::SingleRate(double output_period_sec) { return U
 
 void MultirateTiming::Validate() const {
   if (!(output_period_sec > 0.0))
-    throw UserError("the output period Ty = " + FormatDouble(output_period_sec) + " s must be positive");
+    throw UserError(fmt::format("the output period Ty = {} s must be positive", FormatDouble(output_period_sec)));
   if (N() < 1 || mu.front() != 0.0 || mu.back() != 1.0)
-    throw UserError("the input timings mu = " + FormatList(mu) + " must run from mu_0 = 0 to mu_N = 1 (eq (1))");
+    throw UserError(
+        fmt::format("the input timings mu = {} must run from mu_0 = 0 to mu_N = 1 (eq (1))", FormatList(mu)));
   for (size_t j = 1; j < mu.size(); ++j)
     if (!(mu[j] > mu[j - 1]))
-      throw UserError("the input timings mu = " + FormatList(mu) + " must be strictly increasing (eq (1))");
+      throw UserError(fmt::format("the input timings mu = {} must be strictly increasing (eq (1))", FormatList(mu)));
   if (M() < 1 || !(nu.front() > 0.0) || nu.back() != 1.0)
-    throw UserError("the state timings nu = " + FormatList(nu) + " must satisfy 0 < nu_1 and nu_M = 1 (eq (2))");
+    throw UserError(
+        fmt::format("the state timings nu = {} must satisfy 0 < nu_1 and nu_M = 1 (eq (2))", FormatList(nu)));
   for (size_t k = 1; k < nu.size(); ++k)
     if (!(nu[k] > nu[k - 1]))
-      throw UserError("the state timings nu = " + FormatList(nu) + " must be strictly increasing (eq (2))");
+      throw UserError(fmt::format("the state timings nu = {} must be strictly increasing (eq (2))", FormatList(nu)));
 }
 
 LiftedSystem Lift(const ContinuousSystem& plant, const MultirateTiming& timing) {

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include <fmt/core.h>
+
 #include "mrvs/common/format.h"
 #include "mrvs/common/periods.h"
 
@@ -18,8 +20,9 @@ double InputsPerFrame(const TimingParams& t) { return std::round(t.output_period
 bool FractionsAreValid(const char* field, const std::vector<double>& v, double expected, ParamError* error) {
   if (v.empty()) return true;
   if (static_cast<double>(v.size()) != expected)
-    return Broken(error, field, FormatList(v),
-                  "must list " + FormatDouble(expected) + " fractions of the output period (or be empty for uniform)");
+    return Broken(
+        error, field, FormatList(v),
+        fmt::format("must list {} fractions of the output period (or be empty for uniform)", FormatDouble(expected)));
   double prev = 0.0;
   for (double x : v) {
     if (!(x > prev && x < 1.0)) return Broken(error, field, FormatList(v), "must be strictly increasing inside (0, 1)");
@@ -61,10 +64,11 @@ bool TimingParams::IsValid(ParamError* error) const {
 bool TimingParams::IsValidFor(ControllerType type, ParamError* error) const {
   const double n = InputsPerFrame(*this);
   if (type == ControllerType::kSingleRate || std::fmod(n, kPlantOrder) == 0.0) return true;
-  return Broken(error, "input_period_sec", FormatDouble(input_period_sec),
-                "gives N = output_period_sec / input_period_sec = " + FormatDouble(n) +
-                    ", which must be a multiple of the plant order n = " + std::to_string(kPlantOrder) +
-                    " (M = N / n) for a multirate controller");
+  return Broken(
+      error, "input_period_sec", FormatDouble(input_period_sec),
+      fmt::format("gives N = output_period_sec / input_period_sec = {}, which must be a multiple of the plant "
+                  "order n = {} (M = N / n) for a multirate controller",
+                  FormatDouble(n), kPlantOrder));
 }
 
 const char* ControllerTypeName(ControllerType type) {
@@ -114,9 +118,9 @@ bool HarmonicsBelowNyquist(const std::vector<int>& harmonics, double base_period
   for (int k : harmonics)
     if (k >= nyquist_order)
       return Broken(error, "harmonics", FormatOrders(harmonics),
-                    "must lie below the Nyquist order of the output period Ty = " + FormatDouble(output_period_sec) +
-                        " s: k < base_period_sec / (2 Ty) = " + FormatDouble(nyquist_order) +
-                        " (k = " + std::to_string(k) + ")");
+                    fmt::format("must lie below the Nyquist order of the output period Ty = {} s: "
+                                "k < base_period_sec / (2 Ty) = {} (k = {})",
+                                FormatDouble(output_period_sec), FormatDouble(nyquist_order), k));
   return true;
 }
 
@@ -132,7 +136,7 @@ bool PolesAreValid(const char* field, const std::vector<double>& poles_rad_per_s
 bool DelayIsValid(const char* field, double delay_sec, double output_period_sec, ParamError* error) {
   return (delay_sec >= 0.0 && delay_sec <= output_period_sec) ||
          Broken(error, field, FormatDouble(delay_sec),
-                "must lie in [0, output_period_sec = " + FormatDouble(output_period_sec) + "]");
+                fmt::format("must lie in [0, output_period_sec = {}]", FormatDouble(output_period_sec)));
 }
 
 bool SwitchTimeIsValid(double switch_time_sec, ParamError* error) {

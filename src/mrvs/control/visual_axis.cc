@@ -4,6 +4,7 @@
 #include <string>
 
 #include <Eigen/Eigenvalues>
+#include <fmt/core.h>
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include "mrvs/common/error.h"
@@ -31,9 +32,10 @@ ContinuousSystem SampledInnerLoopEquivalent(const PlantParams& params) {
   for (int i = 0; i < 2; ++i) {
     const std::complex<double> z = eig.eigenvalues()[i];
     if (std::abs(z.imag()) < 1e-12 && z.real() <= 0.0)
-      throw UserError("model = sampled_inner_loop: the arm loop's sampled pole " + std::to_string(z.real()) +
-                      " has no continuous equivalent (kp, kd too large for inner_loop_period_sec = " + FormatDouble(h) +
-                      ")");
+      throw UserError(
+          fmt::format("model = sampled_inner_loop: the arm loop's sampled pole {:f} has no continuous equivalent "
+                      "(kp, kd too large for inner_loop_period_sec = {})",
+                      z.real(), FormatDouble(h)));
   }
   const Eigen::Matrix2d Ac = Ad.log() / h;
   const Eigen::Vector2d bc = (Ad - Eigen::Matrix2d::Identity()).partialPivLu().solve(Ac * bd);

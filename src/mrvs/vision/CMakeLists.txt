@@ -3,4 +3,4 @@
 mrvs_add_module(vision
   SOURCES params.cc camera_model.cc blob_census.cc opencv_extractor.cc feature.cc visp_dot2_extractor.cc
   DEPS mrvs::common Eigen3::Eigen opencv_core opencv_imgproc)
-target_link_libraries(mrvs_vision PRIVATE visp_core visp_blob)
+target_link_libraries(mrvs_vision PRIVATE visp_core visp_blob fmt::fmt)

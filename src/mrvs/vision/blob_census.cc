@@ -5,6 +5,7 @@
 #include <limits>
 
 #include <Eigen/Dense>
+#include <fmt/core.h>
 #include <opencv2/imgproc.hpp>
 
 #include "mrvs/common/error.h"
@@ -28,9 +29,8 @@ double HistogramQuantile(const std::array<int, 256>& h, int total, double q) {
 
 void CheckImage(const cv::Mat& gray8u, int width, int height) {
   if (gray8u.type() != CV_8UC1 || gray8u.cols != width || gray8u.rows != height)
-    throw RunError("feature extraction: expected a " + std::to_string(width) + " x " + std::to_string(height) +
-                   " 8-bit grey image, got " + std::to_string(gray8u.cols) + " x " + std::to_string(gray8u.rows) +
-                   " of OpenCV type " + std::to_string(gray8u.type()));
+    throw RunError(fmt::format("feature extraction: expected a {} x {} 8-bit grey image, got {} x {} of OpenCV type {}",
+                               width, height, gray8u.cols, gray8u.rows, gray8u.type()));
 }
 
 int OtsuThreshold(const std::array<double, 256>& histogram) {
@@ -131,7 +131,7 @@ const CensusResult& BlobCensus::Run(const cv::Mat& gray) {
     return r;
   }
   if (blobs > 1) {
-    r.failure = std::to_string(blobs) + " dark blobs in view";
+    r.failure = fmt::format("{} dark blobs in view", blobs);
     return r;
   }
 
