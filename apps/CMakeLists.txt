@@ -13,13 +13,13 @@ mrvs_add_app(mrvs_camera SOURCES ${MRVS_CAMERA_SOURCES}
   DEPS mrvs_app_common mrvs::vision mrvs::render mrvs::messaging mrvs::io mrvs::pipeline fmt::fmt)
 
 mrvs_add_app(mrvs_controller SOURCES mrvs_controller.cc
-  DEPS mrvs_app_common mrvs::pipeline fmt::fmt)
+  DEPS mrvs_app_common mrvs::pipeline mrvs::summary fmt::fmt)
 
 mrvs_add_app(mrvs_run SOURCES mrvs_run.cc
-  DEPS mrvs_app_common mrvs::pipeline mrvs::io fmt::fmt)
+  DEPS mrvs_app_common mrvs::pipeline mrvs::summary mrvs::io fmt::fmt)
 
 mrvs_add_app(mrvs_sweep SOURCES mrvs_sweep/main.cc
-  DEPS mrvs::experiment mrvs::io mrvs::common fmt::fmt)
+  DEPS mrvs::experiment mrvs::summary mrvs::io mrvs::common fmt::fmt)
 
 mrvs_add_app(mrvs_compare SOURCES mrvs_compare/main.cc
-  DEPS mrvs::io mrvs::common fmt::fmt)
+  DEPS mrvs::summary mrvs::io mrvs::common fmt::fmt)

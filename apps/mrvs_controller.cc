@@ -17,8 +17,8 @@
 #include "mrvs/pipeline/controller_node.h"
 #include "mrvs/pipeline/lcm_link.h"
 #include "mrvs/pipeline/plant_model.h"
-#include "mrvs/pipeline/run_summary.h"
 #include "mrvs/pipeline/signals.h"
+#include "mrvs/summary/run_summary.h"
 
 namespace {
 
@@ -71,7 +71,7 @@ int Run(const mrvs::cli::Args& args) {
   } catch (const RunError& e) {
     r.error = e.what();
     try {  // a summary if it can still be written; the cause above is what gets reported
-      pipeline::RunSummary failed;
+      summary::RunSummary failed;
       failed.scenario = s.name;
       failed.scenario_hash = s.resolved_hash;
       failed.run_id = run_id;

@@ -32,10 +32,10 @@
 #include "mrvs/messaging/bus.h"
 #include "mrvs/messaging/channels.h"
 #include "mrvs/pipeline/linear_counterpart.h"
-#include "mrvs/pipeline/metrics.h"
 #include "mrvs/pipeline/plant_model.h"
-#include "mrvs/pipeline/run_summary.h"
 #include "mrvs/pipeline/signals.h"
+#include "mrvs/summary/metrics.h"
+#include "mrvs/summary/run_summary.h"
 
 namespace {
 
@@ -76,7 +76,7 @@ double CpuSec(const struct rusage& r) {
          1e-6 * static_cast<double>(r.ru_utime.tv_usec + r.ru_stime.tv_usec);
 }
 
-mrvs::pipeline::ProcessUsage Usage(double cpu_sec, long max_rss_kb) {
+mrvs::summary::ProcessUsage Usage(double cpu_sec, long max_rss_kb) {
   return {cpu_sec, static_cast<double>(max_rss_kb) / 1024.0};
 }
 
@@ -187,9 +187,9 @@ int Run(const mrvs::cli::Args& args) {
   // Merge what the camera reported into the summary, and compare with the exact linear counterpart. A
   // controller that died wrote no summary: say here what is known, so that every run leaves one.
   const std::string summary_path = out + "/summary.json";
-  std::optional<pipeline::RunSummary> written;
+  std::optional<summary::RunSummary> written;
   try {
-    if (fs::exists(summary_path)) written = pipeline::RunSummary::Read(summary_path);
+    if (fs::exists(summary_path)) written = summary::RunSummary::Read(summary_path);
   } catch (const RunError&) {
   }
   bool ok = !stop.load();
@@ -202,7 +202,7 @@ int Run(const mrvs::cli::Args& args) {
     if (!failure.empty()) failure += "; ";
     failure += c->name + " " + c->HowEnded() + (c->last_line.empty() ? "" : ": " + c->last_line);
   }
-  pipeline::RunSummary summary;
+  summary::RunSummary summary;
   if (written) {
     summary = *written;
   } else {
@@ -217,9 +217,9 @@ int Run(const mrvs::cli::Args& args) {
   }
   if (fs::exists(out + "/camera_summary.json")) {
     try {
-      summary.camera = pipeline::CameraReport::FromJson(io::ReadJson(out + "/camera_summary.json"));
+      summary.camera = summary::CameraReport::FromJson(io::ReadJson(out + "/camera_summary.json"));
     } catch (const RunError& e) {
-      pipeline::CameraReport unreadable;
+      summary::CameraReport unreadable;
       unreadable.error = std::string("unreadable camera_summary.json: ") + e.what();
       unreadable.json = io::Json{{"error", unreadable.error}};
       summary.camera = unreadable;
@@ -247,9 +247,9 @@ int Run(const mrvs::cli::Args& args) {
       lin_summary["provenance"] = apps::Provenance(args, s);
       io::WriteJson(linear + "/summary.json", lin_summary);
       linear_sec = std::chrono::duration<double>(Clock::now() - t_linear).count();
-      const auto lin = pipeline::ComputeErrorMetrics(pipeline::ReadErrorSamples(linear + "/errors.csv"),
-                                                     s.controller.base_period_sec, s.timing.output_period_sec, -1);
-      summary.linear = pipeline::LinearFigures{linear + "/errors.csv", lin.steady_rms_m, lin.steady_max_m};
+      const auto lin = summary::ComputeErrorMetrics(summary::ReadErrorSamples(linear + "/errors.csv"),
+                                                    s.controller.base_period_sec, s.timing.output_period_sec, -1);
+      summary.linear = summary::LinearFigures{linear + "/errors.csv", lin.steady_rms_m, lin.steady_max_m};
     } catch (const std::exception& e) {
       plot_note = std::string("the exact linear counterpart failed: ") + e.what();
     }
@@ -270,7 +270,7 @@ int Run(const mrvs::cli::Args& args) {
     }, children{};
     ::getrusage(RUSAGE_SELF, &self);
     ::getrusage(RUSAGE_CHILDREN, &children);
-    pipeline::Resources r;
+    summary::Resources r;
     for (ChildProcess* c : run) (c->name == "mrvs_camera" ? r.camera : r.controller) = Usage(c->cpu_sec, c->max_rss_kb);
     if (plot_usage) r.plots = Usage(plot_usage->cpu_sec, plot_usage->max_rss_kb);
     r.linear_wall_sec = linear_sec;
@@ -327,7 +327,7 @@ int Run(const mrvs::cli::Args& args) {
   // One screen.
   fmt::print("mrvs_run: {} ({}), {}\n", s.name, control::ControllerTypeName(s.controller.type),
              ok ? "complete" : "FAILED");
-  pipeline::RunSummary shown = summary;
+  summary::RunSummary shown = summary;
   if (ok) {  // a run that went well has nothing to say about errors
     shown.error.clear();
     if (shown.camera) shown.camera->error.clear();

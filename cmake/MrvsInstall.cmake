@@ -1,7 +1,7 @@
 # cmake --install: the apps, the libraries with their headers (and the generated LCM type headers), the plot
 # scripts and the scenarios under share/mrvs/, and a CMake package: find_package(mrvs) gives mrvs::control,
-# mrvs::arm, mrvs::vision, mrvs::render, mrvs::scenario, mrvs::io, mrvs::messaging, mrvs::pipeline,
-# mrvs::experiment, mrvs::common and mrvs::lcmtypes (examples/ builds against it).
+# mrvs::arm, mrvs::vision, mrvs::render, mrvs::scenario, mrvs::io, mrvs::summary, mrvs::messaging,
+# mrvs::pipeline, mrvs::experiment, mrvs::common and mrvs::lcmtypes (examples/ builds against it).
 include(CMakePackageConfigHelpers)
 
 install(TARGETS mrvs_run mrvs_camera mrvs_controller mrvs_analyze mrvs_sweep mrvs_compare

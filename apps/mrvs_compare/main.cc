@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <set>
 #include <string>
@@ -23,6 +24,7 @@
 #include "mrvs/io/csv.h"
 #include "mrvs/io/json.h"
 #include "mrvs/io/plot.h"
+#include "mrvs/summary/run_summary.h"
 
 namespace {
 
@@ -30,6 +32,10 @@ namespace fs = std::filesystem;
 using mrvs::RunError;
 using mrvs::UserError;
 using mrvs::io::Json;
+using mrvs::summary::ErrorMetrics;
+using mrvs::summary::LoopFigures;
+using mrvs::summary::RunSummary;
+using mrvs::summary::SummaryTiming;
 
 constexpr const char* kUsage =
     "usage: mrvs_compare RUN_DIR RUN_DIR... --out DIR [--labels A,B,...] [--no-plots]\n"
@@ -111,36 +117,23 @@ struct RunInfo {
   std::string dir;      // as given
   std::string abs_dir;  // absolute, normalised
   std::string label;
-  Json summary;
+  RunSummary summary;                  // with the frame loop's figures (ReadRun refuses a run without them)
   double t_first = 0, t_last = 0;      // errors.csv's time span
   double duration_sec = std::nan("");  // scenario.yaml's duration_sec; NaN when not readable
+
+  const LoopFigures& loop() const { return *summary.loop; }
+  const SummaryTiming& timing() const { return summary.loop->timing; }
 };
 
-// The value of summary.json at a dotted path ("errors.steady_rms_m"); null when absent. Compared with a bool
-// (`At(s, "complete") == false`), only a boolean of that value is equal.
-const Json& At(const Json& j, const std::string& path) {
-  static const Json null;
-  const Json* node = &j;
-  for (size_t begin = 0;;) {
-    const size_t dot = path.find('.', begin);
-    const auto it = node->find(path.substr(begin, dot == std::string::npos ? std::string::npos : dot - begin));
-    if (it == node->end()) return null;
-    node = &*it;
-    if (dot == std::string::npos) return *node;
-    begin = dot + 1;
-  }
-}
-
-std::string Str(const Json& j, const std::string& key) {
-  const Json& v = At(j, key);
-  return v.is_string() ? v.get<std::string>() : "";
-}
-
-// A number of summary.json at a dotted path; NaN when absent, null or not a number.
-double Num(const Json& j, const std::string& path) {
-  const Json& v = At(j, path);
-  return v.is_number() ? v.get<double>() : std::nan("");
-}
+// The periods of summary.json's timing that the runs must share.
+struct TimingKey {
+  const char* name;
+  double SummaryTiming::*value;
+};
+constexpr TimingKey kTimingKeys[] = {{"output_period_sec", &SummaryTiming::output_period_sec},
+                                     {"input_period_sec", &SummaryTiming::input_period_sec},
+                                     {"arm_period_sec", &SummaryTiming::arm_period_sec},
+                                     {"measurement_delay_sec", &SummaryTiming::measurement_delay_sec}};
 
 RunInfo ReadRun(const std::string& dir) {
   RunInfo r;
@@ -151,20 +144,26 @@ RunInfo ReadRun(const std::string& dir) {
   if (r.abs_dir.size() > 1 && r.abs_dir.back() == '/') r.abs_dir.pop_back();
   for (const char* f : {"summary.json", "errors.csv"})
     if (!fs::is_regular_file(fs::path(dir) / f, ec)) throw UserError(dir + " is not a run folder (no " + f + ")");
+  Json summary;
   try {
-    r.summary = mrvs::io::ReadJson(dir + "/summary.json");
+    summary = mrvs::io::ReadJson(dir + "/summary.json");
   } catch (const RunError& e) {
     throw UserError(e.what());
   }
-  if (!r.summary.is_object()) throw UserError(dir + "/summary.json: not a JSON object");
-  if (!At(r.summary, "timing").is_object()) {
-    const std::string why = Str(r.summary, "error");
+  if (!summary.is_object()) throw UserError(dir + "/summary.json: not a JSON object");
+  try {
+    r.summary = RunSummary::FromJson(summary);
+  } catch (const RunError& e) {  // "summary.json: KEY: REASON"
+    throw UserError(dir + "/" + e.what());
+  }
+  if (!r.summary.loop) {
+    const std::string& why = r.summary.error;
     throw UserError(dir + "/summary.json has no timing (the run did not finish" + (why.empty() ? "" : ": " + why) +
                     ")");
   }
-  for (const char* k : {"output_period_sec", "input_period_sec", "arm_period_sec", "measurement_delay_sec"})
-    if (!std::isfinite(Num(r.summary.at("timing"), k)))
-      throw UserError(dir + "/summary.json: timing." + k + " is missing or not a number");
+  for (const TimingKey& k : kTimingKeys)
+    if (!std::isfinite(r.timing().*k.value))
+      throw UserError(dir + "/summary.json: timing." + k.name + " is missing or not a number");
   mrvs::io::CsvTable errors;
   try {
     errors = mrvs::io::ReadCsv(dir + "/errors.csv");
@@ -204,25 +203,25 @@ bool Same(double a, double b, double tol) { return std::fabs(a - b) <= tol; }
 // the time axis (the steady-state plot then uses the longest T0).
 void CheckSameTiming(const std::vector<RunInfo>& runs) {
   const RunInfo& a = runs.front();
-  const Json& ta = a.summary.at("timing");
+  const SummaryTiming& ta = a.timing();
   for (size_t i = 1; i < runs.size(); ++i) {
     const RunInfo& b = runs[i];
-    const Json& tb = b.summary.at("timing");
+    const SummaryTiming& tb = b.timing();
     auto refuse = [&](const std::string& what, const std::string& va, const std::string& vb) {
       throw UserError(fmt::format("runs differ in timing: {} = {} ({}) vs {} ({})", what, va, a.label, vb, b.label));
     };
-    for (const char* k : {"output_period_sec", "input_period_sec", "arm_period_sec", "measurement_delay_sec"}) {
-      const double x = Num(ta, k), y = Num(tb, k);
+    for (const TimingKey& k : kTimingKeys) {
+      const double x = ta.*k.value, y = tb.*k.value;
       if (!Same(x, y, 1e-9 * std::max(std::fabs(x), std::fabs(y))))
-        refuse(std::string("timing.") + k, mrvs::FormatDouble(x), mrvs::FormatDouble(y));
+        refuse(std::string("timing.") + k.name, mrvs::FormatDouble(x), mrvs::FormatDouble(y));
     }
     if (std::isfinite(a.duration_sec) && std::isfinite(b.duration_sec) &&
         !Same(a.duration_sec, b.duration_sec, 1e-9 * std::max(a.duration_sec, b.duration_sec)))
       refuse("duration_sec", mrvs::FormatDouble(a.duration_sec), mrvs::FormatDouble(b.duration_sec));
-    const double h = Num(ta, "arm_period_sec");
+    const double h = ta.arm_period_sec;
     auto span = [](const RunInfo& r) {
       std::string s = fmt::format("{} to {} s", mrvs::FormatDouble(r.t_first), mrvs::FormatDouble(r.t_last));
-      if (At(r.summary, "complete") == false) s += ", an incomplete run";
+      if (!r.summary.complete) s += ", an incomplete run";
       return s;
     };
     if (!Same(a.t_first, b.t_first, 0.5 * h) || !Same(a.t_last, b.t_last, 0.5 * h))
@@ -257,7 +256,7 @@ void AssignLabels(std::vector<RunInfo>& runs, const Options& o) {
   // run's position added where even that is not unique.
   std::map<std::string, int> count;
   for (auto& r : runs) {
-    r.label = Str(r.summary, "scenario");
+    r.label = r.summary.scenario;
     if (r.label.empty()) r.label = fs::path(r.abs_dir).filename().string();
     ++count[r.label];
   }
@@ -269,27 +268,53 @@ void AssignLabels(std::vector<RunInfo>& runs, const Options& o) {
     if (again[runs[i].label] > 1) runs[i].label += fmt::format("#{}", i + 1);
 }
 
+// A figure of a run's summary, named as in summary.json.
 struct Metric {
   std::string name;
-  std::string path;  // in summary.json
+  std::function<double(const RunInfo&)> value;  // NaN where the summary has none
+  bool count = false;                           // an integer, as summary.json has it
 };
+
+// The error figures of a run (null without them); with `of_switch`, only for a run whose controller switched
+// (the feedforward one: its summary has the switch's figures only then).
+const ErrorMetrics* Errors(const RunInfo& r, bool of_switch) {
+  const auto& e = r.loop().errors;
+  return e && (!of_switch || e->switch_instant_sec >= 0) ? &*e : nullptr;
+}
 
 std::vector<Metric> Metrics(const std::vector<RunInfo>& runs) {
   std::vector<Metric> m;
-  for (const char* k : {"steady_rms_m", "steady_rms_x_m", "steady_rms_y_m", "steady_max_m", "initial_error_m",
-                        "peak_error_m", "settle_time_sec"})
-    m.push_back({k, std::string("errors.") + k});
+  auto error = [&](const char* name, double ErrorMetrics::*v, bool of_switch) {
+    m.push_back({name, [v, of_switch](const RunInfo& r) {
+                   const ErrorMetrics* e = Errors(r, of_switch);
+                   return e ? e->*v : std::nan("");
+                 }});
+  };
+  error("steady_rms_m", &ErrorMetrics::steady_rms_m, false);
+  error("steady_rms_x_m", &ErrorMetrics::steady_rms_x_m, false);
+  error("steady_rms_y_m", &ErrorMetrics::steady_rms_y_m, false);
+  error("steady_max_m", &ErrorMetrics::steady_max_m, false);
+  error("initial_error_m", &ErrorMetrics::initial_error_m, false);
+  error("peak_error_m", &ErrorMetrics::peak_error_m, false);
+  error("settle_time_sec", &ErrorMetrics::settle_time_sec, false);
   // The feedforward controller's switch: only when a run has one.
-  for (const char* k : {"switch_instant_sec", "error_at_switch_m", "peak_after_switch_m", "settle_after_switch_sec"}) {
-    const bool any =
-        std::any_of(runs.begin(), runs.end(), [&](const RunInfo& r) { return At(r.summary, "errors").contains(k); });
-    if (any) m.push_back({k, std::string("errors.") + k});
+  if (std::any_of(runs.begin(), runs.end(), [](const RunInfo& r) { return Errors(r, true) != nullptr; })) {
+    error("switch_instant_sec", &ErrorMetrics::switch_instant_sec, true);
+    error("error_at_switch_m", &ErrorMetrics::error_at_switch_m, true);
+    error("peak_after_switch_m", &ErrorMetrics::peak_after_switch_m, true);
+    error("settle_after_switch_sec", &ErrorMetrics::settle_after_switch_sec, true);
   }
-  for (const char* k : {"frames_valid", "frames_dropped", "frames_invalid", "feature_error_rms_px"})
-    m.push_back({k, k});
-  m.push_back({"linear_steady_rms_m", "linear.steady_rms_m"});
-  m.push_back({"steady_rms_vs_linear", "steady_rms_vs_linear"});
-  m.push_back({"realtime_factor", "realtime_factor"});
+  auto frames = [&](const char* name, int LoopFigures::*v) {
+    m.push_back({name, [v](const RunInfo& r) { return static_cast<double>(r.loop().*v); }, true});
+  };
+  frames("frames_valid", &LoopFigures::frames_valid);
+  frames("frames_dropped", &LoopFigures::frames_dropped);
+  frames("frames_invalid", &LoopFigures::frames_invalid);
+  m.push_back({"feature_error_rms_px", [](const RunInfo& r) { return r.loop().feature_error_rms_px; }});
+  m.push_back({"linear_steady_rms_m",
+               [](const RunInfo& r) { return r.summary.linear ? r.summary.linear->steady_rms_m : std::nan(""); }});
+  m.push_back({"steady_rms_vs_linear", [](const RunInfo& r) { return r.summary.steady_rms_vs_linear(); }});
+  m.push_back({"realtime_factor", [](const RunInfo& r) { return r.loop().realtime_factor(); }});
   return m;
 }
 
@@ -368,10 +393,10 @@ int Main(int argc, char** argv) {
     csv += m.name;
     Json per = Json::object();
     for (const auto& r : runs) {
-      const double v = Num(r.summary, m.path);
+      const double v = m.value(r);
       csv += "," + (std::isfinite(v) ? mrvs::FormatDouble(v) : std::string());
-      const Json& value = At(r.summary, m.path);  // as summary.json has it: counts stay integers
-      per[r.label] = value.is_number() ? value : Json(nullptr);
+      // As summary.json has it: counts stay integers.
+      per[r.label] = !std::isfinite(v) ? Json(nullptr) : m.count ? Json(std::llround(v)) : Json(v);
     }
     csv += "\n";
     mj[m.name] = per;
@@ -382,22 +407,22 @@ int Main(int argc, char** argv) {
   for (const auto& r : runs) {
     rj.push_back(Json{{"label", r.label},
                       {"dir", r.abs_dir},
-                      {"scenario", Str(r.summary, "scenario")},
-                      {"controller", Str(r.summary, "controller")},
-                      {"scenario_hash", Str(r.summary, "scenario_hash")},
-                      {"complete", At(r.summary, "complete") == true}});
+                      {"scenario", r.summary.scenario},
+                      {"controller", r.loop().controller},
+                      {"scenario_hash", r.summary.scenario_hash},
+                      {"complete", r.summary.complete}});
     name += (name.empty() ? "" : " vs ") + r.label;
-    const double t0 = Num(r.summary, "timing.base_period_sec");
+    const double t0 = r.timing().base_period_sec;
     if (std::isfinite(t0)) t0_max = std::max(t0_max, t0);
   }
-  const Json& timing = runs.front().summary.at("timing");
+  const SummaryTiming& timing = runs.front().timing();
   Json json = Json::object();
   json["name"] = name;
   json["runs"] = rj;
-  json["timing"] = {{"output_period_sec", Num(timing, "output_period_sec")},
-                    {"input_period_sec", Num(timing, "input_period_sec")},
-                    {"arm_period_sec", Num(timing, "arm_period_sec")},
-                    {"measurement_delay_sec", Num(timing, "measurement_delay_sec")},
+  json["timing"] = {{"output_period_sec", timing.output_period_sec},
+                    {"input_period_sec", timing.input_period_sec},
+                    {"arm_period_sec", timing.arm_period_sec},
+                    {"measurement_delay_sec", timing.measurement_delay_sec},
                     {"t_first_sec", runs.front().t_first},
                     {"t_last_sec", runs.front().t_last},
                     {"steady_window_sec", t0_max > 0 ? Json(t0_max) : Json(nullptr)}};
@@ -423,20 +448,19 @@ int Main(int argc, char** argv) {
 
   // The table.
   fmt::print("mrvs_compare: {} runs, Ty {} s, Tu {} s, arm {} s, Td {} s, t {} to {} s\n", runs.size(),
-             mrvs::FormatDouble(Num(timing, "output_period_sec")), mrvs::FormatDouble(Num(timing, "input_period_sec")),
-             mrvs::FormatDouble(Num(timing, "arm_period_sec")),
-             mrvs::FormatDouble(Num(timing, "measurement_delay_sec")), mrvs::FormatDouble(runs.front().t_first),
-             mrvs::FormatDouble(runs.front().t_last));
+             mrvs::FormatDouble(timing.output_period_sec), mrvs::FormatDouble(timing.input_period_sec),
+             mrvs::FormatDouble(timing.arm_period_sec), mrvs::FormatDouble(timing.measurement_delay_sec),
+             mrvs::FormatDouble(runs.front().t_first), mrvs::FormatDouble(runs.front().t_last));
   for (const auto& r : runs) {
-    fmt::print("  {}: {} ({}), {}{}\n", r.label, Str(r.summary, "scenario"), Str(r.summary, "controller"), r.abs_dir,
-               At(r.summary, "complete") == false ? "  [incomplete run]" : "");
+    fmt::print("  {}: {} ({}), {}{}\n", r.label, r.summary.scenario, r.loop().controller, r.abs_dir,
+               r.summary.complete ? "" : "  [incomplete run]");
   }
   std::vector<std::vector<std::string>> table;
   table.push_back({"metric"});
   for (const auto& r : runs) table.back().push_back(r.label);
   for (const auto& m : metrics) {
     table.push_back({ShownName(m.name)});
-    for (const auto& r : runs) table.back().push_back(Shown(m.name, Num(r.summary, m.path)));
+    for (const auto& r : runs) table.back().push_back(Shown(m.name, m.value(r)));
   }
   std::vector<size_t> width(runs.size() + 1, 0);
   for (const auto& row : table)

@@ -34,6 +34,7 @@
 #include "mrvs/io/json.h"
 #include "mrvs/io/plot.h"
 #include "mrvs/scenario/loader.h"
+#include "mrvs/summary/run_summary.h"
 
 namespace {
 
@@ -359,7 +360,7 @@ int Collect(const std::string& dir, bool quiet) {
       p.dir = pdir;
       try {
         p.scenario = mrvs::scenario::LoadScenario(pdir + "/point.yaml");
-        const auto m = mrvs::experiment::CollectPoint(spec, p, mrvs::io::ReadJson(pdir + "/summary.json"));
+        const auto m = mrvs::experiment::CollectPoint(spec, p, mrvs::summary::RunSummary::Read(pdir + "/summary.json"));
         std::map<std::string, double> byname(m.values.begin(), m.values.end());
         for (const auto& name : metrics) {
           const double v = byname.count(name) ? byname[name] : std::nan("");

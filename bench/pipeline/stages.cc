@@ -23,10 +23,10 @@
 #include "mrvs/messaging/channels.h"
 #include "mrvs/messaging/messages.h"
 #include "mrvs/pipeline/camera_server.h"
-#include "mrvs/pipeline/metrics.h"
 #include "mrvs/pipeline/plant_model.h"
 #include "mrvs/pipeline/world_view.h"
 #include "mrvs/scenario/target.h"
+#include "mrvs/summary/metrics.h"
 
 namespace {
 
@@ -127,7 +127,7 @@ int Run(const mrvs::cli::Args& args) {
     }
   }
   io::Json j = io::Json::object();
-  using pipeline::Median;
+  using summary::Median;
   j["frames"] = frames;
   j["render_us"] = Median(render);
   j["extract_us"] = Median(extract);

@@ -12,10 +12,10 @@
 #include <vector>
 
 #include "mrvs/pipeline/linear_counterpart.h"
-#include "mrvs/pipeline/metrics.h"
 #include "mrvs/pipeline/plant_model.h"
 #include "mrvs/scenario/loader.h"
 #include "mrvs/scenario/target.h"
+#include "mrvs/summary/metrics.h"
 
 namespace mrvs::pipeline {
 namespace {
@@ -199,7 +199,7 @@ class ErrorTrace final : public ArmStepObserver {
     samples.e_x.push_back(e.x());
     samples.e_y.push_back(e.y());
   }
-  ErrorSamples samples;
+  summary::ErrorSamples samples;
 
  private:
   const scenario::TargetTrajectory target_;
@@ -214,8 +214,8 @@ SteadyRms ClosedLoop(const std::vector<std::string>& sets, const std::string& na
   SteppedRun run(sets);
   ErrorTrace trace(run.s);
   for (int i = 0; i < run.timing.frames; ++i) run.stepper.Step(i, run.source, &trace);
-  const ErrorMetrics m =
-      ComputeErrorMetrics(trace.samples, run.s.controller.base_period_sec, run.timing.output_period_sec, -1);
+  const summary::ErrorMetrics m =
+      summary::ComputeErrorMetrics(trace.samples, run.s.controller.base_period_sec, run.timing.output_period_sec, -1);
   const std::string dir = ::testing::TempDir() + "/frame_stepper_" + name;
   std::filesystem::create_directories(dir);
   const io::Json lin = SimulateLinearCounterpart(run.s, run.design, dir);

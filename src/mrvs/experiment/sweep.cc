@@ -73,20 +73,6 @@ const std::vector<std::string>& BaseMetrics() {
   return names;
 }
 
-// A number of a summary; NaN when `j` is not an object, has no `key`, or its value is null (a non-finite
-// number) or not a number.
-double Number(const io::Json& j, const std::string& key) {
-  const auto it = j.find(key);
-  return it != j.end() && it->is_number() ? it->get<double>() : std::nan("");
-}
-
-// The member `key` of `j`; null when `j` is not an object or has none.
-const io::Json& Member(const io::Json& j, const std::string& key) {
-  static const io::Json null;
-  const auto it = j.find(key);
-  return it != j.end() ? *it : null;
-}
-
 }  // namespace
 
 SweepSpec LoadSweep(const std::string& file) {
@@ -294,23 +280,30 @@ double RunErrorRatio(const std::string& errors_csv, const std::array<double, 2>&
   return std::sqrt(ee / xx);
 }
 
-PointMetrics CollectPoint(const SweepSpec& spec, const SweepPoint& point, const io::Json& summary) {
+PointMetrics CollectPoint(const SweepSpec& spec, const SweepPoint& point, const summary::RunSummary& sum) {
   PointMetrics m;
-  const io::Json& e = Member(summary, "errors");
-  const io::Json& lin = Member(summary, "linear");
+  // NaN for a part the summary has none of: the frame loop's figures (a run that never reached it), the
+  // errors (no sample), the switch (a controller without one), the exact linear counterpart.
+  const double none = std::nan("");
+  const summary::LoopFigures* loop = sum.loop ? &*sum.loop : nullptr;
+  const summary::ErrorMetrics* e = loop && loop->errors ? &*loop->errors : nullptr;
+  const bool switched = e && e->switch_instant_sec >= 0;
   auto put = [&](const std::string& k, double v) { m.values.emplace_back(k, v); };
-  put("steady_rms_m", Number(e, "steady_rms_m"));
-  put("steady_max_m", Number(e, "steady_max_m"));
-  put("settle_time_sec", Number(e, "settle_time_sec"));
-  put("error_at_switch_m", Number(e, "error_at_switch_m"));
-  put("peak_after_switch_m", Number(e, "peak_after_switch_m"));
-  put("settle_after_switch_sec", Number(e, "settle_after_switch_sec"));
-  for (const char* k : {"frames_done", "frames_valid", "frames_invalid", "frames_dropped", "feature_error_rms_px"})
-    put(k, Number(summary, k));
-  put("linear_steady_rms_m", Number(lin, "steady_rms_m"));
-  put("steady_rms_vs_linear", Number(summary, "steady_rms_vs_linear"));
-  put("realtime_factor", Number(summary, "realtime_factor"));
-  put("wall_sec", Number(summary, "run_wall_sec"));
+  put("steady_rms_m", e ? e->steady_rms_m : none);
+  put("steady_max_m", e ? e->steady_max_m : none);
+  put("settle_time_sec", e ? e->settle_time_sec : none);
+  put("error_at_switch_m", switched ? e->error_at_switch_m : none);
+  put("peak_after_switch_m", switched ? e->peak_after_switch_m : none);
+  put("settle_after_switch_sec", switched ? e->settle_after_switch_sec : none);
+  put("frames_done", sum.frames_done);
+  put("frames_valid", loop ? loop->frames_valid : none);
+  put("frames_invalid", loop ? loop->frames_invalid : none);
+  put("frames_dropped", loop ? loop->frames_dropped : none);
+  put("feature_error_rms_px", loop ? loop->feature_error_rms_px : none);
+  put("linear_steady_rms_m", sum.linear ? sum.linear->steady_rms_m : none);
+  put("steady_rms_vs_linear", sum.steady_rms_vs_linear());  // NaN without the linear counterpart
+  put("realtime_factor", loop ? loop->realtime_factor() : none);
+  put("wall_sec", sum.run_wall_sec.value_or(none));
   if (std::find(spec.analysis.begin(), spec.analysis.end(), "error_ratio") != spec.analysis.end()) {
     const scenario::Scenario& s = point.scenario;
     if (s.target.type != scenario::TargetType::kSine)
@@ -331,8 +324,8 @@ PointMetrics CollectPoint(const SweepSpec& spec, const SweepPoint& point, const 
     // What the feature error alone leaves: its RMS in metres on the target plane (pinhole, eq. (27):
     // px * depth / focal) over the sine's RMS |A| / sqrt(2).
     const double amplitude = std::hypot(s.target.amplitude_m[0], s.target.amplitude_m[1]);
-    put("error_ratio_floor",
-        Number(summary, "feature_error_rms_px") * s.camera.depth_m / s.camera.focal_px / (amplitude / std::sqrt(2.0)));
+    put("error_ratio_floor", (loop ? loop->feature_error_rms_px : none) * s.camera.depth_m / s.camera.focal_px /
+                                 (amplitude / std::sqrt(2.0)));
   }
   return m;
 }
@@ -342,12 +335,9 @@ bool PointIsDone(const SweepPoint& point) {
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) return false;
   try {
-    const io::Json s = io::ReadJson(path);
-    const io::Json& complete = Member(s, "complete");
-    const io::Json& hash = Member(s, "scenario_hash");
-    return complete.is_boolean() && complete.get<bool>() && hash.is_string() &&
-           hash.get<std::string>() == point.scenario.resolved_hash && s.contains("exit_status");
-  } catch (const RunError&) {
+    const summary::RunSummary s = summary::RunSummary::Read(path);
+    return s.complete && s.scenario_hash == point.scenario.resolved_hash && s.exit_status.has_value();
+  } catch (const RunError&) {  // unreadable, or a value of the wrong kind
     return false;
   }
 }

@@ -7,8 +7,8 @@
 #include <utility>
 #include <vector>
 
-#include "mrvs/io/json.h"
 #include "mrvs/scenario/scenario.h"
+#include "mrvs/summary/run_summary.h"
 
 namespace mrvs::experiment {
 
@@ -63,7 +63,7 @@ struct PointMetrics {
 std::vector<std::string> MetricNames(const SweepSpec& spec);
 /// Metrics that are the same on every machine and every rerun (all but the speed figures).
 bool IsDeterministicMetric(const std::string& name);
-PointMetrics CollectPoint(const SweepSpec& spec, const SweepPoint& point, const io::Json& summary);
+PointMetrics CollectPoint(const SweepSpec& spec, const SweepPoint& point, const summary::RunSummary& sum);
 
 /// E_R of eq (28) from a run's errors.csv: sqrt(int |e|^2 dt / int |p_WO - c|^2 dt) over [t0, t1], c the
 /// target's centre, trapezoidal at the arm period. RunError if the file lacks the window.

@@ -18,12 +18,12 @@
 #include "mrvs/control/run_timing.h"
 #include "mrvs/io/json.h"
 #include "mrvs/pipeline/frame_stepper.h"
-#include "mrvs/pipeline/metrics.h"
 #include "mrvs/pipeline/plant_model.h"
 #include "mrvs/pipeline/run_logger.h"
-#include "mrvs/pipeline/run_summary.h"
 #include "mrvs/pipeline/signals.h"
 #include "mrvs/scenario/target.h"
+#include "mrvs/summary/metrics.h"
+#include "mrvs/summary/run_summary.h"
 
 namespace mrvs::pipeline {
 
@@ -134,9 +134,9 @@ struct FrameStatistics {
   int valid = 0, dropped = 0, invalid = 0;
   double meas_err_sum2 = 0;  // |e_meas - e_true|^2 / 2 over valid frames: the measurement noise in metres
   double feature_err_sum2 = 0, feature_err_max = 0;  // |feature - true centre| in pixels
-  std::array<std::vector<double>, kStageCount> stage_us;
+  std::array<std::vector<double>, summary::kStageCount> stage_us;
 
-  void Add(const FrameRecord& r, const Eigen::Vector2d& e_true, const StageTimes& us) {
+  void Add(const FrameRecord& r, const Eigen::Vector2d& e_true, const summary::StageTimes& us) {
     const mrvs::lcmt_mrvs_feature& f = r.feature;
     if (r.valid) {
       ++valid;
@@ -149,7 +149,8 @@ struct FrameStatistics {
     } else {
       ++invalid;
     }
-    for (int k = 0; k < kStageCount; ++k) stage_us[static_cast<size_t>(k)].push_back(us[static_cast<size_t>(k)]);
+    for (int k = 0; k < summary::kStageCount; ++k)
+      stage_us[static_cast<size_t>(k)].push_back(us[static_cast<size_t>(k)]);
   }
 };
 
@@ -198,15 +199,15 @@ RunResult ControllerNode::Run(FrameSource& frames) {
       const double log_us = actions.TakeLogUs() + MicrosSince(tl);
       const double world_us = log.DrawWorld(r, p_WO);
       const mrvs::lcmt_mrvs_feature& f = r.feature;
-      StageTimes us{};
-      us[static_cast<size_t>(Stage::kRender)] = f.render_time_us;
-      us[static_cast<size_t>(Stage::kExtract)] = f.extract_time_us;
-      us[static_cast<size_t>(Stage::kEncode)] = f.encode_time_us;
-      us[static_cast<size_t>(Stage::kControl)] = r.control_us;
-      us[static_cast<size_t>(Stage::kArm)] = r.arm_us;
-      us[static_cast<size_t>(Stage::kRoundtrip)] = frames.last_transport_us();
-      us[static_cast<size_t>(Stage::kLog)] = log_us;
-      us[static_cast<size_t>(Stage::kWorldVideo)] = world_us;
+      summary::StageTimes us{};
+      us[static_cast<size_t>(summary::Stage::kRender)] = f.render_time_us;
+      us[static_cast<size_t>(summary::Stage::kExtract)] = f.extract_time_us;
+      us[static_cast<size_t>(summary::Stage::kEncode)] = f.encode_time_us;
+      us[static_cast<size_t>(summary::Stage::kControl)] = r.control_us;
+      us[static_cast<size_t>(summary::Stage::kArm)] = r.arm_us;
+      us[static_cast<size_t>(summary::Stage::kRoundtrip)] = frames.last_transport_us();
+      us[static_cast<size_t>(summary::Stage::kLog)] = log_us;
+      us[static_cast<size_t>(summary::Stage::kWorldVideo)] = world_us;
       log.TimingRow(i, us);
       stats.Add(r, e_true, us);
       result.frames_done = i + 1;
@@ -240,14 +241,14 @@ RunResult ControllerNode::Run(FrameSource& frames) {
     result.complete = false;
   }
 
-  RunSummary sum;
+  summary::RunSummary sum;
   sum.scenario = s_.name;
   sum.scenario_hash = s_.resolved_hash;
   sum.run_id = opt_.run_id;
   sum.complete = result.complete;
   sum.error = result.error;
   sum.frames_done = result.frames_done;
-  LoopFigures& l = sum.loop.emplace();
+  summary::LoopFigures& l = sum.loop.emplace();
   l.scenario_file = s_.file;
   l.controller = control::ControllerTypeName(s_.controller.type);
   l.timing = {Ty,
@@ -266,20 +267,21 @@ RunResult ControllerNode::Run(FrameSource& frames) {
   l.feature_error_max_px = stats.feature_err_max;
   l.measurement_error_rms_m = stats.valid ? std::sqrt(stats.meas_err_sum2 / stats.valid) : 0.0;
   if (design.feedforward) {
-    l.design = SummaryDesign{design.feedforward->estimator_noise_gain, design.feedforward->estimator_residual,
-                             design.feedforward->switch_frame};
+    l.design = summary::SummaryDesign{design.feedforward->estimator_noise_gain, design.feedforward->estimator_residual,
+                                      design.feedforward->switch_frame};
   }
   const double switch_time = s_.controller.type == control::ControllerType::kMultirateFeedforwardRepetitive
                                  ? s_.controller.switch_time_sec
                                  : -1;
   if (!log.samples().t_sec.empty())
-    l.errors = ComputeErrorMetrics(log.samples(), s_.controller.base_period_sec, Ty, switch_time);
+    l.errors = summary::ComputeErrorMetrics(log.samples(), s_.controller.base_period_sec, Ty, switch_time);
   l.simulated_sec = result.frames_done * Ty;
   l.wall_sec = wall_sec;
   l.realtime_paced = opt_.realtime;
-  if (opt_.realtime && !actions.lateness_us().empty()) l.realtime_lateness_us = Lateness::Of(actions.lateness_us());
-  for (int k = 0; k < kStageCount; ++k)
-    l.stage_median_us[static_cast<size_t>(k)] = Median(stats.stage_us[static_cast<size_t>(k)]);
+  if (opt_.realtime && !actions.lateness_us().empty())
+    l.realtime_lateness_us = summary::Lateness::Of(actions.lateness_us());
+  for (int k = 0; k < summary::kStageCount; ++k)
+    l.stage_median_us[static_cast<size_t>(k)] = summary::Median(stats.stage_us[static_cast<size_t>(k)]);
   l.frame_wall_us = result.frames_done ? 1e6 * wall_sec / result.frames_done : 0.0;
   l.frame_retries = frames.retries();
   l.bad_messages = frames.bad_messages();

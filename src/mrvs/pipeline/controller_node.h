@@ -5,8 +5,8 @@
 //
 // Each frame is one FrameStepper::Step (frame_stepper.h: capture, measurement at i Ty + Td, the N
 // inputs, the arm steps); the node adds the files (RunLogger, run_logger.h), the messages, the pacing and
-// the summary (RunSummary, run_summary.h). This process evaluates the target's path p_WO(t) only to log
-// the true error e = p_WO - p_WC; the controller never sees it.
+// the summary (summary::RunSummary, summary/run_summary.h). This process evaluates the target's path
+// p_WO(t) only to log the true error e = p_WO - p_WC; the controller never sees it.
 //
 // Outputs in out_dir: errors.csv (every arm step), frames.csv (one row per frame, simulated quantities),
 // timing.csv (wall-clock cost of each stage per frame), summary.json, world.mp4 (top view). Every failure

@@ -11,8 +11,8 @@
 #include "mrvs/control/controller.h"
 #include "mrvs/control/run_timing.h"
 #include "mrvs/io/csv.h"
-#include "mrvs/pipeline/metrics.h"
 #include "mrvs/scenario/target.h"
+#include "mrvs/summary/metrics.h"
 
 namespace mrvs::pipeline {
 
@@ -45,7 +45,7 @@ io::Json SimulateLinearCounterpart(const scenario::Scenario& s, const control::C
   // Samples at the arm period, the pipeline's errors.csv columns.
   const int steps = timing.steps;
   io::CsvWriter csv(dir + "/errors.csv", {"t_sec", "p_WO_x", "p_WO_y", "p_WC_x", "p_WC_y", "e_x", "e_y"});
-  ErrorSamples samples;  // for the figures sampled at the arm period, computed as for a pipeline run
+  summary::ErrorSamples samples;  // for the figures sampled at the arm period, computed as for a pipeline run
   samples.t_sec.reserve(static_cast<size_t>(steps) + 1);
   samples.e_x.reserve(samples.t_sec.capacity());
   samples.e_y.reserve(samples.t_sec.capacity());
@@ -60,7 +60,7 @@ io::Json SimulateLinearCounterpart(const scenario::Scenario& s, const control::C
     samples.e_y.push_back(e.y());
   }
   csv.Close();
-  const ErrorMetrics sampled = ComputeErrorMetrics(samples, T0, Ty, /*switch_time_sec=*/-1.0);
+  const summary::ErrorMetrics sampled = summary::ComputeErrorMetrics(samples, T0, Ty, /*switch_time_sec=*/-1.0);
 
   // Exact steady-state RMS over [t_end - T0, t_end], and the error at the design's rejection points.
   const double t1 = duration, t0 = std::max(0.0, duration - T0);

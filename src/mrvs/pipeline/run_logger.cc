@@ -26,7 +26,7 @@ std::vector<std::string> FrameColumns(int N) {
 
 std::vector<std::string> TimingColumns() {
   std::vector<std::string> cols = {"frame"};
-  cols.insert(cols.end(), kStageNames.begin(), kStageNames.end());
+  cols.insert(cols.end(), summary::kStageNames.begin(), summary::kStageNames.end());
   return cols;
 }
 
@@ -133,7 +133,7 @@ double RunLogger::DrawWorld(const FrameRecord& r, const Eigen::Vector2d& p_WO) {
   return std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
 }
 
-void RunLogger::TimingRow(int frame, const StageTimes& us) {
+void RunLogger::TimingRow(int frame, const summary::StageTimes& us) {
   std::vector<double> row = {static_cast<double>(frame)};
   row.insert(row.end(), us.begin(), us.end());
   timing_csv_.Row(row);

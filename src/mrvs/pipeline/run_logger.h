@@ -18,10 +18,10 @@
 #include "mrvs/io/csv.h"
 #include "mrvs/io/video.h"
 #include "mrvs/pipeline/frame_stepper.h"
-#include "mrvs/pipeline/metrics.h"
-#include "mrvs/pipeline/run_summary.h"
 #include "mrvs/pipeline/world_view.h"
 #include "mrvs/scenario/scenario.h"
+#include "mrvs/summary/metrics.h"
+#include "mrvs/summary/run_summary.h"
 
 namespace mrvs::pipeline {
 
@@ -73,7 +73,7 @@ class RunLogger {
   /// thread; the loop's wall time for it in us.
   double DrawWorld(const FrameRecord& frame, const Eigen::Vector2d& p_WO);
   /// timing.csv's row of a frame.
-  void TimingRow(int frame, const StageTimes& us);
+  void TimingRow(int frame, const summary::StageTimes& us);
   /// Flushes the logs every 25 frames, and waits for the world view's thread to catch up: a crash of the
   /// process loses at most one second of them, and of world.mp4 (a fragment a second) no more than that.
   void EndFrame(int frame);
@@ -81,13 +81,13 @@ class RunLogger {
   /// is returned ("" when none).
   std::string Close();
 
-  const ErrorSamples& samples() const { return samples_; }
+  const summary::ErrorSamples& samples() const { return samples_; }
 
  private:
   const int num_inputs_;
   io::CsvWriter errors_csv_, frames_csv_, timing_csv_;
   std::unique_ptr<WorldVideo> world_video_;
-  ErrorSamples samples_;
+  summary::ErrorSamples samples_;
   std::vector<std::string> cells_;  // frames.csv's row, reused
 };
 

@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-namespace mrvs::pipeline {
+namespace mrvs::summary {
 
 struct ErrorSamples {
   std::vector<double> t_sec, e_x, e_y;
@@ -38,4 +38,4 @@ ErrorSamples ReadErrorSamples(const std::string& errors_csv);
 /// Median of a list (0 for an empty one).
 double Median(std::vector<double> v);
 
-}  // namespace mrvs::pipeline
+}  // namespace mrvs::summary

@@ -1,6 +1,6 @@
 // RunSummary: summary.json written from its fields and read back into them, the parts a failed run
 // leaves out, one clear error for a value of the wrong kind, and the console report made from the fields.
-#include "mrvs/pipeline/run_summary.h"
+#include "mrvs/summary/run_summary.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -11,7 +11,7 @@
 
 #include "mrvs/common/error.h"
 
-namespace mrvs::pipeline {
+namespace mrvs::summary {
 namespace {
 
 using ::testing::HasSubstr;
@@ -127,6 +127,15 @@ TEST(RunSummary, ARunThatNeverReachedTheLoopWritesOnlyWhatIsKnown) {
   EXPECT_TRUE(std::isnan(back.steady_rms_vs_linear()));
 }
 
+// A period the document lacks is not a period of 0 (mrvs_compare refuses such a run).
+TEST(RunSummary, ATimingPeriodLeftOutReadsAsNaN) {
+  io::Json j = Full().ToJson();
+  j.at("timing").erase("measurement_delay_sec");
+  const RunSummary back = RunSummary::FromJson(j);
+  EXPECT_TRUE(std::isnan(back.loop->timing.measurement_delay_sec));
+  EXPECT_EQ(back.loop->timing.output_period_sec, 0.04);
+}
+
 TEST(RunSummary, ANonFiniteFigureIsNullAndReadsBackAsNaN) {
   RunSummary s = Full();
   s.linear->steady_rms_m = 0.0;  // a ratio over zero
@@ -205,4 +214,4 @@ TEST(Lateness, NearestRankPercentiles) {
 }
 
 }  // namespace
-}  // namespace mrvs::pipeline
+}  // namespace mrvs::summary

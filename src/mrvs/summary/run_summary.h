@@ -12,9 +12,9 @@
 #include <vector>
 
 #include "mrvs/io/json.h"
-#include "mrvs/pipeline/metrics.h"
+#include "mrvs/summary/metrics.h"
 
-namespace mrvs::pipeline {
+namespace mrvs::summary {
 
 /// The stages of a frame whose wall-clock cost timing.csv logs and the summary gives medians of.
 enum class Stage { kRender, kExtract, kEncode, kControl, kArm, kRoundtrip, kLog, kWorldVideo };
@@ -26,7 +26,11 @@ using StageTimes = std::array<double, kStageCount>;
 /// The run's timing as designed (Sec. 2: Ty, Tu, the arm period, Td; N = Ty / Tu, M rejection points
 /// at t = i Ty + nu_k Ty).
 struct SummaryTiming {
-  double output_period_sec = 0, input_period_sec = 0, arm_period_sec = 0, measurement_delay_sec = 0;
+  // NaN until set: a summary.json that lacks one of them reads it as NaN, not as a period of 0.
+  double output_period_sec = std::numeric_limits<double>::quiet_NaN(),
+         input_period_sec = std::numeric_limits<double>::quiet_NaN(),
+         arm_period_sec = std::numeric_limits<double>::quiet_NaN(),
+         measurement_delay_sec = std::numeric_limits<double>::quiet_NaN();
   int N = 0, M = 0;
   std::vector<double> nu;
   double base_period_sec = 0;  // T0 of the target's motion
@@ -136,4 +140,4 @@ struct RunSummary {
   std::string BriefReport() const;
 };
 
-}  // namespace mrvs::pipeline
+}  // namespace mrvs::summary

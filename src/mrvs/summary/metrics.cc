@@ -1,4 +1,4 @@
-#include "mrvs/pipeline/metrics.h"
+#include "mrvs/summary/metrics.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 #include "mrvs/common/periods.h"
 #include "mrvs/io/csv.h"
 
-namespace mrvs::pipeline {
+namespace mrvs::summary {
 
 ErrorMetrics ComputeErrorMetrics(const ErrorSamples& e, double T0, double Ty, double switch_time_sec) {
   ErrorMetrics m;
@@ -62,4 +62,4 @@ double Median(std::vector<double> v) {
   return 0.5 * (hi + *std::max_element(v.begin(), v.begin() + static_cast<long>(k)));
 }
 
-}  // namespace mrvs::pipeline
+}  // namespace mrvs::summary

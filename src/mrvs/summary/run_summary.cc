@@ -1,4 +1,4 @@
-#include "mrvs/pipeline/run_summary.h"
+#include "mrvs/summary/run_summary.h"
 
 #include <algorithm>
 #include <cmath>
@@ -11,7 +11,7 @@
 
 #include "mrvs/common/error.h"
 
-namespace mrvs::pipeline {
+namespace mrvs::summary {
 
 const std::array<const char*, kStageCount> kStageNames = {"render_us", "extract_us",   "encode_us", "control_us",
                                                           "arm_us",    "roundtrip_us", "log_us",    "world_video_us"};
@@ -406,4 +406,4 @@ std::string RunSummary::BriefReport() const {
   return out;
 }
 
-}  // namespace mrvs::pipeline
+}  // namespace mrvs::summary
