@@ -11,7 +11,9 @@
 #include <map>
 #include <optional>
 #include <stdexcept>
+#include <string_view>
 
+#include <fmt/core.h>
 #include <yaml-cpp/depthguard.h>
 
 #include "mrvs/common/error.h"
@@ -131,9 +133,7 @@ bool AppendFlow(const YAML::Node& node, std::string* out) {
   return AppendText(map ? "}" : "]", out);
 }
 
-std::string MarkText(const YAML::Mark& mark) {
-  return std::to_string(mark.line + 1) + ":" + std::to_string(mark.column + 1);
-}
+std::string MarkText(const YAML::Mark& mark) { return fmt::format("{}:{}", mark.line + 1, mark.column + 1); }
 
 // The first key of a tree that is not a scalar or repeats a key of its map; `what` names it by its
 // key path below `path`.
@@ -155,18 +155,19 @@ class KeyChecker {
     if (node.IsSequence()) {
       size_t i = 0;
       for (const auto& element : node)
-        if (auto p = Check(element, path + "[" + std::to_string(i++) + "]")) return p;
+        if (auto p = Check(element, fmt::format("{}[{}]", path, i++))) return p;
       return std::nullopt;
     }
     std::map<std::string, YAML::Mark> keys;
     for (const auto& kv : node) {
       if (!kv.first.IsScalar())
         return KeyProblem{kv.first.Mark(), YAML::Mark::null_mark(),
-                          "key " + ShortText(NodeText(kv.first)) +
-                              (path.empty() ? " at the top level" : " in " + path) + " must be a scalar"};
+                          fmt::format("key {} {} must be a scalar", ShortText(NodeText(kv.first)),
+                                      path.empty() ? "at the top level" : fmt::format("in {}", path))};
       const std::string key_path = Join(path, kv.first.Scalar());
       const auto [it, inserted] = keys.emplace(kv.first.Scalar(), kv.first.Mark());
-      if (!inserted) return KeyProblem{kv.first.Mark(), it->second, "duplicate key " + ShortText(key_path)};
+      if (!inserted)
+        return KeyProblem{kv.first.Mark(), it->second, fmt::format("duplicate key {}", ShortText(key_path))};
       if (auto p = Check(kv.second, key_path)) return p;
     }
     return std::nullopt;
@@ -185,12 +186,12 @@ void CheckRegularFile(const std::string& path, const struct stat& st) {
                      : S_ISBLK(st.st_mode)  ? "a block device"
                      : S_ISSOCK(st.st_mode) ? "a socket"
                                             : "not a plain file";
-  throw UserError(path + ": the scenario file must be a regular file, not " + kind);
+  throw UserError(fmt::format("{}: the scenario file must be a regular file, not {}", path, kind));
 }
 
 [[noreturn]] void FailTooLarge(const std::string& path, const std::string& size) {
-  throw UserError(path + ": the scenario file has " + size + " bytes, more than the limit of " +
-                  std::to_string(kMaxYamlFileBytes) + " bytes (1 MiB)");
+  throw UserError(fmt::format("{}: the scenario file has {} bytes, more than the limit of {} bytes (1 MiB)", path, size,
+                              kMaxYamlFileBytes));
 }
 
 // Closes a file descriptor on every way out.
@@ -207,24 +208,24 @@ struct FileDescriptor {
 std::string ReadYamlFile(const std::string& path) {
   struct stat st {};
   if (::stat(path.c_str(), &st) != 0)
-    throw UserError(path + ": cannot open the scenario file: " + std::strerror(errno));
+    throw UserError(fmt::format("{}: cannot open the scenario file: {}", path, std::strerror(errno)));
   CheckRegularFile(path, st);
-  if (st.st_size > kMaxYamlFileBytes) FailTooLarge(path, std::to_string(st.st_size));
+  if (st.st_size > kMaxYamlFileBytes) FailTooLarge(path, fmt::format("{}", st.st_size));
   const FileDescriptor file{::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC)};
   if (file.fd < 0 || ::fstat(file.fd, &st) != 0)
-    throw UserError(path + ": cannot open the scenario file: " + std::strerror(errno));
+    throw UserError(fmt::format("{}: cannot open the scenario file: {}", path, std::strerror(errno)));
   CheckRegularFile(path, st);
   std::string text;
   char buf[65536];
   while (static_cast<long long>(text.size()) <= kMaxYamlFileBytes) {
     const ssize_t n = ::read(file.fd, buf, sizeof(buf));
     if (n < 0 && errno == EINTR) continue;
-    if (n < 0) throw UserError(path + ": cannot read the scenario file: " + std::strerror(errno));
+    if (n < 0) throw UserError(fmt::format("{}: cannot read the scenario file: {}", path, std::strerror(errno)));
     if (n == 0) break;
     text.append(buf, static_cast<size_t>(n));
   }
   if (static_cast<long long>(text.size()) > kMaxYamlFileBytes)
-    FailTooLarge(path, "more than " + std::to_string(kMaxYamlFileBytes));
+    FailTooLarge(path, fmt::format("more than {}", kMaxYamlFileBytes));
   return text;
 }
 
@@ -232,7 +233,7 @@ std::string ReadYamlFile(const std::string& path) {
 
 std::string ShortText(const std::string& text) {
   if (text.size() <= 80) return text;
-  return text.substr(0, 60) + "... (" + std::to_string(text.size()) + " characters)";
+  return fmt::format("{}... ({} characters)", std::string_view(text).substr(0, 60), text.size());
 }
 
 std::string NodeText(const YAML::Node& node) {
@@ -367,25 +368,25 @@ std::string YamlSource::Text(const std::string& path) const {
 }
 
 void YamlSource::Fail(const std::string& path, const std::string& rule) const {
-  throw UserError(file_ + ": " + path + " = " + Text(path) + " " + rule);
+  throw UserError(fmt::format("{}: {} = {} {}", file_, path, Text(path), rule));
 }
 
-void YamlSource::FailPlain(const std::string& message) const { throw UserError(file_ + ": " + message); }
+void YamlSource::FailPlain(const std::string& message) const { throw UserError(fmt::format("{}: {}", file_, message)); }
 
 YAML::Node LoadYamlString(const std::string& text, const std::string& file) {
   YAML::Node root;
   try {
     root = YAML::Load(text);
   } catch (const YAML::DeepRecursion& e) {
-    throw UserError(file + ":" + MarkText(e.mark) + ": YAML syntax error: nested too deeply");
+    throw UserError(fmt::format("{}:{}: YAML syntax error: nested too deeply", file, MarkText(e.mark)));
   } catch (const YAML::ParserException& e) {
-    throw UserError(file + ":" + MarkText(e.mark) + ": YAML syntax error: " + e.msg);
+    throw UserError(fmt::format("{}:{}: YAML syntax error: {}", file, MarkText(e.mark), e.msg));
   }
   if (auto p = KeyChecker().Check(root, "")) {
-    throw UserError(file + ":" + MarkText(p->mark) + ": " + p->what +
-                    (p->first.is_null() ? ""
-                                        : " (first given at line " + std::to_string(p->first.line + 1) + ", column " +
-                                              std::to_string(p->first.column + 1) + ")"));
+    throw UserError(fmt::format("{}:{}: {}{}", file, MarkText(p->mark), p->what,
+                                p->first.is_null() ? ""
+                                                   : fmt::format(" (first given at line {}, column {})",
+                                                                 p->first.line + 1, p->first.column + 1)));
   }
   return root;
 }
@@ -393,18 +394,19 @@ YAML::Node LoadYamlString(const std::string& text, const std::string& file) {
 YAML::Node LoadYamlFile(const std::string& path) { return LoadYamlString(ReadYamlFile(path), path); }
 
 void ApplyOverride(YAML::Node& root, const std::string& assignment, const std::string& file) {
-  const std::string where = "--set " + ShortText(assignment) + ": ";
+  const std::string where = fmt::format("--set {}: ", ShortText(assignment));
   const auto eq = assignment.find('=');
-  if (eq == std::string::npos || eq == 0) throw UserError(where + "expected key.path=value");
+  if (eq == std::string::npos || eq == 0) throw UserError(fmt::format("{}expected key.path=value", where));
   const std::string path = assignment.substr(0, eq);
   const std::string text = assignment.substr(eq + 1);
-  if (path.front() == '.') throw UserError(where + "the key path '" + ShortText(path) + "' starts with a dot");
-  if (path.back() == '.') throw UserError(where + "the key path '" + ShortText(path) + "' ends with a dot");
+  if (path.front() == '.')
+    throw UserError(fmt::format("{}the key path '{}' starts with a dot", where, ShortText(path)));
+  if (path.back() == '.') throw UserError(fmt::format("{}the key path '{}' ends with a dot", where, ShortText(path)));
   std::vector<std::string> keys;
   for (size_t begin = 0;;) {
     const size_t dot = path.find('.', begin);
     keys.push_back(path.substr(begin, dot == std::string::npos ? std::string::npos : dot - begin));
-    if (keys.back().empty()) throw UserError(where + "empty key in '" + ShortText(path) + "'");
+    if (keys.back().empty()) throw UserError(fmt::format("{}empty key in '{}'", where, ShortText(path)));
     if (dot == std::string::npos) break;
     begin = dot + 1;
   }
@@ -412,12 +414,13 @@ void ApplyOverride(YAML::Node& root, const std::string& assignment, const std::s
   try {
     value = YAML::Load(text);
   } catch (const YAML::ParserException& e) {
-    throw UserError(where + "YAML syntax error in the value: " + e.msg);
+    throw UserError(fmt::format("{}YAML syntax error in the value: {}", where, e.msg));
   }
-  if (auto p = KeyChecker().Check(value, path)) throw UserError(where + p->what + " in the value");
+  if (auto p = KeyChecker().Check(value, path)) throw UserError(fmt::format("{}{} in the value", where, p->what));
   if (!root.IsDefined() || root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
   if (!root.IsMap())
-    throw UserError(file + ": " + where + "the scenario must be a map of keys, not " + ShortText(NodeText(root)));
+    throw UserError(
+        fmt::format("{}: {}the scenario must be a map of keys, not {}", file, where, ShortText(NodeText(root))));
   // yaml-cpp nodes are handles: walk down by reassigning a handle, creating maps on the way. Every
   // node reached is a map: the root is, and each step checks the next one.
   YAML::Node cur = root;
@@ -430,8 +433,8 @@ void ApplyOverride(YAML::Node& root, const std::string& assignment, const std::s
       next = cur[keys[i]];
     }
     if (!next.IsMap())
-      throw UserError(file + ": " + where + ShortText(walked) + " = " + ShortText(NodeText(next)) +
-                      " must be a map of keys to set " + ShortText(path));
+      throw UserError(fmt::format("{}: {}{} = {} must be a map of keys to set {}", file, where, ShortText(walked),
+                                  ShortText(NodeText(next)), ShortText(path)));
     cur.reset(next);
   }
   cur[keys.back()] = value;
@@ -441,17 +444,17 @@ YamlMap::YamlMap(const YAML::Node& node, YamlSource* source, std::string path)
     : node_(node), source_(source), path_(std::move(path)) {
   if (node_.IsDefined() && !node_.IsNull()) {
     if (!node_.IsMap()) {
-      source_->FailPlain((path_.empty() ? std::string("the scenario") : path_) + " must be a map of keys, not " +
-                         NodeText(node_));
+      source_->FailPlain(
+          fmt::format("{} must be a map of keys, not {}", path_.empty() ? "the scenario" : path_, NodeText(node_)));
     }
     // LoadYamlString refuses these with their line and column; a tree built another way gets them here.
     std::set<std::string> keys;
     for (const auto& kv : node_) {
       if (!kv.first.IsScalar())
-        source_->FailPlain("key " + ShortText(NodeText(kv.first)) +
-                           (path_.empty() ? " at the top level" : " in " + path_) + " must be a scalar");
+        source_->FailPlain(fmt::format("key {} {} must be a scalar", ShortText(NodeText(kv.first)),
+                                       path_.empty() ? "at the top level" : fmt::format("in {}", path_)));
       if (!keys.insert(kv.first.Scalar()).second)
-        source_->FailPlain("duplicate key " + ShortText(PathOf(kv.first.Scalar())));
+        source_->FailPlain(fmt::format("duplicate key {}", ShortText(PathOf(kv.first.Scalar()))));
       entries_.emplace_back(kv.first.Scalar(), kv.second);
     }
   }
@@ -473,11 +476,11 @@ bool YamlMap::Read(const std::string& key, T* out, bool required) {
   const YAML::Node* n = Find(key);
   const std::string path = PathOf(key);
   if (!n || n->IsNull()) {
-    if (required) source_->FailPlain(path + " is required (missing)");
+    if (required) source_->FailPlain(fmt::format("{} is required (missing)", path));
     return false;
   }
   source_->Record(path, NodeText(*n));
-  if (!Convert(*n, out)) source_->Fail(path, std::string("must be ") + TypeName(out));
+  if (!Convert(*n, out)) source_->Fail(path, fmt::format("must be {}", TypeName(out)));
   return true;
 }
 
@@ -485,7 +488,7 @@ YamlMap YamlMap::Section(const std::string& key, bool required) {
   read_.insert(key);
   const YAML::Node* n = Find(key);
   if (!n || n->IsNull()) {
-    if (required) source_->FailPlain(PathOf(key) + " is required (missing section)");
+    if (required) source_->FailPlain(fmt::format("{} is required (missing section)", PathOf(key)));
     return YamlMap(YAML::Node(), source_, PathOf(key));
   }
   source_->Record(PathOf(key), NodeText(*n));
@@ -498,13 +501,13 @@ std::vector<YamlMap> YamlMap::SectionList(const std::string& key, bool required)
   const YAML::Node* n = Find(key);
   std::vector<YamlMap> out;
   if (!n || n->IsNull()) {
-    if (required) source_->FailPlain(PathOf(key) + " is required (missing)");
+    if (required) source_->FailPlain(fmt::format("{} is required (missing)", PathOf(key)));
     return out;
   }
   source_->Record(PathOf(key), NodeText(*n));
   if (!n->IsSequence()) source_->Fail(PathOf(key), "must be a list of maps");
   for (size_t i = 0; i < n->size(); ++i) {
-    const std::string p = PathOf(key) + "[" + std::to_string(i) + "]";
+    const std::string p = fmt::format("{}[{}]", PathOf(key), i);
     const YAML::Node e = (*n)[i];
     if (!e.IsMap()) {
       source_->Record(p, NodeText(e));
@@ -520,8 +523,8 @@ void YamlMap::Finish() const {
     if (read_.count(e.first) || e.second.IsNull()) continue;  // null: not given (`--set key=~` removes a key)
     std::string known;
     for (const auto& k : read_) known += (known.empty() ? "" : ", ") + k;
-    source_->FailPlain(ShortText(PathOf(e.first)) + " is not a known key" +
-                       (known.empty() ? "" : " (known: " + known + ")"));
+    source_->FailPlain(fmt::format("{} is not a known key{}", ShortText(PathOf(e.first)),
+                                   known.empty() ? "" : fmt::format(" (known: {})", known)));
   }
 }
 
@@ -531,28 +534,6 @@ void YamlMap::Fail(const ParamError& error) const {
   const std::string path = PathOf(error.field);
   source_->RecordDefault(path, error.value);
   source_->Fail(path, error.rule);
-}
-
-void YamlMap::CheckPositive(const std::string& key, double value) const {
-  if (!(value > 0)) Fail(key, "must be positive");
-}
-
-void YamlMap::CheckNonNegative(const std::string& key, double value) const {
-  if (!(value >= 0)) Fail(key, "must be non-negative");
-}
-
-void YamlMap::CheckRange(const std::string& key, double value, double lo, double hi) const {
-  if (!(value >= lo && value <= hi)) Fail(key, "must lie in [" + FormatDouble(lo) + ", " + FormatDouble(hi) + "]");
-}
-
-void YamlMap::CheckAtMost(const std::string& key, double value, double hi) const {
-  if (!(value <= hi)) Fail(key, "must be at most " + FormatDouble(hi));
-}
-
-void YamlMap::CheckLength(const std::string& key, size_t entries, size_t max_entries) const {
-  if (entries > max_entries)
-    Fail(key,
-         "must list at most " + std::to_string(max_entries) + " entries (it lists " + std::to_string(entries) + ")");
 }
 
 }  // namespace mrvs

@@ -144,17 +144,11 @@ class YamlMap {
   /// Errors on the first key of this map that was never read (a key set to null counts as absent).
   void Finish() const;
 
-  // Rule checks on a key that has been read: throw "<file>: <path> = <value> <rule>".
+  /// A rule broken by a key that has been read: throws "<file>: <path> = <value> <rule>".
   [[noreturn]] void Fail(const std::string& key, const std::string& rule) const;
   /// The first rule that a struct read from this map breaks (its IsValid), at the field's key: the value as
   /// written, or the struct's text of it when the key was left out (a default that another value breaks).
   [[noreturn]] void Fail(const ParamError& error) const;
-  void CheckPositive(const std::string& key, double value) const;
-  void CheckNonNegative(const std::string& key, double value) const;
-  void CheckRange(const std::string& key, double value, double lo, double hi) const;  // lo <= v <= hi
-  void CheckAtMost(const std::string& key, double value, double hi) const;            // v <= hi
-  /// A list read from `key` holds at most max_entries entries: "must list at most <max> entries (it lists <n>)".
-  void CheckLength(const std::string& key, size_t entries, size_t max_entries) const;
 
   YamlSource* source() const { return source_; }
   const std::string& path() const { return path_; }
