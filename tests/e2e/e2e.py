@@ -9,6 +9,7 @@ import argparse
 import csv
 import json
 import math
+import filecmp
 import os
 import shutil
 import signal
@@ -1167,9 +1168,17 @@ def realtime(ctx):
     print(f"lateness of {late['steps']} arm steps: p50 {late['p50']:.0f} us, p99 {late['p99']:.0f} us, max {late['max']:.0f} us")
     check(late["steps"] == steps, f"{late['steps']} steps paced of {steps}")
     check(0 <= late["p50"] <= late["p99"] <= late["max"], f"percentiles out of order: {late}")
-    r, _ = ctx.run("config/default.yaml", ctx.out("realtime_lockstep"), sets=["duration_sec=1.0", "output.plots=false"])
-    check("realtime_lateness_us" not in summary(os.path.join(ctx.work, "realtime_lockstep")),
-          "a lockstep run reports pacing")
+    # How the paced thread was scheduled: SCHED_FIFO where the process may, else the default and why.
+    check(s.get("realtime_scheduling", "").startswith(("SCHED_FIFO", "SCHED_OTHER")),
+          f"realtime_scheduling: {s.get('realtime_scheduling')!r}")
+    lockstep = ctx.out("realtime_lockstep")
+    r, _ = ctx.run("config/default.yaml", lockstep, sets=["duration_sec=1.0", "output.plots=false"])
+    check("realtime_lateness_us" not in summary(lockstep), "a lockstep run reports pacing")
+    # The paced run simulates a frame ahead of the wall clock (the camera renders frame i + 1 while frame i
+    # plays out): it computes exactly what the lockstep run computes, images and videos included.
+    for f in ("errors.csv", "frames.csv", "camera.mp4", "world.mp4"):
+        check(filecmp.cmp(os.path.join(out, f), os.path.join(lockstep, f), shallow=False),
+              f"{f} of the paced run differs from the lockstep run's")
 
 
 @case

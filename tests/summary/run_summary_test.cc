@@ -52,6 +52,7 @@ RunSummary Full() {
   l.wall_sec = 1.25;
   l.realtime_paced = true;
   l.realtime_lateness_us = Lateness{10000, 12.0, 150.0, 900.0};
+  l.realtime_scheduling = "SCHED_FIFO priority 10";
   l.stage_median_us = {2000, 300, 400, 20, 300, 500, 100, 600};
   l.frame_wall_us = 5000;
   l.frame_retries = 3;
@@ -90,6 +91,7 @@ TEST(RunSummary, WritesAndReadsBackEveryField) {
   EXPECT_EQ(io::DumpJson(back.ToJson(), 2), text);
   ASSERT_TRUE(back.loop && back.loop->errors && back.loop->design && back.loop->realtime_lateness_us);
   EXPECT_EQ(back.loop->frames_valid, 247);
+  EXPECT_EQ(back.loop->realtime_scheduling, "SCHED_FIFO priority 10");
   EXPECT_EQ(back.loop->timing.nu, (std::vector<double>{0.0, 0.25, 0.5, 0.75}));
   EXPECT_EQ(back.loop->errors->settle_after_switch_sec, 0.43);
   EXPECT_EQ(back.loop->stage_median_us[static_cast<size_t>(Stage::kRoundtrip)], 500);
@@ -181,7 +183,8 @@ TEST(RunSummary, TheBriefReportShowsTheFieldsInTheirUnits) {
   EXPECT_THAT(b, HasSubstr("speed: 10.00 s simulated in 1.25 s (8.0x real time); median frame 5000 us, stages sum "
                            "4220 us"));
   EXPECT_THAT(b,
-              HasSubstr("pacing: each arm step started after its wall-clock time by p50 12 us, p99 150 us, max 900"));
+              HasSubstr("pacing: each arm step started after its wall-clock time by p50 12 us, p99 150 us, max 900 us "
+                        "(SCHED_FIFO priority 10)\n"));
   EXPECT_THAT(b, HasSubstr("whole command: 2.50 s (4.0x real time), 4.40 CPU seconds"));
   EXPECT_THAT(b, HasSubstr("bus: run abc123, 3 re-requests; bad messages 2 (controller), 4 (camera); foreign "
                            "messages 7 (controller), 6 (camera)"));

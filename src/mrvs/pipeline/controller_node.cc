@@ -1,5 +1,7 @@
 #include "mrvs/pipeline/controller_node.h"
 
+#include <sched.h>
+#include <sys/prctl.h>
 #include <time.h>
 
 #include <algorithm>
@@ -7,6 +9,7 @@
 #include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <optional>
 #include <vector>
 
@@ -48,8 +51,25 @@ void PaceTo(std::chrono::steady_clock::time_point origin, double t_sec) {
   }
 }
 
+// --realtime: the thread that paces the arm steps wakes at each deadline ahead of the camera's renderer and
+// the encoders that share the cores: first in line (SCHED_FIFO, when the process may), woken without the
+// kernel's default 50 us timer slack. Says what it got.
+std::string EnterRealtimeScheduling() {
+  prctl(PR_SET_TIMERSLACK, 1UL, 0UL, 0UL, 0UL);
+  constexpr int kPriority = 10;  // low among real-time priorities: above every ordinary thread
+  sched_param p{};
+  p.sched_priority = kPriority;
+  if (sched_setscheduler(0, SCHED_FIFO, &p) == 0) return fmt::format("SCHED_FIFO priority {}", kPriority);
+  return fmt::format("SCHED_OTHER: SCHED_FIFO refused: {}", std::strerror(errno));
+}
+
 // What the node does at every arm step besides the physics: the error log, the input and arm-state
 // messages, and (--realtime) the wall-clock pacing with each step's lateness.
+//
+// --realtime runs the simulation a frame ahead of the wall clock: a frame's steps are simulated as soon as
+// its measurement is in (their messages kept), then played out, each step's messages published at its own
+// deadline, while the camera already renders the next frame (its pose is known once this frame is
+// simulated). So no step waits for a render or a round trip; it waits only for its deadline.
 class StepActions final : public ArmStepObserver {
  public:
   StepActions(const ControllerOptions& opt, const scenario::TargetTrajectory& target, RunLogger& log,
@@ -60,8 +80,11 @@ class StepActions final : public ArmStepObserver {
     const auto tl = Clock::now();
     log_.ErrorRow(step.t_sec, target_.Position(step.t_sec), step.x_ref, a);
     log_us_ += MicrosSince(tl);
-    if (opt_.publish_input && step.slot_starts) {  // the slot's input starts to act
-      mrvs::lcmt_mrvs_input m;
+    Played& p = opt_.realtime ? NextPlayed() : now_;
+    p.t_sec = step.t_sec;
+    p.has_input = opt_.publish_input && step.slot_starts;  // the slot's input starts to act
+    if (p.has_input) {
+      mrvs::lcmt_mrvs_input& m = p.input;
       m.seq = input_seq_++;
       m.t_sec = step.t_sec;
       m.frame = step.frame;
@@ -70,11 +93,11 @@ class StepActions final : public ArmStepObserver {
         m.x_ref_m[k] = step.x_ref[k];
         m.d_hat_m[k] = step.disturbance_estimate[k];
       }
-      opt_.publish_input(m);
     }
     const int64_t arm_step = static_cast<int64_t>(step.frame) * steps_per_frame_ + step.step_in_frame;
-    if (arm_state_every_ > 0 && opt_.publish_arm_state && arm_step % arm_state_every_ == 0) {
-      mrvs::lcmt_mrvs_arm_state m;
+    p.has_arm_state = arm_state_every_ > 0 && opt_.publish_arm_state && arm_step % arm_state_every_ == 0;
+    if (p.has_arm_state) {
+      mrvs::lcmt_mrvs_arm_state& m = p.arm_state;
       m.seq = arm_state_seq_++;
       m.t_sec = step.t_sec;
       const Eigen::Vector2d p_WO = target_.Position(step.t_sec);
@@ -87,27 +110,31 @@ class StepActions final : public ArmStepObserver {
         m.x_ref_m[j] = step.x_ref[j];
         m.e_m[j] = p_WO[j] - a.p_WC_m[j];
       }
-      opt_.publish_arm_state(m);
     }
-    if (opt_.realtime) {  // each arm step at its own wall-clock time: how late it starts
-      if (step.step_in_frame == 0 && step.frame == 0) {
-        // The paced clock starts with the first image: what the camera's first render costs (its renderer
-        // compiles its shaders then) is start-up, not lateness.
-        pace_origin_ = Clock::now();
-      } else if (step.step_in_frame > 0) {  // a frame's first step waited for the frame's deadline
-        PaceTo(pace_origin_, step.t_sec);
-      }
-      lateness_us_.push_back(static_cast<float>(MicrosSince(pace_origin_) - 1e6 * step.t_sec));
-    }
+    if (!opt_.realtime) Publish(now_);
   }
 
   void set_steps_per_frame(int n, int frames) {
     steps_per_frame_ = n;
-    if (opt_.realtime) lateness_us_.reserve(static_cast<size_t>(frames) * static_cast<size_t>(n));
+    if (opt_.realtime) {
+      lateness_us_.reserve(static_cast<size_t>(frames) * static_cast<size_t>(n));
+      frame_.resize(static_cast<size_t>(n));
+    }
   }
-  /// --realtime: waits for frame i's deadline (from the second frame on).
-  void PaceFrame(int i, double t_i) const {
-    if (opt_.realtime && i > 0) PaceTo(pace_origin_, t_i);
+  /// --realtime: publishes the frame's steps, each at its deadline, and measures how late each starts.
+  /// The paced clock starts with the first step: what the first image costs (the camera's renderer
+  /// compiles its shaders then) is start-up, not lateness.
+  void PlayOut() {
+    for (size_t k = 0; k < played_; ++k) {
+      const Played& p = frame_[k];
+      if (lateness_us_.empty())
+        pace_origin_ = Clock::now();
+      else
+        PaceTo(pace_origin_, p.t_sec);
+      lateness_us_.push_back(static_cast<float>(MicrosSince(pace_origin_) - 1e6 * p.t_sec));
+      Publish(p);
+    }
+    played_ = 0;
   }
   /// The error log's wall time since the last call.
   double TakeLogUs() {
@@ -118,6 +145,22 @@ class StepActions final : public ArmStepObserver {
   const std::vector<float>& lateness_us() const { return lateness_us_; }
 
  private:
+  // One arm step's messages.
+  struct Played {
+    double t_sec = 0;
+    bool has_input = false, has_arm_state = false;
+    mrvs::lcmt_mrvs_input input;
+    mrvs::lcmt_mrvs_arm_state arm_state;
+  };
+  Played& NextPlayed() {
+    if (played_ == frame_.size()) frame_.emplace_back();
+    return frame_[played_++];
+  }
+  void Publish(const Played& p) const {
+    if (p.has_input) opt_.publish_input(p.input);
+    if (p.has_arm_state) opt_.publish_arm_state(p.arm_state);
+  }
+
   const ControllerOptions& opt_;
   const scenario::TargetTrajectory& target_;
   RunLogger& log_;
@@ -125,6 +168,9 @@ class StepActions final : public ArmStepObserver {
   int steps_per_frame_ = 0;
   int64_t arm_state_seq_ = 0, input_seq_ = 0;
   double log_us_ = 0;
+  Played now_;                                    // lockstep: the step's messages, published at once
+  std::vector<Played> frame_;                     // --realtime: the frame's steps, simulated, to be played
+  size_t played_ = 0;                             // how many of frame_ hold this frame's steps
   Clock::time_point pace_origin_ = Clock::now();  // --realtime: wall time of t = 0
   std::vector<float> lateness_us_;                // --realtime: of every arm step against its deadline
 };
@@ -183,14 +229,18 @@ RunResult ControllerNode::Run(FrameSource& frames) {
   actions.set_steps_per_frame(timing.steps_per_frame, frames_total);
   FrameStatistics stats;
 
+  // Only this thread (the world view's and the logs' threads have started already, with the default).
+  const std::optional<std::string> scheduling =
+      opt_.realtime ? std::optional<std::string>(EnterRealtimeScheduling()) : std::nullopt;
   const auto wall_start = Clock::now();
   auto last_progress = wall_start;
   try {
     for (int i = 0; i < frames_total; ++i) {
       if (opt_.stop_requested && opt_.stop_requested->load()) throw RunError(StopReason());
       const double t_i = i * Ty;
-      actions.PaceFrame(i, t_i);
       const FrameRecord& r = stepper.Step(i, frames, &actions);
+      // --realtime: the camera renders frame i + 1 while frame i plays out (StepActions).
+      if (opt_.realtime && i + 1 < frames_total) frames.Send(stepper.Request(i + 1));
       const Eigen::Vector2d p_WO = target.Position(t_i);
       const Eigen::Vector2d e_true = p_WO - r.at_capture.p_WC_m;
 
@@ -220,6 +270,7 @@ RunResult ControllerNode::Run(FrameSource& frames) {
         std::fflush(opt_.progress);
       }
       log.EndFrame(i);
+      if (opt_.realtime) actions.PlayOut();
     }
     // The final sample at t = duration.
     const double t_end = frames_total * Ty;
@@ -280,6 +331,7 @@ RunResult ControllerNode::Run(FrameSource& frames) {
   l.realtime_paced = opt_.realtime;
   if (opt_.realtime && !actions.lateness_us().empty())
     l.realtime_lateness_us = summary::Lateness::Of(actions.lateness_us());
+  l.realtime_scheduling = scheduling;
   for (int k = 0; k < summary::kStageCount; ++k)
     l.stage_median_us[static_cast<size_t>(k)] = summary::Median(stats.stage_us[static_cast<size_t>(k)]);
   l.frame_wall_us = result.frames_done ? 1e6 * wall_sec / result.frames_done : 0.0;

@@ -15,8 +15,12 @@ class FrameSource {
   virtual ~FrameSource() = default;
   /// Blocks until the feature answering `request` arrives. RunError when the peer fails or stops answering.
   virtual mrvs::lcmt_mrvs_feature Capture(const mrvs::lcmt_mrvs_capture_request& request) = 0;
+  /// Asks for the image of `request` now, ahead of the Capture of the same request that takes its answer:
+  /// the --realtime loop asks for frame i + 1 before it plays frame i out at the wall clock, so that the
+  /// camera renders meanwhile. A source that does not ask ahead does nothing here (its Capture asks).
+  virtual void Send(const mrvs::lcmt_mrvs_capture_request& request) { (void)request; }
   /// Wall-clock microseconds of the last Capture spent outside the camera's own stages (transport,
-  /// waiting, re-requests).
+  /// waiting, re-requests); for a request sent ahead (Send), the time Capture waited for its answer.
   virtual double last_transport_us() const = 0;
   /// Capture requests sent again because an answer was lost.
   virtual int retries() const = 0;

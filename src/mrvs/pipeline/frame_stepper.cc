@@ -53,6 +53,19 @@ void FrameStepper::Apply(int a, const Eigen::VectorXd& decided, bool this_frame)
   }
 }
 
+mrvs::lcmt_mrvs_capture_request FrameStepper::Request(int i) const {
+  const arm::ArmState& st = arm_.state();
+  mrvs::lcmt_mrvs_capture_request req;
+  req.seq = i;
+  req.attempt = 0;
+  req.t_sec = i * timing_.output_period_sec;
+  req.p_WC_m[0] = st.p_WC_m.x();
+  req.p_WC_m[1] = st.p_WC_m.y();
+  req.theta_rad = st.theta_rad;
+  req.depth_m = s_.camera.depth_m;
+  return req;
+}
+
 const FrameRecord& FrameStepper::Step(int i, FrameSource& frames, ArmStepObserver* observer) {
   const double Ty = timing_.output_period_sec, h = timing_.arm_period_sec;
   const double t_i = i * Ty;
@@ -63,15 +76,7 @@ const FrameRecord& FrameStepper::Step(int i, FrameSource& frames, ArmStepObserve
   const arm::ArmState& st = r.at_capture;
 
   // 1. Capture.
-  mrvs::lcmt_mrvs_capture_request req;
-  req.seq = i;
-  req.attempt = 0;
-  req.t_sec = t_i;
-  req.p_WC_m[0] = st.p_WC_m.x();
-  req.p_WC_m[1] = st.p_WC_m.y();
-  req.theta_rad = st.theta_rad;
-  req.depth_m = s_.camera.depth_m;
-  r.feature = frames.Capture(req);
+  r.feature = frames.Capture(Request(i));
   const mrvs::lcmt_mrvs_feature& f = r.feature;
   r.valid = f.status == mrvs::lcmt_mrvs_feature::STATUS_VALID;
   r.e_meas.setConstant(std::nan(""));

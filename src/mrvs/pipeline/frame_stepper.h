@@ -70,6 +70,9 @@ class FrameStepper {
   /// Runs frame `i` (frames in order from 0): the capture, the measurement at i Ty + Td, the frame's arm
   /// steps, each told to `observer` first (nullptr: none). RunError from the frame source passes through.
   const FrameRecord& Step(int i, FrameSource& frames, ArmStepObserver* observer);
+  /// The capture request of frame i at the arm's pose now: before Step(i), the one Step(i) sends (so that
+  /// it can be sent ahead, FrameSource::Send).
+  mrvs::lcmt_mrvs_capture_request Request(int i) const;
 
   int num_inputs() const { return N_; }
   const arm::ArmSimulator& arm() const { return arm_; }

@@ -216,10 +216,23 @@ void LcmFrameSource::Expect(const mrvs::lcmt_mrvs_capture_request& request) {
   have_answer_ = have_unsound_ = false;
 }
 
-mrvs::lcmt_mrvs_feature LcmFrameSource::Capture(const mrvs::lcmt_mrvs_capture_request& request) {
-  const auto t0 = Clock::now();
+void LcmFrameSource::Send(const mrvs::lcmt_mrvs_capture_request& request) {
   Expect(request);
+  sent_at_ = Clock::now();
   bus_.Publish(ch_.capture, request_);
+  sent_ahead_ = true;
+}
+
+mrvs::lcmt_mrvs_feature LcmFrameSource::Capture(const mrvs::lcmt_mrvs_capture_request& request) {
+  const auto entered = Clock::now();
+  // A request sent ahead counts its timeouts from when it was sent.
+  const bool ahead = sent_ahead_ && waiting_ && request_.seq == request.seq;
+  sent_ahead_ = false;
+  const auto t0 = ahead ? sent_at_ : entered;
+  if (!ahead) {
+    Expect(request);
+    bus_.Publish(ch_.capture, request_);
+  }
   auto last_send = t0;
   while (!have_answer_) {
     if (!camera_error_.empty()) throw RunError("the camera failed: " + camera_error_);
@@ -244,7 +257,8 @@ mrvs::lcmt_mrvs_feature LcmFrameSource::Capture(const mrvs::lcmt_mrvs_capture_re
   }
   waiting_ = false;
   const double total_us = 1e6 * SecondsSince(t0);
-  last_transport_us_ = std::max(0.0, total_us - answer_.render_time_us - answer_.extract_time_us);
+  last_transport_us_ =
+      ahead ? 1e6 * SecondsSince(entered) : std::max(0.0, total_us - answer_.render_time_us - answer_.extract_time_us);
   return answer_;
 }
 

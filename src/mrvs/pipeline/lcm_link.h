@@ -73,6 +73,7 @@ class LcmFrameSource : public FrameSource {
   /// hashes and the differing keys when only cameras of another scenario answered.
   void FindCamera(double startup_allowance_sec);
   mrvs::lcmt_mrvs_feature Capture(const mrvs::lcmt_mrvs_capture_request& request) override;
+  void Send(const mrvs::lcmt_mrvs_capture_request& request) override;
   double last_transport_us() const override { return last_transport_us_; }
   int retries() const override { return retries_; }
   long bad_messages() const override { return static_cast<long>(bus_.bad_messages()); }
@@ -116,6 +117,8 @@ class LcmFrameSource : public FrameSource {
   // The frame being waited for.
   mrvs::lcmt_mrvs_capture_request request_;
   bool waiting_ = false, have_answer_ = false, have_unsound_ = false;
+  bool sent_ahead_ = false;  // request_ was published by Send, at sent_at_
+  std::chrono::steady_clock::time_point sent_at_;
   mrvs::lcmt_mrvs_feature answer_, unsound_;
   std::chrono::steady_clock::time_point unsound_at_;
   double last_transport_us_ = 0;

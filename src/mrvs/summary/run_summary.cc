@@ -241,6 +241,7 @@ void Visit(A& a, LoopFigures& l) {
   a.Derived("realtime_factor", l.realtime_factor());
   a("realtime_paced", l.realtime_paced);
   a("realtime_lateness_us", l.realtime_lateness_us);
+  a("realtime_scheduling", l.realtime_scheduling);
   a("stage_median_us", l.stage_median_us);
   a("frame_wall_us", l.frame_wall_us);
   a.Derived("stage_sum_median_us", l.stage_sum_median_us());
@@ -383,10 +384,11 @@ std::string RunSummary::BriefReport() const {
         "  speed: {:.2f} s simulated in {:.2f} s ({:.1f}x real time); median frame {:.0f} us, stages sum {:.0f} us\n",
         l.simulated_sec, l.wall_sec, l.realtime_factor(), l.frame_wall_us, l.stage_sum_median_us());
     if (l.realtime_lateness_us)
-      fmt::format_to(
-          to,
-          "  pacing: each arm step started after its wall-clock time by p50 {:.0f} us, p99 {:.0f} us, max {:.0f} us\n",
-          l.realtime_lateness_us->p50, l.realtime_lateness_us->p99, l.realtime_lateness_us->max);
+      fmt::format_to(to,
+                     "  pacing: each arm step started after its wall-clock time by p50 {:.0f} us, p99 {:.0f} us, max "
+                     "{:.0f} us{}\n",
+                     l.realtime_lateness_us->p50, l.realtime_lateness_us->p99, l.realtime_lateness_us->max,
+                     l.realtime_scheduling ? fmt::format(" ({})", *l.realtime_scheduling) : "");
     if (command_wall_sec && resources)
       fmt::format_to(to, "  whole command: {:.2f} s ({:.1f}x real time), {:.2f} CPU seconds over all its processes\n",
                      *command_wall_sec, l.simulated_sec / *command_wall_sec, resources->total_cpu_sec);

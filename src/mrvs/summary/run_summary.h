@@ -64,6 +64,8 @@ struct LoopFigures {
   double simulated_sec = 0, wall_sec = 0;
   bool realtime_paced = false;
   std::optional<Lateness> realtime_lateness_us;
+  /// --realtime: how the paced thread was scheduled ("SCHED_FIFO priority 10", or SCHED_OTHER and why).
+  std::optional<std::string> realtime_scheduling;
   StageTimes stage_median_us{};
   double frame_wall_us = 0;
   int64_t frame_retries = 0, bad_messages = 0, foreign_messages = 0;
