@@ -165,9 +165,8 @@ TEST(ArmSimulator, DesignChecksNameTheFields) {
   const std::string e = DesignError(fast);
   EXPECT_EQ(e.substr(0, 101),
             "the arm's digital loop is unstable at initial_joint_rad: the spectral radius of its linearisation is ");
-  EXPECT_NE(e.find(" >= 1 (workspace_kp, workspace_kd, dob_cutoff_rad_per_sec, nominal_inertia_scale, payload_kg, "
-                   "arm_period_sec = 0.001)"),
-            std::string::npos)
+  EXPECT_THAT(e, ::testing::HasSubstr(" >= 1 (workspace_kp, workspace_kd, dob_cutoff_rad_per_sec, "
+                                      "nominal_inertia_scale, payload_kg, arm_period_sec = 0.001)"))
       << e;
   ArmParams heavy;
   heavy.nominal_inertia_scale = 9.0;  // the DOB loop's gain 1 - 9 exceeds its limit 2 / (1 - lambda)
@@ -195,7 +194,7 @@ TEST(ArmSimulator, FrictionTooStiffToIntegrateIsRefused) {
   p.coulomb_friction_nm = {1.0, 1.0};
   p.coulomb_smoothing_rad_per_sec = 1e-9;  // a slope of 1e9 N m s: about 1e8 substeps per period
   const std::string e = DesignError(p);
-  EXPECT_NE(e.find("coulomb_friction_nm / coulomb_smoothing_rad_per_sec make the friction so stiff"), std::string::npos)
+  EXPECT_THAT(e, ::testing::HasSubstr("coulomb_friction_nm / coulomb_smoothing_rad_per_sec make the friction so stiff"))
       << e;
   EXPECT_THAT(e, ::testing::HasSubstr("more than the limit of 1000"));
   EXPECT_THROW(ArmSimulator(p, kH), UserError);

@@ -1,5 +1,6 @@
 #include "mrvs/io/json.h"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -34,11 +35,11 @@ TEST(Json, NumbersReadBackExactly) {
   const std::string dir = testing::FreshDir();
   WriteJson(dir + "/numbers.json", j);
   const std::string text = testing::Slurp(dir + "/numbers.json");
-  EXPECT_NE(text.find("0.30000000000000004"), std::string::npos) << text;
-  EXPECT_NE(text.find("\"frames\": 250,"), std::string::npos) << text;
-  EXPECT_NE(text.find("\"whole\": 2.0,"), std::string::npos) << text;
-  EXPECT_NE(text.find("\"nan\": null,"), std::string::npos) << text;
-  EXPECT_NE(text.find("\"inf\": null\n"), std::string::npos) << text;
+  EXPECT_THAT(text, ::testing::HasSubstr("0.30000000000000004"));
+  EXPECT_THAT(text, ::testing::HasSubstr("\"frames\": 250,"));
+  EXPECT_THAT(text, ::testing::HasSubstr("\"whole\": 2.0,"));
+  EXPECT_THAT(text, ::testing::HasSubstr("\"nan\": null,"));
+  EXPECT_THAT(text, ::testing::HasSubstr("\"inf\": null\n"));
   const Json k = ReadJson(dir + "/numbers.json");
   const auto back = k.at("doubles").get<std::vector<double>>();
   ASSERT_EQ(back.size(), doubles.size());
