@@ -34,7 +34,6 @@
 #include "mrvs/pipeline/linear_counterpart.h"
 #include "mrvs/pipeline/plant_model.h"
 #include "mrvs/pipeline/signals.h"
-#include "mrvs/summary/metrics.h"
 #include "mrvs/summary/run_summary.h"
 
 namespace {
@@ -243,13 +242,14 @@ int Run(const mrvs::cli::Args& args) {
       const auto t_linear = Clock::now();
       fs::create_directories(linear);
       apps::WriteScenarioFile(linear, args, s);
-      io::Json lin_summary = pipeline::SimulateLinearCounterpart(s, design, linear);
+      const pipeline::LinearCounterpart lin = pipeline::SimulateLinearCounterpart(s, design, linear);
+      io::Json lin_summary = lin.ToJson(s, design);
       lin_summary["provenance"] = apps::Provenance(args, s);
       io::WriteJson(linear + "/summary.json", lin_summary);
       linear_sec = std::chrono::duration<double>(Clock::now() - t_linear).count();
-      const auto lin = summary::ComputeErrorMetrics(summary::ReadErrorSamples(linear + "/errors.csv"),
-                                                    s.controller.base_period_sec, s.timing.output_period_sec, -1);
-      summary.linear = summary::LinearFigures{linear + "/errors.csv", lin.steady_rms_m, lin.steady_max_m};
+      // Its samples' figures, computed as for the run's own (steady_rms_vs_linear compares like with like).
+      summary.linear =
+          summary::LinearFigures{linear + "/errors.csv", lin.sampled.steady_rms_m, lin.sampled.steady_max_m};
     } catch (const std::exception& e) {
       plot_note = std::string("the exact linear counterpart failed: ") + e.what();
     }

@@ -23,20 +23,18 @@ int Run(const cli::Args& args) {
   const control::ControllerDesign design = DesignFor(s, s.controller);
   const std::string dir = OutputDir(args, s);
   WriteScenarioFile(dir, args, s);
-  io::Json sum = pipeline::SimulateLinearCounterpart(s, design, dir);
+  const pipeline::LinearCounterpart lin = pipeline::SimulateLinearCounterpart(s, design, dir);
+  io::Json sum = lin.ToJson(s, design);
   sum["provenance"] = Provenance(args, s);
   io::WriteJson(dir + "/summary.json", sum);
 
-  const io::Json& err = sum.at("errors");
   fmt::print("{}: {}, exact linear model, {:g} s\n", s.name, control::ControllerTypeName(s.controller.type),
              s.duration_sec);
   fmt::print(
       "steady state (last {:g} s): RMS {:.4g} m (x {:.4g}, y {:.4g}), max {:.4g} m, "
       "max at the rejection points {:.3g} m\n",
-      err.at("steady_window_sec").at(1).get<double>() - err.at("steady_window_sec").at(0).get<double>(),
-      err.at("steady_rms_m").get<double>(), err.at("steady_rms_x_m").get<double>(),
-      err.at("steady_rms_y_m").get<double>(), err.at("steady_max_m").get<double>(),
-      err.at("steady_max_at_rejection_points_m").get<double>());
+      lin.steady_window_sec[1] - lin.steady_window_sec[0], lin.steady_rms_m, lin.steady_rms_x_m, lin.steady_rms_y_m,
+      lin.sampled.steady_max_m, lin.steady_max_at_rejection_points_m);
   if (s.output.plots) io::RunPlotScript("simulate_errors.py", {dir});
   fmt::print("wrote {}/errors.csv, summary.json{}\n", dir, s.output.plots ? ", errors.png" : "");
   return 0;

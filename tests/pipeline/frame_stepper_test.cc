@@ -218,8 +218,7 @@ SteadyRms ClosedLoop(const std::vector<std::string>& sets, const std::string& na
       summary::ComputeErrorMetrics(trace.samples, run.s.controller.base_period_sec, run.timing.output_period_sec, -1);
   const std::string dir = ::testing::TempDir() + "/frame_stepper_" + name;
   std::filesystem::create_directories(dir);
-  const io::Json lin = SimulateLinearCounterpart(run.s, run.design, dir);
-  return {m.steady_rms_m, lin.at("errors").at("steady_rms_m").get<double>()};
+  return {m.steady_rms_m, SimulateLinearCounterpart(run.s, run.design, dir).steady_rms_m};
 }
 
 // Bounds: the arm is the nonlinear two-link with its disturbance observer, not plant (26), and runs

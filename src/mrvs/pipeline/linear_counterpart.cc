@@ -16,8 +16,8 @@
 
 namespace mrvs::pipeline {
 
-io::Json SimulateLinearCounterpart(const scenario::Scenario& s, const control::ControllerDesign& design,
-                                   const std::string& dir) {
+LinearCounterpart SimulateLinearCounterpart(const scenario::Scenario& s, const control::ControllerDesign& design,
+                                            const std::string& dir) {
   const double Ty = s.timing.output_period_sec, h = s.timing.arm_period_sec, T0 = s.controller.base_period_sec;
   const double duration = s.duration_sec;
   const scenario::TargetTrajectory traj(s.target);
@@ -60,7 +60,6 @@ io::Json SimulateLinearCounterpart(const scenario::Scenario& s, const control::C
     samples.e_y.push_back(e.y());
   }
   csv.Close();
-  const summary::ErrorMetrics sampled = summary::ComputeErrorMetrics(samples, T0, Ty, /*switch_time_sec=*/-1.0);
 
   // Exact steady-state RMS over [t_end - T0, t_end], and the error at the design's rejection points.
   const double t1 = duration, t0 = std::max(0.0, duration - T0);
@@ -71,35 +70,48 @@ io::Json SimulateLinearCounterpart(const scenario::Scenario& s, const control::C
     for (double nu : fb.timing.nu)
       at_points = std::max(at_points, std::hypot(sims[0]->Error((i + nu) * Ty), sims[1]->Error((i + nu) * Ty)));
 
+  LinearCounterpart r;
+  r.sampled = summary::ComputeErrorMetrics(samples, T0, Ty, /*switch_time_sec=*/-1.0);
+  r.steady_window_sec = {t0, t1};
+  r.steady_rms_m = std::sqrt((ix + iy) / (t1 - t0));
+  r.steady_rms_x_m = std::sqrt(ix / (t1 - t0));
+  r.steady_rms_y_m = std::sqrt(iy / (t1 - t0));
+  r.steady_max_at_rejection_points_m = at_points;
+  if (design.feedforward) r.switch_instant_sec = design.feedforward->switch_frame * Ty;
+  r.initial_p_WC_m = {p_WC0.x(), p_WC0.y()};
+  r.missing_frames.assign(missing.begin(), missing.end());
+  return r;
+}
+
+io::Json LinearCounterpart::ToJson(const scenario::Scenario& s, const control::ControllerDesign& design) const {
+  const control::ObserverFeedbackDesign& fb = design.feedforward ? design.feedforward->c2 : *design.feedback;
   io::Json sum = io::Json::object();
   sum["scenario"] = s.name;
   sum["scenario_file"] = s.file;
   sum["scenario_hash"] = s.resolved_hash;
   sum["kind"] = "exact linear model (mrvs_analyze simulate)";
   sum["controller"] = control::ControllerTypeName(s.controller.type);
-  sum["timing"] = io::Json{{"output_period_sec", Ty},
+  sum["timing"] = io::Json{{"output_period_sec", s.timing.output_period_sec},
                            {"input_period_sec", s.timing.input_period_sec},
-                           {"arm_period_sec", h},
+                           {"arm_period_sec", s.timing.arm_period_sec},
                            {"measurement_delay_sec", s.timing.measurement_delay_sec},
                            {"N", fb.N()},
                            {"M", fb.timing.M()},
                            {"nu", io::Json(fb.timing.nu)},
-                           {"base_period_sec", T0}};
-  sum["initial_p_WC_m"] = io::Json::array({p_WC0.x(), p_WC0.y()});
-  io::Json missing_json = io::Json::array();
-  for (int i : missing) missing_json.push_back(i);
-  sum["missing_frames"] = missing_json;
+                           {"base_period_sec", s.controller.base_period_sec}};
+  sum["initial_p_WC_m"] = io::Json::array({initial_p_WC_m[0], initial_p_WC_m[1]});
+  sum["missing_frames"] = io::Json(missing_frames);
   io::Json err = io::Json::object();
-  err["steady_window_sec"] = io::Json::array({t0, t1});
-  err["steady_rms_m"] = std::sqrt((ix + iy) / (t1 - t0));
-  err["steady_rms_x_m"] = std::sqrt(ix / (t1 - t0));
-  err["steady_rms_y_m"] = std::sqrt(iy / (t1 - t0));
+  err["steady_window_sec"] = io::Json::array({steady_window_sec[0], steady_window_sec[1]});
+  err["steady_rms_m"] = steady_rms_m;
+  err["steady_rms_x_m"] = steady_rms_x_m;
+  err["steady_rms_y_m"] = steady_rms_y_m;
   err["steady_rms_sampled_m"] = sampled.steady_rms_m;
   err["steady_max_m"] = sampled.steady_max_m;
-  err["steady_max_at_rejection_points_m"] = at_points;
+  err["steady_max_at_rejection_points_m"] = steady_max_at_rejection_points_m;
   err["initial_error_m"] = sampled.initial_error_m;
   err["peak_error_m"] = sampled.peak_error_m;
-  if (design.feedforward) err["switch_instant_sec"] = design.feedforward->switch_frame * Ty;
+  if (switch_instant_sec) err["switch_instant_sec"] = *switch_instant_sec;
   sum["errors"] = err;
   return sum;
 }
