@@ -94,6 +94,11 @@ TEST(YamlReader, OverridesCreateAndReplaceValues) {
   EXPECT_EQ(root["d"]["e"].as<std::string>(), "opencv");
   EXPECT_EQ(ErrorOf([&] { ApplyOverride(root, "a.b", "f.yaml"); }), "--set a.b: expected key.path=value");
   EXPECT_EQ(ErrorOf([&] { ApplyOverride(root, "=1", "f.yaml"); }), "--set =1: expected key.path=value");
+  // An empty value (an unset shell variable) is refused; removing a key is written "~".
+  EXPECT_EQ(ErrorOf([&] { ApplyOverride(root, "a.b=", "f.yaml"); }),
+            "--set a.b=: no value after '=' (to remove the key, write a.b=~)");
+  EXPECT_EQ(ErrorOf([&] { ApplyOverride(root, "a.b=  ", "f.yaml"); }),
+            "--set a.b=  : no value after '=' (to remove the key, write a.b=~)");
 }
 
 TEST(YamlReader, MalformedOverridePathsAreRefused) {

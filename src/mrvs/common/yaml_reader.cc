@@ -410,6 +410,10 @@ void ApplyOverride(YAML::Node& root, const std::string& assignment, const std::s
     if (dot == std::string::npos) break;
     begin = dot + 1;
   }
+  // YAML reads an empty value as null, which removes the key: an unset shell variable ("key=$X") would
+  // leave the default in place without a word. Removing is written out.
+  if (text.find_first_not_of(" \t") == std::string::npos)
+    throw UserError(fmt::format("{}no value after '=' (to remove the key, write {}=~)", where, ShortText(path)));
   YAML::Node value;
   try {
     value = YAML::Load(text);
