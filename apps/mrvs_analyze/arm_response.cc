@@ -8,6 +8,7 @@
 #include <atomic>
 #include <cmath>
 #include <complex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -98,6 +99,9 @@ int Run(const cli::Args& args) {
   const scenario::Scenario s = LoadScenario(args);
   const std::string dir = OutputDir(args, s);
   WriteScenarioFile(dir, args, s);
+  // The plot's Python process imports beside the simulation and draws once its data are written.
+  std::optional<io::EarlyPlot> plot;
+  if (s.output.plots) plot.emplace("arm_response.py", std::vector<std::string>{dir});
   const double h = s.timing.arm_period_sec;
   const double f_max = 1.0 / (2.0 * s.timing.input_period_sec);  // Nyquist frequency of Tu
   const std::vector<int> periods = arm::ResponsePeriodsSteps(h, kMinFrequencyHz, f_max, kPoints);
@@ -194,7 +198,7 @@ int Run(const cli::Args& args) {
   root["cases"] = cases;
   io::WriteJson(dir + "/arm_response.json", root);
 
-  if (s.output.plots) io::RunPlotScript("arm_response.py", {dir});
+  if (plot) plot->Go();
   fmt::print("wrote {}/arm_response.csv, arm_response_cases.csv, arm_response.json{}\n", dir,
              s.output.plots ? ", arm_response.png" : "");
   return 0;

@@ -1,10 +1,13 @@
 """Bode plot of the simulated arm's inner loop against eq (26) and the exact sampled model.
 
-usage: arm_response.py DIR
+usage: arm_response.py DIR [--wait]
 reads DIR/arm_response.csv, DIR/arm_response_cases.csv and DIR/arm_response.json (mrvs_analyze
 arm-response) and writes DIR/arm_response.png: left, gain and phase of each axis (measured, eq (26),
 sampled model); right, the error of measured against eq (26) for every case (20 % inertia and payload
 mismatch, with and without the disturbance observer), with the bound of 0.5 dB and 5 deg up to 10 Hz.
+With --wait it starts before the data exist (mrvs_analyze starts it beside the simulation, so that its
+imports overlap it): it reads one line from stdin and plots on "go"; on anything else, or the end of its
+input, it exits without writing anything.
 """
 import csv
 import json
@@ -28,9 +31,12 @@ def column(rows, name):
 
 
 def main():
-    if len(sys.argv) != 2:
+    args = [a for a in sys.argv[1:] if a != "--wait"]
+    if len(args) != 1:
         sys.exit(__doc__)
-    out = sys.argv[1]
+    if "--wait" in sys.argv[1:] and sys.stdin.readline().strip() != "go":
+        return
+    out = args[0]
     with open(os.path.join(out, "arm_response.json")) as f:
         summary = json.load(f)
     bound = summary["bound"]

@@ -1,5 +1,6 @@
 #include "mrvs/io/plot.h"
 
+#include <atomic>
 #include <cstdlib>
 #include <filesystem>
 
@@ -38,6 +39,49 @@ PlotUsage RunPlotScript(const std::string& script, const std::vector<std::string
   const ChildProcess c = RunCaptured("plot " + script, argv);
   if (!c.ok()) throw RunError("plot " + script + " failed (" + c.HowEnded() + "): " + c.last_line);
   return {c.cpu_sec, c.max_rss_kb};
+}
+
+struct EarlyPlot::Running {
+  Supervisor procs;
+  ChildProcess* child = nullptr;
+};
+
+EarlyPlot::EarlyPlot(const std::string& script, std::vector<std::string> args)
+    : script_(script), args_(std::move(args)) {
+  const std::string path = PlotScriptDir() + "/" + script_;
+  if (!std::filesystem::exists(path)) return;  // Go says so
+  std::vector<std::string> argv = {PlotPython(), path};
+  argv.insert(argv.end(), args_.begin(), args_.end());
+  argv.push_back("--wait");
+  auto r = std::make_unique<Running>();
+  try {
+    r->child = &r->procs.Start("plot " + script_, argv, "/dev/null", /*forward_stderr=*/false, /*stdin_pipe=*/true);
+  } catch (const RunError&) {
+    return;  // Go runs it the plain way, which reports why it cannot start
+  }
+  running_ = std::move(r);
+}
+
+EarlyPlot::~EarlyPlot() {
+  if (!running_) return;
+  running_->procs.CloseStdin(*running_->child);  // it reads the end of its input and exits
+  const std::atomic<bool> never{false};
+  try {
+    running_->procs.WaitAll({running_->child}, 10.0, never, nullptr);
+  } catch (...) {  // a destructor does not throw; the Supervisor kills what still runs
+  }
+}
+
+PlotUsage EarlyPlot::Go() {
+  if (!running_) return RunPlotScript(script_, args_);
+  const std::unique_ptr<Running> r = std::move(running_);
+  const bool told = r->procs.WriteStdin(*r->child, "go\n");
+  r->procs.CloseStdin(*r->child);
+  const std::atomic<bool> never{false};
+  r->procs.WaitAll({r->child}, 1e9, never, nullptr);
+  if (!told || !r->child->ok())
+    throw RunError("plot " + script_ + " failed (" + r->child->HowEnded() + "): " + r->child->last_line);
+  return {r->child->cpu_sec, r->child->max_rss_kb};
 }
 
 }  // namespace mrvs::io
