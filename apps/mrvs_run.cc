@@ -165,16 +165,10 @@ int Run(const mrvs::cli::Args& args) {
   // The plots' Python process starts now, beside the run: its imports (about 0.6 s of matplotlib and
   // numpy) overlap the run, and it plots when told "go" after the run (scripts/plot/run_errors.py --wait).
   // It keeps the run's priority: a lower one would starve it, and the encoders, on a busy machine.
-  ChildProcess* plotter = nullptr;
-  const std::string plot_script = io::PlotScriptDir() + "/run_errors.py";
-  if (s.output.plots && fs::exists(plot_script)) {
-    std::vector<std::string> pa = {io::PlotPython(), plot_script, out, out + "/linear/errors.csv", "--wait"};
-    if (s.output.report) pa.push_back("--report");
-    try {
-      plotter = &procs.Start("plot run_errors.py", pa, "/dev/null", /*forward_stderr=*/false, /*stdin_pipe=*/true);
-    } catch (const RunError&) {  // the plots then start after the run, and say why they cannot
-    }
-  }
+  std::vector<std::string> plot_args = {out, out + "/linear/errors.csv"};
+  if (s.output.report) plot_args.push_back("--report");
+  std::optional<io::EarlyPlot> plotter;
+  if (s.output.plots) plotter.emplace("run_errors.py", plot_args);
   procs.WaitAll(run, s.pipeline.peer_timeout_sec + 2.0, stop, &pipeline::StopSignal);
   ChildProcess& controller = *run.back();
   if (logger) {
@@ -292,29 +286,16 @@ int Run(const mrvs::cli::Args& args) {
   // which). Then the summary once more: its files and the resources, these processes included.
   std::string report_note;
   const bool plots = ok && s.output.plots && plot_note.empty() && summary.linear.has_value();
-  bool plotted = false;
-  if (plotter) {  // told to plot, or to go away
-    const bool told = plots && procs.WriteStdin(*plotter, "go\n");
-    procs.CloseStdin(*plotter);
-    const std::atomic<bool> never{false};
-    procs.WaitAll({plotter}, 600.0, never, nullptr);
-    if (plots) {
-      plotted = true;
-      plot_usage = io::PlotUsage{plotter->cpu_sec, plotter->max_rss_kb};
-      if (!told || !plotter->ok())
-        plot_note = "plot run_errors.py failed (" + plotter->HowEnded() + "): " + plotter->last_line;
-    }
-  }
   try {
-    if (plots && !plotted) {
-      std::vector<std::string> plot_args = {out, out + "/linear/errors.csv"};
-      if (s.output.report) plot_args.push_back("--report");
-      plot_usage = io::RunPlotScript("run_errors.py", plot_args);
-    } else if (!plots && s.output.report) {
-      plot_usage = io::RunPlotScript("report.py", {"run", out});
-    }
+    if (plots) plot_usage = plotter->Go();  // one that could not start early runs now, and says why it fails
   } catch (const RunError& e) {
-    (plots ? plot_note : report_note) = e.what();
+    plot_note = e.what();
+  }
+  plotter.reset();  // one not told to plot goes away
+  try {
+    if (!plots && s.output.report) plot_usage = io::RunPlotScript("report.py", {"run", out});
+  } catch (const RunError& e) {
+    report_note = e.what();
   }
   if (!plot_note.empty()) summary.plot_error = plot_note;
   list_files();
