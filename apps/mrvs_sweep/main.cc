@@ -19,6 +19,7 @@
 #include <cstring>
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
@@ -319,7 +320,8 @@ int RunPoint(const std::vector<std::string>& argv) {
 
 std::string Cell(double v) { return std::isfinite(v) ? mrvs::FormatDouble(v) : ""; }
 
-int Collect(const std::string& dir, bool quiet) {
+// `early`: the plots' process started beside the pool (run), told to draw here; else one starts now.
+int Collect(const std::string& dir, bool quiet, mrvs::io::EarlyPlot* early = nullptr) {
   const Plan plan = ReadPlan(dir);
   mrvs::experiment::SweepSpec spec;
   spec.file = plan.sweep_file;
@@ -423,8 +425,11 @@ int Collect(const std::string& dir, bool quiet) {
   mrvs::io::WriteJson(dir + "/sweep.json", out);
   std::string plot_error;
   try {
-    mrvs::io::RunPlotScript("sweep.py", {dir});
-    mrvs::io::RunPlotScript("report.py", {"sweep", dir});
+    // The plots, then the pages (sweep.html, each point's report.html), by one Python process.
+    if (early)
+      early->Go();
+    else
+      mrvs::io::RunPlotScript("sweep.py", {dir, "--report"});
   } catch (const RunError& e) {
     plot_error = e.what();
   }
@@ -571,6 +576,7 @@ int RunSweep(const std::vector<std::string>& argv) {
   // are the same on any number of threads (llvmpipe rasterises each tile alike), and a user's own
   // LP_NUM_THREADS is kept.
   if (jobs >= cores && std::getenv("LP_NUM_THREADS") == nullptr) ::setenv("LP_NUM_THREADS", "0", 1);
+  std::optional<mrvs::io::EarlyPlot> plots;
   while ((next < todo.size() && !g_stop.load()) || !running.empty()) {
     while (!g_stop.load() && next < todo.size() && running.size() < static_cast<size_t>(jobs)) {
       const size_t i = todo[next++];
@@ -578,6 +584,10 @@ int RunSweep(const std::vector<std::string>& argv) {
       if (force) cmd.push_back("--force");
       running.emplace_back(&procs.Start(plan.points[i].name, cmd, "", /*forward_stderr=*/false), i);
     }
+    // The plots' Python process starts once every point has started and a core is free: its imports (about
+    // 0.6 s) overlap the last points without taking a core from them; collect tells it to draw.
+    if (!plots && next == todo.size() && running.size() < static_cast<size_t>(cores))
+      plots.emplace("sweep.py", std::vector<std::string>{dir, "--report"});
     progress(false);
     procs.Poll(200);
     if (g_stop.load())
@@ -618,7 +628,7 @@ int RunSweep(const std::vector<std::string>& argv) {
                g_signal.load() == SIGTERM ? "SIGTERM" : "SIGINT", Duration(elapsed), finished + skipped - failed,
                plan.size());
     std::fflush(stdout);
-    Collect(dir, /*quiet=*/true);
+    Collect(dir, /*quiet=*/true, plots ? &*plots : nullptr);
     return 130;
   }
   fmt::print("mrvs_sweep: {} points run in {} ({} failed)\n", todo.size(), Duration(elapsed), failed);
@@ -630,7 +640,7 @@ int RunSweep(const std::vector<std::string>& argv) {
                          {"failed", static_cast<long>(failed)},
                          {"pool_wall_sec", elapsed}};
   mrvs::io::WriteJson(dir + "/sweep.json", planned);
-  const int rc = Collect(dir, false);
+  const int rc = Collect(dir, false, plots ? &*plots : nullptr);
   return failed > 0 || rc != 0 ? 1 : 0;
 }
 

@@ -1,11 +1,15 @@
 """Plots of a sweep (mrvs_sweep collect).
 
-usage: sweep.py SWEEP_DIR
+usage: sweep.py SWEEP_DIR [--report] [--wait]
 reads SWEEP_DIR/sweep.json (the plan and the results) and writes, for each numeric swept key and each
 metric with any value, SWEEP_DIR/<metric>_vs_<key>.png: the metric against the key, one line per value of
 the other swept keys (categorical ones such as controller.type, and other numeric ones), the seeds of a
 repeated point as the mean with its min-max band. With fig10_pipeline.csv, also fig10_pipeline.png: E_R(k)
-through the pipeline beside the exact linear model, for both controllers (paper Fig. 10).
+through the pipeline beside the exact linear model, for both controllers (paper Fig. 10). With --report,
+then SWEEP_DIR/sweep.html and each point's report.html (report.py sweep SWEEP_DIR) in the same process.
+With --wait it starts before the data exist (mrvs_sweep run starts it beside the pool, so that its imports
+overlap the points): it reads one line from stdin and plots on "go"; on anything else, or the end of its
+input, it exits without writing anything.
 """
 import csv
 import json
@@ -126,9 +130,16 @@ def plot_fig10(out_dir, results):
 
 
 def main():
-    if len(sys.argv) != 2:
+    args = [a for a in sys.argv[1:] if a not in ("--report", "--wait")]
+    if len(args) != 1:
         sys.exit(__doc__)
-    out_dir = sys.argv[1]
+    report = "--report" in sys.argv[1:]
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    if report:
+        import report as report_page  # noqa: F401: imported now, used after the plots
+    if "--wait" in sys.argv[1:] and sys.stdin.readline().strip() != "go":
+        return
+    out_dir = args[0]
     with open(os.path.join(out_dir, "sweep.json")) as f:
         sweep = json.load(f)
     rows = [r for r in sweep.get("results", []) if r.get("status") == "done"]
@@ -156,6 +167,10 @@ def main():
     if p:
         written.append(p)
     print(f"sweep.py: {len(written)} plots in {out_dir}")
+    if report:  # the sweep's pages, in this process (one Python start for all of a sweep's figures)
+        import report as report_page  # noqa: E402
+
+        sys.exit(report_page.main(["report.py", "sweep", out_dir]))
 
 
 if __name__ == "__main__":
