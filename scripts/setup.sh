@@ -6,7 +6,7 @@ set -euo pipefail
 PACKAGES=(
   build-essential cmake ninja-build pkg-config git
   libvisp-dev libopencv-dev libeigen3-dev libyaml-cpp-dev nlohmann-json3-dev libfmt-dev zlib1g-dev
-  libosmesa6-dev libgl-dev
+  libosmesa6-dev libgl-dev libx264-dev
   liblcm-dev liblcm-bin liblcm-java default-jdk-headless
   default-jre libjchart2d-java xvfb xdotool imagemagick
   libgtest-dev libgmock-dev libbenchmark-dev

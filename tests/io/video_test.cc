@@ -13,6 +13,7 @@
 #include <functional>
 #include <sstream>
 #include <thread>
+#include <vector>
 
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
@@ -53,16 +54,6 @@ int FfprobeFrames(const std::string& path) {
   return c.ok() && !out.empty() && out[0] >= '0' && out[0] <= '9' ? std::atoi(out.c_str()) : -1;
 }
 
-// Polls until `done()` or `seconds` have passed.
-bool WaitFor(const std::function<bool()>& done, double seconds) {
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-  while (!done()) {
-    if (std::chrono::steady_clock::now() > deadline) return false;
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  return true;
-}
-
 TEST(Video, WritesPlayableH264WithEveryFrame) {
   const std::string path = WriteClip("mrvs_video_test.mp4", 30);
   cv::VideoCapture cap(path, cv::CAP_FFMPEG);
@@ -95,76 +86,193 @@ TEST(Video, UnwritablePathIsARunError) {
             "cannot create " + file + "/world.mp4: Not a directory");
 }
 
-TEST(Video, IsFragmentedWithAKeyframeEverySecond) {
-  const std::string path = WriteClip("mrvs_video_fragments.mp4", 60);
-  const std::string bytes = Slurp(path);
-  // An empty moov first, then one moof per keyframe: frames 0, 25 and 50 at 25 fps.
-  EXPECT_EQ(bytes.substr(4, 4), "ftyp");
-  size_t moofs = 0;
-  for (size_t at = bytes.find("moof"); at != std::string::npos; at = bytes.find("moof", at + 4)) ++moofs;
-  EXPECT_EQ(moofs, 3u);
-  EXPECT_EQ(FfprobeFrames(path), 60);
+// "K" or "_" for each packet, in order, as ffprobe reads the file.
+std::string FfprobeKeyFlags(const std::string& path) {
+  std::string out;
+  const ChildProcess c = RunCaptured("ffprobe",
+                                     {"/usr/bin/ffprobe", "-v", "quiet", "-select_streams", "v:0", "-show_entries",
+                                      "packet=flags", "-of", "csv=p=0", path},
+                                     &out);
+  std::string flags;
+  if (!c.ok()) return flags;
+  std::istringstream in(out);
+  for (std::string line; std::getline(in, line);)
+    if (!line.empty()) flags += line[0] == 'K' ? 'K' : '_';
+  return flags;
 }
 
-// Killing the process that writes the video loses nothing: ffmpeg sees the end of its input and writes
-// the last fragment. Killing ffmpeg too (the whole process group) loses only the fragment it was
-// filling: at 25 fps with a keyframe every 25 frames, 100 frames make three complete fragments (the
-// keyframes of frames 25, 50 and 75 closed them) and a fourth still open.
-TEST(Video, KilledWriterLeavesEveryCompleteFragment) {
+TEST(Video, IsFragmentedWithAFragmentPerFrameAndAKeyframeEverySecond) {
+  const std::string path = WriteClip("mrvs_video_fragments.mp4", 60);
+  const std::string bytes = Slurp(path);
+  // An empty moov first, then one moof per frame.
+  EXPECT_EQ(bytes.substr(4, 4), "ftyp");
+  EXPECT_NE(bytes.find("moov"), std::string::npos);
+  size_t moofs = 0;
+  for (size_t at = bytes.find("moof"); at != std::string::npos; at = bytes.find("moof", at + 4)) ++moofs;
+  EXPECT_EQ(moofs, 60u);
+  EXPECT_EQ(FfprobeFrames(path), 60);
+  // Keyframes at frames 0, 25 and 50 (25 fps), and nowhere else.
+  std::string expected(60, '_');
+  expected[0] = expected[25] = expected[50] = 'K';
+  EXPECT_EQ(FfprobeKeyFlags(path), expected);
+}
+
+// Mean PSNR (dB) of a video's decoded frames against `frames` (0 if it has another number of frames).
+double MeanPsnr(const std::string& path, const std::vector<cv::Mat>& frames) {
+  cv::VideoCapture cap(path, cv::CAP_FFMPEG);
+  double sum = 0.0;
+  size_t n = 0;
+  for (cv::Mat f; cap.read(f); ++n) {
+    if (n >= frames.size()) return 0.0;
+    sum += cv::PSNR(f, frames[n]);
+  }
+  return n == frames.size() ? sum / static_cast<double>(n) : 0.0;
+}
+
+// The decoded frames keep the picture as well as Debian's ffmpeg does with the same encoder and settings
+// (libx264, ultrafast, CRF 23, bgr24 to yuv420p by libswscale), an independent path from the same frames:
+// a coloured disc and a rectangle on a coloured field, where 4:2:0 itself loses most (about 32 dB). At
+// most 1 dB below ffmpeg's: a swapped or shifted chroma plane, or another colour matrix, costs several.
+TEST(Video, KeepsThePictureAsFfmpegDoes) {
   const std::string dir = testing::FreshDir();
-  for (const bool kill_encoder : {false, true}) {
-    const std::string path = dir + (kill_encoder ? "/group_killed.mp4" : "/writer_killed.mp4");
+  std::vector<cv::Mat> frames;
+  for (int i = 0; i < 30; ++i) {
+    cv::Mat m(240, 320, CV_8UC3, cv::Scalar(40 + 3 * i, 120, 200 - 2 * i));
+    cv::circle(m, {40 + 8 * i, 120}, 30, {20, 200, 60}, -1, cv::LINE_AA);
+    cv::rectangle(m, {200, 20}, {300, 80}, {230, 30, 30}, -1);
+    frames.push_back(m);
+  }
+  {
+    VideoWriter w(dir + "/mrvs.mp4", 25.0, cv::Size(320, 240));
+    for (const cv::Mat& m : frames) w.Write(m);
+    w.Close();
+  }
+  {
+    std::ofstream raw(dir + "/frames.bgr", std::ios::binary);
+    for (const cv::Mat& m : frames)
+      raw.write(reinterpret_cast<const char*>(m.data), static_cast<std::streamsize>(m.total() * 3));
+  }
+  const ChildProcess c = RunCaptured("ffmpeg", {"/usr/bin/ffmpeg",
+                                                "-v",
+                                                "error",
+                                                "-y",
+                                                "-f",
+                                                "rawvideo",
+                                                "-pix_fmt",
+                                                "bgr24",
+                                                "-s",
+                                                "320x240",
+                                                "-r",
+                                                "25",
+                                                "-i",
+                                                dir + "/frames.bgr",
+                                                "-c:v",
+                                                "libx264",
+                                                "-preset",
+                                                "ultrafast",
+                                                "-threads",
+                                                "1",
+                                                "-pix_fmt",
+                                                "yuv420p",
+                                                "-g",
+                                                "25",
+                                                dir + "/ffmpeg.mp4"});
+  ASSERT_TRUE(c.ok()) << c.last_line;
+  const double ours = MeanPsnr(dir + "/mrvs.mp4", frames);
+  const double ffmpeg = MeanPsnr(dir + "/ffmpeg.mp4", frames);
+  ASSERT_GT(ffmpeg, 25.0);
+  EXPECT_GT(ours, ffmpeg - 1.0) << "ffmpeg's " << ffmpeg << " dB";
+  std::printf("PSNR: %.2f dB, ffmpeg's %.2f dB\n", ours, ffmpeg);
+}
+
+// Killing the process that writes the video loses no frame already encoded: every frame is a whole
+// fragment in the file once it is encoded (after Drain(), all of them). Killed while it still encodes,
+// the file holds a whole prefix of the frames and plays.
+TEST(Video, KilledWriterLeavesEveryEncodedFrame) {
+  const std::string dir = testing::FreshDir();
+  for (const bool drained : {true, false}) {
+    const std::string path = dir + (drained ? "/drained.mp4" : "/encoding.mp4");
     int ready[2];
     ASSERT_EQ(::pipe(ready), 0);
     std::fflush(nullptr);
     const pid_t pid = ::fork();
     ASSERT_GE(pid, 0);
     if (pid == 0) {
-      ::setpgid(0, 0);  // ffmpeg joins this group: one kill reaches both
       try {
         VideoWriter w(path, 25.0, cv::Size(320, 240));
         for (int i = 0; i < 100; ++i) w.Write(ClipFrame(i));
-        w.Drain();
+        if (drained) w.Drain();
         if (::write(ready[1], "x", 1) != 1) _exit(1);
         while (true) ::pause();
       } catch (...) {
         _exit(1);  // never back into the test's code
       }
     }
-    ::setpgid(pid, pid);
     ::close(ready[1]);
     char c;
     const bool fed = ::read(ready[0], &c, 1) == 1;
     ::close(ready[0]);
-    // With the encoder: once it has written the three fragments (it cannot write the fourth).
-    const bool written = !kill_encoder || (fed && WaitFor([&] { return FfprobeFrames(path) == 75; }, 30));
-    ::kill(kill_encoder ? -pid : pid, SIGKILL);
+    ::kill(pid, SIGKILL);
     int status = 0;
     ::waitpid(pid, &status, 0);
     ASSERT_TRUE(fed) << "the child did not write its frames";
-    ASSERT_TRUE(written) << "ffmpeg did not write the three fragments";
     ASSERT_TRUE(WIFSIGNALED(status));
-    // Gone once the group has no process left (ffmpeg is reaped by init).
-    EXPECT_TRUE(WaitFor([&] { return ::kill(-pid, 0) != 0 && errno == ESRCH; }, 30));
-    EXPECT_EQ(FfprobeFrames(path), kill_encoder ? 75 : 100) << path;
+    const int frames = FfprobeFrames(path);
+    if (drained)
+      EXPECT_EQ(frames, 100) << path;
+    else
+      EXPECT_TRUE(frames >= 0 && frames <= 100) << path << ": " << frames;
   }
 }
 
-// An encoder that cannot write names the reason, read from its own messages (not from a file beside the
-// video, which a full disk would lose). /dev/full answers every write with ENOSPC.
-TEST(Video, EncoderFailureSaysWhy) {
-  std::string error;
-  {
-    VideoWriter w("/dev/full", 25.0, cv::Size(64, 48));
-    cv::Mat m(48, 64, CV_8UC1, cv::Scalar(100));
-    error = ErrorOf([&] {
-      for (int i = 0; i < 200; ++i) w.Write(m);
+// A file that cannot be written is named with the reason when it is created (its header is written
+// then): /dev/full answers every write with ENOSPC.
+TEST(Video, UnwritableFileIsNamedAtCreation) {
+  EXPECT_EQ(ErrorOf([] { VideoWriter("/dev/full", 25.0, cv::Size(64, 48)); }),
+            "cannot create /dev/full: No space left on device");
+}
+
+// A write that fails on the way names the file and the reason; the writer stays failed, Close() throws
+// it once, and the file keeps its whole fragments. In a child with a file size limit (the write fails
+// with EFBIG), so that it needs no small disk.
+TEST(Video, FailedWriteSaysWhyAndKeepsTheWholeFragments) {
+  const std::string path = testing::FreshDir() + "/limited.mp4";
+  const std::string text = testing::WithFileSizeLimit(64 * 1024, [&] {
+    VideoWriter w(path, 25.0, cv::Size(320, 240));
+    cv::Mat noise(240, 320, CV_8UC3);
+    cv::RNG rng(1);
+    const std::string error = ErrorOf([&] {
+      for (int i = 0; i < 10; ++i) w.Write(ClipFrame(i));
+      for (int i = 0; i < 200; ++i) {
+        rng.fill(noise, cv::RNG::UNIFORM, 0, 256);
+        w.Write(noise);
+      }
       w.Close();
     });
-    EXPECT_EQ(ErrorOf([&] { w.Write(m); }), error) << "the writer stays failed";
-    EXPECT_EQ(ErrorOf([&] { w.Close(); }), "no error") << "a failure is thrown once by Close()";
+    return error + "\n" + ErrorOf([&] { w.Write(noise); }) + "\n" + ErrorOf([&] { w.Close(); }) + "\n";
+  });
+  std::istringstream in(text);
+  std::string error, again, close;
+  std::getline(in, error);
+  std::getline(in, again);
+  std::getline(in, close);
+  EXPECT_EQ(error, path + ": encoder failed: File too large");
+  EXPECT_EQ(again, error) << "the writer stays failed";
+  EXPECT_EQ(close, "no error") << "a failure is thrown once by Close()";
+  // The ten frames of the clip are small (a few KB) and fit under the limit; the noise frames (tens of KB)
+  // fill it within a few frames, and the one cut is cut away: the file ends where its last box ends.
+  const std::string bytes = Slurp(path);
+  EXPECT_LE(bytes.size(), 64u * 1024);
+  size_t at = 0;
+  while (at + 8 <= bytes.size()) {
+    const auto b = [&](size_t i) { return static_cast<size_t>(static_cast<unsigned char>(bytes[at + i])); };
+    const size_t size = (b(0) << 24) | (b(1) << 16) | (b(2) << 8) | b(3);
+    if (size < 8) break;
+    at += size;
   }
-  EXPECT_EQ(error, "/dev/full: encoder failed: No space left on device");
+  EXPECT_EQ(at, bytes.size()) << "the file ends inside a box";
+  const int frames = FfprobeFrames(path);
+  EXPECT_TRUE(frames >= 10 && frames < 210) << frames;
 }
 
 // A disk that fills up while the video is written: the error names the file and the reason, and the

@@ -7,6 +7,7 @@
 #include <iterator>
 #include <string>
 
+#include "../io/io_test_util.h"
 #include "mrvs/common/error.h"
 #include "mrvs/io/video.h"
 #include "mrvs/pipeline/run_logger.h"
@@ -64,19 +65,26 @@ TEST(WorldVideo, DrawsTheImagesOfTheViewDrawnInLine) {
 
 // /dev/full answers every write of the encoder with ENOSPC: the loop hears of it at a later hand-over, and
 // Close gives the same reason once.
+// The encoder fails on the way (world.mp4 may not grow past 64 KiB: RLIMIT_FSIZE in a child process,
+// so that a write past it fails with EFBIG after the file was created): the next Submit stops the loop
+// with the reason, and Close gives it once.
 TEST(WorldVideo, AFailedEncoderStopsTheLoopWithItsReason) {
-  const scenario::Scenario s = scenario::LoadScenario("config/default.yaml");
-  const scenario::TargetTrajectory target(s.target);
-  WorldVideo video(s, "/dev/full");
-  std::string error;
-  try {
-    for (int i = 0; i < 2000; ++i) video.Submit(FrameAt(target, i));
-  } catch (const RunError& e) {
-    error = e.what();
-  }
-  EXPECT_EQ(error, "/dev/full: encoder failed: No space left on device");
-  EXPECT_EQ(video.Close(), error);
-  EXPECT_EQ(video.Close(), "") << "closed once";
+  const std::string path = io::testing::FreshDir() + "/world.mp4";
+  const std::string out = io::testing::WithFileSizeLimit(64 * 1024, [&] {
+    const scenario::Scenario s = scenario::LoadScenario("config/default.yaml");
+    const scenario::TargetTrajectory target(s.target);
+    WorldVideo video(s, path);
+    std::string error;
+    try {
+      for (int i = 0; i < 2000; ++i) video.Submit(FrameAt(target, i));
+    } catch (const RunError& e) {
+      error = e.what();
+    }
+    const std::string first = video.Close();
+    return error + "\n" + first + "\n" + video.Close() + "\n";
+  });
+  const std::string reason = path + ": encoder failed: File too large";
+  EXPECT_EQ(out, reason + "\n" + reason + "\n\n") << "closed once";
 }
 
 }  // namespace

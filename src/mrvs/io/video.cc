@@ -1,20 +1,17 @@
 #include "mrvs/io/video.h"
 
 #include <fcntl.h>
-#include <signal.h>
-#include <spawn.h>
-#include <sys/mman.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <cstring>
 
 #include <fmt/core.h>
 #include <opencv2/imgproc.hpp>
+#include <x264.h>
 
 #include "mrvs/common/error.h"
 
@@ -22,145 +19,358 @@ namespace mrvs::io {
 
 namespace {
 
-std::string Ffmpeg() {
-  const char* env = std::getenv("MRVS_FFMPEG");
-  return env && *env ? env : "/usr/bin/ffmpeg";
-}
-
 bool WriteAll(int fd, const void* data, size_t bytes) {
   const char* p = static_cast<const char*>(data);
   while (bytes > 0) {
     const ssize_t n = ::write(fd, p, bytes);
     if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) return false;
+    if (n < 0) return false;
+    if (n == 0) {
+      errno = EIO;
+      return false;
+    }
     p += n;
     bytes -= static_cast<size_t>(n);
   }
   return true;
 }
 
-std::string ReadAll(int fd) {
-  std::string text;
-  if (::lseek(fd, 0, SEEK_SET) != 0) return text;
-  char buf[4096];
-  while (true) {
-    const ssize_t n = ::read(fd, buf, sizeof(buf));
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) return text;
-    text.append(buf, static_cast<size_t>(n));
-  }
+// ISO base media file format boxes (ISO/IEC 14496-12), big-endian, appended to a byte string.
+void Put8(std::string& s, uint32_t v) { s.push_back(static_cast<char>(v & 0xff)); }
+void Put16(std::string& s, uint32_t v) {
+  Put8(s, v >> 8);
+  Put8(s, v);
+}
+void Put32(std::string& s, uint32_t v) {
+  Put16(s, v >> 16);
+  Put16(s, v);
+}
+void Put64(std::string& s, uint64_t v) {
+  Put32(s, static_cast<uint32_t>(v >> 32));
+  Put32(s, static_cast<uint32_t>(v));
+}
+void PutZeros(std::string& s, size_t n) { s.append(n, '\0'); }
+// Opens a box: its size is patched by End().
+size_t Begin(std::string& s, const char* type) {
+  const size_t at = s.size();
+  Put32(s, 0);
+  s.append(type, 4);
+  return at;
+}
+// A full box: version and flags after the type.
+size_t BeginFull(std::string& s, const char* type, uint32_t version, uint32_t flags) {
+  const size_t at = Begin(s, type);
+  Put32(s, (version << 24) | flags);
+  return at;
+}
+void End(std::string& s, size_t at) {
+  const uint32_t size = static_cast<uint32_t>(s.size() - at);
+  for (int i = 0; i < 4; ++i) s[at + static_cast<size_t>(i)] = static_cast<char>((size >> (24 - 8 * i)) & 0xff);
+}
+void PutUnityMatrix(std::string& s) {
+  for (const uint32_t v : {0x00010000u, 0u, 0u, 0u, 0x00010000u, 0u, 0u, 0u, 0x40000000u}) Put32(s, v);
 }
 
-// ffmpeg's reason for a failure, from its messages: it ends with "CONTEXT: REASON" lines such as
-// "[mp4 @ 0x55d0c8] ... : No space left on device" or "Error writing trailer of x.mp4: No space left on
-// device". The last such line gives REASON; without one, the last line as it is.
-std::string EncoderReason(const std::string& log) {
-  std::vector<std::string> lines;
-  size_t start = 0;
-  while (start < log.size()) {
-    size_t end = log.find('\n', start);
-    if (end == std::string::npos) end = log.size();
-    std::string line = log.substr(start, end - start);
-    while (!line.empty() && (line.back() == '\r' || line.back() == ' ')) line.pop_back();
-    if (!line.empty()) lines.push_back(line);
-    start = end + 1;
-  }
-  for (auto it = lines.rbegin(); it != lines.rend(); ++it) {
-    const size_t colon = it->rfind(": ");
-    if (colon != std::string::npos && colon + 2 < it->size()) return it->substr(colon + 2);
-  }
-  return lines.empty() ? "" : lines.back();
+constexpr uint32_t kKeySampleFlags = 0x02000000;     // depends on no other sample
+constexpr uint32_t kNonKeySampleFlags = 0x01010000;  // depends on others, not a sync sample
+
+// The NAL units of x264's output without their 4-byte length (b_annexb = 0 writes a length, not a start
+// code, in front of each).
+std::string Unprefixed(const x264_nal_t& nal) {
+  return nal.i_payload > 4
+             ? std::string(reinterpret_cast<const char*>(nal.p_payload) + 4, static_cast<size_t>(nal.i_payload - 4))
+             : std::string();
 }
 
 }  // namespace
+
+struct VideoWriter::Encoder {
+  int fd = -1;
+  x264_t* x264 = nullptr;
+  int width = 0, height = 0;
+  uint32_t timescale = 0;        // ticks per second of the track
+  uint32_t sample_duration = 0;  // ticks per frame
+  uint64_t samples = 0;          // frames in the file
+  off_t whole = 0;               // bytes of whole boxes in the file
+  std::string sei;               // the headers' SEI (the encoder's settings), in front of the first frame
+  cv::Mat yuv;                   // the frame being encoded, I420
+  std::string out;               // the fragment being written
+
+  ~Encoder() {
+    if (x264) x264_encoder_close(x264);
+    if (fd >= 0) ::close(fd);
+  }
+
+  // Opens the encoder and writes the file's header (ftyp, the empty moov). "" or the reason.
+  std::string Open(const std::string& path, double fps, cv::Size size) {
+    width = size.width;
+    height = size.height;
+    sample_duration = 1000;
+    timescale = static_cast<uint32_t>(std::max(1L, std::lround(fps * sample_duration)));
+    fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+    if (fd < 0) return std::strerror(errno);
+
+    x264_param_t p;
+    if (x264_param_default_preset(&p, "ultrafast", nullptr) != 0) return "libx264 has no preset ultrafast";
+    p.i_log_level = X264_LOG_NONE;
+    p.i_threads = 1;  // deterministic bytes, and the other core is the pipeline's
+    p.b_sliced_threads = 0;
+    p.i_lookahead_threads = 1;
+    p.i_sync_lookahead = 0;  // each frame comes out of the call that takes it in: nothing waits in x264
+    p.rc.i_lookahead = 0;
+    p.i_bframe = 0;
+    p.i_width = width;
+    p.i_height = height;
+    p.i_csp = X264_CSP_I420;
+    p.b_vfr_input = 0;
+    p.i_fps_num = timescale;
+    p.i_fps_den = sample_duration;
+    p.i_timebase_num = sample_duration;
+    p.i_timebase_den = timescale;
+    // A keyframe every second of video, and only there.
+    const int keyint = static_cast<int>(std::max(1L, std::lround(fps)));
+    p.i_keyint_max = keyint;
+    p.i_keyint_min = keyint;
+    p.i_scenecut_threshold = 0;
+    p.b_open_gop = 0;
+    p.b_repeat_headers = 0;  // SPS and PPS go in the moov's avcC
+    p.b_annexb = 0;
+    p.b_deterministic = 1;
+    x264 = x264_encoder_open(&p);
+    if (!x264) return fmt::format("libx264 refused to encode {} x {} at {:g} frames per second", width, height, fps);
+
+    x264_nal_t* nals = nullptr;
+    int n = 0;
+    if (x264_encoder_headers(x264, &nals, &n) < 0) return "libx264 gave no stream headers";
+    std::string sps, pps;
+    for (int i = 0; i < n; ++i) {
+      if (nals[i].i_type == NAL_SPS) sps = Unprefixed(nals[i]);
+      if (nals[i].i_type == NAL_PPS) pps = Unprefixed(nals[i]);
+      if (nals[i].i_type == NAL_SEI)
+        sei.assign(reinterpret_cast<const char*>(nals[i].p_payload), static_cast<size_t>(nals[i].i_payload));
+    }
+    if (sps.size() < 4 || pps.empty()) return "libx264 gave no SPS or PPS";
+    yuv.create(height * 3 / 2, width, CV_8UC1);
+
+    std::string h;
+    const size_t ftyp = Begin(h, "ftyp");
+    h.append("iso5", 4);
+    Put32(h, 512);
+    h.append("iso5iso6avc1mp41", 16);
+    End(h, ftyp);
+    const size_t moov = Begin(h, "moov");
+    const size_t mvhd = BeginFull(h, "mvhd", 0, 0);
+    Put32(h, 0);     // creation time: none, so that the same frames give the same bytes
+    Put32(h, 0);     // modification time
+    Put32(h, 1000);  // timescale
+    Put32(h, 0);     // duration: in the fragments
+    Put32(h, 0x00010000);
+    Put16(h, 0x0100);
+    PutZeros(h, 10);
+    PutUnityMatrix(h);
+    PutZeros(h, 24);
+    Put32(h, 2);  // next track ID
+    End(h, mvhd);
+    const size_t trak = Begin(h, "trak");
+    const size_t tkhd = BeginFull(h, "tkhd", 0, 3);  // enabled, in the movie
+    Put32(h, 0);
+    Put32(h, 0);
+    Put32(h, 1);  // track ID
+    Put32(h, 0);
+    Put32(h, 0);  // duration
+    PutZeros(h, 8);
+    Put16(h, 0);  // layer
+    Put16(h, 0);  // alternate group
+    Put16(h, 0);  // volume
+    Put16(h, 0);
+    PutUnityMatrix(h);
+    Put32(h, static_cast<uint32_t>(width) << 16);
+    Put32(h, static_cast<uint32_t>(height) << 16);
+    End(h, tkhd);
+    const size_t mdia = Begin(h, "mdia");
+    const size_t mdhd = BeginFull(h, "mdhd", 0, 0);
+    Put32(h, 0);
+    Put32(h, 0);
+    Put32(h, timescale);
+    Put32(h, 0);
+    Put16(h, 0x55c4);  // language "und"
+    Put16(h, 0);
+    End(h, mdhd);
+    const size_t hdlr = BeginFull(h, "hdlr", 0, 0);
+    Put32(h, 0);
+    h.append("vide", 4);
+    PutZeros(h, 12);
+    h.append("VideoHandler", 13);  // with its terminating NUL
+    End(h, hdlr);
+    const size_t minf = Begin(h, "minf");
+    const size_t vmhd = BeginFull(h, "vmhd", 0, 1);
+    PutZeros(h, 8);
+    End(h, vmhd);
+    const size_t dinf = Begin(h, "dinf");
+    const size_t dref = BeginFull(h, "dref", 0, 0);
+    Put32(h, 1);
+    End(h, BeginFull(h, "url ", 0, 1));  // the data are in this file
+    End(h, dref);
+    End(h, dinf);
+    const size_t stbl = Begin(h, "stbl");
+    const size_t stsd = BeginFull(h, "stsd", 0, 0);
+    Put32(h, 1);
+    const size_t avc1 = Begin(h, "avc1");
+    PutZeros(h, 6);
+    Put16(h, 1);  // data reference index
+    PutZeros(h, 16);
+    Put16(h, static_cast<uint32_t>(width));
+    Put16(h, static_cast<uint32_t>(height));
+    Put32(h, 0x00480000);  // 72 dpi
+    Put32(h, 0x00480000);
+    Put32(h, 0);
+    Put16(h, 1);  // frames per sample
+    const std::string compressor = "mrvs libx264";
+    Put8(h, static_cast<uint32_t>(compressor.size()));
+    h += compressor;
+    PutZeros(h, 31 - compressor.size());
+    Put16(h, 0x0018);  // depth: colour, no alpha
+    Put16(h, 0xffff);
+    const size_t avcc = Begin(h, "avcC");
+    Put8(h, 1);
+    Put8(h, static_cast<uint8_t>(sps[1]));  // profile
+    Put8(h, static_cast<uint8_t>(sps[2]));  // its constraint flags
+    Put8(h, static_cast<uint8_t>(sps[3]));  // level
+    Put8(h, 0xff);                          // 4-byte NAL lengths
+    Put8(h, 0xe1);                          // one SPS
+    Put16(h, static_cast<uint32_t>(sps.size()));
+    h += sps;
+    Put8(h, 1);  // one PPS
+    Put16(h, static_cast<uint32_t>(pps.size()));
+    h += pps;
+    End(h, avcc);
+    End(h, avc1);
+    End(h, stsd);
+    for (const char* empty : {"stts", "stsc", "stco"}) {
+      const size_t at = BeginFull(h, empty, 0, 0);
+      Put32(h, 0);
+      End(h, at);
+    }
+    const size_t stsz = BeginFull(h, "stsz", 0, 0);
+    Put32(h, 0);
+    Put32(h, 0);
+    End(h, stsz);
+    End(h, stbl);
+    End(h, minf);
+    End(h, mdia);
+    End(h, trak);
+    const size_t mvex = Begin(h, "mvex");
+    const size_t trex = BeginFull(h, "trex", 0, 0);
+    Put32(h, 1);  // track ID
+    Put32(h, 1);  // sample description
+    Put32(h, sample_duration);
+    Put32(h, 0);
+    Put32(h, 0);
+    End(h, trex);
+    End(h, mvex);
+    End(h, moov);
+    if (!WriteAll(fd, h.data(), h.size())) return std::strerror(errno);
+    whole = static_cast<off_t>(h.size());
+    return "";
+  }
+
+  // Encodes one BGR frame and appends its fragment. "" or the reason.
+  std::string Encode(const cv::Mat& bgr) {
+    cv::cvtColor(bgr, yuv, cv::COLOR_BGR2YUV_I420);  // BT.601, limited range
+    x264_picture_t in;
+    x264_picture_init(&in);
+    in.img.i_csp = X264_CSP_I420;
+    in.img.i_plane = 3;
+    uint8_t* y = yuv.data;
+    const int chroma = (width / 2) * (height / 2);
+    in.img.plane[0] = y;
+    in.img.plane[1] = y + width * height;
+    in.img.plane[2] = y + width * height + chroma;
+    in.img.i_stride[0] = width;
+    in.img.i_stride[1] = width / 2;
+    in.img.i_stride[2] = width / 2;
+    in.i_pts = static_cast<int64_t>(samples);
+    return Encoded(&in);
+  }
+
+  // Whatever libx264 still holds (nothing, with its lookahead off). "" or the reason.
+  std::string Flush() {
+    while (x264_encoder_delayed_frames(x264) > 0) {
+      const std::string error = Encoded(nullptr);
+      if (!error.empty()) return error;
+    }
+    return "";
+  }
+
+  std::string Encoded(x264_picture_t* in) {
+    x264_nal_t* nals = nullptr;
+    int n = 0;
+    x264_picture_t pic;
+    const int bytes = x264_encoder_encode(x264, &nals, &n, in, &pic);
+    if (bytes < 0) return fmt::format("libx264 could not encode frame {}", samples);
+    if (bytes == 0) return "";
+    size_t payload = samples == 0 ? sei.size() : 0;
+    for (int i = 0; i < n; ++i) payload += static_cast<size_t>(nals[i].i_payload);
+
+    out.clear();
+    const size_t moof = Begin(out, "moof");
+    const size_t mfhd = BeginFull(out, "mfhd", 0, 0);
+    Put32(out, static_cast<uint32_t>(samples + 1));  // sequence number
+    End(out, mfhd);
+    const size_t traf = Begin(out, "traf");
+    const size_t tfhd = BeginFull(out, "tfhd", 0, 0x020000);  // offsets from this moof
+    Put32(out, 1);
+    End(out, tfhd);
+    const size_t tfdt = BeginFull(out, "tfdt", 1, 0);
+    Put64(out, samples * sample_duration);  // decode time of the frame
+    End(out, tfdt);
+    const size_t trun = BeginFull(out, "trun", 0, 0x000701);  // data offset; duration, size, flags
+    Put32(out, 1);
+    const size_t data_offset = out.size();
+    Put32(out, 0);
+    Put32(out, sample_duration);
+    Put32(out, static_cast<uint32_t>(payload));
+    Put32(out, pic.b_keyframe ? kKeySampleFlags : kNonKeySampleFlags);
+    End(out, trun);
+    End(out, traf);
+    End(out, moof);
+    const uint32_t offset = static_cast<uint32_t>(out.size() - moof + 8);
+    for (int i = 0; i < 4; ++i)
+      out[data_offset + static_cast<size_t>(i)] = static_cast<char>((offset >> (24 - 8 * i)) & 0xff);
+    Put32(out, static_cast<uint32_t>(payload + 8));
+    out.append("mdat", 4);
+    if (samples == 0) out += sei;
+    for (int i = 0; i < n; ++i)
+      out.append(reinterpret_cast<const char*>(nals[i].p_payload), static_cast<size_t>(nals[i].i_payload));
+    if (!WriteAll(fd, out.data(), out.size())) {
+      const int e = errno;
+      // Back to the last whole fragment: a cut one would end the file in the middle of a box.
+      if (::ftruncate(fd, whole) == 0) ::lseek(fd, whole, SEEK_SET);
+      return std::strerror(e);
+    }
+    whole += static_cast<off_t>(out.size());
+    ++samples;
+    return "";
+  }
+
+  // Closes the file. "" or the reason.
+  std::string CloseFile() {
+    const int f = fd;
+    fd = -1;
+    return ::close(f) == 0 ? "" : std::strerror(errno);
+  }
+};
 
 VideoWriter::VideoWriter(const std::string& path, double fps, cv::Size size) : path_(path), size_(size) {
   if (size.width < 2 || size.height < 2 || size.width % 2 || size.height % 2)
     throw RunError(fmt::format("cannot create {}: H.264 in 4:2:0 needs an even width and height, not {} x {}", path,
                                size.width, size.height));
-  const std::string ffmpeg = Ffmpeg();
-  if (::access(ffmpeg.c_str(), X_OK) != 0)
-    throw RunError("cannot create " + path + ": " + ffmpeg + " not found (Debian package ffmpeg)");
-  // Created here, so that an unwritable folder is named with its reason before any frame is encoded.
-  const int out_fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
-  if (out_fd < 0) throw RunError("cannot create " + path + ": " + std::strerror(errno));
-  ::close(out_fd);
-  // A dead encoder must surface as an error from Write(), not as SIGPIPE killing this process.
-  ::signal(SIGPIPE, SIG_IGN);
-
-  // A keyframe, and so a fragment, every second of video: what a crash or a full disk can lose.
-  const std::string keyframe_interval = std::to_string(std::max(1L, std::lround(fps)));
-  // Fragmented MP4: the empty moov up front, then self-contained fragments (browsers play these; the
-  // default-base-moof form is the one Media Source Extensions require). -flush_packets 1: each fragment
-  // goes to the file when it is complete, not when ffmpeg's 32 KiB output buffer happens to fill.
-  // "file:" keeps a ':' or a leading '-' in the path from being read as a protocol or an option.
-  const std::vector<std::string> args = {ffmpeg,
-                                         "-hide_banner",
-                                         "-nostats",
-                                         "-loglevel",
-                                         "error",
-                                         "-y",
-                                         "-f",
-                                         "rawvideo",
-                                         "-pix_fmt",
-                                         "bgr24",
-                                         "-s",
-                                         fmt::format("{}x{}", size.width, size.height),
-                                         "-r",
-                                         fmt::format("{:.9g}", fps),
-                                         "-i",
-                                         "-",
-                                         "-an",
-                                         "-c:v",
-                                         "libx264",
-                                         "-preset",
-                                         "ultrafast",
-                                         "-threads",
-                                         "1",
-                                         "-pix_fmt",
-                                         "yuv420p",
-                                         "-g",
-                                         keyframe_interval,
-                                         "-f",
-                                         "mp4",
-                                         "-movflags",
-                                         "+frag_keyframe+empty_moov+default_base_moof",
-                                         "-flush_packets",
-                                         "1",
-                                         "-fflags",
-                                         "+bitexact",
-                                         "-flags:v",
-                                         "+bitexact",
-                                         "file:" + path};
-  std::vector<char*> argv;
-  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-
-  int input[2];
-  if (::pipe2(input, O_CLOEXEC) != 0)
-    throw RunError("cannot create " + path + ": cannot make a pipe: " + std::strerror(errno));
-  // ffmpeg's messages go to memory, not to a file beside the video: they must survive a full disk.
-  log_fd_ = ::memfd_create("ffmpeg-messages", MFD_CLOEXEC);
-  if (log_fd_ < 0) {
-    const int e = errno;
-    ::close(input[0]);
-    ::close(input[1]);
-    throw RunError("cannot create " + path + ": cannot keep the encoder's messages: " + std::strerror(e));
-  }
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_adddup2(&actions, input[0], 0);
-  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
-  posix_spawn_file_actions_adddup2(&actions, log_fd_, 2);
-  const int rc = ::posix_spawn(&encoder_, ffmpeg.c_str(), &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  ::close(input[0]);
-  if (rc != 0) {
-    ::close(input[1]);
-    ::close(log_fd_);
-    throw RunError("cannot create " + path + ": cannot start " + ffmpeg + ": " + std::strerror(rc));
-  }
-  input_fd_ = input[1];
+  if (!(fps > 0.0) || !std::isfinite(fps))
+    throw RunError(fmt::format("cannot create {}: frame rate {} is not positive", path, fps));
+  auto encoder = std::make_unique<Encoder>();
+  const std::string error = encoder->Open(path, fps, size);
+  if (!error.empty()) throw RunError("cannot create " + path + ": " + error);
+  encoder_ = std::move(encoder);
   for (int i = 0; i < kQueue; ++i) {
     buffers_.emplace_back(size.height, size.width, CV_8UC3);
     free_.push_back(i);
@@ -169,7 +379,6 @@ VideoWriter::VideoWriter(const std::string& path, double fps, cv::Size size) : p
 }
 
 void VideoWriter::WriterLoop() {
-  const size_t bytes = static_cast<size_t>(size_.width) * size_.height * 3;
   while (true) {
     int b;
     bool failed;
@@ -180,13 +389,16 @@ void VideoWriter::WriterLoop() {
       b = full_.front();
       failed = failed_;
     }
-    // Once the encoder has stopped, queued frames are dropped: nobody reads them.
-    const bool ok = failed || WriteAll(input_fd_, buffers_[static_cast<size_t>(b)].data, bytes);
+    // Once the writer has failed, queued frames are dropped.
+    const std::string error = failed ? "" : encoder_->Encode(buffers_[static_cast<size_t>(b)]);
     {
       std::lock_guard<std::mutex> lock(mu_);
       full_.pop_front();
       free_.push_back(b);
-      if (!ok) failed_ = true;
+      if (!error.empty() && !failed_) {
+        failed_ = true;
+        error_ = path_ + ": encoder failed: " + error;
+      }
     }
     cv_.notify_all();
   }
@@ -204,15 +416,15 @@ VideoWriter::~VideoWriter() {
 void VideoWriter::Write(const cv::Mat& frame) {
   MRVS_CHECK(frame.size() == size_, "video frame size differs from the writer's for " + path_);
   MRVS_CHECK(frame.type() == CV_8UC3 || frame.type() == CV_8UC1, "video frames must be CV_8UC3 or CV_8UC1");
-  if (!error_.empty()) throw RunError(error_);
-  if (encoder_ < 0) throw RunError("video " + path_ + " is already closed");
+  if (!encoder_) {
+    if (!error_.empty()) throw RunError(error_);
+    throw RunError("video " + path_ + " is already closed");
+  }
   int b;
   {
     std::unique_lock<std::mutex> lock(mu_);
     cv_.wait(lock, [&] { return !free_.empty() || failed_; });
     if (failed_) {
-      lock.unlock();
-      Finish();  // ffmpeg has exited (it closed its input): its messages say why
       reported_ = true;
       throw RunError(error_);
     }
@@ -238,39 +450,18 @@ void VideoWriter::Drain() {
 }
 
 void VideoWriter::Finish() {
-  if (encoder_ < 0) return;
+  if (!encoder_) return;
   {
     std::lock_guard<std::mutex> lock(mu_);
     closing_ = true;
   }
   cv_.notify_all();
   if (writer_.joinable()) writer_.join();
-  ::close(input_fd_);  // the end of the input: ffmpeg writes the last fragment and exits
-  input_fd_ = -1;
-  int status = 0;
-  pid_t waited;
-  while ((waited = ::waitpid(encoder_, &status, 0)) < 0 && errno == EINTR) {
-  }
-  const int wait_errno = errno;
-  encoder_ = -1;
-  const std::string log = ReadAll(log_fd_);
-  ::close(log_fd_);
-  log_fd_ = -1;
-  if (waited < 0) {
-    error_ = path_ + ": encoder failed: cannot wait for ffmpeg: " + std::strerror(wait_errno);
-    return;
-  }
-  if (WIFEXITED(status) && WEXITSTATUS(status) == 0 && !failed_) return;
-  std::string reason = EncoderReason(log);
-  if (reason.empty()) {
-    if (WIFSIGNALED(status))
-      reason = fmt::format("ffmpeg killed by signal {}", WTERMSIG(status));
-    else if (WEXITSTATUS(status) != 0)
-      reason = fmt::format("ffmpeg exit status {}", WEXITSTATUS(status));
-    else
-      reason = "ffmpeg stopped reading frames";
-  }
-  error_ = path_ + ": encoder failed: " + reason;
+  std::string error = failed_ ? "" : encoder_->Flush();
+  const std::string close_error = encoder_->CloseFile();
+  if (error.empty()) error = close_error;
+  encoder_.reset();
+  if (error_.empty() && !error.empty()) error_ = path_ + ": encoder failed: " + error;
 }
 
 void VideoWriter::Close() {
