@@ -33,6 +33,7 @@
 #include "mrvs/messaging/channels.h"
 #include "mrvs/pipeline/linear_counterpart.h"
 #include "mrvs/pipeline/plant_model.h"
+#include "mrvs/pipeline/run_figures.h"
 #include "mrvs/pipeline/signals.h"
 #include "mrvs/summary/run_summary.h"
 
@@ -132,7 +133,8 @@ int Run(const mrvs::cli::Args& args) {
   }
   // Remove what a previous run left, so that no stale file passes for this run's output.
   for (const char* f : {"errors.csv", "frames.csv", "timing.csv", "summary.json", "camera_summary.json", "camera.mp4",
-                        "world.mp4", "errors.png", "errors_steady.png", "report.html"})
+                        "world.mp4", "errors.svg", "errors_steady.svg", "report.html", "errors.png",
+                        "errors_steady.png"})  // the PNGs: what earlier versions drew
     RemoveEarlier(fs::path(out) / f);
   RemoveEarlier(fs::path(out) / "linear");
   RemoveEarlier(fs::path(out) / "linear.log");  // what earlier versions wrote
@@ -162,13 +164,6 @@ int Run(const mrvs::cli::Args& args) {
   std::vector<ChildProcess*> run;
   if (!external) run.push_back(&procs.Start("mrvs_camera", cam));
   run.push_back(&procs.Start("mrvs_controller", ctl));
-  // The plots' Python process starts now, beside the run: its imports (about 0.6 s of matplotlib and
-  // numpy) overlap the run, and it plots when told "go" after the run (scripts/plot/run_errors.py --wait).
-  // It keeps the run's priority: a lower one would starve it, and the encoders, on a busy machine.
-  std::vector<std::string> plot_args = {out, out + "/linear/errors.csv"};
-  if (s.output.report) plot_args.push_back("--report");
-  std::optional<io::EarlyPlot> plotter;
-  if (s.output.plots) plotter.emplace("run_errors.py", plot_args);
   procs.WaitAll(run, s.pipeline.peer_timeout_sec + 2.0, stop, &pipeline::StopSignal);
   ChildProcess& controller = *run.back();
   if (logger) {
@@ -251,14 +246,14 @@ int Run(const mrvs::cli::Args& args) {
   auto list_files = [&] {
     summary.files.emplace();
     for (const char* f : {"scenario.yaml", "errors.csv", "frames.csv", "timing.csv", "summary.json", "camera.mp4",
-                          "world.mp4", "errors.png", "errors_steady.png", "camera_summary.json", "report.html"})
+                          "world.mp4", "errors.svg", "errors_steady.svg", "camera_summary.json", "report.html"})
       if (fs::exists(fs::path(out) / f) || std::string(f) == "summary.json") summary.files->push_back(f);
   };
   list_files();
   // What the whole command cost, start to exit: each process as it ended (wait4: with the processes it
-  // waited for, e.g. a video's ffmpeg), this one, and all together (this process and every child and
-  // grandchild it reaped: plots included).
-  std::optional<io::PlotUsage> plot_usage;  // the plots' and the page's Python process, once it has run
+  // waited for), this one, and all together (this process and every child and grandchild it reaped: the
+  // page's included).
+  std::optional<io::PlotUsage> plot_usage;  // the page's Python process, once it has run
   auto resources = [&] {
     struct rusage self {
     }, children{};
@@ -266,7 +261,7 @@ int Run(const mrvs::cli::Args& args) {
     ::getrusage(RUSAGE_CHILDREN, &children);
     summary::Resources r;
     for (ChildProcess* c : run) (c->name == "mrvs_camera" ? r.camera : r.controller) = Usage(c->cpu_sec, c->max_rss_kb);
-    if (plot_usage) r.plots = Usage(plot_usage->cpu_sec, plot_usage->max_rss_kb);
+    if (plot_usage) r.report = Usage(plot_usage->cpu_sec, plot_usage->max_rss_kb);
     r.linear_wall_sec = linear_sec;
     r.launcher = Usage(CpuSec(self) - CpuSec(self0), self.ru_maxrss);
     r.total_cpu_sec = CpuSec(self) - CpuSec(self0) + CpuSec(children) - CpuSec(children0);
@@ -280,20 +275,20 @@ int Run(const mrvs::cli::Args& args) {
     failure += std::string(failure.empty() ? "" : "; ") + e.what();
     ok = false;
   }
-  // The plots, then the page a person opens (every figure, plot and video of the folder; also for a failed
-  // run, whose page says what failed), both by one Python process (scripts/plot/run_errors.py --report,
-  // started beside the run above, or scripts/plot/report.py alone; output.plots and output.report say
-  // which). Then the summary once more: its files and the resources, these processes included.
+  // The plots, drawn here as SVG from the run's errors.csv and the linear counterpart's (a few
+  // milliseconds: no plotting process), then the page a person opens (every figure, plot and video of the
+  // folder; also for a failed run, whose page says what failed) by scripts/plot/report.py, which needs
+  // no plotting library. Then the summary once more: its files and the resources, the page's included.
   std::string report_note;
-  const bool plots = ok && s.output.plots && plot_note.empty() && summary.linear.has_value();
-  try {
-    if (plots) plot_usage = plotter->Go();  // one that could not start early runs now, and says why it fails
-  } catch (const RunError& e) {
-    plot_note = e.what();
+  if (ok && s.output.plots && plot_note.empty() && summary.linear.has_value()) {
+    try {
+      pipeline::DrawRunFigures(out, summary.linear->errors_csv, summary);
+    } catch (const std::exception& e) {
+      plot_note = e.what();
+    }
   }
-  plotter.reset();  // one not told to plot goes away
   try {
-    if (!plots && s.output.report) plot_usage = io::RunPlotScript("report.py", {"run", out});
+    if (s.output.report) plot_usage = io::RunPlotScript("report.py", {"run", out});
   } catch (const RunError& e) {
     report_note = e.what();
   }
@@ -318,7 +313,7 @@ int Run(const mrvs::cli::Args& args) {
   if (!report_note.empty()) fmt::print("  report: {}\n", report_note);
   std::string listed;
   for (const char* f : {"report.html", "scenario.yaml", "errors.csv", "frames.csv", "timing.csv", "summary.json",
-                        "camera.mp4", "world.mp4", "errors.png", "errors_steady.png"})
+                        "camera.mp4", "world.mp4", "errors.svg", "errors_steady.svg"})
     if (fs::exists(fs::path(out) / f)) listed += std::string(" ") + f;
   fmt::print("  outputs in {}/:{}\n", fs::absolute(out).lexically_normal().string(), listed);
   if (fs::exists(fs::path(out) / "report.html"))

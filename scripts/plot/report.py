@@ -4,7 +4,7 @@ usage: /usr/bin/python3 scripts/plot/report.py run RUN_DIR          -> RUN_DIR/r
        /usr/bin/python3 scripts/plot/report.py sweep SWEEP_DIR      -> SWEEP_DIR/sweep.html
        /usr/bin/python3 scripts/plot/report.py compare COMPARE_DIR  -> COMPARE_DIR/compare.html
 
-The pages open from file:// with no network: the stylesheet is inline, the PNG plots are embedded (base64
+The pages open from file:// with no network: the stylesheet is inline, the PNG and SVG plots are embedded (base64
 data: URIs), the videos and the data files are referenced by relative path (keep them beside the page).
 Every figure on a page is read from the folder's files (summary.json, scenario.yaml, sweep.csv, ...).
 Exit status 0, or 2 with one line on stderr for bad input (no such folder, no summary.json for `run`).
@@ -168,16 +168,18 @@ def read_json(path):
 
 
 def png_figure(path, caption):
+    """A PNG or SVG figure, embedded."""
     with open(path, "rb") as f:
         data = base64.b64encode(f.read()).decode("ascii")
-    return (f'<figure><img src="data:image/png;base64,{data}" alt="{esc(caption)}">'
+    mime = "image/svg+xml" if path.lower().endswith(".svg") else "image/png"
+    return (f'<figure><img src="data:{mime};base64,{data}" alt="{esc(caption)}">'
             f"<figcaption>{esc(caption)}</figcaption></figure>")
 
 
 def pngs(folder, prefix=""):
-    """PNG files directly in folder, as paths relative to the page's folder."""
+    """PNG and SVG figures directly in folder, as paths relative to the page's folder."""
     try:
-        names = sorted(n for n in os.listdir(folder) if n.lower().endswith(".png")
+        names = sorted(n for n in os.listdir(folder) if n.lower().endswith((".png", ".svg"))
                        and os.path.isfile(os.path.join(folder, n)))
     except OSError:
         return []
@@ -316,6 +318,8 @@ def files_section(folder, names):
 
 
 PLOT_CAPTIONS = {
+    "errors.svg": "the position error over the whole run, beside the exact linear model (paper Fig. 9a)",
+    "errors_steady.svg": "the last base period, markers at the rejection points (paper Fig. 9b)",
     "errors.png": "the position error over the whole run, beside the exact linear model (paper Fig. 9a)",
     "errors_steady.png": "the last base period, markers at the rejection points (paper Fig. 9b)",
     "linear/errors.png": "the exact linear model alone (mrvs_analyze simulate)",
@@ -677,7 +681,7 @@ def run_page(run_dir):
     plots = pngs(run_dir) + pngs(os.path.join(run_dir, "linear"), "linear")
     if output.get("plots") is False:
         why = "no plots: output.plots is off"
-    elif sc is None and isinstance(written, list) and not any(str(f).endswith(".png") for f in written):
+    elif sc is None and isinstance(written, list) and not any(str(f).endswith((".png", ".svg")) for f in written):
         why = "no plots: none written by the run (output.plots off, or the run failed)"
     else:
         why = "no plots in this folder"

@@ -145,9 +145,23 @@ def fig9(ctx, name, ratio_max):
     for v in ("camera.mp4", "world.mp4"):
         codec, n = video_frames(os.path.join(out, v))
         check(codec == "h264" and n == 250, f"{v}: {codec}, {n} frames (expected h264, 250)")
-    for p in ("errors.png", "errors_steady.png"):
-        check(os.path.getsize(os.path.join(out, p)) > 10000, f"{p} missing or empty")
+    for p in ("errors.svg", "errors_steady.svg"):
+        svg_figure(os.path.join(out, p))
     return s
+
+
+def svg_figure(path):
+    """A run's figure: a well-formed SVG of two axes, each with the pipeline's line and the linear model's."""
+    import xml.etree.ElementTree as ET
+    check(os.path.exists(path), f"{path} missing")
+    try:
+        root = ET.parse(path).getroot()
+    except ET.ParseError as e:
+        check(False, f"{path} is not well-formed XML: {e}")
+    ns = "{http://www.w3.org/2000/svg}"
+    check(root.tag == ns + "svg" and float(root.get("width")) > 0, f"{path} is not an SVG document")
+    lines = [p for p in root.iter(ns + "polyline") if len(p.get("points", "").split()) > 10]
+    check(len(lines) >= 4, f"{path}: {len(lines)} lines drawn (expected 2 per axis)")
 
 
 @case
@@ -264,9 +278,9 @@ def report(ctx):
     for bad in ("http://", "https://", "//cdn"):
         check(bad not in html, f"report.html refers to the network ({bad})")
     check('<video' in html and 'src="camera.mp4"' in html and 'src="world.mp4"' in html, "the videos are not on the page")
-    check(html.count("data:image/png;base64,") >= 2, "the plots are not inline")
+    check(html.count("data:image/svg+xml;base64,") >= 2, "the plots are not inline")
     s = summary(out)
-    check(s["resources"].get("plots", {}).get("cpu_sec", 0) > 0, "the plots' process is not in the resources")
+    check(s["resources"].get("report", {}).get("cpu_sec", 0) > 0, "the page's process is not in the resources")
     rms_mm = 1e3 * s["errors"]["steady_rms_m"]
     lin_mm = 1e3 * s["linear"]["steady_rms_m"]
     for v in (rms_mm, lin_mm):
@@ -300,7 +314,7 @@ def report(ctx):
     check(not os.path.exists(os.path.join(bare, "report.html")), "output.report=false left a report.html")
     check("open in a browser" not in r.stdout, "output.report=false still points to a page")
     s = summary(bare)
-    check(set(s["resources"]) >= {"camera", "controller", "launcher"} and "plots" not in s["resources"],
+    check(set(s["resources"]) >= {"camera", "controller", "launcher"} and "report" not in s["resources"],
           f"unexpected processes in the summary's resources: {sorted(s['resources'])}")
     check("linear" in s and "steady_rms_vs_linear" in s, "the linear counterpart is missing without the page")
     # The CPU time of the whole command is its own: a shell that burnt CPU in a child and then exec'd

@@ -40,7 +40,7 @@ PY
 run="$tmp/run"
 "$tmp/prefix/bin/mrvs_run" --config "$tmp/prefix/share/mrvs/config/default.yaml" --out "$run" \
   --set duration_sec=1.0 > "$tmp/run.log" 2>&1 || { tail -5 "$tmp/run.log"; fail "the installed mrvs_run"; }
-for f in errors.png errors_steady.png report.html summary.json scenario.yaml; do
+for f in errors.svg errors_steady.svg report.html summary.json scenario.yaml; do
   [ -s "$run/$f" ] || fail "the installed mrvs_run wrote no $f"
 done
 # Without the installed page script it says where it looked: the prefix, not the source tree.

@@ -73,7 +73,7 @@ RunSummary Full() {
   Resources r;
   r.camera = ProcessUsage{1.2, 80};
   r.controller = ProcessUsage{0.6, 58};
-  r.plots = ProcessUsage{1.0, 90};
+  r.report = ProcessUsage{1.0, 90};
   r.launcher = ProcessUsage{0.2, 30};
   r.linear_wall_sec = 0.05;
   r.total_cpu_sec = 4.4;
@@ -97,7 +97,7 @@ TEST(RunSummary, WritesAndReadsBackEveryField) {
   EXPECT_EQ(back.loop->stage_median_us[static_cast<size_t>(Stage::kRoundtrip)], 500);
   EXPECT_EQ(back.loop->bad_messages_by_channel.at("MRVS_abc123_FEATURE"), 2);
   EXPECT_EQ(back.camera->bad_messages, 4);
-  EXPECT_EQ(back.resources->plots->peak_rss_mb, 90);
+  EXPECT_EQ(back.resources->report->peak_rss_mb, 90);
   EXPECT_EQ(back.files, s.files);
 }
 

@@ -272,7 +272,7 @@ template <class A>
 void Visit(A& a, Resources& r) {
   a("camera", r.camera);
   a("controller", r.controller);
-  a("plots", r.plots);
+  a("report", r.report);
   a("linear_wall_sec", r.linear_wall_sec);
   a("launcher", r.launcher);
   a("total_cpu_sec", r.total_cpu_sec);

@@ -100,7 +100,7 @@ struct LinearFigures {
 /// The whole command's cost (mrvs_run): each process and all together.
 struct Resources {
   std::optional<ProcessUsage> camera, controller;  // as each ended (wait4: with the processes it waited for)
-  std::optional<ProcessUsage> plots;               // the plots' and the page's Python process, once it has run
+  std::optional<ProcessUsage> report;              // the page's Python process (report.py), once it has run
   double linear_wall_sec = 0;                      // the exact linear counterpart, in the launcher
   std::optional<ProcessUsage> launcher;
   double total_cpu_sec = 0;  // the launcher and every process it reaped

@@ -1,0 +1,57 @@
+#pragma once
+// Line plots as SVG, drawn in the process that has the data: a figure of axes stacked on one shared
+// x axis, each with lines, markers, a grid at "nice" ticks and a label, a legend and a title. A browser
+// shows them sharp at any zoom (report.html embeds them), and drawing one takes milliseconds, where
+// starting matplotlib took 0.4 CPU seconds.
+//
+// Long lines are reduced, per pixel column of the plot, to the samples that set what that column shows:
+// the first, the lowest, the highest and the last (in their order), so that a 10 000-sample line drawn
+// 900 pixels wide keeps its envelope and every extreme exactly.
+#include <string>
+#include <vector>
+
+namespace mrvs::io {
+
+struct PlotSeries {
+  enum class Style { kLine, kDashed, kCircles, kDots };
+  std::vector<double> x, y;
+  std::string label;  // in the legend; empty: not listed
+  std::string color = "#1f77b4";
+  Style style = Style::kLine;
+  double width = 1.0;  // of a line, in pixels
+};
+
+struct PlotAxes {
+  std::string ylabel;
+  std::vector<PlotSeries> series;
+  std::vector<double> vlines;  // dotted vertical lines at these x
+  std::string vline_label;     // written beside the first of them
+  bool zero_line = false;      // a thin line at y = 0
+  bool legend = false;         // the legend of this axes' labelled series, in its upper right corner
+};
+
+struct PlotFigure {
+  std::string title;
+  std::string xlabel;
+  int width_px = 1100;
+  int height_px = 660;
+  std::vector<PlotAxes> axes;  // top to bottom
+};
+
+/// Tick positions for [lo, hi]: multiples of 1, 2 or 5 times a power of ten, the largest such step that
+/// gives at least `min_ticks` ticks inside the range; every tick within [lo, hi].
+std::vector<double> NiceTicks(double lo, double hi, int min_ticks = 4);
+/// A tick's text, with as many decimals as the step needs ("0.5", "-1.25", "0", never "-0").
+std::string TickText(double value, double step);
+
+/// Indices of the samples of (x, y) kept for a plot `columns` pixels wide over [x0, x1]: per column the
+/// first, the lowest, the highest and the last sample, in order (x increasing).
+std::vector<size_t> ReduceToColumns(const std::vector<double>& x, const std::vector<double>& y, double x0, double x1,
+                                    int columns);
+
+/// The figure as an SVG document.
+std::string SvgFigure(const PlotFigure& figure);
+/// Writes it to `path` (whole or not at all). RunError naming the file.
+void WriteSvgFigure(const std::string& path, const PlotFigure& figure);
+
+}  // namespace mrvs::io

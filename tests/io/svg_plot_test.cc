@@ -1,0 +1,210 @@
+// SVG line plots: the ticks, the reduction of long lines, and where a line's samples land in the document
+// (read back from the SVG text and mapped to data with the axes' frame, computed here independently).
+#include "mrvs/io/svg_plot.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace mrvs::io {
+namespace {
+
+// Ticks of the step s inside [lo, hi], counted without NiceTicks.
+int TicksOfStep(double lo, double hi, double s) {
+  return static_cast<int>(std::floor(hi / s + 1e-9) - std::ceil(lo / s - 1e-9)) + 1;
+}
+
+// The 1-2-5 step after s: 1 -> 2 -> 5 -> 10.
+double NextStep(double s) {
+  const double p = std::pow(10.0, std::floor(std::log10(s) + 1e-9));
+  const double m = std::round(s / p);
+  return m == 1 ? 2 * p : m == 2 ? 5 * p : 10 * p;
+}
+
+TEST(SvgPlot, TicksAreTheLargestOneTwoFiveStepWithEnoughTicks) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  for (int k = 0; k < 2000; ++k) {
+    const double scale = std::pow(10.0, std::floor(8 * unit(rng)));
+    double lo = scale * unit(rng) * 10, hi = scale * unit(rng) * 10;
+    if (hi < lo) std::swap(lo, hi);
+    if (hi - lo < 1e-6 * scale) continue;
+    const int min_ticks = 2 + k % 5;
+    const std::vector<double> t = NiceTicks(lo, hi, min_ticks);
+    ASSERT_GE(static_cast<int>(t.size()), min_ticks) << lo << " " << hi;
+    const double step = t[1] - t[0];
+    const double p = std::pow(10.0, std::floor(std::log10(step) + 1e-9));
+    const double m = step / p;
+    EXPECT_TRUE(std::abs(m - 1) < 1e-6 || std::abs(m - 2) < 1e-6 || std::abs(m - 5) < 1e-6) << step;
+    const double eps = 1e-9 * (hi - lo);
+    EXPECT_GE(t.front(), lo - eps);
+    EXPECT_LE(t.back(), hi + eps);
+    EXPECT_LT(t.front() - step, lo + eps) << "a tick missing at the low end";
+    EXPECT_GT(t.back() + step, hi - eps) << "a tick missing at the high end";
+    for (size_t i = 1; i < t.size(); ++i) EXPECT_NEAR(t[i] - t[i - 1], step, 1e-9 * step);
+    EXPECT_EQ(TicksOfStep(lo, hi, step), static_cast<int>(t.size()));
+    EXPECT_LT(TicksOfStep(lo, hi, NextStep(step)), min_ticks)
+        << "a larger step gives enough ticks: " << lo << " " << hi;
+  }
+  EXPECT_EQ(NiceTicks(0, 10, 4), (std::vector<double>{0, 2, 4, 6, 8, 10}));
+  EXPECT_TRUE(NiceTicks(1, 1).empty());
+}
+
+TEST(SvgPlot, TickTextHasTheDecimalsOfTheStep) {
+  EXPECT_EQ(TickText(0.5, 0.1), "0.5");
+  EXPECT_EQ(TickText(-0.08, 0.02), "-0.08");
+  EXPECT_EQ(TickText(1e-18, 0.02), "0.00");
+  EXPECT_EQ(TickText(-1e-18, 0.02), "0.00") << "never -0";
+  EXPECT_EQ(TickText(-20, 20), "-20");
+  EXPECT_EQ(TickText(9.6000000001, 0.2), "9.6");
+  EXPECT_EQ(TickText(2500, 500), "2500");
+}
+
+TEST(SvgPlot, ReducedLinesKeepEveryColumnsFirstLastLowestAndHighest) {
+  std::mt19937 rng(3);
+  std::normal_distribution<double> step(0.0, 1.0);
+  const size_t n = 20000;
+  std::vector<double> x(n), y(n);
+  double v = 0;
+  for (size_t i = 0; i < n; ++i) {
+    x[i] = 10.0 * static_cast<double>(i) / (n - 1);
+    y[i] = v += step(rng);
+  }
+  const int columns = 700;
+  const std::vector<size_t> kept = ReduceToColumns(x, y, 0.0, 10.0, columns);
+  EXPECT_LE(kept.size(), 4u * columns);
+  EXPECT_TRUE(std::is_sorted(kept.begin(), kept.end()));
+  EXPECT_EQ(std::adjacent_find(kept.begin(), kept.end()), kept.end()) << "an index twice";
+  // Per column, computed here from all samples.
+  const auto column = [&](size_t i) {
+    return std::min(columns - 1, static_cast<int>(std::floor(x[i] / 10.0 * columns)));
+  };
+  std::vector<bool> is_kept(n, false);
+  for (const size_t k : kept) is_kept[k] = true;
+  for (size_t i = 0; i < n;) {
+    size_t j = i, lo = i, hi = i;
+    while (j < n && column(j) == column(i)) {
+      if (y[j] < y[lo]) lo = j;
+      if (y[j] > y[hi]) hi = j;
+      ++j;
+    }
+    EXPECT_TRUE(is_kept[i] && is_kept[j - 1] && is_kept[lo] && is_kept[hi]) << "column " << column(i);
+    i = j;
+  }
+}
+
+struct Frame {
+  double x, y, w, h;
+};
+
+// The axes' frames: the rects drawn with a black stroke, in order.
+std::vector<Frame> Frames(const std::string& svg) {
+  std::vector<Frame> frames;
+  const std::regex rect(
+      R"re(<rect x="([-0-9.]+)" y="([-0-9.]+)" width="([-0-9.]+)" height="([-0-9.]+)" fill="none" stroke="black")re");
+  for (std::sregex_iterator it(svg.begin(), svg.end(), rect), end; it != end; ++it)
+    frames.push_back({std::stod((*it)[1]), std::stod((*it)[2]), std::stod((*it)[3]), std::stod((*it)[4])});
+  return frames;
+}
+
+// The points of each polyline, in order (read with find: std::regex recurses per character and overflows
+// the stack on a long points attribute).
+std::vector<std::vector<std::pair<double, double>>> Polylines(const std::string& svg) {
+  std::vector<std::vector<std::pair<double, double>>> lines;
+  for (size_t at = svg.find("<polyline "); at != std::string::npos; at = svg.find("<polyline ", at + 1)) {
+    const size_t begin = svg.find("points=\"", at) + 8;
+    const size_t end = svg.find('"', begin);
+    std::istringstream pts(svg.substr(begin, end - begin));
+    lines.emplace_back();
+    double x, y;
+    char comma;
+    while (pts >> x >> comma >> y) lines.back().emplace_back(x, y);
+  }
+  return lines;
+}
+
+TEST(SvgPlot, SamplesLandWhereTheirDataAre) {
+  PlotFigure f;
+  f.title = "a < b & c";
+  f.xlabel = "t [s]";
+  PlotAxes a;
+  a.ylabel = "e [mm]";
+  PlotSeries s;
+  for (int i = 0; i <= 60; ++i) {
+    s.x.push_back(2.0 + 0.05 * i);
+    s.y.push_back(3.0 * std::sin(0.3 * i) - 1.0);
+  }
+  a.series.push_back(s);
+  f.axes.push_back(a);
+  const std::string svg = SvgFigure(f);
+  EXPECT_EQ(svg.rfind("<svg xmlns=\"http://www.w3.org/2000/svg\"", 0), 0u);
+  EXPECT_NE(svg.find(">a &lt; b &amp; c</text>"), std::string::npos) << "the title, escaped";
+  const std::vector<Frame> frames = Frames(svg);
+  ASSERT_EQ(frames.size(), 1u);
+  const auto lines = Polylines(svg);
+  ASSERT_EQ(lines.size(), 1u);
+  ASSERT_EQ(lines[0].size(), s.x.size()) << "a short line keeps every sample";
+  // The axes span the data with 2 % (x) and 5 % (y) of margin on each side.
+  const auto [xmin, xmax] = std::minmax_element(s.x.begin(), s.x.end());
+  const auto [ymin, ymax] = std::minmax_element(s.y.begin(), s.y.end());
+  const double x0 = *xmin - 0.02 * (*xmax - *xmin), x1 = *xmax + 0.02 * (*xmax - *xmin);
+  const double y0 = *ymin - 0.05 * (*ymax - *ymin), y1 = *ymax + 0.05 * (*ymax - *ymin);
+  const Frame& fr = frames[0];
+  for (size_t i = 0; i < s.x.size(); ++i) {
+    // 0.06 px: the document writes a tenth of a pixel.
+    EXPECT_NEAR(lines[0][i].first, fr.x + (s.x[i] - x0) / (x1 - x0) * fr.w, 0.06) << i;
+    EXPECT_NEAR(lines[0][i].second, fr.y + fr.h - (s.y[i] - y0) / (y1 - y0) * fr.h, 0.06) << i;
+  }
+}
+
+TEST(SvgPlot, LongLinesAreReducedAndKeepTheirExtremes) {
+  PlotFigure f;
+  PlotAxes a;
+  PlotSeries s;
+  const size_t n = 100000;
+  for (size_t i = 0; i < n; ++i) {
+    s.x.push_back(0.001 * static_cast<double>(i));
+    s.y.push_back(std::sin(0.001 * static_cast<double>(i) * 37.0) * (1.0 + 0.00001 * static_cast<double>(i)));
+  }
+  a.series.push_back(s);
+  f.axes.push_back(a);
+  const std::string svg = SvgFigure(f);
+  const std::vector<Frame> frames = Frames(svg);
+  ASSERT_EQ(frames.size(), 1u);
+  const auto lines = Polylines(svg);
+  ASSERT_EQ(lines.size(), 1u);
+  EXPECT_LE(lines[0].size(), 4 * static_cast<size_t>(frames[0].w) + 4);
+  EXPECT_LT(svg.size(), 200000u);
+  // The highest and lowest points of the line are the data's: the top and bottom margins of 5 %.
+  double top = 1e9, bottom = -1e9;
+  for (const auto& p : lines[0]) {
+    top = std::min(top, p.second);
+    bottom = std::max(bottom, p.second);
+  }
+  const double margin = frames[0].h * 0.05 / 1.1;
+  EXPECT_NEAR(top, frames[0].y + margin, 0.06);
+  EXPECT_NEAR(bottom, frames[0].y + frames[0].h - margin, 0.06);
+}
+
+TEST(SvgPlot, GapsBreakTheLine) {
+  PlotFigure f;
+  PlotAxes a;
+  PlotSeries s;
+  s.x = {0, 1, 2, 3, 4, 5};
+  s.y = {0, 1, std::nan(""), 3, 4, 5};
+  a.series.push_back(s);
+  f.axes.push_back(a);
+  const auto lines = Polylines(SvgFigure(f));
+  ASSERT_EQ(lines.size(), 2u);
+  EXPECT_EQ(lines[0].size(), 2u);
+  EXPECT_EQ(lines[1].size(), 3u);
+}
+
+}  // namespace
+}  // namespace mrvs::io
