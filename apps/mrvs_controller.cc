@@ -18,6 +18,7 @@
 #include "mrvs/pipeline/lcm_link.h"
 #include "mrvs/pipeline/plant_model.h"
 #include "mrvs/pipeline/signals.h"
+#include "mrvs/pipeline/threads.h"
 #include "mrvs/summary/run_summary.h"
 
 namespace {
@@ -36,6 +37,7 @@ int Run(const mrvs::cli::Args& args) {
   if (apps::ReportCheck(args, s)) return 0;
   const std::string out = apps::OutputDir(args, s);
   if (!args.Has("quiet")) apps::WriteScenarioFile(out, args, s);  // started by hand (mrvs_run writes its own)
+  pipeline::RunOpenCvOnCallingThreads();
   const auto& stop = pipeline::InstallStopSignals();
   const bool external = camera == "external";
 

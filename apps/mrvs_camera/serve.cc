@@ -17,6 +17,7 @@
 #include "mrvs/pipeline/camera_link.h"
 #include "mrvs/pipeline/camera_server.h"
 #include "mrvs/pipeline/signals.h"
+#include "mrvs/pipeline/threads.h"
 #include "subcommand.h"
 
 namespace {
@@ -26,6 +27,7 @@ int RunServe(const mrvs::cli::Args& args) {
   const auto s = apps::LoadScenario(args);
   const std::string url = args.Value("lcm-url");
   messaging::CheckUrl(url);
+  pipeline::RunOpenCvOnCallingThreads();
   const auto& stop = pipeline::InstallStopSignals();
   if (!args.Has("run-id")) {                                                  // a camera server
     const std::string out = args.out ? *args.out : s.output.dir + "/camera";  // runs go to out/<run id>/
