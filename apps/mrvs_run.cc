@@ -164,6 +164,10 @@ int Run(const mrvs::cli::Args& args) {
   std::vector<ChildProcess*> run;
   if (!external) run.push_back(&procs.Start("mrvs_camera", cam));
   run.push_back(&procs.Start("mrvs_controller", ctl));
+  // The page's Python process starts now, beside the run, so that its start and imports overlap it;
+  // it writes report.html when told "go" after the run (scripts/plot/report.py --wait).
+  std::optional<io::EarlyPlot> page;
+  if (s.output.report) page.emplace("report.py", std::vector<std::string>{"run", out});
   procs.WaitAll(run, s.pipeline.peer_timeout_sec + 2.0, stop, &pipeline::StopSignal);
   ChildProcess& controller = *run.back();
   if (logger) {
@@ -288,10 +292,11 @@ int Run(const mrvs::cli::Args& args) {
     }
   }
   try {
-    if (s.output.report) plot_usage = io::RunPlotScript("report.py", {"run", out});
+    if (page) plot_usage = page->Go();  // one that could not start early runs now, and says why it fails
   } catch (const RunError& e) {
     report_note = e.what();
   }
+  page.reset();
   if (!plot_note.empty()) summary.plot_error = plot_note;
   list_files();
   resources();

@@ -1,11 +1,14 @@
 """Self-contained HTML pages of a run, a sweep or a comparison.
 
-usage: /usr/bin/python3 scripts/plot/report.py run RUN_DIR          -> RUN_DIR/report.html
+usage: /usr/bin/python3 scripts/plot/report.py run RUN_DIR [--wait] -> RUN_DIR/report.html
        /usr/bin/python3 scripts/plot/report.py sweep SWEEP_DIR      -> SWEEP_DIR/sweep.html
        /usr/bin/python3 scripts/plot/report.py compare COMPARE_DIR  -> COMPARE_DIR/compare.html
 
-The pages open from file:// with no network: the stylesheet is inline, the PNG and SVG plots are embedded (base64
-data: URIs), the videos and the data files are referenced by relative path (keep them beside the page).
+With --wait (mrvs_run starts it beside the run) it imports what it needs, then reads one line from stdin
+and writes the page on "go"; on anything else, or the end of its input, it exits without writing.
+
+The pages open from file:// with no network: the stylesheet is inline, the PNG and SVG plots are embedded
+(base64 data: URIs), the videos and the data files are referenced by relative path (keep them beside the page).
 Every figure on a page is read from the folder's files (summary.json, scenario.yaml, sweep.csv, ...).
 Exit status 0, or 2 with one line on stderr for bad input (no such folder, no summary.json for `run`).
 """
@@ -381,7 +384,7 @@ def load_scenario(run_dir):
     except ImportError:
         return None, comments, "scenario.yaml not read: no yaml module (python3-yaml; run with /usr/bin/python3)"
     try:
-        data = yaml.safe_load(text)
+        data = yaml.load(text, Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))  # libyaml's when there
     except Exception as e:  # a broken file is stated on the page, not fatal
         return None, comments, f"scenario.yaml does not parse: {str(e).splitlines()[0]}"
     if not isinstance(data, dict):
@@ -858,6 +861,16 @@ def compare_page(compare_dir):
 
 def main(argv):
     kinds = {"run": run_page, "sweep": sweep_page, "compare": compare_page}
+    if "--wait" in argv:
+        # Started before the folder is complete (mrvs_run starts it beside the run): the imports first,
+        # then the page on "go"; on anything else, or the end of the input, nothing is written.
+        argv = [a for a in argv if a != "--wait"]
+        try:
+            import yaml  # noqa: F401: imported now, used for scenario.yaml
+        except ImportError:
+            pass
+        if sys.stdin.readline().strip() != "go":
+            return 0
     if len(argv) != 3 or argv[1] not in kinds:
         print(f"{PROG}: usage: report.py run|sweep|compare DIR", file=sys.stderr)
         return 2

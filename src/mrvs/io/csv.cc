@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -171,8 +172,16 @@ class CsvReader {
       return false;
     }
     *first_line = ++line_;
-    cells->clear();
-    std::string cell;
+    // The cells' strings are reused from record to record (a number's 17 digits do not fit a short
+    // string: a fresh one per cell was an allocation per cell).
+    size_t n = 0;
+    const auto next_cell = [&]() -> std::string& {
+      if (n == cells->size()) cells->emplace_back();
+      std::string& c = (*cells)[n];
+      c.clear();
+      return c;
+    };
+    std::string* cell = &next_cell();
     bool quoted = false, cell_start = true;
     size_t i = 0;
     while (true) {
@@ -182,16 +191,16 @@ class CsvReader {
         if (!std::getline(in_, line))
           throw RunError(fmt::format("{}:{}: unterminated quoted cell", path_, *first_line));
         ++line_;
-        cell += '\n';
+        *cell += '\n';
         i = 0;
         continue;
       }
       const char c = line[i++];
       if (quoted) {
         if (c != '"') {
-          cell += c;
+          *cell += c;
         } else if (i < line.size() && line[i] == '"') {
-          cell += '"';
+          *cell += '"';
           ++i;
         } else {
           quoted = false;
@@ -200,17 +209,21 @@ class CsvReader {
         quoted = true;
         cell_start = false;
       } else if (c == ',') {
-        cells->push_back(std::move(cell));
-        cell.clear();
+        ++n;
+        cell = &next_cell();
         cell_start = true;
       } else if (c == '\r' && i == line.size()) {
         // CRLF line end
       } else {
-        cell += c;
+        // The rest of an unquoted cell, up to the next comma or line end, in one append.
+        size_t stop = line.find_first_of(",\r", i);
+        if (stop == std::string::npos) stop = line.size();
+        cell->append(line, i - 1, stop - (i - 1));
+        i = stop;
         cell_start = false;
       }
     }
-    cells->push_back(std::move(cell));
+    cells->resize(n + 1);
     return true;
   }
 
@@ -242,8 +255,16 @@ CsvTable ReadCsv(const std::string& path) {
     std::vector<double> row;
     row.reserve(cells.size());
     for (const auto& c : cells) {
+      // from_chars for the usual cell (several times faster); strtod for what only it reads (a leading
+      // '+' or blank, hexadecimal), so that every cell reads as before.
+      double v = 0.0;
+      const auto [at, ec] = std::from_chars(c.data(), c.data() + c.size(), v);
+      if (ec == std::errc() && at == c.data() + c.size() && !c.empty()) {
+        row.push_back(v);
+        continue;
+      }
       char* end = nullptr;
-      const double v = std::strtod(c.c_str(), &end);
+      v = std::strtod(c.c_str(), &end);
       row.push_back((end && *end == '\0' && !c.empty()) ? v : std::nan(""));
     }
     t.rows.push_back(std::move(row));
