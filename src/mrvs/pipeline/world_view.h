@@ -32,6 +32,7 @@ class WorldView {
 
  private:
   cv::Point ToPixel(const Eigen::Vector2d& p_W) const;  // fixed point, 4 fractional bits
+  void DrawStatic();
 
   const scenario::Scenario& s_;
   std::vector<Eigen::Vector2d> path_;  // one period of the target path
@@ -41,6 +42,8 @@ class WorldView {
   std::deque<Eigen::Vector2d> trail_;
   double trace_max_m_ = 1e-3;
   cv::Mat image_;
+  cv::Mat static_;   // what every frame shows alike (DrawStatic)
+  cv::Rect legend_;  // the legend's opaque box in it
 };
 
 }  // namespace mrvs::pipeline
