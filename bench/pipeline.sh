@@ -65,7 +65,10 @@ print(f"whole command ({runs} runs, both videos, plots, linear counterpart, repo
 print(f"  {whole:.2f} s for {w[0]['simulated_sec']:.1f} s simulated: {w[0]['simulated_sec'] / whole:.2f}x real time;"
       f" whole command / loop {med(lambda x: x['command_wall_sec'] / x['wall_sec']):.2f}")
 print(f"  CPU seconds, all processes: {med(lambda x: x['resources']['total_cpu_sec']):.2f}")
-for p in ("camera", "controller", "report", "launcher"):
+# "report": the page's Python process ("plots" in builds before the plots were drawn in mrvs_run).
+for p in ("camera", "controller", "report", "plots", "launcher"):
+    if not all(p in x["resources"] for x in w):
+        continue
     print(f"    {p:10s} {med(lambda x: x['resources'][p]['cpu_sec']):6.2f} CPU s, peak "
           f"{med(lambda x: x['resources'][p]['peak_rss_mb']):6.1f} MB")
 PY

@@ -185,6 +185,43 @@ TEST(Video, KeepsThePictureAsFfmpegDoes) {
   std::printf("PSNR: %.2f dB, ffmpeg's %.2f dB\n", ours, ffmpeg);
 }
 
+// A frame prepared on the writer thread from a source image gives the bytes of the same frame made by the
+// caller and written whole; a Prepare that fails fails the writer with its reason.
+TEST(Video, PreparedFramesAreTheFramesTheyMake) {
+  const std::string dir = testing::FreshDir();
+  const auto make = [](const cv::Mat& grey, cv::Mat& bgr) {
+    cv::resize(grey, bgr, cv::Size(320, 240), 0, 0, cv::INTER_AREA);
+    cv::cvtColor(bgr.clone(), bgr, cv::COLOR_GRAY2BGR);
+    cv::circle(bgr, {160, 120}, 20, {0, 0, 255}, 2, cv::LINE_AA);
+  };
+  {
+    VideoWriter whole(dir + "/whole.mp4", 25.0, cv::Size(320, 240));
+    VideoWriter prepared(dir + "/prepared.mp4", 25.0, cv::Size(320, 240));
+    for (int i = 0; i < 30; ++i) {
+      cv::Mat grey;
+      cv::cvtColor(ClipFrame(i), grey, cv::COLOR_BGR2GRAY);
+      cv::resize(grey, grey, cv::Size(480, 360));  // a source larger than the video
+      cv::Mat bgr;
+      make(grey, bgr);
+      whole.Write(bgr);
+      prepared.Write(grey, make);
+      grey.setTo(0);  // the writer keeps its own copy
+    }
+  }
+  EXPECT_EQ(FfprobeFrames(dir + "/prepared.mp4"), 30);
+  EXPECT_EQ(Slurp(dir + "/prepared.mp4"), Slurp(dir + "/whole.mp4"));
+
+  VideoWriter w(dir + "/failed.mp4", 25.0, cv::Size(64, 48));
+  const cv::Mat m(48, 64, CV_8UC1, cv::Scalar(100));
+  const std::string error = ErrorOf([&] {
+    w.Write(m, [](const cv::Mat&, cv::Mat&) { throw RunError("no picture today"); });
+    w.Drain();
+    w.Write(m);
+  });
+  EXPECT_EQ(error, dir + "/failed.mp4: encoder failed: no picture today");
+  EXPECT_EQ(ErrorOf([&] { w.Close(); }), "no error") << "thrown once";
+}
+
 // Killing the process that writes the video loses no frame already encoded: every frame is a whole
 // fragment in the file once it is encoded (after Drain(), all of them). Killed while it still encodes,
 // the file holds a whole prefix of the frames and plays.

@@ -373,6 +373,7 @@ VideoWriter::VideoWriter(const std::string& path, double fps, cv::Size size) : p
   encoder_ = std::move(encoder);
   for (int i = 0; i < kQueue; ++i) {
     buffers_.emplace_back(size.height, size.width, CV_8UC3);
+    prepare_.emplace_back();
     free_.push_back(i);
   }
   writer_ = std::thread(&VideoWriter::WriterLoop, this);
@@ -390,7 +391,24 @@ void VideoWriter::WriterLoop() {
       failed = failed_;
     }
     // Once the writer has failed, queued frames are dropped.
-    const std::string error = failed ? "" : encoder_->Encode(buffers_[static_cast<size_t>(b)]);
+    std::string error;
+    if (!failed) {
+      const size_t i = static_cast<size_t>(b);
+      if (prepare_[i]) {
+        try {
+          prepared_.create(size_, CV_8UC3);
+          prepare_[i](buffers_[i], prepared_);
+          if (prepared_.size() != size_ || prepared_.type() != CV_8UC3)
+            error = "a prepared frame is not CV_8UC3 of the writer's size";
+          else
+            error = encoder_->Encode(prepared_);
+        } catch (const std::exception& e) {
+          error = e.what();
+        }
+      } else {
+        error = encoder_->Encode(buffers_[i]);
+      }
+    }
     {
       std::lock_guard<std::mutex> lock(mu_);
       full_.pop_front();
@@ -416,6 +434,15 @@ VideoWriter::~VideoWriter() {
 void VideoWriter::Write(const cv::Mat& frame) {
   MRVS_CHECK(frame.size() == size_, "video frame size differs from the writer's for " + path_);
   MRVS_CHECK(frame.type() == CV_8UC3 || frame.type() == CV_8UC1, "video frames must be CV_8UC3 or CV_8UC1");
+  Enqueue(frame, nullptr);
+}
+
+void VideoWriter::Write(const cv::Mat& source, Prepare prepare) {
+  MRVS_CHECK(prepare != nullptr, "a video frame to prepare needs a Prepare for " + path_);
+  Enqueue(source, std::move(prepare));
+}
+
+void VideoWriter::Enqueue(const cv::Mat& frame, Prepare prepare) {
   if (!encoder_) {
     if (!error_.empty()) throw RunError(error_);
     throw RunError("video " + path_ + " is already closed");
@@ -432,10 +459,13 @@ void VideoWriter::Write(const cv::Mat& frame) {
     free_.pop_front();
   }
   cv::Mat& dst = buffers_[static_cast<size_t>(b)];
-  if (frame.type() == CV_8UC1)
+  if (prepare)
+    frame.copyTo(dst);  // as it is: the Prepare reads it on the writer thread
+  else if (frame.type() == CV_8UC1)
     cv::cvtColor(frame, dst, cv::COLOR_GRAY2BGR);
   else
     frame.copyTo(dst);
+  prepare_[static_cast<size_t>(b)] = std::move(prepare);
   {
     std::lock_guard<std::mutex> lock(mu_);
     full_.push_back(b);

@@ -13,6 +13,7 @@
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -37,6 +38,13 @@ class VideoWriter {
   /// RunError "PATH: encoder failed: REASON" if the writer has failed (REASON e.g. "No space left on
   /// device"); the writer stays failed and every later Write() throws the same.
   void Write(const cv::Mat& frame);
+  /// What makes a frame from a source image, on the writer thread: fills `bgr` (CV_8UC3, the writer's
+  /// size) from `source`. A RunError it throws fails the writer with its message as the reason.
+  using Prepare = std::function<void(const cv::Mat& source, cv::Mat& bgr)>;
+  /// Appends the frame that `prepare` makes from `source` (any size and type), copied now: the caller pays
+  /// a copy of its image, and the scaling, conversion and drawing run beside it, in order with the
+  /// other frames. Fails as Write(frame) does.
+  void Write(const cv::Mat& source, Prepare prepare);
   /// Waits until every queued frame is encoded and in the file.
   void Drain();
   /// Encodes what is queued and closes the file. RunError "PATH: encoder failed: REASON" if it failed;
@@ -50,6 +58,7 @@ class VideoWriter {
 
  private:
   void WriterLoop();
+  void Enqueue(const cv::Mat& frame, Prepare prepare);  // waits for a free buffer; throws a failure
   // Joins the writer thread, ends the stream, closes the file; sets error_ if anything failed.
   void Finish();
 
@@ -65,6 +74,8 @@ class VideoWriter {
   // at once but touched only when filled (16 x 0.9 MB at 640 x 480).
   static constexpr int kQueue = 16;
   std::vector<cv::Mat> buffers_;
+  std::vector<Prepare> prepare_;  // per buffer: empty for a frame given whole
+  cv::Mat prepared_;              // the frame a Prepare makes (writer thread)
   std::deque<int> free_, full_;
   std::mutex mu_;
   std::condition_variable cv_;

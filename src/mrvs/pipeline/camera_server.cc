@@ -99,6 +99,63 @@ const cv::Mat& CameraServer::last_image() const {
   return *image_;
 }
 
+namespace {
+
+// camera.mp4's frame: the camera image (scaled to the video's size when it is larger), in colour, with the
+// true centre (camera model) as a green circle, the detected centre as a red cross, the principal point as
+// a blue cross (2 px wide so that they stay visible at 640 px), a legend and the status line.
+struct Annotation {
+  double scale = 1.0;  // image pixels -> video pixels (pixel centres: (u + 0.5) k - 0.5)
+  cv::Size video_size;
+  double u_true = 0, v_true = 0, u = 0, v = 0, t_sec = 0, u_pp = 0, v_pp = 0;
+  int64_t seq = 0;
+  bool valid = false;
+  std::string reason;
+};
+
+void Annotate(const cv::Mat& image, const Annotation& a, cv::Mat& scaled, cv::Mat& out) {
+  if (a.scale == 1.0) {
+    cv::cvtColor(image(cv::Rect(cv::Point(0, 0), a.video_size)), out, cv::COLOR_GRAY2BGR);
+  } else {
+    cv::resize(image, scaled, a.video_size, 0, 0, cv::INTER_AREA);
+    cv::cvtColor(scaled, out, cv::COLOR_GRAY2BGR);
+  }
+  const double k = a.scale;
+  auto to_video = [k](double u, double v) { return cv::Point2d((u + 0.5) * k - 0.5, (v + 0.5) * k - 0.5); };
+  const cv::Point2d truth = to_video(a.u_true, a.v_true);
+  constexpr int kShift = 4;  // sub-pixel drawing: coordinates in 1/16 px
+  auto fixed = [](const cv::Point2d& p) { return cv::Point(cvRound(p.x * 16), cvRound(p.y * 16)); };
+  const cv::Scalar kTrue(0, 200, 0), kDetected(0, 0, 255), kPrincipal(255, 160, 0);
+  cv::circle(out, fixed(truth), 9 * 16, kTrue, 2, cv::LINE_AA, kShift);
+  if (a.valid) {
+    const cv::Point2d c = to_video(a.u, a.v);
+    cv::line(out, fixed(c + cv::Point2d(-12, 0)), fixed(c + cv::Point2d(12, 0)), kDetected, 2, cv::LINE_AA, kShift);
+    cv::line(out, fixed(c + cv::Point2d(0, -12)), fixed(c + cv::Point2d(0, 12)), kDetected, 2, cv::LINE_AA, kShift);
+  }
+  // '>': a NaN or an infinity is right-aligned too (fmt 9 left-aligns them unless told).
+  const std::string text =
+      fmt::format("t = {:>6.3f} s  frame {}  {}", a.t_sec, a.seq, a.valid ? "feature ok" : a.reason);
+  cv::putText(out, text, {8, 18}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 255, 255), 2, cv::LINE_AA);
+  cv::putText(out, text, {8, 18}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(20, 20, 20), 1, cv::LINE_AA);
+  const cv::Point2d pp = to_video(a.u_pp, a.v_pp);
+  cv::drawMarker(out, cv::Point(cvRound(pp.x), cvRound(pp.y)), kPrincipal, cv::MARKER_CROSS, 14, 2);
+  // Legend, bottom left.
+  const int y0 = out.rows - 54;
+  cv::rectangle(out, {4, y0 - 4}, {214, out.rows - 4}, cv::Scalar(255, 255, 255), cv::FILLED);
+  cv::line(out, {10, y0 + 8}, {24, y0 + 8}, kDetected, 2, cv::LINE_AA);
+  cv::line(out, {17, y0 + 1}, {17, y0 + 15}, kDetected, 2, cv::LINE_AA);
+  cv::putText(out, "detected centre", {32, y0 + 12}, cv::FONT_HERSHEY_SIMPLEX, 0.38, cv::Scalar(20, 20, 20), 1,
+              cv::LINE_AA);
+  cv::circle(out, {17, y0 + 24}, 6, kTrue, 2, cv::LINE_AA);
+  cv::putText(out, "true centre (camera model)", {32, y0 + 28}, cv::FONT_HERSHEY_SIMPLEX, 0.38, cv::Scalar(20, 20, 20),
+              1, cv::LINE_AA);
+  cv::drawMarker(out, {17, y0 + 40}, kPrincipal, cv::MARKER_CROSS, 12, 2);
+  cv::putText(out, "principal point", {32, y0 + 44}, cv::FONT_HERSHEY_SIMPLEX, 0.38, cv::Scalar(20, 20, 20), 1,
+              cv::LINE_AA);
+}
+
+}  // namespace
+
 void CameraServer::EncodeLast() {
   if (encoded_last_) return;
   encoded_last_ = true;
@@ -106,50 +163,25 @@ void CameraServer::EncodeLast() {
     last_encode_us_ = 0.0;
     return;
   }
+  // The camera hands over a copy of its image and what to draw on it; the scaling, the colour and the
+  // drawing run on the video's writer thread, beside the next frames (not in front of the next request).
   const auto t0 = std::chrono::steady_clock::now();
-  if (video_scale_ == 1.0) {
-    cv::cvtColor(last_image()(cv::Rect(cv::Point(0, 0), video_size_)), annotated_, cv::COLOR_GRAY2BGR);
-  } else {
-    cv::resize(last_image(), scaled_, video_size_, 0, 0, cv::INTER_AREA);
-    cv::cvtColor(scaled_, annotated_, cv::COLOR_GRAY2BGR);
-  }
-  const double k = video_scale_;  // image pixels -> video pixels (pixel centres: (u + 0.5) k - 0.5)
-  auto to_video = [k](double u, double v) { return cv::Point2d((u + 0.5) * k - 0.5, (v + 0.5) * k - 0.5); };
-  // True centre (camera model): green circle; detected centre: red cross; principal point: blue cross;
-  // 2 px wide so that they stay visible at 640 px; a legend and the status line.
-  const cv::Point2d truth = to_video(last_.u_true_px, last_.v_true_px);
-  constexpr int kShift = 4;  // sub-pixel drawing: coordinates in 1/16 px
-  auto fixed = [](const cv::Point2d& p) { return cv::Point(cvRound(p.x * 16), cvRound(p.y * 16)); };
-  const cv::Scalar kTrue(0, 200, 0), kDetected(0, 0, 255), kPrincipal(255, 160, 0);
-  cv::circle(annotated_, fixed(truth), 9 * 16, kTrue, 2, cv::LINE_AA, kShift);
-  if (last_.status == Feature::STATUS_VALID) {
-    const cv::Point2d c = to_video(last_.u_px, last_.v_px);
-    cv::line(annotated_, fixed(c + cv::Point2d(-12, 0)), fixed(c + cv::Point2d(12, 0)), kDetected, 2, cv::LINE_AA,
-             kShift);
-    cv::line(annotated_, fixed(c + cv::Point2d(0, -12)), fixed(c + cv::Point2d(0, 12)), kDetected, 2, cv::LINE_AA,
-             kShift);
-  }
-  // '>': a NaN or an infinity is right-aligned too (fmt 9 left-aligns them unless told).
-  const std::string text = fmt::format("t = {:>6.3f} s  frame {}  {}", last_.t_capture_sec, last_.seq,
-                                       last_.status == Feature::STATUS_VALID ? "feature ok" : last_.reason);
-  cv::putText(annotated_, text, {8, 18}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 255, 255), 2, cv::LINE_AA);
-  cv::putText(annotated_, text, {8, 18}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(20, 20, 20), 1, cv::LINE_AA);
-  const cv::Point2d pp = to_video(s_.camera.principal_point_px[0], s_.camera.principal_point_px[1]);
-  cv::drawMarker(annotated_, cv::Point(cvRound(pp.x), cvRound(pp.y)), kPrincipal, cv::MARKER_CROSS, 14, 2);
-  // Legend, bottom left.
-  const int y0 = annotated_.rows - 54;
-  cv::rectangle(annotated_, {4, y0 - 4}, {214, annotated_.rows - 4}, cv::Scalar(255, 255, 255), cv::FILLED);
-  cv::line(annotated_, {10, y0 + 8}, {24, y0 + 8}, kDetected, 2, cv::LINE_AA);
-  cv::line(annotated_, {17, y0 + 1}, {17, y0 + 15}, kDetected, 2, cv::LINE_AA);
-  cv::putText(annotated_, "detected centre", {32, y0 + 12}, cv::FONT_HERSHEY_SIMPLEX, 0.38, cv::Scalar(20, 20, 20), 1,
-              cv::LINE_AA);
-  cv::circle(annotated_, {17, y0 + 24}, 6, kTrue, 2, cv::LINE_AA);
-  cv::putText(annotated_, "true centre (camera model)", {32, y0 + 28}, cv::FONT_HERSHEY_SIMPLEX, 0.38,
-              cv::Scalar(20, 20, 20), 1, cv::LINE_AA);
-  cv::drawMarker(annotated_, {17, y0 + 40}, kPrincipal, cv::MARKER_CROSS, 12, 2);
-  cv::putText(annotated_, "principal point", {32, y0 + 44}, cv::FONT_HERSHEY_SIMPLEX, 0.38, cv::Scalar(20, 20, 20), 1,
-              cv::LINE_AA);
-  video_->Write(annotated_);
+  Annotation a;
+  a.scale = video_scale_;
+  a.video_size = video_size_;
+  a.u_true = last_.u_true_px;
+  a.v_true = last_.v_true_px;
+  a.u = last_.u_px;
+  a.v = last_.v_px;
+  a.t_sec = last_.t_capture_sec;
+  a.u_pp = s_.camera.principal_point_px[0];
+  a.v_pp = s_.camera.principal_point_px[1];
+  a.seq = last_.seq;
+  a.valid = last_.status == Feature::STATUS_VALID;
+  a.reason = last_.reason;
+  std::shared_ptr<cv::Mat> scaled = scaled_;  // the writer thread's, reused from frame to frame
+  video_->Write(last_image(),
+                [a = std::move(a), scaled](const cv::Mat& image, cv::Mat& bgr) { Annotate(image, a, *scaled, bgr); });
   last_encode_us_ = MicrosSince(t0);
 }
 

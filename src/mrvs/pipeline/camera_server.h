@@ -30,8 +30,9 @@ class CameraServer {
   /// Renders and extracts the frame of `request`; the same seq asked again gets the same answer without
   /// rendering again (a re-request after a lost message).
   const mrvs::lcmt_mrvs_feature& Answer(const mrvs::lcmt_mrvs_capture_request& request);
-  /// Encodes the last answered frame into camera.mp4 (called after the answer is sent, so that encoding
-  /// overlaps the controller's work). Sets the answer's encode time for the next frame.
+  /// Hands the last answered frame to camera.mp4's writer (called after the answer is sent): a copy of the
+  /// image; its annotation and encoding run on the writer's thread. Sets the answer's encode time (the
+  /// hand-over) for the next frame.
   void EncodeLast();
   /// Waits until the encoder has taken every frame written so far (to time encoding as a whole stage).
   void DrainVideo();
@@ -55,9 +56,8 @@ class CameraServer {
   bool encoded_last_ = true;
   double last_encode_us_ = 0.0;
   int frames_ = 0;
-  cv::Mat annotated_;
-  const cv::Mat* image_ = nullptr;  // the renderer's buffer of the last frame
-  cv::Mat scaled_;
+  const cv::Mat* image_ = nullptr;                                 // the renderer's buffer of the last frame
+  std::shared_ptr<cv::Mat> scaled_ = std::make_shared<cv::Mat>();  // the video writer thread's scratch
   cv::Size video_size_;
   double video_scale_ = 1.0;
 };
