@@ -144,7 +144,6 @@ void RunLogger::EndFrame(int frame) {
   errors_csv_.Flush();
   frames_csv_.Flush();
   timing_csv_.Flush();
-  if (world_video_) world_video_->Drain();
 }
 
 std::string RunLogger::Close() {

@@ -74,8 +74,10 @@ class RunLogger {
   double DrawWorld(const FrameRecord& frame, const Eigen::Vector2d& p_WO);
   /// timing.csv's row of a frame.
   void TimingRow(int frame, const summary::StageTimes& us);
-  /// Flushes the logs every 25 frames, and waits for the world view's thread to catch up: a crash of the
-  /// process loses at most one second of them, and of world.mp4 (a fragment a second) no more than that.
+  /// Flushes the logs every 25 frames: a crash of the process loses at most that many rows. world.mp4 is
+  /// not waited for: its queues are bounded (4 frames to draw, 16 to encode, and Submit waits when they
+  /// are full; with the frame being drawn and the one being encoded, at most 22 frames), so a crash loses
+  /// at most 22 of its frames (0.9 s at Ty = 40 ms); each is written whole once encoded.
   void EndFrame(int frame);
   /// Finalises every file (the video too). Every file is closed even when one fails; the first failure
   /// is returned ("" when none).
