@@ -61,6 +61,20 @@ long CompleteRows(const std::string& path) {
   return lines > 0 ? lines - 1 : 0;
 }
 
+// The exact linear counterpart, computed by a thread beside the run. Joined before it is read, and
+// always before it goes (a thread still running at destruction would end the process).
+struct LinearJob {
+  bool wanted = false;
+  std::thread thread;
+  std::optional<mrvs::pipeline::LinearCounterpart> result;
+  std::string error;  // why it failed ("" if it did not)
+  double sec = 0.0;   // its wall time
+  void Join() {
+    if (thread.joinable()) thread.join();
+  }
+  ~LinearJob() { Join(); }
+};
+
 // Removes what an earlier run left at `path` (a file, or the linear/ folder); RunError naming it if that fails.
 void RemoveEarlier(const fs::path& path) {
   std::error_code ec;
@@ -139,6 +153,29 @@ int Run(const mrvs::cli::Args& args) {
   RemoveEarlier(fs::path(out) / "linear");
   RemoveEarlier(fs::path(out) / "linear.log");  // what earlier versions wrote
   apps::WriteScenarioFile(out, args, s);
+
+  // The exact linear counterpart needs only the scenario and the design: computed beside the run, by a
+  // thread of this process (no second process starts), into DIR/linear/.
+  LinearJob linear_job;
+  linear_job.wanted = s.output.plots || s.output.linear;
+  if (linear_job.wanted) {
+    linear_job.thread = std::thread([&] {
+      const auto t_linear = Clock::now();
+      const std::string linear = out + "/linear";
+      try {
+        fs::create_directories(linear);
+        apps::WriteScenarioFile(linear, args, s);
+        pipeline::LinearCounterpart lin = pipeline::SimulateLinearCounterpart(s, design, linear);
+        io::Json lin_summary = lin.ToJson(s, design);
+        lin_summary["provenance"] = apps::Provenance(args, s);
+        io::WriteJson(linear + "/summary.json", lin_summary);
+        linear_job.result = std::move(lin);
+      } catch (const std::exception& e) {
+        linear_job.error = e.what();
+      }
+      linear_job.sec = std::chrono::duration<double>(Clock::now() - t_linear).count();
+    });
+  }
 
   const auto t0 = Clock::now();
   Supervisor procs;
@@ -227,25 +264,18 @@ int Run(const mrvs::cli::Args& args) {
     ok = false;
   }
   std::string plot_note;
-  double linear_sec = 0.0;  // the linear counterpart's wall time, in this process
-  if (ok && (s.output.plots || s.output.linear)) {
-    // In this process: the design is the run's, and no second process starts.
-    const std::string linear = out + "/linear";
-    try {
-      const auto t_linear = Clock::now();
-      fs::create_directories(linear);
-      apps::WriteScenarioFile(linear, args, s);
-      const pipeline::LinearCounterpart lin = pipeline::SimulateLinearCounterpart(s, design, linear);
-      io::Json lin_summary = lin.ToJson(s, design);
-      lin_summary["provenance"] = apps::Provenance(args, s);
-      io::WriteJson(linear + "/summary.json", lin_summary);
-      linear_sec = std::chrono::duration<double>(Clock::now() - t_linear).count();
+  linear_job.Join();
+  if (ok && linear_job.wanted) {
+    if (!linear_job.error.empty()) {
+      plot_note = "the exact linear counterpart failed: " + linear_job.error;
+    } else {
       // Its samples' figures, computed as for the run's own (steady_rms_vs_linear compares like with like).
+      const pipeline::LinearCounterpart& lin = *linear_job.result;
       summary.linear =
-          summary::LinearFigures{linear + "/errors.csv", lin.sampled.steady_rms_m, lin.sampled.steady_max_m};
-    } catch (const std::exception& e) {
-      plot_note = std::string("the exact linear counterpart failed: ") + e.what();
+          summary::LinearFigures{out + "/linear/errors.csv", lin.sampled.steady_rms_m, lin.sampled.steady_max_m};
     }
+  } else if (linear_job.wanted) {
+    RemoveEarlier(fs::path(out) / "linear");  // a run that failed has no counterpart to compare with
   }
   auto list_files = [&] {
     summary.files.emplace();
@@ -266,7 +296,7 @@ int Run(const mrvs::cli::Args& args) {
     summary::Resources r;
     for (ChildProcess* c : run) (c->name == "mrvs_camera" ? r.camera : r.controller) = Usage(c->cpu_sec, c->max_rss_kb);
     if (plot_usage) r.report = Usage(plot_usage->cpu_sec, plot_usage->max_rss_kb);
-    r.linear_wall_sec = linear_sec;
+    r.linear_wall_sec = linear_job.sec;
     r.launcher = Usage(CpuSec(self) - CpuSec(self0), self.ru_maxrss);
     r.total_cpu_sec = CpuSec(self) - CpuSec(self0) + CpuSec(children) - CpuSec(children0);
     summary.resources = r;
@@ -286,7 +316,7 @@ int Run(const mrvs::cli::Args& args) {
   std::string report_note;
   if (ok && s.output.plots && plot_note.empty() && summary.linear.has_value()) {
     try {
-      pipeline::DrawRunFigures(out, summary.linear->errors_csv, summary);
+      pipeline::DrawRunFigures(out, linear_job.result->samples, summary);
     } catch (const std::exception& e) {
       plot_note = e.what();
     }

@@ -77,6 +77,7 @@ LinearCounterpart SimulateLinearCounterpart(const scenario::Scenario& s, const c
   r.steady_rms_x_m = std::sqrt(ix / (t1 - t0));
   r.steady_rms_y_m = std::sqrt(iy / (t1 - t0));
   r.steady_max_at_rejection_points_m = at_points;
+  r.samples = std::move(samples);
   if (design.feedforward) r.switch_instant_sec = design.feedforward->switch_frame * Ty;
   r.initial_p_WC_m = {p_WC0.x(), p_WC0.y()};
   r.missing_frames.assign(missing.begin(), missing.end());

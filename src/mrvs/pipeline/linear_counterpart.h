@@ -19,7 +19,9 @@ namespace mrvs::pipeline {
 
 /// What the counterpart gives.
 struct LinearCounterpart {
-  /// The figures of its samples at the arm period (errors.csv), computed as for a pipeline run.
+  /// Its samples at the arm period (t_sec, e_x, e_y of errors.csv), and their figures, computed as for a
+  /// pipeline run.
+  summary::ErrorSamples samples;
   summary::ErrorMetrics sampled;
   // Exact, from the plant's solution: the steady state over [t_end - T0, t_end].
   std::array<double, 2> steady_window_sec = {0, 0};

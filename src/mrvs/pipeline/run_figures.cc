@@ -61,8 +61,11 @@ io::PlotSeries Line(std::vector<double> t, std::vector<double> e, const char* la
 }  // namespace
 
 void DrawRunFigures(const std::string& run_dir, const std::string& linear_errors_csv, const summary::RunSummary& s) {
+  DrawRunFigures(run_dir, summary::ReadErrorSamples(linear_errors_csv), s);
+}
+
+void DrawRunFigures(const std::string& run_dir, const summary::ErrorSamples& lin, const summary::RunSummary& s) {
   const summary::ErrorSamples run = summary::ReadErrorSamples(run_dir + "/errors.csv");
-  const summary::ErrorSamples lin = summary::ReadErrorSamples(linear_errors_csv);
   if (run.t_sec.empty()) throw RunError(run_dir + "/errors.csv: no samples to plot");
   const summary::LoopFigures loop = s.loop.value_or(summary::LoopFigures{});
   const summary::SummaryTiming& timing = loop.timing;

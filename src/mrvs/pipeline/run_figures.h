@@ -3,6 +3,7 @@
 // SVG in the launcher's process (io/svg_plot.h).
 #include <string>
 
+#include "mrvs/summary/metrics.h"
 #include "mrvs/summary/run_summary.h"
 
 namespace mrvs::pipeline {
@@ -13,5 +14,7 @@ namespace mrvs::pipeline {
 /// error is zero), from RUN_DIR/errors.csv, `linear_errors_csv` and the run's summary (its name,
 /// controller and timing). RunError naming a file that cannot be read or written.
 void DrawRunFigures(const std::string& run_dir, const std::string& linear_errors_csv, const summary::RunSummary& s);
+/// The same with the linear counterpart's samples at hand (pipeline::LinearCounterpart::samples).
+void DrawRunFigures(const std::string& run_dir, const summary::ErrorSamples& linear, const summary::RunSummary& s);
 
 }  // namespace mrvs::pipeline
