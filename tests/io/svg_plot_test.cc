@@ -7,10 +7,10 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
-#include <regex>
-#include <sstream>
 #include <string>
 #include <vector>
+
+#include "mrvs/test/svg_util.h"
 
 namespace mrvs::io {
 namespace {
@@ -103,29 +103,20 @@ struct Frame {
   double x, y, w, h;
 };
 
-// The axes' frames: the rects drawn with a black stroke, in order.
+// The axes' frames: the rects drawn with a black stroke and no fill, in order.
 std::vector<Frame> Frames(const std::string& svg) {
   std::vector<Frame> frames;
-  const std::regex rect(
-      R"re(<rect x="([-0-9.]+)" y="([-0-9.]+)" width="([-0-9.]+)" height="([-0-9.]+)" fill="none" stroke="black")re");
-  for (std::sregex_iterator it(svg.begin(), svg.end(), rect), end; it != end; ++it)
-    frames.push_back({std::stod((*it)[1]), std::stod((*it)[2]), std::stod((*it)[3]), std::stod((*it)[4])});
+  for (const std::string& r : test::SvgElements(svg, "rect"))
+    if (test::SvgAttr(r, "stroke") == "black" && test::SvgAttr(r, "fill") == "none")
+      frames.push_back({std::stod(test::SvgAttr(r, "x")), std::stod(test::SvgAttr(r, "y")),
+                        std::stod(test::SvgAttr(r, "width")), std::stod(test::SvgAttr(r, "height"))});
   return frames;
 }
 
-// The points of each polyline, in order (read with find: std::regex recurses per character and overflows
-// the stack on a long points attribute).
+// The points of each polyline, in order.
 std::vector<std::vector<std::pair<double, double>>> Polylines(const std::string& svg) {
   std::vector<std::vector<std::pair<double, double>>> lines;
-  for (size_t at = svg.find("<polyline "); at != std::string::npos; at = svg.find("<polyline ", at + 1)) {
-    const size_t begin = svg.find("points=\"", at) + 8;
-    const size_t end = svg.find('"', begin);
-    std::istringstream pts(svg.substr(begin, end - begin));
-    lines.emplace_back();
-    double x, y;
-    char comma;
-    while (pts >> x >> comma >> y) lines.back().emplace_back(x, y);
-  }
+  for (const std::string& p : test::SvgElements(svg, "polyline")) lines.push_back(test::SvgPoints(p));
   return lines;
 }
 

@@ -7,12 +7,12 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "mrvs/common/error.h"
+#include "mrvs/test/svg_util.h"
 
 namespace mrvs::pipeline {
 namespace {
@@ -58,8 +58,13 @@ summary::RunSummary Summary(bool with_switch) {
   return s;
 }
 
-size_t Count(const std::string& text, const std::regex& re) {
-  return static_cast<size_t>(std::distance(std::sregex_iterator(text.begin(), text.end(), re), std::sregex_iterator()));
+// Elements `<name ...>` whose attribute `attr` is `value` ("" value: any element of that name).
+size_t Count(const std::string& svg, const std::string& name, const std::string& attr = "",
+             const std::string& value = "") {
+  size_t n = 0;
+  for (const std::string& e : test::SvgElements(svg, name))
+    if (attr.empty() || test::SvgAttr(e, attr) == value) ++n;
+  return n;
 }
 
 TEST(RunFigures, DrawsBothAxesOfTheRunAndTheLinearModel) {
@@ -71,27 +76,30 @@ TEST(RunFigures, DrawsBothAxesOfTheRunAndTheLinearModel) {
   EXPECT_NE(whole.find(">Position error, test &lt;scenario&gt; (multirate_feedforward_repetitive)</text>"),
             std::string::npos);
   // Two axes, each with the pipeline's line and the linear model's (dashed), and the switch.
-  EXPECT_EQ(Count(whole, std::regex("<polyline ")), 4u);
-  EXPECT_EQ(Count(whole, std::regex("<polyline [^>]*stroke-dasharray")), 2u);
-  EXPECT_EQ(Count(whole, std::regex("stroke-dasharray=\"1.5,2\"")), 2u) << "the switch, in both axes";
+  EXPECT_EQ(Count(whole, "polyline"), 4u);
+  EXPECT_EQ(Count(whole, "polyline", "stroke-dasharray", "5,3"), 2u);
+  EXPECT_EQ(Count(whole, "line", "stroke-dasharray", "1.5,2"), 2u) << "the switch, in both axes";
   EXPECT_NE(whole.find(">switch</text>"), std::string::npos);
 
   // The last base period, with markers at i Ty + nu_k Ty, k = 1, 2: t = 9.02, 9.04, ..., 10.00 (50 per
   // axis), on the pipeline's error (circles) and the linear model's (dots), and one of each in the legend.
   const std::string steady = Slurp(dir + "/errors_steady.svg");
-  EXPECT_EQ(Count(steady, std::regex("<circle [^>]*r=\"4\"")), 2u * 50 + 1);
-  EXPECT_EQ(Count(steady, std::regex("<circle [^>]*r=\"1.8\"")), 2u * 50 + 1);
+  EXPECT_EQ(Count(steady, "circle", "r", "4"), 2u * 50 + 1);
+  EXPECT_EQ(Count(steady, "circle", "r", "1.8"), 2u * 50 + 1);
   EXPECT_NE(steady.find("(every Ty/2)"), std::string::npos);
   // The markers' x: on the time axis of the frame, which spans [9, 10] with 2 % margins.
-  const std::regex frame_re(
-      R"re(<rect x="([-0-9.]+)" y="[-0-9.]+" width="([-0-9.]+)" height="[-0-9.]+" fill="none" stroke="black")re");
-  std::smatch m;
-  ASSERT_TRUE(std::regex_search(steady, m, frame_re));
-  const double fx = std::stod(m[1]), fw = std::stod(m[2]);
-  const std::regex circle(R"re(<circle cx="([-0-9.]+)" cy="[-0-9.]+" r="4"/>)re");
+  double fx = 0, fw = 0;
+  for (const std::string& r : test::SvgElements(steady, "rect"))
+    if (test::SvgAttr(r, "stroke") == "black" && test::SvgAttr(r, "fill") == "none") {
+      fx = std::stod(test::SvgAttr(r, "x"));
+      fw = std::stod(test::SvgAttr(r, "width"));
+      break;
+    }
+  ASSERT_GT(fw, 0) << "no axes frame";
   std::vector<double> cx;
-  for (std::sregex_iterator it(steady.begin(), steady.end(), circle), end; it != end; ++it)
-    cx.push_back(std::stod((*it)[1]));
+  for (const std::string& c : test::SvgElements(steady, "circle"))
+    if (test::SvgAttr(c, "r") == "4" && test::SvgAttr(c, "fill").empty())
+      cx.push_back(std::stod(test::SvgAttr(c, "cx")));
   ASSERT_GE(cx.size(), 50u);
   for (int k = 0; k < 50; ++k) {
     const double t = 9.0 + 0.02 * (k + 1);
