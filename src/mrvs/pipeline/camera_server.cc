@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "mrvs/common/error.h"
+#include "mrvs/io/image_scale.h"
 
 namespace mrvs::pipeline {
 
@@ -117,7 +118,7 @@ void Annotate(const cv::Mat& image, const Annotation& a, cv::Mat& scaled, cv::Ma
   if (a.scale == 1.0) {
     cv::cvtColor(image(cv::Rect(cv::Point(0, 0), a.video_size)), out, cv::COLOR_GRAY2BGR);
   } else {
-    cv::resize(image, scaled, a.video_size, 0, 0, cv::INTER_AREA);
+    io::AreaDownscale(image, a.video_size, scaled);
     cv::cvtColor(scaled, out, cv::COLOR_GRAY2BGR);
   }
   const double k = a.scale;
