@@ -3,7 +3,7 @@
 // correlation over whole periods of small sinusoidal commands from 0.1 Hz to the Nyquist frequency of Tu
 // (docs/ARM.md). Writes DIR/arm_response.csv (the scenario's arm), DIR/arm_response_cases.csv (the same
 // for 20 % inertia and payload mismatch, with and without the observer), DIR/arm_response.json and
-// DIR/arm_response.png.
+// DIR/arm_response.svg.
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -21,7 +21,7 @@
 #include "mrvs/common/format.h"
 #include "mrvs/io/csv.h"
 #include "mrvs/io/json.h"
-#include "mrvs/io/plot.h"
+#include "mrvs/io/svg_plot.h"
 #include "subcommand.h"
 
 namespace mrvs::apps {
@@ -95,13 +95,96 @@ io::Json AxisModelJson(const arm::AxisModel& m) {
   return j;
 }
 
+// DIR/arm_response.svg: left, gain and phase of each axis (measured, eq (26), the sampled 1 ms model);
+// right, the error of measured against eq (26) for every case, with the bound (0.5 dB and 5 deg up to
+// 10 Hz).
+io::PlotFigure ResponseFigure(const scenario::Scenario& s, double h, const std::vector<arm::ResponseCase>& cases,
+                              const std::vector<std::vector<arm::ResponseRow>>& measured) {
+  static const char* const kTab10[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd",
+                                       "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
+  io::PlotFigure f;
+  f.width_px = 1430;
+  f.height_px = 880;
+  f.columns = 2;
+  f.xlabel = "frequency [Hz]";
+  f.axes.resize(4);
+  io::PlotAxes &gain = f.axes[0], &gain_error = f.axes[1], &phase = f.axes[2], &phase_error = f.axes[3];
+  for (io::PlotAxes* a : {&gain, &gain_error, &phase, &phase_error}) a->log_x = true;
+  gain.title = fmt::format("{}: x_c / x_c^ref, arm period {:g} ms", s.name, h * 1e3);
+  gain.ylabel = "gain [dB]";
+  phase.ylabel = "phase [deg]";
+  gain_error.title = "cases: with the observer (solid), without (dashed); dots: Y";
+  gain_error.ylabel = "measured - eq (26) gain [dB]";
+  phase_error.ylabel = "measured - eq (26) phase [deg]";
+  gain.legend = gain_error.legend = true;
+  gain.legend_corner = io::PlotAxes::Corner::kLowerLeft;
+  gain_error.legend_corner = io::PlotAxes::Corner::kUpperLeft;
+  const auto series = [](std::vector<double> x, std::vector<double> y, std::string label, const char* color,
+                         io::PlotSeries::Style style) {
+    io::PlotSeries p;
+    p.x = std::move(x);
+    p.y = std::move(y);
+    p.label = std::move(label);
+    p.color = color;
+    p.style = style;
+    return p;
+  };
+  using Style = io::PlotSeries::Style;
+  double f_lo = 0;
+  for (size_t i = 0; i < cases.size(); ++i) {
+    const Columns c = ToColumns(measured[i]);
+    if (!c.freq.empty()) f_lo = f_lo > 0 ? std::min(f_lo, c.freq.front()) : c.freq.front();
+    for (int axis = 0; axis < 2; ++axis) {
+      std::vector<double> fr, g, p, mg, mp, sg, sp, ge, pe;
+      for (size_t k = 0; k < c.freq.size(); ++k) {
+        if (c.axis[k] != axis) continue;
+        fr.push_back(c.freq[k]);
+        g.push_back(c.gain[k]);
+        p.push_back(c.phase[k]);
+        mg.push_back(c.model_gain[k]);
+        mp.push_back(c.model_phase[k]);
+        sg.push_back(c.sampled_gain[k]);
+        sp.push_back(c.sampled_phase[k]);
+        ge.push_back(c.gain[k] - c.model_gain[k]);
+        pe.push_back(c.phase[k] - c.model_phase[k]);
+      }
+      const char* xy = axis == 0 ? "X" : "Y";
+      if (cases[i].name == "as_configured") {
+        const char* color = kTab10[axis];
+        const char* sampled_color = axis == 0 ? "#808080" : "black";
+        gain.series.push_back(series(fr, g, fmt::format("{}: measured (simulated arm)", xy), color, Style::kDots));
+        gain.series.push_back(series(fr, mg, fmt::format("{}: eq (26)", xy), color, Style::kLine));
+        gain.series.push_back(series(fr, sg, fmt::format("{}: sampled 1 ms model", xy), sampled_color, Style::kDashed));
+        phase.series.push_back(series(fr, p, "", color, Style::kDots));
+        phase.series.push_back(series(fr, mp, "", color, Style::kLine));
+        phase.series.push_back(series(fr, sp, "", sampled_color, Style::kDashed));
+      }
+      const bool no_dob =
+          cases[i].name.size() >= 7 && cases[i].name.compare(cases[i].name.size() - 7, 7, "_no_dob") == 0;
+      const Style style = no_dob ? Style::kDashed : Style::kLine;
+      const char* color = kTab10[(i / 2) % 10];
+      io::PlotSeries e = series(fr, ge, axis == 0 ? cases[i].name : "", color, style);
+      e.dots = axis == 1;
+      gain_error.series.push_back(e);
+      e = series(fr, pe, "", color, style);
+      e.dots = axis == 1;
+      phase_error.series.push_back(e);
+    }
+  }
+  // The bound, up to 10 Hz.
+  for (auto [a, b] : {std::pair<io::PlotAxes*, double>{&gain_error, kBoundGainDb}, {&phase_error, kBoundPhaseDeg}}) {
+    for (const double y : {-b, b}) a->series.push_back(series({f_lo, kBoundUpToHz}, {y, y}, "", "red", Style::kLine));
+    a->series.back().label = "";
+    a->vlines = {kBoundUpToHz};
+    a->vline_color = "red";
+  }
+  return f;
+}
+
 int Run(const cli::Args& args) {
   const scenario::Scenario s = LoadScenario(args);
   const std::string dir = OutputDir(args, s);
   WriteScenarioFile(dir, args, s);
-  // The plot's Python process imports beside the simulation and draws once its data are written.
-  std::optional<io::EarlyPlot> plot;
-  if (s.output.plots) plot.emplace("arm_response.py", std::vector<std::string>{dir});
   const double h = s.timing.arm_period_sec;
   const double f_max = 1.0 / (2.0 * s.timing.input_period_sec);  // Nyquist frequency of Tu
   const std::vector<int> periods = arm::ResponsePeriodsSteps(h, kMinFrequencyHz, f_max, kPoints);
@@ -198,9 +281,9 @@ int Run(const cli::Args& args) {
   root["cases"] = cases;
   io::WriteJson(dir + "/arm_response.json", root);
 
-  if (plot) plot->Go();
+  if (s.output.plots) io::WriteSvgFigure(dir + "/arm_response.svg", ResponseFigure(s, h, all_cases, measured));
   fmt::print("wrote {}/arm_response.csv, arm_response_cases.csv, arm_response.json{}\n", dir,
-             s.output.plots ? ", arm_response.png" : "");
+             s.output.plots ? ", arm_response.svg" : "");
   return 0;
 }
 

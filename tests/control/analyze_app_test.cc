@@ -143,6 +143,30 @@ TEST(AnalyzeApp, SimulateFig9) {
   }
 }
 
+// arm-response draws its figure itself: four axes (gain and phase; every case's error against eq (26)),
+// on logarithmic frequency axes from 0.1 Hz, with every case in the legend and the bound at 10 Hz.
+TEST(AnalyzeApp, ArmResponseFigure) {
+  const std::string out = OutDir("arm_response");
+  const Result r = RunApp("arm-response --config config/default.yaml --out " + out);
+  ASSERT_EQ(r.rc, 0) << r.output;
+  EXPECT_NE(r.output.find("arm_response.svg"), std::string::npos) << r.output;
+  std::ifstream in(out + "/arm_response.svg");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string svg = ss.str();
+  ASSERT_EQ(svg.rfind("<svg ", 0), 0u);
+  size_t frames = 0;
+  for (size_t at = svg.find("fill=\"none\" stroke=\"black\""); at != std::string::npos;
+       at = svg.find("fill=\"none\" stroke=\"black\"", at + 1))
+    ++frames;
+  EXPECT_EQ(frames, 4u);
+  for (const char* t : {">0.1</text>", ">1</text>", ">10</text>", ">frequency [Hz]</text>", ">gain [dB]</text>"})
+    EXPECT_NE(svg.find(t), std::string::npos) << t;
+  const io::CsvText cases = io::ReadCsvText(out + "/arm_response_cases.csv");
+  for (const auto& row : cases.rows) EXPECT_NE(svg.find(">" + row[0] + "</text>"), std::string::npos) << row[0];
+  EXPECT_NE(svg.find("stroke=\"red\" stroke-width=\"0.7\" stroke-dasharray"), std::string::npos) << "the bound";
+}
+
 TEST(AnalyzeApp, BadDesignIsOneLineAndExitCode2) {
   const Result r = RunApp(
       "design --config config/paper_fig9_feedforward.yaml --set controller.switch_time_sec=0.2 --out " + OutDir("bad"));

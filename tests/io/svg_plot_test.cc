@@ -183,6 +183,41 @@ TEST(SvgPlot, LongLinesAreReducedAndKeepTheirExtremes) {
   EXPECT_NEAR(bottom, frames[0].y + frames[0].h - margin, 0.06);
 }
 
+// Two columns, the right one logarithmic: its samples land at log10(x) mapped through its own frame, its
+// ticks are the decades, and the left column keeps its linear axis.
+TEST(SvgPlot, ColumnsHaveTheirOwnAxesAndLogAxesMapDecades) {
+  PlotFigure f;
+  f.columns = 2;
+  PlotAxes lin, log;
+  PlotSeries a, b;
+  for (int i = 0; i <= 20; ++i) {
+    a.x.push_back(i);
+    a.y.push_back(0.5 * i);
+    b.x.push_back(0.1 * std::pow(10.0, 0.15 * i));  // 0.1 to 100
+    b.y.push_back(-2.0 * i);
+  }
+  lin.series.push_back(a);
+  log.series.push_back(b);
+  log.log_x = true;
+  f.axes = {lin, log};
+  const std::string svg = SvgFigure(f);
+  const std::vector<Frame> frames = Frames(svg);
+  ASSERT_EQ(frames.size(), 2u);
+  EXPECT_GT(frames[1].x, frames[0].x + frames[0].w) << "side by side";
+  const auto lines = Polylines(svg);
+  ASSERT_EQ(lines.size(), 2u);
+  // Log column: the x range is [log10 0.1, log10 100] with 2 % margins, in log units.
+  const double l0 = -1.0 - 0.02 * 3.0, l1 = 2.0 + 0.02 * 3.0;
+  for (size_t i = 0; i < b.x.size(); ++i)
+    EXPECT_NEAR(lines[1][i].first, frames[1].x + (std::log10(b.x[i]) - l0) / (l1 - l0) * frames[1].w, 0.06) << i;
+  // Linear column: [0, 20] with 2 % margins.
+  for (size_t i = 0; i < a.x.size(); ++i)
+    EXPECT_NEAR(lines[0][i].first, frames[0].x + (a.x[i] + 0.4) / 20.8 * frames[0].w, 0.06) << i;
+  // The decades label the log axis.
+  for (const char* t : {">0.1</text>", ">1</text>", ">10</text>", ">100</text>"})
+    EXPECT_NE(svg.find(t), std::string::npos) << t;
+}
+
 TEST(SvgPlot, GapsBreakTheLine) {
   PlotFigure f;
   PlotAxes a;

@@ -125,20 +125,76 @@ std::vector<size_t> ReduceToColumns(const std::vector<double>& x, const std::vec
   return kept;
 }
 
+namespace {
+
+// One x axis (of a column of axes): linear or logarithmic, its range and ticks, and the mapping to pixels.
+struct XAxis {
+  bool log = false;
+  double lo = 0, hi = 1;      // in data units (log: both positive)
+  std::vector<double> ticks;  // labelled
+  std::vector<double> minor;  // grid lines only (log: 2..9 times each decade)
+  double step = 1;            // of the labelled ticks (linear), for their text
+  double Map(double x, double left, double width) const {
+    if (log) return left + (std::log10(x) - std::log10(lo)) / (std::log10(hi) - std::log10(lo)) * width;
+    return left + (x - lo) / (hi - lo) * width;
+  }
+  bool Shows(double x) const { return std::isfinite(x) && (!log || x > 0); }
+  std::string Text(double t) const {
+    if (!log) return TickText(t, step);
+    const int e = static_cast<int>(std::lround(std::log10(t)));
+    return TickText(t, std::pow(10.0, std::min(e, 0)));
+  }
+};
+
+XAxis MakeXAxis(const std::vector<const PlotAxes*>& column) {
+  XAxis x;
+  x.log = !column.empty() && column.front()->log_x;
+  Range r;
+  for (const PlotAxes* a : column)
+    for (const PlotSeries& s : a->series)
+      for (const double v : s.x)
+        if (!x.log || v > 0) r.Add(x.log ? std::log10(v) : v);
+  const Range padded = r.Padded(0.02);
+  if (!x.log) {
+    x.lo = padded.lo;
+    x.hi = padded.hi;
+    x.ticks = NiceTicks(x.lo, x.hi, 5);
+    x.step = Step(x.ticks);
+    return x;
+  }
+  x.lo = std::pow(10.0, padded.lo);
+  x.hi = std::pow(10.0, padded.hi);
+  for (int e = static_cast<int>(std::floor(padded.lo)); e <= static_cast<int>(std::ceil(padded.hi)); ++e) {
+    const double decade = std::pow(10.0, e);
+    if (decade >= x.lo * (1 - 1e-9) && decade <= x.hi * (1 + 1e-9)) x.ticks.push_back(decade);
+    for (int m = 2; m <= 9; ++m)
+      if (m * decade >= x.lo && m * decade <= x.hi) x.minor.push_back(m * decade);
+  }
+  return x;
+}
+
+}  // namespace
+
 std::string SvgFigure(const PlotFigure& f) {
   const double W = f.width_px, H = f.height_px;
-  const double left = 86, right = 20, top = f.title.empty() ? 15 : 40, bottom = 56, gap = 16;
   const size_t n = std::max<size_t>(f.axes.size(), 1);
-  const double aw = W - left - right;
-  const double ah = (H - top - bottom - gap * static_cast<double>(n - 1)) / static_cast<double>(n);
+  const size_t columns = static_cast<size_t>(std::clamp(f.columns, 1, static_cast<int>(n)));
+  const size_t rows = (n + columns - 1) / columns;
+  bool titled_below_first_row = false, titled_first_row = false;
+  for (size_t i = 0; i < f.axes.size(); ++i)
+    if (!f.axes[i].title.empty()) (i < columns ? titled_first_row : titled_below_first_row) = true;
+  const double left = 86, right = 20, col_gap = 100, bottom = 56;
+  const double top = (f.title.empty() ? 15 : 40) + (titled_first_row ? 22 : 0);
+  const double gap = titled_below_first_row ? 40 : 16;
+  const double aw = (W - left - right - col_gap * static_cast<double>(columns - 1)) / static_cast<double>(columns);
+  const double ah = (H - top - bottom - gap * static_cast<double>(rows - 1)) / static_cast<double>(rows);
 
-  Range xr;
-  for (const PlotAxes& a : f.axes)
-    for (const PlotSeries& s : a.series)
-      for (const double v : s.x) xr.Add(v);
-  const Range xs = xr.Padded(0.02);
-  const std::vector<double> xticks = NiceTicks(xs.lo, xs.hi, 5);
-  const auto px = [&](double x) { return left + (x - xs.lo) / (xs.hi - xs.lo) * aw; };
+  std::vector<XAxis> x_axes;
+  for (size_t c = 0; c < columns; ++c) {
+    std::vector<const PlotAxes*> column;
+    for (size_t i = c; i < f.axes.size(); i += columns) column.push_back(&f.axes[i]);
+    x_axes.push_back(MakeXAxis(column));
+  }
 
   std::string svg = fmt::format(
       "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{0}\" height=\"{1}\" viewBox=\"0 0 {0} {1}\" "
@@ -146,55 +202,70 @@ std::string SvgFigure(const PlotFigure& f) {
       "<rect width=\"{0}\" height=\"{1}\" fill=\"white\"/>\n",
       f.width_px, f.height_px);
   if (!f.title.empty())
-    svg += fmt::format("<text x=\"{}\" y=\"25\" text-anchor=\"middle\" font-size=\"14\">{}</text>\n", Px(left + aw / 2),
-                       Escaped(f.title));
+    svg += fmt::format("<text x=\"{}\" y=\"25\" text-anchor=\"middle\" font-size=\"14\">{}</text>\n",
+                       Px(left + (W - left - right) / 2), Escaped(f.title));
 
   for (size_t i = 0; i < f.axes.size(); ++i) {
     const PlotAxes& a = f.axes[i];
-    const double at = top + static_cast<double>(i) * (ah + gap);
+    const size_t row = i / columns, col = i % columns;
+    const XAxis& xa = x_axes[col];
+    const double ax = left + static_cast<double>(col) * (aw + col_gap);
+    const double at = top + static_cast<double>(row) * (ah + gap);
+    const auto px = [&](double x) { return xa.Map(x, ax, aw); };
+    const bool bottom_of_column = i + columns >= f.axes.size();
     Range yr;
     for (const PlotSeries& s : a.series)
       for (size_t k = 0; k < std::min(s.x.size(), s.y.size()); ++k)
-        if (std::isfinite(s.x[k])) yr.Add(s.y[k]);
+        if (xa.Shows(s.x[k])) yr.Add(s.y[k]);
     if (a.zero_line) yr.Add(0.0);
     const Range ys = yr.Padded(0.05);
     const std::vector<double> yticks = NiceTicks(ys.lo, ys.hi, 4);
     const auto py = [&](double y) { return at + ah - (y - ys.lo) / (ys.hi - ys.lo) * ah; };
 
+    if (!a.title.empty())
+      svg += fmt::format("<text x=\"{}\" y=\"{}\" text-anchor=\"middle\" font-size=\"13\">{}</text>\n", Px(ax + aw / 2),
+                         Px(at - 8), Escaped(a.title));
     svg += fmt::format("<clipPath id=\"axes{}\"><rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\"/></clipPath>\n", i,
-                       Px(left), Px(at), Px(aw), Px(ah));
+                       Px(ax), Px(at), Px(aw), Px(ah));
     // Grid and ticks.
+    if (!xa.minor.empty()) {
+      svg += "<g stroke=\"#eeeeee\" stroke-width=\"0.6\">";
+      for (const double t : xa.minor)
+        svg += fmt::format("<line x1=\"{0}\" y1=\"{1}\" x2=\"{0}\" y2=\"{2}\"/>", Px(px(t)), Px(at), Px(at + ah));
+      svg += "</g>\n";
+    }
     svg += "<g stroke=\"#dddddd\" stroke-width=\"0.8\">";
-    for (const double t : xticks)
+    for (const double t : xa.ticks)
       svg += fmt::format("<line x1=\"{0}\" y1=\"{1}\" x2=\"{0}\" y2=\"{2}\"/>", Px(px(t)), Px(at), Px(at + ah));
     for (const double t : yticks)
-      svg += fmt::format("<line x1=\"{1}\" y1=\"{0}\" x2=\"{2}\" y2=\"{0}\"/>", Px(py(t)), Px(left), Px(left + aw));
+      svg += fmt::format("<line x1=\"{1}\" y1=\"{0}\" x2=\"{2}\" y2=\"{0}\"/>", Px(py(t)), Px(ax), Px(ax + aw));
     svg += "</g>\n<g text-anchor=\"end\" font-size=\"13\">";
     for (const double t : yticks)
-      svg += fmt::format("<text x=\"{}\" y=\"{}\">{}</text>", Px(left - 6), Px(py(t) + 5), TickText(t, Step(yticks)));
+      svg += fmt::format("<text x=\"{}\" y=\"{}\">{}</text>", Px(ax - 6), Px(py(t) + 5), TickText(t, Step(yticks)));
     svg += "</g>\n";
     if (!a.ylabel.empty())
       svg += fmt::format("<text transform=\"translate({},{}) rotate(-90)\" text-anchor=\"middle\">{}</text>\n",
-                         Px(left - 62), Px(at + ah / 2), Escaped(a.ylabel));
-    if (i + 1 == f.axes.size()) {
+                         Px(ax - 62), Px(at + ah / 2), Escaped(a.ylabel));
+    if (bottom_of_column) {
       svg += "<g text-anchor=\"middle\" font-size=\"13\">";
-      for (const double t : xticks)
-        svg += fmt::format("<text x=\"{}\" y=\"{}\">{}</text>", Px(px(t)), Px(at + ah + 18), TickText(t, Step(xticks)));
+      for (const double t : xa.ticks)
+        svg += fmt::format("<text x=\"{}\" y=\"{}\">{}</text>", Px(px(t)), Px(at + ah + 18), xa.Text(t));
       svg += "</g>\n";
       if (!f.xlabel.empty())
-        svg += fmt::format("<text x=\"{}\" y=\"{}\" text-anchor=\"middle\">{}</text>\n", Px(left + aw / 2),
+        svg += fmt::format("<text x=\"{}\" y=\"{}\" text-anchor=\"middle\">{}</text>\n", Px(ax + aw / 2),
                            Px(at + ah + 42), Escaped(f.xlabel));
     }
 
     svg += fmt::format("<g clip-path=\"url(#axes{})\" fill=\"none\">\n", i);
     if (a.zero_line)
       svg += fmt::format("<line x1=\"{0}\" y1=\"{2}\" x2=\"{1}\" y2=\"{2}\" stroke=\"black\" stroke-width=\"0.5\"/>\n",
-                         Px(left), Px(left + aw), Px(py(0.0)));
+                         Px(ax), Px(ax + aw), Px(py(0.0)));
     for (const double v : a.vlines)
-      svg += fmt::format(
-          "<line x1=\"{0}\" y1=\"{1}\" x2=\"{0}\" y2=\"{2}\" stroke=\"black\" stroke-width=\"0.7\" "
-          "stroke-dasharray=\"1.5,2\"/>\n",
-          Px(px(v)), Px(at), Px(at + ah));
+      if (xa.Shows(v))
+        svg += fmt::format(
+            "<line x1=\"{0}\" y1=\"{1}\" x2=\"{0}\" y2=\"{2}\" stroke=\"{3}\" stroke-width=\"0.7\" "
+            "stroke-dasharray=\"1.5,2\"/>\n",
+            Px(px(v)), Px(at), Px(at + ah), a.vline_color);
     for (const PlotSeries& s : a.series) {
       const size_t count = std::min(s.x.size(), s.y.size());
       if (s.style == PlotSeries::Style::kCircles || s.style == PlotSeries::Style::kDots) {
@@ -202,15 +273,15 @@ std::string SvgFigure(const PlotFigure& f) {
         svg += circles ? fmt::format("<g stroke=\"{}\" stroke-width=\"1\">", s.color)
                        : fmt::format("<g fill=\"{}\">", s.color);
         for (size_t k = 0; k < count; ++k)
-          if (std::isfinite(s.x[k]) && std::isfinite(s.y[k]))
+          if (xa.Shows(s.x[k]) && std::isfinite(s.y[k]))
             svg += fmt::format("<circle cx=\"{}\" cy=\"{}\" r=\"{}\"/>", Px(px(s.x[k])), Px(py(s.y[k])),
                                circles ? "4" : "1.8");
         svg += "</g>\n";
         continue;
       }
       std::vector<size_t> idx;
-      if (count > 4 * static_cast<size_t>(aw)) {
-        idx = ReduceToColumns(s.x, s.y, xs.lo, xs.hi, static_cast<int>(aw));
+      if (count > 4 * static_cast<size_t>(aw) && !xa.log) {
+        idx = ReduceToColumns(s.x, s.y, xa.lo, xa.hi, static_cast<int>(aw));
       } else {
         idx.resize(count);
         for (size_t k = 0; k < count; ++k) idx[k] = k;
@@ -224,15 +295,18 @@ std::string SvgFigure(const PlotFigure& f) {
                           s.color, s.width, dash, points);
         points.clear();
       };
+      std::string dots;  // kLineDots: a dot at every sample too
       for (const size_t k : idx) {
-        if (!std::isfinite(s.x[k]) || !std::isfinite(s.y[k])) {
+        if (!xa.Shows(s.x[k]) || !std::isfinite(s.y[k])) {
           flush();
           continue;
         }
         if (!points.empty()) points += ' ';
         points += Px(px(s.x[k])) + "," + Px(py(s.y[k]));
+        if (s.dots) dots += fmt::format("<circle cx=\"{}\" cy=\"{}\" r=\"1.8\"/>", Px(px(s.x[k])), Px(py(s.y[k])));
       }
       flush();
+      if (!dots.empty()) svg += fmt::format("<g fill=\"{}\">{}</g>\n", s.color, dots);
     }
     svg += "</g>\n";
     if (!a.vlines.empty() && !a.vline_label.empty())
@@ -241,7 +315,7 @@ std::string SvgFigure(const PlotFigure& f) {
     svg += fmt::format(
         "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"none\" stroke=\"black\" "
         "stroke-width=\"0.8\"/>\n",
-        Px(left), Px(at), Px(aw), Px(ah));
+        Px(ax), Px(at), Px(aw), Px(ah));
 
     if (a.legend) {
       std::vector<const PlotSeries*> listed;
@@ -253,7 +327,11 @@ std::string SvgFigure(const PlotFigure& f) {
         }
       if (!listed.empty()) {
         const double row = 18, box_w = text_w + 44, box_h = row * static_cast<double>(listed.size()) + 8;
-        const double bx = left + aw - box_w - 8, by = at + 8;
+        const bool at_left =
+            a.legend_corner == PlotAxes::Corner::kUpperLeft || a.legend_corner == PlotAxes::Corner::kLowerLeft;
+        const bool at_bottom =
+            a.legend_corner == PlotAxes::Corner::kLowerLeft || a.legend_corner == PlotAxes::Corner::kLowerRight;
+        const double bx = at_left ? ax + 8 : ax + aw - box_w - 8, by = at_bottom ? at + ah - box_h - 8 : at + 8;
         svg += fmt::format(
             "<g font-size=\"12\"><rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"white\" "
             "fill-opacity=\"0.85\" "

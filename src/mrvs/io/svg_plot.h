@@ -1,6 +1,7 @@
 #pragma once
-// Line plots as SVG, drawn in the process that has the data: a figure of axes stacked on one shared
-// x axis, each with lines, markers, a grid at "nice" ticks and a label, a legend and a title. A browser
+// Line plots as SVG, drawn in the process that has the data: a figure of axes in rows and columns, each
+// column on one shared x axis (linear, or logarithmic with ticks at the decades), each axes with lines,
+// markers, a grid at "nice" ticks and a label, a legend and a title. A browser
 // shows them sharp at any zoom (report.html embeds them), and drawing one takes milliseconds, where
 // starting matplotlib took 0.4 CPU seconds.
 //
@@ -19,15 +20,21 @@ struct PlotSeries {
   std::string color = "#1f77b4";
   Style style = Style::kLine;
   double width = 1.0;  // of a line, in pixels
+  bool dots = false;   // a line: also a dot at each sample
 };
 
 struct PlotAxes {
+  std::string title;  // above the axes
   std::string ylabel;
+  bool log_x = false;  // a logarithmic x axis (ticks at the decades); the first axes of a column decides
   std::vector<PlotSeries> series;
   std::vector<double> vlines;  // dotted vertical lines at these x
-  std::string vline_label;     // written beside the first of them
-  bool zero_line = false;      // a thin line at y = 0
-  bool legend = false;         // the legend of this axes' labelled series, in its upper right corner
+  std::string vline_color = "black";
+  std::string vline_label;  // written beside the first of them
+  bool zero_line = false;   // a thin line at y = 0
+  bool legend = false;      // the legend of this axes' labelled series, in a corner
+  enum class Corner { kUpperRight, kUpperLeft, kLowerLeft, kLowerRight };
+  Corner legend_corner = Corner::kUpperRight;
 };
 
 struct PlotFigure {
@@ -35,7 +42,8 @@ struct PlotFigure {
   std::string xlabel;
   int width_px = 1100;
   int height_px = 660;
-  std::vector<PlotAxes> axes;  // top to bottom
+  int columns = 1;             // axes side by side; each column shares its x axis
+  std::vector<PlotAxes> axes;  // row by row, left to right
 };
 
 /// Tick positions for [lo, hi]: multiples of 1, 2 or 5 times a power of ten, the largest such step that
