@@ -6,7 +6,7 @@ execute_process(COMMAND ${BIN}/mrvs_analyze arm-response --config config/default
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "mrvs_analyze arm-response: rc=${rc}\n${out}\n${err}")
 endif()
-foreach(f arm_response.csv arm_response_cases.csv arm_response.json arm_response.png)
+foreach(f arm_response.csv arm_response_cases.csv arm_response.json arm_response.svg)
   if(NOT EXISTS ${OUT}/${f})
     message(FATAL_ERROR "missing ${OUT}/${f}")
   endif()
