@@ -24,8 +24,10 @@ std::string Slurp(const std::string& path) {
   return ss.str();
 }
 
+// A folder of the running test's own (ctest runs the tests of this file in parallel processes).
 std::string Dir() {
-  const auto dir = std::filesystem::temp_directory_path() / "mrvs_run_figures_test";
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  const auto dir = std::filesystem::temp_directory_path() / (std::string("mrvs_run_figures_") + info->name());
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir / "linear");
   return dir.string();
