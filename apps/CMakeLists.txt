@@ -19,7 +19,7 @@ mrvs_add_app(mrvs_run SOURCES mrvs_run.cc
   DEPS mrvs_app_common mrvs::pipeline mrvs::summary mrvs::io fmt::fmt)
 
 mrvs_add_app(mrvs_sweep SOURCES mrvs_sweep/main.cc
-  DEPS mrvs::experiment mrvs::summary mrvs::io mrvs::common fmt::fmt)
+  DEPS mrvs::experiment mrvs::summary mrvs::io mrvs::messaging mrvs::common fmt::fmt)
 
 mrvs_add_app(mrvs_compare SOURCES mrvs_compare/main.cc
   DEPS mrvs::summary mrvs::io mrvs::common fmt::fmt)

@@ -29,7 +29,9 @@ int Run(const mrvs::cli::Args& args) {
   // The visual controller's design is part of the scenario's validity (a bad design: exit 2, now).
   const control::ControllerDesign design = pipeline::DesignVisualController(s);
   const std::string camera = args.Value("camera", args.Has("run-id") ? "local" : "external");
-  if (camera != "local" && camera != "external") throw UserError("--camera " + camera + ": must be local or external");
+  if (camera != "local" && camera != "external" && camera != "attached")
+    throw UserError("--camera " + camera + ": must be local, external or attached");
+  if (camera == "attached" && !args.Has("run-id")) throw UserError("--camera attached needs the run's --run-id");
   const std::string url = args.Value("lcm-url");
   messaging::CheckUrl(url);
   const std::string run_id = args.Has("run-id") ? args.Value("run-id") : messaging::NewRunId();
@@ -40,6 +42,9 @@ int Run(const mrvs::cli::Args& args) {
   pipeline::RunOpenCvOnCallingThreads();
   const auto& stop = pipeline::InstallStopSignals();
   const bool external = camera == "external";
+  // Whose camera_summary.json: a camera of this run writes its own; one that serves other runs too (a
+  // camera server, or a pool's worker) reports it in DONE and this process writes it.
+  const bool camera_reports = external || camera == "attached";
 
   messaging::Bus bus(url);
   pipeline::LcmFrameSource source(bus, s, run_id, &stop);
@@ -83,8 +88,8 @@ int Run(const mrvs::cli::Args& args) {
     }
   }
   source.Stop(!r.complete, r.error, r.frames_done * s.timing.output_period_sec, /*wait_sec=*/3.0);
-  if (external && !source.camera_report().empty()) {
-    // The camera's own summary, as it reported it in DONE (its files stay on its host).
+  if (camera_reports && !source.camera_report().empty()) {
+    // The camera's own summary, as it reported it in DONE (a server's files stay on its host).
     io::Json cam = io::Json::object();
     try {
       cam = io::ParseJson(source.camera_report());
@@ -92,7 +97,7 @@ int Run(const mrvs::cli::Args& args) {
     } catch (const RunError& e) {
       cam["error"] = std::string("unreadable camera report: ") + e.what();
     }
-    cam["camera_id"] = source.camera_id();
+    if (external) cam["camera_id"] = source.camera_id();
     try {
       io::WriteJson(out + "/camera_summary.json", cam);
     } catch (const RunError&) {
@@ -113,9 +118,10 @@ int main(int argc, char** argv) {
   spec.summary = "the arm and the multirate visual controller (asks mrvs_camera for frames over LCM)";
   spec.flags = {{"lcm-url", "URL", "LCM URL (default: LCM's default)"},
                 {"run-id", "ID", "the run's id on the bus (a-z, 0-9); its camera was started with the same id"},
-                {"camera", "local|external",
+                {"camera", "local|external|attached",
                  "external: find a camera server on the bus (mrvs_camera serve without --run-id); the default "
-                 "without --run-id"},
+                 "without --run-id. attached: the run's camera is a worker that serves other runs too "
+                 "(mrvs_camera worker); its summary comes in its DONE"},
                 {"realtime", "", "pace simulated time to the wall clock"},
                 {"quiet", "", "no start line (mrvs_run, which starts it, prints its own)"}};
   return mrvs::cli::RunApp(spec, argc, argv, Run);

@@ -107,9 +107,15 @@ int Run(const mrvs::cli::Args& args) {
   // The visual controller's design is part of the scenario's validity (a bad design: exit 2, now).
   const control::ControllerDesign design = pipeline::DesignVisualController(s);
   const std::string camera_mode = args.Value("camera", "local");
-  if (camera_mode != "local" && camera_mode != "external")
-    throw UserError("--camera " + camera_mode + ": must be local or external");
+  if (camera_mode != "local" && camera_mode != "external" && camera_mode != "attached")
+    throw UserError("--camera " + camera_mode + ": must be local, external or attached");
   const bool external = camera_mode == "external";
+  // attached: the camera is a worker that is up already (mrvs_camera worker, told to serve --run-id).
+  const bool attached = camera_mode == "attached";
+  if (attached != args.Has("run-id"))
+    throw UserError(attached ? "--camera attached needs the run id its worker serves (--run-id)"
+                             : "--run-id goes with --camera attached (otherwise each run makes its own)");
+  if (attached) messaging::CheckRunId(args.Value("run-id"));
   const std::string url = args.Value("lcm-url");
   messaging::CheckUrl(url);
   const std::string lcm_log = args.Value("lcm-log");
@@ -134,7 +140,8 @@ int Run(const mrvs::cli::Args& args) {
   messaging::CheckMulticastRoute(url);  // one line here, rather than one from each process
   const auto& stop = pipeline::InstallStopSignals();
   const std::string bin = SelfDir();
-  const std::string run_id = messaging::NewRunId();  // its own channels on the bus (messaging/channels.h)
+  // Its own channels on the bus (messaging/channels.h).
+  const std::string run_id = attached ? args.Value("run-id") : messaging::NewRunId();
 
   std::vector<std::string> common = {"--config", args.config, "--out", out, "--run-id", run_id, "--quiet"};
   for (const auto& set : args.sets) {
@@ -194,12 +201,12 @@ int Run(const mrvs::cli::Args& args) {
   std::vector<std::string> ctl = {bin + "/mrvs_controller"};
   ctl.insert(ctl.end(), common.begin(), common.end());
   if (args.Has("realtime")) ctl.push_back("--realtime");
-  if (external) {
+  if (external || attached) {
     ctl.push_back("--camera");
-    ctl.push_back("external");
+    ctl.push_back(camera_mode);
   }
   std::vector<ChildProcess*> run;
-  if (!external) run.push_back(&procs.Start("mrvs_camera", cam));
+  if (!external && !attached) run.push_back(&procs.Start("mrvs_camera", cam));
   run.push_back(&procs.Start("mrvs_controller", ctl));
   // The page's Python process starts now, beside the run, so that its start and imports overlap it;
   // it writes report.html when told "go" after the run (scripts/plot/report.py --wait).
@@ -299,6 +306,13 @@ int Run(const mrvs::cli::Args& args) {
     r.linear_wall_sec = linear_job.sec;
     r.launcher = Usage(CpuSec(self) - CpuSec(self0), self.ru_maxrss);
     r.total_cpu_sec = CpuSec(self) - CpuSec(self0) + CpuSec(children) - CpuSec(children0);
+    if (attached && summary.camera) {  // not a child: the worker counted this run's share itself
+      const io::Json& cam = summary.camera->json;
+      if (cam.contains("cpu_sec") && cam["cpu_sec"].is_number() && cam.contains("peak_rss_mb")) {
+        r.camera = summary::ProcessUsage{cam["cpu_sec"].get<double>(), cam["peak_rss_mb"].get<double>()};
+        r.total_cpu_sec += r.camera->cpu_sec;
+      }
+    }
     summary.resources = r;
     summary.command_wall_sec = std::chrono::duration<double>(Clock::now() - t_start).count();
   };
@@ -365,9 +379,13 @@ int main(int argc, char** argv) {
   spec.name = "mrvs_run";
   spec.summary = "runs a scenario end to end: camera process + controller process over LCM";
   spec.flags = {{"lcm-url", "URL", "LCM URL for both processes (default: LCM's default)"},
-                {"camera", "local|external",
+                {"camera", "local|external|attached",
                  "external: start only the controller, which finds a camera server on the bus (mrvs_camera serve "
-                 "--config F, on this host or another); default local"},
+                 "--config F, on this host or another); attached: start only the controller, whose camera is a "
+                 "worker that is up already (--run-id); default local"},
+                {"run-id", "ID",
+                 "with --camera attached: the run id that its camera worker (mrvs_camera worker, as mrvs_sweep starts "
+                 "them) was told to serve"},
                 {"realtime", "", "pace simulated time to the wall clock (default: as fast as possible)"},
                 {"lcm-log", "FILE", "record every message of the run in LCM's log format (lcm-logplayer reads it)"}};
   return mrvs::cli::RunApp(spec, argc, argv, Run);

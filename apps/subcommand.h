@@ -7,6 +7,7 @@
 
 #include "app_common.h"
 #include "mrvs/common/cli.h"
+#include "mrvs/common/error.h"
 
 namespace mrvs::apps {
 
@@ -15,6 +16,7 @@ struct Subcommand {
   std::string help;
   std::vector<cli::FlagSpec> flags;  // flags only this subcommand takes
   std::function<int(const cli::Args&)> run;
+  bool needs_config = true;  // false: the subcommand reads no scenario of its own (mrvs_camera worker)
 };
 
 inline std::vector<Subcommand>& Subcommands() {
@@ -28,6 +30,11 @@ struct SubcommandRegistrar {
 
 /// Runs the app: builds the spec from the registered subcommands, parses, dispatches.
 inline int RunSubcommandApp(cli::AppSpec spec, int argc, const char* const* argv) {
+  // --config is required by each subcommand that needs it, here rather than by the parser.
+  bool any_without = false;
+  for (const auto& s : Subcommands()) any_without |= !s.needs_config;
+  const bool config_required = spec.config_required;
+  if (any_without) spec.config_required = false;
   for (const auto& s : Subcommands()) {
     spec.subcommands.push_back(s.name);
     spec.subcommand_help[s.name] = s.help;
@@ -37,7 +44,13 @@ inline int RunSubcommandApp(cli::AppSpec spec, int argc, const char* const* argv
       if (!seen) spec.flags.push_back(f);
     }
   }
-  return cli::RunApp(spec, argc, argv, [](const cli::Args& args) {
+  return cli::RunApp(spec, argc, argv, [config_required](const cli::Args& args) {
+    if (config_required && args.config.empty()) {
+      bool needs = true;
+      for (const auto& s : Subcommands())
+        if (s.name == args.subcommand) needs = s.needs_config;
+      if (needs || args.check || args.print_scenario) throw UserError("--config FILE is required; see --help");
+    }
     if (args.check || args.print_scenario) {  // with or without a subcommand: the scenario only
       ReportCheck(args, LoadScenario(args));
       return 0;

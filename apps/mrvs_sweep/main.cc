@@ -2,10 +2,13 @@
 //   mrvs_sweep run FILE --out DIR [--jobs N] [--force] [--lcm-url URL]
 //              [--backend local|slurm] [--partition P] [--max-parallel K] [--time MIN]
 //   mrvs_sweep run-point DIR INDEX [--force]   one point (what each Slurm array task runs)
+//              [--camera-run-id ID]           ... with the camera worker told to serve run ID
 //   mrvs_sweep collect DIR                      sweep.csv, sweep.json, plots, sweep.html
 //   mrvs_sweep status DIR                       done / running / failed, with squeue for a Slurm sweep
 // Every point is resolved and validated before anything runs (a bad point: exit 2, naming it). Points run
-// as full mrvs_run commands, each with its own run id, so that any number share one LCM URL.
+// as full mrvs_run commands, each with its own run id, so that any number share one LCM URL. Locally, each
+// slot of the pool keeps one camera process up for all its points (mrvs_camera worker; --camera-per-point:
+// a camera process per point, as each Slurm task has).
 #include <fcntl.h>
 #include <signal.h>
 #include <unistd.h>
@@ -34,6 +37,7 @@
 #include "mrvs/io/csv.h"
 #include "mrvs/io/json.h"
 #include "mrvs/io/plot.h"
+#include "mrvs/messaging/channels.h"
 #include "mrvs/scenario/loader.h"
 #include "mrvs/summary/run_summary.h"
 
@@ -46,7 +50,7 @@ using mrvs::UserError;
 using mrvs::io::Json;
 
 constexpr const char* kUsage =
-    "usage: mrvs_sweep run FILE --out DIR [--jobs N] [--force] [--lcm-url URL]\n"
+    "usage: mrvs_sweep run FILE --out DIR [--jobs N] [--force] [--lcm-url URL] [--camera-per-point]\n"
     "                  [--backend local|slurm] [--partition P] [--max-parallel K] [--time MIN]\n"
     "       mrvs_sweep run-point DIR INDEX [--force]\n"
     "       mrvs_sweep collect DIR\n"
@@ -56,7 +60,9 @@ constexpr const char* kUsage =
     "           (--jobs, default: the number of cores), or as one Slurm job array (--backend slurm, which\n"
     "           submits DIR/slurm/array.sbatch with sbatch and returns). A point whose folder already holds\n"
     "           a complete summary of the same resolved scenario is skipped (--force reruns it). Locally,\n"
-    "           ends with collect.\n"
+    "           ends with collect. Locally each of the N slots keeps one camera process up for all its\n"
+    "           points (mrvs_camera worker), which spares each point the camera's start; with\n"
+    "           --camera-per-point every point starts its own, as a single mrvs_run does.\n"
     "run-point  runs point INDEX of a planned sweep DIR (each Slurm array task runs this).\n"
     "collect    writes DIR/sweep.csv (one row per point: swept keys, then metrics), DIR/sweep.json, the\n"
     "           plots (each metric against each numeric swept key) and DIR/sweep.html.\n"
@@ -260,7 +266,7 @@ bool Done(const Plan& plan, size_t i) {
 // ---- run-point ---------------------------------------------------------------------------------------
 
 int RunPoint(const std::vector<std::string>& argv) {
-  const Args a = Parse(argv, {}, {"force"});
+  const Args a = Parse(argv, {"camera-run-id"}, {"force"});
   if (a.positional.size() != 2) throw UserError("run-point needs DIR and INDEX; see --help");
   const Plan plan = ReadPlan(a.positional[0]);
   size_t pos = 0;
@@ -290,6 +296,9 @@ int RunPoint(const std::vector<std::string>& argv) {
   ::dup2(fd, STDERR_FILENO);
   ::close(fd);
   std::vector<std::string> run = {SelfDir() + "/mrvs_run", "--config", dir + "/point.yaml", "--out", dir};
+  if (a.values.count("camera-run-id")) {  // the pool's camera worker of this slot serves it
+    run.insert(run.end(), {"--camera", "attached", "--run-id", a.Value("camera-run-id")});
+  }
   if (!plan.lcm_url.empty()) {
     run.push_back("--lcm-url");
     run.push_back(plan.lcm_url);
@@ -502,7 +511,8 @@ int SubmitSlurm(const Plan& plan, const Args& a, bool force) {
 }
 
 int RunSweep(const std::vector<std::string>& argv) {
-  const Args a = Parse(argv, {"out", "jobs", "lcm-url", "backend", "partition", "max-parallel", "time"}, {"force"});
+  const Args a = Parse(argv, {"out", "jobs", "lcm-url", "backend", "partition", "max-parallel", "time"},
+                       {"force", "camera-per-point"});
   if (a.positional.size() != 1) throw UserError("run needs one sweep FILE; see --help");
   if (!a.values.count("out")) throw UserError("run needs --out DIR; see --help");
   const std::string backend = a.Value("backend", "local");
@@ -511,6 +521,8 @@ int RunSweep(const std::vector<std::string>& argv) {
     if (backend == "local" && a.values.count(f)) throw UserError(std::string("--") + f + " is for --backend slurm");
   if (backend == "slurm" && a.values.count("jobs"))
     throw UserError("--jobs is for --backend local (Slurm: --max-parallel)");
+  if (backend == "slurm" && a.switches.count("camera-per-point"))
+    throw UserError("--camera-per-point is for --backend local (each Slurm task starts its own camera)");
   const long cores = std::max(1L, ::sysconf(_SC_NPROCESSORS_ONLN));
   const int jobs = a.values.count("jobs") ? PositiveInt("jobs", a.Value("jobs"), 1024) : static_cast<int>(cores);
   const bool force = a.switches.count("force") > 0;
@@ -558,7 +570,12 @@ int RunSweep(const std::vector<std::string>& argv) {
   std::fflush(stdout);
   const auto t0 = Clock::now();
   mrvs::Supervisor procs;
-  std::vector<std::pair<mrvs::ChildProcess*, size_t>> running;
+  struct Running {
+    mrvs::ChildProcess* point;
+    size_t index;
+    int slot;
+  };
+  std::vector<Running> running;
   size_t next = 0, finished = 0, failed = 0;
   std::vector<std::string> failures;
   auto progress = [&](bool final) {
@@ -576,13 +593,48 @@ int RunSweep(const std::vector<std::string>& argv) {
   // are the same on any number of threads (llvmpipe rasterises each tile alike), and a user's own
   // LP_NUM_THREADS is kept.
   if (jobs >= cores && std::getenv("LP_NUM_THREADS") == nullptr) ::setenv("LP_NUM_THREADS", "0", 1);
+  // One camera worker per slot, up for all of the slot's points: each point's run is told its run id
+  // (mrvs_run --camera attached --run-id), the worker is told the same id with the point's scenario and
+  // folder on its standard input. A worker that ends is started again for the slot's next point (the
+  // point it served fails by its controller's timeout). Folders whose names a request line cannot carry
+  // (a tab or a newline) get a camera per point.
+  const bool warm = !a.switches.count("camera-per-point") && dir.find_first_of("\t\n") == std::string::npos;
+  const std::string camera_bin = SelfDir() + "/mrvs_camera";
+  std::vector<mrvs::ChildProcess*> workers(static_cast<size_t>(jobs), nullptr);
+  std::vector<bool> slot_busy(static_cast<size_t>(jobs), false);
+  if (warm) fs::create_directories(dir + "/camera_workers", ec);
+  auto worker_for = [&](int slot) -> mrvs::ChildProcess& {
+    mrvs::ChildProcess*& w = workers[static_cast<size_t>(slot)];
+    if (w && !w->done) return *w;
+    if (w) {
+      fmt::print(stderr, "mrvs_sweep: the camera worker of slot {} {}{}; starting another\n", slot, w->HowEnded(),
+                 w->last_line.empty() ? "" : ": " + w->last_line);
+      std::fflush(stderr);
+    }
+    std::vector<std::string> cmd = {camera_bin, "worker"};
+    if (!url.empty()) cmd.insert(cmd.end(), {"--lcm-url", url});
+    w = &procs.Start(fmt::format("camera worker {}", slot), cmd, fmt::format("{}/camera_workers/slot{}.log", dir, slot),
+                     /*forward_stderr=*/false,
+                     /*stdin_pipe=*/true);
+    return *w;
+  };
   std::optional<mrvs::io::EarlyPlot> plots;
   while ((next < todo.size() && !g_stop.load()) || !running.empty()) {
     while (!g_stop.load() && next < todo.size() && running.size() < static_cast<size_t>(jobs)) {
       const size_t i = todo[next++];
+      const int slot = static_cast<int>(std::find(slot_busy.begin(), slot_busy.end(), false) - slot_busy.begin());
       std::vector<std::string> cmd = {self, "run-point", dir, std::to_string(i)};
       if (force) cmd.push_back("--force");
-      running.emplace_back(&procs.Start(plan.points[i].name, cmd, "", /*forward_stderr=*/false), i);
+      if (warm) {
+        const std::string run_id = mrvs::messaging::NewRunId();
+        const std::string pdir = plan.PointDir(i);
+        const std::string request = "serve\t" + run_id + "\t" + pdir + "/point.yaml\t" + pdir + "\n";
+        if (!procs.WriteStdin(worker_for(slot), request) && !procs.WriteStdin(worker_for(slot), request))
+          throw mrvs::RunError(fmt::format("the camera worker of slot {} takes no request", slot));
+        cmd.insert(cmd.end(), {"--camera-run-id", run_id});
+      }
+      slot_busy[static_cast<size_t>(slot)] = true;
+      running.push_back({&procs.Start(plan.points[i].name, cmd, "", /*forward_stderr=*/false), i, slot});
     }
     // The plots' Python process starts once every point has started and a core is free: its imports (about
     // 0.6 s) overlap the last points without taking a core from them; collect tells it to draw.
@@ -590,15 +642,19 @@ int RunSweep(const std::vector<std::string>& argv) {
       plots.emplace("sweep.py", std::vector<std::string>{dir, "--report"});
     progress(false);
     procs.Poll(200);
-    if (g_stop.load())
-      for (auto& [c, i] : running) procs.Signal(*c, SIGINT);
+    if (g_stop.load()) {
+      for (auto& r : running) procs.Signal(*r.point, SIGINT);
+      for (mrvs::ChildProcess* w : workers)
+        if (w) procs.Signal(*w, SIGINT);
+    }
     for (auto it = running.begin(); it != running.end();) {
-      mrvs::ChildProcess* c = it->first;
+      mrvs::ChildProcess* c = it->point;
       if (!c->done) {
         ++it;
         continue;
       }
-      const size_t i = it->second;
+      const size_t i = it->index;
+      slot_busy[static_cast<size_t>(it->slot)] = false;
       const std::string name = plan.points[i].name;
       const Json st = PointStatus(plan.PointDir(i));
       const bool interrupted = Text(st, "status") == "interrupted";
@@ -622,6 +678,13 @@ int RunSweep(const std::vector<std::string>& argv) {
     }
   }
   progress(true);
+  // The workers read end of file and exit; one that does not within a second is stopped.
+  for (mrvs::ChildProcess* w : workers)
+    if (w) procs.CloseStdin(*w);
+  for (int k = 0; k < 50 && std::any_of(workers.begin(), workers.end(), [](auto* w) { return w && !w->done; }); ++k)
+    procs.Poll(20);
+  for (mrvs::ChildProcess* w : workers)
+    if (w) procs.Signal(*w, SIGTERM);
   const double elapsed = std::chrono::duration<double>(Clock::now() - t0).count();
   if (g_stop.load()) {
     fmt::print("mrvs_sweep: stopped ({}) after {}: {} of {} points done; run the same command to go on\n",

@@ -190,8 +190,30 @@ expect(mrvs_controller 2 "^mrvs_controller: error: --run-id 'A.B': must be 1 to 
        --config config/default.yaml --run-id A.B --check)
 expect(mrvs_camera 2 "^mrvs_camera: error: --run-id 'x_y': must be 1 to 32 characters of a-z and 0-9$"
        serve --config config/default.yaml --run-id x_y --out ${tmp}/never)
-expect(mrvs_run 2 "^mrvs_run: error: --camera remote: must be local or external$"
+expect(mrvs_run 2 "^mrvs_run: error: --camera remote: must be local, external or attached$"
        --config config/default.yaml --camera remote --check)
+expect(mrvs_run 2 "^mrvs_run: error: --camera attached needs the run id its worker serves \\(--run-id\\)$"
+       --config config/default.yaml --camera attached --check)
+expect(mrvs_run 2 "^mrvs_run: error: --run-id goes with --camera attached \\(otherwise each run makes its own\\)$"
+       --config config/default.yaml --run-id abc --check)
+expect(mrvs_controller 2 "^mrvs_controller: error: --camera attached needs the run's --run-id$"
+       --config config/default.yaml --camera attached --check)
+expect(mrvs_camera 2 "^mrvs_camera: error: --config FILE is required; see --help$" serve --out ${tmp}/never)
+# mrvs_camera worker (mrvs_sweep's camera per slot) takes its runs on standard input: a line that is not a
+# request is refused, naming it; end of input ends it with 0 (in neither case is the bus set up).
+file(WRITE ${tmp}/worker_bad.txt "serve\tabc\n")
+execute_process(COMMAND ${BIN}/mrvs_camera worker INPUT_FILE ${tmp}/worker_bad.txt
+                TIMEOUT 60 RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+string(STRIP "${err}" line)
+if(NOT rc EQUAL 2 OR NOT line MATCHES "^mrvs_camera: error: worker: not a request: 'serve\\\\tabc' \\(expected serve<TAB>RUN_ID<TAB>SCENARIO_FILE<TAB>OUT_DIR\\)$")
+  message(SEND_ERROR "mrvs_camera worker with a bad line: rc=${rc} stderr='${err}'")
+endif()
+file(WRITE ${tmp}/worker_empty.txt "")
+execute_process(COMMAND ${BIN}/mrvs_camera worker INPUT_FILE ${tmp}/worker_empty.txt
+                TIMEOUT 60 RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT rc EQUAL 0 OR NOT err STREQUAL "")
+  message(SEND_ERROR "mrvs_camera worker at end of input: rc=${rc} stderr='${err}'")
+endif()
 expect(mrvs_run 2 "^mrvs_run: error: --lcm-log ${tmp}/no/such/folder/x.lcmlog: cannot be written: no folder ${tmp}/no/such/folder$"
        --config config/default.yaml --lcm-log ${tmp}/no/such/folder/x.lcmlog --check)
 expect(mrvs_run 2 "^mrvs_run: error: --lcm-log ${tmp}: cannot be written: it is a folder$"

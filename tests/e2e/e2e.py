@@ -466,7 +466,7 @@ def sweep(ctx):
           f"no progress line on the terminal: {text[-300:]!r}")
 
     # One point fails at run time: its camera process crashes (the binaries run from a copy whose
-    # mrvs_camera exits 1 for that point's folder). It is recorded, the others stay, exit 1.
+    # mrvs_camera exits 1 for that point's folder; a camera per point). It is recorded, the others stay, exit 1.
     import tempfile
     bin_copy = tempfile.mkdtemp(prefix="mrvs_sweep_bin_")
     try:
@@ -480,8 +480,8 @@ exec "$(dirname "$0")/mrvs_camera_real" "$@"
         os.chmod(os.path.join(bin_copy, "mrvs_camera"), 0o755)
         broken = os.path.join(out, "points", names[5])
         os.remove(os.path.join(broken, "summary.json"))
-        r = subprocess.run([os.path.join(bin_copy, "mrvs_sweep"), "run", spec, "--out", out], capture_output=True,
-                           text=True, timeout=600)
+        r = subprocess.run([os.path.join(bin_copy, "mrvs_sweep"), "run", spec, "--out", out, "--camera-per-point"],
+                           capture_output=True, text=True, timeout=600)
     finally:
         shutil.rmtree(bin_copy, ignore_errors=True)
     print(r.stdout, r.stderr)
@@ -518,14 +518,9 @@ exec "$(dirname "$0")/mrvs_camera_real" "$@"
     check(r.returncode == 2 and "not a sweep folder" in r.stderr, f"collect of a non-sweep: {r.stderr}")
 
 
-@case
-def sweep_interrupted(ctx):
-    # SIGINT stops the pool cleanly: finished points stay complete, running ones end as interrupted (their
-    # files finalised), and the same command later runs only what is left.
-    base = os.path.abspath("config/default.yaml")
-    spec = write_sweep(ctx, "sweep_int", SWEEP_SMALL.format(base=base).replace("duration_sec: 1.0", "duration_sec: 3.0"))
-    out = ctx.out("sweep_int")
-    p = subprocess.Popen(sweep_cmd(ctx, "run", spec, "--out", out, "--jobs", "2"), stdout=subprocess.PIPE,
+def start_sweep(ctx, spec, out, jobs):
+    """Starts mrvs_sweep run in the background; returns it and its first "done in" line, once there is one."""
+    p = subprocess.Popen(sweep_cmd(ctx, "run", spec, "--out", out, "--jobs", str(jobs)), stdout=subprocess.PIPE,
                          stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 120
     first = None
@@ -534,6 +529,82 @@ def sweep_interrupted(ctx):
         if " done in " in line:
             first = line
     check(first is not None, "no point finished")
+    return p, first
+
+
+@case
+def sweep_camera_workers(ctx):
+    # The local pool keeps a camera process per slot for all its points (mrvs_camera worker): each point's
+    # files are byte for byte those of a camera per point; each point's summary holds its camera's CPU
+    # seconds; a worker killed in the middle of the sweep is started again, and only the point it served
+    # can fail (by its controller's timeout, naming the camera).
+    base = os.path.abspath("config/default.yaml")
+    text = """base: {base}
+set:
+  duration_sec: {sec}
+  pipeline.retry_interval_sec: 2.0
+  pipeline.peer_timeout_sec: 1.0
+grid:
+  camera.noise_stddev: [0, 3]
+  controller.type: [multirate_feedforward_repetitive, single_rate]
+"""
+    spec = write_sweep(ctx, "sweep_workers", text.format(base=base, sec=1.0))
+    warm, cold = ctx.out("sweep_warm"), ctx.out("sweep_cold")
+    for out, extra in ((warm, []), (cold, ["--camera-per-point"])):
+        r = subprocess.run(sweep_cmd(ctx, "run", spec, "--out", out, "--jobs", "2", *extra), capture_output=True,
+                           text=True, timeout=600)
+        print(r.stdout, r.stderr)
+        check(r.returncode == 0 and "4 points: 4 done, 0 failed" in r.stdout, f"{out}: exit {r.returncode}")
+    logs = os.path.join(warm, "camera_workers")
+    served = [l.split() for f in sorted(os.listdir(logs)) for l in open(os.path.join(logs, f)).read().splitlines()]
+    check(sorted(os.listdir(logs)) == ["slot0.log", "slot1.log"], f"worker logs {os.listdir(logs)}")
+    check(len(served) == 4 and all(l[0] == "done" and l[2] == "ok" for l in served), f"workers served {served}")
+    check(not os.path.exists(os.path.join(cold, "camera_workers")), "--camera-per-point started workers")
+    plan = json.load(open(os.path.join(warm, "sweep.json")))
+    for p in plan["points"]:
+        a, b = os.path.join(warm, "points", p["name"]), os.path.join(cold, "points", p["name"])
+        same_files(a, b, ["errors.csv", "frames.csv"])  # a worker's run is the run of a camera of its own
+        s = summary(a)
+        check(s["run_id"] in {l[1] for l in served}, f"{p['name']}: run {s['run_id']} was not a worker's")
+        check(s["camera"]["frames_rendered"] == s["frames_total"], f"{p['name']}: camera report {s['camera']}")
+        cam = s["resources"]["camera"]
+        check(0 < cam["cpu_sec"] < s["resources"]["total_cpu_sec"] and cam["peak_rss_mb"] > 10,
+              f"{p['name']}: camera resources {cam}")
+    speed = {"realtime_factor", "wall_sec"}
+    for ra, rb in zip(sweep_rows(os.path.join(warm, "sweep.csv")), sweep_rows(os.path.join(cold, "sweep.csv"))):
+        for col in ra:
+            check(col in speed or ra[col] == rb[col], f"{ra['point']}: {col} {ra[col]} vs {rb[col]}")
+
+    # A worker killed (SIGKILL) while it serves: started again; the sweep goes on.
+    spec = write_sweep(ctx, "sweep_workers_kill", text.format(base=base, sec=3.0))
+    out = ctx.out("sweep_workers_kill")
+    p, first = start_sweep(ctx, spec, out, 1)
+    # This sweep's worker (the pool's child; other tests' sweeps may run beside this one).
+    workers = [int(x) for x in subprocess.run(["pgrep", "-P", str(p.pid), "-f", "mrvs_camera worker"],
+                                              capture_output=True, text=True).stdout.split()]
+    check(len(workers) == 1, f"camera workers {workers}")
+    os.kill(workers[0], signal.SIGKILL)
+    stdout, stderr = p.communicate(timeout=300)
+    print(first + stdout, stderr)
+    check(p.returncode in (0, 1), f"exit {p.returncode}")
+    check("mrvs_sweep: the camera worker of slot 0 killed by SIGKILL; starting another" in stderr,
+          f"no line on the restarted worker: {stderr}")
+    rows = sweep_rows(os.path.join(out, "sweep.csv"))
+    failed = [r for r in rows if r["status"] != "done"]
+    check(len(failed) <= 1, f"{len(failed)} points failed: {failed}")
+    for r in failed:
+        check(r["point"] == rows[1]["point"] and "camera" in r["error"], f"failed {r['point']}: {r['error']}")
+    check(rows[0]["status"] == rows[2]["status"] == rows[3]["status"] == "done", "the restarted worker served nothing")
+
+
+@case
+def sweep_interrupted(ctx):
+    # SIGINT stops the pool cleanly: finished points stay complete, running ones end as interrupted (their
+    # files finalised), and the same command later runs only what is left.
+    base = os.path.abspath("config/default.yaml")
+    spec = write_sweep(ctx, "sweep_int", SWEEP_SMALL.format(base=base).replace("duration_sec: 1.0", "duration_sec: 3.0"))
+    out = ctx.out("sweep_int")
+    p, first = start_sweep(ctx, spec, out, 2)
     p.send_signal(signal.SIGINT)
     t0 = time.monotonic()
     stdout, stderr = p.communicate(timeout=60)

@@ -1,5 +1,6 @@
 #include "mrvs/pipeline/camera_link.h"
 
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -33,18 +34,27 @@ std::string CameraServeResult::Json() const {
                        {"unsound_requests", unsound_requests},
                        {"bad_messages", bad_messages},
                        {"bad_messages_by_channel", bad},
-                       {"foreign_messages", foreign_messages}});
+                       {"foreign_messages", foreign_messages},
+                       {"cpu_sec", cpu_sec},
+                       {"peak_rss_mb", peak_rss_mb}});
+}
+
+double ProcessCpuSec() {
+  struct rusage u {};
+  ::getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+         1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
 }
 
 CameraServeResult ServeCamera(messaging::Bus& bus, CameraServer& server, const scenario::Scenario& s,
                               const std::string& run_id, const std::atomic<bool>* stop_requested,
-                              double startup_allowance_sec) {
+                              double startup_allowance_sec, double cpu_sec_before) {
   const messaging::RunChannels ch = messaging::ChannelsFor(run_id);
   const int64_t bad0 = bus.bad_messages(), foreign0 = bus.foreign_messages();
   const auto bad_by_channel0 = bus.bad_messages_by_channel();
   CameraServeResult r;
   r.run_id = run_id;
-  bool started = false, stop = false;
+  bool started = false, stop = false, controller_waits = false;
   bool have_request = false;
   mrvs::lcmt_mrvs_capture_request request;
   CaptureRequestGate gate(s, run_id);
@@ -64,6 +74,7 @@ CameraServeResult ServeCamera(messaging::Bus& bus, CameraServer& server, const s
     }
     if (m.sender == "camera") return;
     if (m.kind == Control::STOP || m.kind == Control::ERROR) stop = true;
+    if (m.kind == Control::READY) controller_waits = true;  // it came after our READY: answer at once
   });
   bus.CountForeignExcept(ch.prefix);
   int64_t control_seq = 0;
@@ -74,6 +85,10 @@ CameraServeResult ServeCamera(messaging::Bus& bus, CameraServer& server, const s
   auto last_heard = Clock::now();
   auto last_ready = Clock::now() - std::chrono::seconds(1);
   auto finish = [&] {
+    r.cpu_sec = ProcessCpuSec() - cpu_sec_before;
+    struct rusage u {};
+    ::getrusage(RUSAGE_SELF, &u);
+    r.peak_rss_mb = static_cast<double>(u.ru_maxrss) / 1024.0;
     r.frames = server.frames_rendered();
     r.unsound_requests = gate.unsound();
     r.bad_messages = bus.bad_messages() - bad0;
@@ -87,9 +102,10 @@ CameraServeResult ServeCamera(messaging::Bus& bus, CameraServer& server, const s
   try {
     while (!stop) {
       if (stop_requested && stop_requested->load()) throw RunError(StopReason());
-      if (!started && SecondsSince(last_ready) > kReadyIntervalSec) {
+      if (!started && (controller_waits || SecondsSince(last_ready) > kReadyIntervalSec)) {
         send(Control::READY, "");
         last_ready = Clock::now();
+        controller_waits = false;
       }
       bus.HandleFor(kPollMs);
       if (have_request) {
@@ -202,8 +218,9 @@ CameraServeResult ServeCameras(messaging::Bus& bus, const scenario::Scenario& s,
       std::filesystem::create_directories(dir, ec);
       if (ec) throw RunError("cannot create the output folder " + dir + ": " + ec.message());
       log("run " + serving + " (" + accepted_from + "): writing " + dir + "/");
+      const double cpu0 = ProcessCpuSec();
       CameraServer server(s, s.output.video ? dir + "/camera.mp4" : "");
-      last = ServeCamera(bus, server, s, serving, stop_requested, /*startup_allowance_sec=*/2.0);
+      last = ServeCamera(bus, server, s, serving, stop_requested, /*startup_allowance_sec=*/2.0, cpu0);
     } catch (const RunError& e) {  // this run's files cannot be made: the controller hears why
       ReportCameraFailure(bus, serving, e.what());
       last = CameraServeResult{};

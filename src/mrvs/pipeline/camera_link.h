@@ -22,15 +22,24 @@ struct CameraServeResult {
   int64_t requests = 0, repeated_requests = 0, unsound_requests = 0;
   int64_t bad_messages = 0, foreign_messages = 0;
   std::map<std::string, int64_t> bad_messages_by_channel;
+  /// This run's CPU seconds in the camera's process (all its threads, from cpu_sec_before of ServeCamera)
+  /// and the process's peak resident memory [MB].
+  double cpu_sec = 0.0, peak_rss_mb = 0.0;
   /// The camera's summary as camera_summary.json and the DONE text hold it.
   std::string Json() const;
 };
 
 /// The camera's side of one run (`run_id`): answers capture requests with `server` until STOP (or SIGINT
 /// via `stop_requested`, or the controller going silent for peer_timeout_sec). Finalises the video, always.
+/// Publishes READY every kReadyIntervalSec until the first request, and at once when the controller's
+/// READY says that it waits. `cpu_sec_before`: the process's CPU seconds (ProcessCpuSec) when the run
+/// began, before `server` was made (0: the process is this run's).
 CameraServeResult ServeCamera(messaging::Bus& bus, CameraServer& server, const scenario::Scenario& s,
                               const std::string& run_id, const std::atomic<bool>* stop_requested,
-                              double startup_allowance_sec);
+                              double startup_allowance_sec, double cpu_sec_before = 0.0);
+
+/// CPU seconds (user + system, every thread) this process has used so far.
+double ProcessCpuSec();
 
 /// The camera of run `run_id` could not start (`why`): publishes ERROR on the run's control channel, so
 /// that its controller stops at once with the reason.

@@ -147,7 +147,14 @@ void LcmFrameSource::SendControl(int8_t kind, const std::string& text, double t_
 
 void LcmFrameSource::WaitForReady(double limit_sec, const std::string& what) {
   const auto t0 = Clock::now();
+  auto last_ready = t0 - std::chrono::seconds(1);
   while (!camera_ready_) {
+    // READY from this side says "waiting": a camera that is up already answers at once rather than at its
+    // next READY (up to kReadyIntervalSec later). Repeated, as UDP can drop it.
+    if (SecondsSince(last_ready) > kReadyIntervalSec) {
+      SendControl(Control::READY, "", 0.0);
+      last_ready = Clock::now();
+    }
     if (!camera_error_.empty()) throw RunError("the camera failed: " + camera_error_);
     if (stop_requested_ && stop_requested_->load())
       throw RunError(std::string(StopReason()) + " while waiting for the camera");
