@@ -117,8 +117,7 @@ io::PlotFigure ResponseFigure(const scenario::Scenario& s, double h, const std::
   gain_error.ylabel = "measured - eq (26) gain [dB]";
   phase_error.ylabel = "measured - eq (26) phase [deg]";
   gain.legend = gain_error.legend = true;
-  gain.legend_corner = io::PlotAxes::Corner::kLowerLeft;
-  gain_error.legend_corner = io::PlotAxes::Corner::kUpperLeft;
+  gain.legend_corner = gain_error.legend_corner = io::PlotAxes::Corner::kBest;  // clear of the curves and bounds
   const auto series = [](std::vector<double> x, std::vector<double> y, std::string label, const char* color,
                          io::PlotSeries::Style style) {
     io::PlotSeries p;

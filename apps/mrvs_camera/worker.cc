@@ -14,6 +14,7 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -76,11 +77,14 @@ int RunWorker(const mrvs::cli::Args& args) {
     messaging::Bus& bus = *bus_storage;
     const double cpu0 = pipeline::ProcessCpuSec();
     pipeline::CameraServeResult r;
+    double setup_ms = 0.0;
     try {
       const scenario::Scenario s = scenario::LoadScenario(file);
       std::unique_ptr<pipeline::CameraServer> server;
+      const auto t_setup = std::chrono::steady_clock::now();
       try {
         server = std::make_unique<pipeline::CameraServer>(s, s.output.video ? out + "/camera.mp4" : "");
+        setup_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_setup).count();
       } catch (const RunError& e) {
         pipeline::ReportCameraFailure(bus, run_id, e.what());
         throw;
@@ -93,7 +97,10 @@ int RunWorker(const mrvs::cli::Args& args) {
       r.error = e.what();
     }
     bus.CountForeignExcept("");
-    Answer("done " + run_id + (r.ok ? std::string(" ok") : " failed: " + r.error));
+    Answer("done " + run_id +
+           (r.ok ? fmt::format(" ok ({} frames, {:.3f} CPU s, the camera's set-up {:.1f} ms)", r.frames, r.cpu_sec,
+                               setup_ms)
+                 : " failed: " + r.error));
   }
   return 0;
 }

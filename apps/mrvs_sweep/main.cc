@@ -34,6 +34,7 @@
 #include "mrvs/common/format.h"
 #include "mrvs/common/process.h"
 #include "mrvs/experiment/sweep.h"
+#include "mrvs/experiment/sweep_figures.h"
 #include "mrvs/io/csv.h"
 #include "mrvs/io/json.h"
 #include "mrvs/io/plot.h"
@@ -329,8 +330,7 @@ int RunPoint(const std::vector<std::string>& argv) {
 
 std::string Cell(double v) { return std::isfinite(v) ? mrvs::FormatDouble(v) : ""; }
 
-// `early`: the plots' process started beside the pool (run), told to draw here; else one starts now.
-int Collect(const std::string& dir, bool quiet, mrvs::io::EarlyPlot* early = nullptr) {
+int Collect(const std::string& dir, bool quiet) {
   const Plan plan = ReadPlan(dir);
   mrvs::experiment::SweepSpec spec;
   spec.file = plan.sweep_file;
@@ -346,6 +346,12 @@ int Collect(const std::string& dir, bool quiet, mrvs::io::EarlyPlot* early = nul
   Json rows = Json::array();
   int done = 0, failed = 0, pending = 0;
   std::vector<std::string> failures;
+  mrvs::experiment::SweepFigureInput figures;  // the finished points, for the figures
+  figures.swept_keys = keys;
+  figures.metrics = metrics;
+  if (plan.json.contains("zip_keys") && plan.json["zip_keys"].is_array())
+    for (const auto& k : plan.json["zip_keys"])
+      if (k.is_string()) figures.zip_keys.push_back(k.get<std::string>());
   for (size_t i = 0; i < plan.size(); ++i) {
     const PlanPoint& pp = plan.points[i];
     const std::string pdir = plan.PointDir(i);
@@ -373,6 +379,10 @@ int Collect(const std::string& dir, bool quiet, mrvs::io::EarlyPlot* early = nul
         p.scenario = mrvs::scenario::LoadScenario(pdir + "/point.yaml");
         const auto m = mrvs::experiment::CollectPoint(spec, p, mrvs::summary::RunSummary::Read(pdir + "/summary.json"));
         std::map<std::string, double> byname(m.values.begin(), m.values.end());
+        mrvs::experiment::SweepFigureRow fr;
+        for (const auto& k : keys) fr.values[k] = Text(values, k);
+        fr.metrics = byname;
+        figures.rows.push_back(std::move(fr));
         for (const auto& name : metrics) {
           const double v = byname.count(name) ? byname[name] : std::nan("");
           cells.push_back(Cell(v));
@@ -401,6 +411,7 @@ int Collect(const std::string& dir, bool quiet, mrvs::io::EarlyPlot* early = nul
   csv.Close();
   // fig10: E_R(k) through the pipeline beside the exact linear model, per controller type.
   const bool fig10 = std::find(spec.analysis.begin(), spec.analysis.end(), "fig10") != spec.analysis.end();
+  std::vector<mrvs::experiment::Fig10Point> fig10_points;
   if (fig10) {
     std::map<int, std::map<std::string, std::pair<double, double>>> by_k;  // k -> type -> (analysis, pipeline)
     for (size_t i = 0; i < rows.size(); ++i) {
@@ -420,6 +431,7 @@ int Collect(const std::string& dir, bool quiet, mrvs::io::EarlyPlot* early = nul
       };
       const auto mr = get("multirate_feedback_repetitive"), sr = get("single_rate");
       f.Row({static_cast<double>(k), mr.first, mr.second, sr.first, sr.second});
+      fig10_points.push_back({static_cast<double>(k), mr.first, mr.second, sr.first, sr.second});
     }
     f.Close();
   }
@@ -433,14 +445,15 @@ int Collect(const std::string& dir, bool quiet, mrvs::io::EarlyPlot* early = nul
   out["pending"] = pending;
   mrvs::io::WriteJson(dir + "/sweep.json", out);
   std::string plot_error;
-  try {
-    // The plots, then the pages (sweep.html, each point's report.html), by one Python process.
-    if (early)
-      early->Go();
-    else
-      mrvs::io::RunPlotScript("sweep.py", {dir, "--report"});
+  try {  // the figures, drawn here (milliseconds: no plotting process)
+    mrvs::experiment::DrawSweepFigures(dir, figures, fig10_points);
   } catch (const RunError& e) {
     plot_error = e.what();
+  }
+  try {  // the pages, sweep.html and each point's report.html (report.py: Python's standard library only)
+    mrvs::io::RunPlotScript("report.py", {"sweep", dir});
+  } catch (const RunError& e) {
+    plot_error += (plot_error.empty() ? "" : "; ") + std::string(e.what());
   }
   if (!quiet) {
     fmt::print("mrvs_sweep: {}: {} points: {} done, {} failed, {} pending\n", dir, plan.size(), done, failed, pending);
@@ -618,7 +631,6 @@ int RunSweep(const std::vector<std::string>& argv) {
                      /*stdin_pipe=*/true);
     return *w;
   };
-  std::optional<mrvs::io::EarlyPlot> plots;
   while ((next < todo.size() && !g_stop.load()) || !running.empty()) {
     while (!g_stop.load() && next < todo.size() && running.size() < static_cast<size_t>(jobs)) {
       const size_t i = todo[next++];
@@ -636,10 +648,6 @@ int RunSweep(const std::vector<std::string>& argv) {
       slot_busy[static_cast<size_t>(slot)] = true;
       running.push_back({&procs.Start(plan.points[i].name, cmd, "", /*forward_stderr=*/false), i, slot});
     }
-    // The plots' Python process starts once every point has started and a core is free: its imports (about
-    // 0.6 s) overlap the last points without taking a core from them; collect tells it to draw.
-    if (!plots && next == todo.size() && running.size() < static_cast<size_t>(cores))
-      plots.emplace("sweep.py", std::vector<std::string>{dir, "--report"});
     progress(false);
     procs.Poll(200);
     if (g_stop.load()) {
@@ -691,7 +699,7 @@ int RunSweep(const std::vector<std::string>& argv) {
                g_signal.load() == SIGTERM ? "SIGTERM" : "SIGINT", Duration(elapsed), finished + skipped - failed,
                plan.size());
     std::fflush(stdout);
-    Collect(dir, /*quiet=*/true, plots ? &*plots : nullptr);
+    Collect(dir, /*quiet=*/true);
     return 130;
   }
   fmt::print("mrvs_sweep: {} points run in {} ({} failed)\n", todo.size(), Duration(elapsed), failed);
@@ -703,7 +711,7 @@ int RunSweep(const std::vector<std::string>& argv) {
                          {"failed", static_cast<long>(failed)},
                          {"pool_wall_sec", elapsed}};
   mrvs::io::WriteJson(dir + "/sweep.json", planned);
-  const int rc = Collect(dir, false, plots ? &*plots : nullptr);
+  const int rc = Collect(dir, false);
   return failed > 0 || rc != 0 ? 1 : 0;
 }
 

@@ -3,7 +3,7 @@
 # the multirate feedback repetitive and the single-rate controller are each designed for that harmonic k
 # (as mrvs_analyze error-ratio does on the exact linear model). E_R(k) of eq (28) is computed from each
 # run's error over [t_s, t_s + k T0], t_s = analysis.settle_time_sec = 2 s, and beside it the exact linear
-# model's. collect writes fig10_pipeline.csv and fig10_pipeline.png.
+# model's. collect writes fig10_pipeline.csv and fig10_pipeline.svg.
 #   mrvs_sweep run config/sweeps/fig10_pipeline.yaml --out out/sweeps/fig10_pipeline
 base: ../paper_fig10.yaml
 set:

@@ -446,8 +446,17 @@ def sweep(ctx):
     t = "single_rate"
     check(by[("3", t, "1")]["feature_error_rms_px"] != by[("3", t, "2")]["feature_error_rms_px"],
           "two seeds with noise gave the same feature error")
-    pngs = [f for f in os.listdir(out) if f.endswith(".png")]
-    check("steady_rms_m_vs_camera_noise_stddev.png" in pngs, f"plots: {pngs}")
+    figures = [f for f in os.listdir(out) if f.endswith((".png", ".svg"))]
+    check("steady_rms_m_vs_camera_noise_stddev.svg" in figures, f"figures: {figures}")
+    check(not any(f.endswith(".png") for f in figures), f"PNG figures beside the SVG ones: {figures}")
+    # The figure: well-formed, a line per controller over the two noise levels, each with its seeds' band.
+    import xml.etree.ElementTree as ET
+    root = ET.parse(os.path.join(out, "steady_rms_m_vs_camera_noise_stddev.svg")).getroot()
+    ns = "{http://www.w3.org/2000/svg}"
+    lines = [p.get("points").split() for p in root.iter(ns + "polyline")]
+    bands = list(root.iter(ns + "polygon"))
+    check(len(lines) == 2 and all(len(l) == 2 for l in lines) and len(bands) == 2,
+          f"the sweep's figure: {len(lines)} lines of {[len(l) for l in lines]} points, {len(bands)} bands")
     check(os.path.exists(os.path.join(out, "sweep.html")), "no sweep.html")
     sweep_html = open(os.path.join(out, "sweep.html"), encoding="utf-8").read()
     for n in names:

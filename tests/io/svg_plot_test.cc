@@ -218,6 +218,132 @@ TEST(SvgPlot, ColumnsHaveTheirOwnAxesAndLogAxesMapDecades) {
     EXPECT_NE(svg.find(t), std::string::npos) << t;
 }
 
+// A figure of one axes with one series.
+std::string OneSeries(PlotAxes a, const PlotSeries& s) {
+  a.series.push_back(s);
+  PlotFigure f;
+  f.axes.push_back(a);
+  return SvgFigure(f);
+}
+
+// A logarithmic y axis: samples at log10(y) through the frame (5 % margins in log units), decades as
+// labels, and non-positive values left out as gaps.
+TEST(SvgPlot, LogYAxisMapsTheLogarithm) {
+  PlotAxes a;
+  a.log_y = true;
+  PlotSeries s;
+  s.x = {1, 2, 3, 4, 5};
+  s.y = {0.001, 0.01, 0.1, 1.0, 0.0};
+  const std::string svg = OneSeries(a, s);
+  const std::vector<Frame> frames = Frames(svg);
+  ASSERT_EQ(frames.size(), 1u);
+  const auto lines = Polylines(svg);
+  ASSERT_EQ(lines.size(), 1u);
+  ASSERT_EQ(lines[0].size(), 4u) << "y = 0 has no place on a log axis";
+  const double l0 = -3.0 - 0.05 * 3.0, l1 = 0.0 + 0.05 * 3.0;
+  const Frame& fr = frames[0];
+  for (size_t i = 0; i < 4; ++i)
+    EXPECT_NEAR(lines[0][i].second, fr.y + fr.h - (std::log10(s.y[i]) - l0) / (l1 - l0) * fr.h, 0.06) << i;
+  for (const char* t : {">0.001</text>", ">0.01</text>", ">0.1</text>", ">1</text>"})
+    EXPECT_NE(svg.find(t), std::string::npos) << t;
+}
+
+// Less than a decade on a log axis: no decade to label, so 1-2-5 ticks do, still at their logarithm.
+TEST(SvgPlot, LogYAxisWithinADecadeHasOneTwoFiveLabels) {
+  PlotAxes a;
+  a.log_y = true;
+  PlotSeries s;
+  s.x = {0, 1, 2};
+  s.y = {2.0, 3.0, 6.0};
+  const std::string svg = OneSeries(a, s);
+  const Frame fr = Frames(svg).at(0);
+  const double l0 = std::log10(2.0) - 0.05 * std::log10(3.0), l1 = std::log10(6.0) + 0.05 * std::log10(3.0);
+  int labels = 0;
+  for (const std::string& t : test::SvgElements(svg, "text")) {
+    const size_t close = svg.find("</text>", svg.find(t));
+    const std::string value = svg.substr(svg.find(t) + t.size(), close - svg.find(t) - t.size());
+    if (test::SvgAttr(t, "x").empty() || std::stod(test::SvgAttr(t, "x")) >= fr.x) continue;  // y labels only
+    const double v = std::stod(value);
+    ++labels;
+    // A label sits 5 px below its tick's line (the text's baseline): at log10(v) through the frame.
+    EXPECT_NEAR(std::stod(test::SvgAttr(t, "y")) - 5, fr.y + fr.h - (std::log10(v) - l0) / (l1 - l0) * fr.h, 0.06)
+        << value;
+  }
+  EXPECT_GE(labels, 2);
+}
+
+// A band: one polygon under the line, along band_high forwards and band_low backwards.
+TEST(SvgPlot, BandsAreFilledUnderTheirLine) {
+  PlotSeries s;
+  s.x = {0, 1, 2, 3};
+  s.y = {1.0, 2.0, 1.5, 3.0};
+  s.band_low = {0.5, 1.5, 1.0, 2.0};
+  s.band_high = {1.5, 2.5, 2.5, 4.0};
+  s.color = "#ff7f0e";
+  s.style = PlotSeries::Style::kDotted;
+  const std::string svg = OneSeries(PlotAxes{}, s);
+  const auto polygons = test::SvgElements(svg, "polygon");
+  ASSERT_EQ(polygons.size(), 1u);
+  EXPECT_LT(svg.find("<polygon"), svg.find("<polyline")) << "under the line";
+  EXPECT_EQ(test::SvgAttr(polygons[0], "fill"), "#ff7f0e");
+  const auto band = test::SvgPoints(polygons[0]);
+  const auto line = Polylines(svg).at(0);
+  ASSERT_EQ(band.size(), 8u);
+  ASSERT_EQ(line.size(), 4u);
+  for (size_t i = 0; i < 4; ++i) {
+    EXPECT_DOUBLE_EQ(band[i].first, line[i].first);
+    EXPECT_DOUBLE_EQ(band[7 - i].first, line[i].first);
+    EXPECT_LT(band[i].second, line[i].second) << "band_high above the line (smaller y)";
+    EXPECT_GT(band[7 - i].second, line[i].second) << "band_low below it";
+  }
+  // The axis spans the band, not only the line: its top and bottom are band_high's and band_low's.
+  const Frame fr = Frames(svg).at(0);
+  EXPECT_NEAR(band[3].second, fr.y + fr.h * 0.05 / 1.1, 0.06);
+  EXPECT_NEAR(band[7].second, fr.y + fr.h - fr.h * 0.05 / 1.1, 0.06);
+  EXPECT_NE(test::SvgElements(svg, "polyline").at(0).find("stroke-dasharray=\"1.5,2.5\""), std::string::npos);
+}
+
+// kBest puts the legend where it covers no line: two lines along the top and the bottom of the axes leave
+// the middle free; the box then lies between them, crossing neither (checked along each segment).
+TEST(SvgPlot, TheBestLegendPlaceCoversNoLine) {
+  PlotFigure f;
+  PlotAxes a;
+  a.legend = true;
+  a.legend_corner = PlotAxes::Corner::kBest;
+  PlotSeries top, bottom;
+  top.x = bottom.x = {0.0, 10.0};
+  top.y = {10.0, 10.0};
+  bottom.y = {0.0, 0.0};
+  top.label = "a line along the top";
+  bottom.label = "and one along the bottom";
+  a.series = {top, bottom};
+  f.axes.push_back(a);
+  const std::string svg = SvgFigure(f);
+  std::vector<std::string> boxes;
+  for (const std::string& r : test::SvgElements(svg, "rect"))
+    if (test::SvgAttr(r, "stroke") == "#cccccc") boxes.push_back(r);
+  ASSERT_EQ(boxes.size(), 1u);
+  const double bx = std::stod(test::SvgAttr(boxes[0], "x")), by = std::stod(test::SvgAttr(boxes[0], "y"));
+  const double bw = std::stod(test::SvgAttr(boxes[0], "width")), bh = std::stod(test::SvgAttr(boxes[0], "height"));
+  for (const auto& line : Polylines(svg))
+    for (size_t i = 1; i < line.size(); ++i)
+      for (double t = 0; t <= 1.0; t += 0.001) {
+        const double u = line[i - 1].first + t * (line[i].first - line[i - 1].first);
+        const double v = line[i - 1].second + t * (line[i].second - line[i - 1].second);
+        EXPECT_FALSE(u >= bx && u <= bx + bw && v >= by && v <= by + bh) << u << "," << v << " under the legend";
+      }
+  // A fixed corner is kept as asked, covering or not.
+  a.legend_corner = PlotAxes::Corner::kUpperLeft;
+  f.axes = {a};
+  const std::string fixed = SvgFigure(f);
+  const Frame fr = Frames(fixed).at(0);
+  for (const std::string& r : test::SvgElements(fixed, "rect"))
+    if (test::SvgAttr(r, "stroke") == "#cccccc") {
+      EXPECT_NEAR(std::stod(test::SvgAttr(r, "x")), fr.x + 8, 0.06);
+      EXPECT_NEAR(std::stod(test::SvgAttr(r, "y")), fr.y + 8, 0.06);
+    }
+}
+
 TEST(SvgPlot, GapsBreakTheLine) {
   PlotFigure f;
   PlotAxes a;

@@ -13,16 +13,12 @@
 
 #include "mrvs/common/error.h"
 #include "mrvs/test/svg_util.h"
+#include "mrvs/test/test_util.h"
 
 namespace mrvs::pipeline {
 namespace {
 
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using test::ReadFile;
 
 // A folder of the running test's own (ctest runs the tests of this file in parallel processes).
 std::string Dir() {
@@ -74,7 +70,7 @@ TEST(RunFigures, DrawsBothAxesOfTheRunAndTheLinearModel) {
   WriteErrors(dir + "/errors.csv", 0.001);
   WriteErrors(dir + "/linear/errors.csv", 0.0005);
   DrawRunFigures(dir, dir + "/linear/errors.csv", Summary(true));
-  const std::string whole = Slurp(dir + "/errors.svg");
+  const std::string whole = ReadFile(dir + "/errors.svg");
   EXPECT_NE(whole.find(">Position error, test &lt;scenario&gt; (multirate_feedforward_repetitive)</text>"),
             std::string::npos);
   // Two axes, each with the pipeline's line and the linear model's (dashed), and the switch.
@@ -85,7 +81,7 @@ TEST(RunFigures, DrawsBothAxesOfTheRunAndTheLinearModel) {
 
   // The last base period, with markers at i Ty + nu_k Ty, k = 1, 2: t = 9.02, 9.04, ..., 10.00 (50 per
   // axis), on the pipeline's error (circles) and the linear model's (dots), and one of each in the legend.
-  const std::string steady = Slurp(dir + "/errors_steady.svg");
+  const std::string steady = ReadFile(dir + "/errors_steady.svg");
   EXPECT_EQ(Count(steady, "circle", "r", "4"), 2u * 50 + 1);
   EXPECT_EQ(Count(steady, "circle", "r", "1.8"), 2u * 50 + 1);
   EXPECT_NE(steady.find("(every Ty/2)"), std::string::npos);
@@ -114,7 +110,7 @@ TEST(RunFigures, NoSwitchNoSwitchLine) {
   WriteErrors(dir + "/errors.csv", 0.001);
   WriteErrors(dir + "/linear/errors.csv", 0.0005);
   DrawRunFigures(dir, dir + "/linear/errors.csv", Summary(false));
-  EXPECT_EQ(Slurp(dir + "/errors.svg").find("1.5,2"), std::string::npos);
+  EXPECT_EQ(ReadFile(dir + "/errors.svg").find("1.5,2"), std::string::npos);
 }
 
 TEST(RunFigures, AMissingFileIsNamed) {

@@ -127,38 +127,40 @@ std::vector<size_t> ReduceToColumns(const std::vector<double>& x, const std::vec
 
 namespace {
 
-// One x axis (of a column of axes): linear or logarithmic, its range and ticks, and the mapping to pixels.
-struct XAxis {
+// One axis (the x axis of a column of axes, or the y axis of one): linear or logarithmic, its range and
+// ticks, and the mapping to [0, 1] of its length.
+struct Axis {
   bool log = false;
   double lo = 0, hi = 1;      // in data units (log: both positive)
   std::vector<double> ticks;  // labelled
   std::vector<double> minor;  // grid lines only (log: 2..9 times each decade)
   double step = 1;            // of the labelled ticks (linear), for their text
-  double Map(double x, double left, double width) const {
-    if (log) return left + (std::log10(x) - std::log10(lo)) / (std::log10(hi) - std::log10(lo)) * width;
-    return left + (x - lo) / (hi - lo) * width;
+  double Fraction(double v) const {
+    if (log) return (std::log10(v) - std::log10(lo)) / (std::log10(hi) - std::log10(lo));
+    return (v - lo) / (hi - lo);
   }
+  double Map(double x, double left, double width) const { return left + Fraction(x) * width; }
   bool Shows(double x) const { return std::isfinite(x) && (!log || x > 0); }
   std::string Text(double t) const {
-    if (!log) return TickText(t, step);
+    if (!log || !decades) return TickText(t, step);
     const int e = static_cast<int>(std::lround(std::log10(t)));
     return TickText(t, std::pow(10.0, std::min(e, 0)));
   }
+  bool decades = true;  // log: the labelled ticks are decades (else 1-2-5 ticks of `step`)
 };
 
-XAxis MakeXAxis(const std::vector<const PlotAxes*>& column) {
-  XAxis x;
-  x.log = !column.empty() && column.front()->log_x;
+// The axis over `values` (a log axis: the positive ones), padded by `pad` of its width on each side.
+Axis MakeAxis(bool log, const std::vector<double>& values, double pad, int min_ticks) {
+  Axis x;
+  x.log = log;
   Range r;
-  for (const PlotAxes* a : column)
-    for (const PlotSeries& s : a->series)
-      for (const double v : s.x)
-        if (!x.log || v > 0) r.Add(x.log ? std::log10(v) : v);
-  const Range padded = r.Padded(0.02);
-  if (!x.log) {
+  for (const double v : values)
+    if (!log || v > 0) r.Add(log ? std::log10(v) : v);
+  const Range padded = r.Padded(pad);
+  if (!log) {
     x.lo = padded.lo;
     x.hi = padded.hi;
-    x.ticks = NiceTicks(x.lo, x.hi, 5);
+    x.ticks = NiceTicks(x.lo, x.hi, min_ticks);
     x.step = Step(x.ticks);
     return x;
   }
@@ -170,7 +172,19 @@ XAxis MakeXAxis(const std::vector<const PlotAxes*>& column) {
     for (int m = 2; m <= 9; ++m)
       if (m * decade >= x.lo && m * decade <= x.hi) x.minor.push_back(m * decade);
   }
+  if (x.ticks.size() < 2) {  // within about a decade: 1-2-5 ticks label it, the minor lines stay
+    x.decades = false;
+    x.ticks = NiceTicks(x.lo, x.hi, 3);
+    x.step = Step(x.ticks);
+  }
   return x;
+}
+
+Axis MakeXAxis(const std::vector<const PlotAxes*>& column) {
+  std::vector<double> xs;
+  for (const PlotAxes* a : column)
+    for (const PlotSeries& s : a->series) xs.insert(xs.end(), s.x.begin(), s.x.end());
+  return MakeAxis(!column.empty() && column.front()->log_x, xs, 0.02, 5);
 }
 
 }  // namespace
@@ -189,7 +203,7 @@ std::string SvgFigure(const PlotFigure& f) {
   const double aw = (W - left - right - col_gap * static_cast<double>(columns - 1)) / static_cast<double>(columns);
   const double ah = (H - top - bottom - gap * static_cast<double>(rows - 1)) / static_cast<double>(rows);
 
-  std::vector<XAxis> x_axes;
+  std::vector<Axis> x_axes;
   for (size_t c = 0; c < columns; ++c) {
     std::vector<const PlotAxes*> column;
     for (size_t i = c; i < f.axes.size(); i += columns) column.push_back(&f.axes[i]);
@@ -208,19 +222,26 @@ std::string SvgFigure(const PlotFigure& f) {
   for (size_t i = 0; i < f.axes.size(); ++i) {
     const PlotAxes& a = f.axes[i];
     const size_t row = i / columns, col = i % columns;
-    const XAxis& xa = x_axes[col];
+    const Axis& xa = x_axes[col];
     const double ax = left + static_cast<double>(col) * (aw + col_gap);
     const double at = top + static_cast<double>(row) * (ah + gap);
     const auto px = [&](double x) { return xa.Map(x, ax, aw); };
     const bool bottom_of_column = i + columns >= f.axes.size();
-    Range yr;
+    std::vector<double> yvalues;
     for (const PlotSeries& s : a.series)
-      for (size_t k = 0; k < std::min(s.x.size(), s.y.size()); ++k)
-        if (xa.Shows(s.x[k])) yr.Add(s.y[k]);
-    if (a.zero_line) yr.Add(0.0);
-    const Range ys = yr.Padded(0.05);
-    const std::vector<double> yticks = NiceTicks(ys.lo, ys.hi, 4);
-    const auto py = [&](double y) { return at + ah - (y - ys.lo) / (ys.hi - ys.lo) * ah; };
+      for (size_t k = 0; k < std::min(s.x.size(), s.y.size()); ++k) {
+        if (!xa.Shows(s.x[k])) continue;
+        yvalues.push_back(s.y[k]);
+        if (k < s.band_low.size() && k < s.band_high.size()) {
+          yvalues.push_back(s.band_low[k]);
+          yvalues.push_back(s.band_high[k]);
+        }
+      }
+    if (a.zero_line && !a.log_y) yvalues.push_back(0.0);
+    const Axis ya = MakeAxis(a.log_y, yvalues, 0.05, 4);
+    const std::vector<double>& yticks = ya.ticks;
+    const auto py = [&](double y) { return at + ah - ya.Fraction(y) * ah; };
+    const auto shown = [&](size_t k, const PlotSeries& s) { return xa.Shows(s.x[k]) && ya.Shows(s.y[k]); };
 
     if (!a.title.empty())
       svg += fmt::format("<text x=\"{}\" y=\"{}\" text-anchor=\"middle\" font-size=\"13\">{}</text>\n", Px(ax + aw / 2),
@@ -234,6 +255,12 @@ std::string SvgFigure(const PlotFigure& f) {
         svg += fmt::format("<line x1=\"{0}\" y1=\"{1}\" x2=\"{0}\" y2=\"{2}\"/>", Px(px(t)), Px(at), Px(at + ah));
       svg += "</g>\n";
     }
+    if (!ya.minor.empty()) {
+      svg += "<g stroke=\"#eeeeee\" stroke-width=\"0.6\">";
+      for (const double t : ya.minor)
+        svg += fmt::format("<line x1=\"{1}\" y1=\"{0}\" x2=\"{2}\" y2=\"{0}\"/>", Px(py(t)), Px(ax), Px(ax + aw));
+      svg += "</g>\n";
+    }
     svg += "<g stroke=\"#dddddd\" stroke-width=\"0.8\">";
     for (const double t : xa.ticks)
       svg += fmt::format("<line x1=\"{0}\" y1=\"{1}\" x2=\"{0}\" y2=\"{2}\"/>", Px(px(t)), Px(at), Px(at + ah));
@@ -241,7 +268,7 @@ std::string SvgFigure(const PlotFigure& f) {
       svg += fmt::format("<line x1=\"{1}\" y1=\"{0}\" x2=\"{2}\" y2=\"{0}\"/>", Px(py(t)), Px(ax), Px(ax + aw));
     svg += "</g>\n<g text-anchor=\"end\" font-size=\"13\">";
     for (const double t : yticks)
-      svg += fmt::format("<text x=\"{}\" y=\"{}\">{}</text>", Px(ax - 6), Px(py(t) + 5), TickText(t, Step(yticks)));
+      svg += fmt::format("<text x=\"{}\" y=\"{}\">{}</text>", Px(ax - 6), Px(py(t) + 5), ya.Text(t));
     svg += "</g>\n";
     if (!a.ylabel.empty())
       svg += fmt::format("<text transform=\"translate({},{}) rotate(-90)\" text-anchor=\"middle\">{}</text>\n",
@@ -257,7 +284,7 @@ std::string SvgFigure(const PlotFigure& f) {
     }
 
     svg += fmt::format("<g clip-path=\"url(#axes{})\" fill=\"none\">\n", i);
-    if (a.zero_line)
+    if (a.zero_line && !a.log_y)
       svg += fmt::format("<line x1=\"{0}\" y1=\"{2}\" x2=\"{1}\" y2=\"{2}\" stroke=\"black\" stroke-width=\"0.5\"/>\n",
                          Px(ax), Px(ax + aw), Px(py(0.0)));
     for (const double v : a.vlines)
@@ -266,6 +293,18 @@ std::string SvgFigure(const PlotFigure& f) {
             "<line x1=\"{0}\" y1=\"{1}\" x2=\"{0}\" y2=\"{2}\" stroke=\"{3}\" stroke-width=\"0.7\" "
             "stroke-dasharray=\"1.5,2\"/>\n",
             Px(px(v)), Px(at), Px(at + ah), a.vline_color);
+    for (const PlotSeries& s : a.series) {  // the bands first, under every line
+      const size_t count = std::min({s.x.size(), s.band_low.size(), s.band_high.size()});
+      std::string upper, lower;
+      for (size_t k = 0; k < count; ++k) {
+        if (!xa.Shows(s.x[k]) || !ya.Shows(s.band_low[k]) || !ya.Shows(s.band_high[k])) continue;
+        upper += (upper.empty() ? "" : " ") + Px(px(s.x[k])) + "," + Px(py(s.band_high[k]));
+        lower = Px(px(s.x[k])) + "," + Px(py(s.band_low[k])) + (lower.empty() ? "" : " ") + lower;
+      }
+      if (!upper.empty())
+        svg += fmt::format("<polygon fill=\"{}\" fill-opacity=\"0.2\" stroke=\"none\" points=\"{} {}\"/>\n", s.color,
+                           upper, lower);
+    }
     for (const PlotSeries& s : a.series) {
       const size_t count = std::min(s.x.size(), s.y.size());
       if (s.style == PlotSeries::Style::kCircles || s.style == PlotSeries::Style::kDots) {
@@ -273,20 +312,22 @@ std::string SvgFigure(const PlotFigure& f) {
         svg += circles ? fmt::format("<g stroke=\"{}\" stroke-width=\"1\">", s.color)
                        : fmt::format("<g fill=\"{}\">", s.color);
         for (size_t k = 0; k < count; ++k)
-          if (xa.Shows(s.x[k]) && std::isfinite(s.y[k]))
+          if (shown(k, s))
             svg += fmt::format("<circle cx=\"{}\" cy=\"{}\" r=\"{}\"/>", Px(px(s.x[k])), Px(py(s.y[k])),
                                circles ? "4" : "1.8");
         svg += "</g>\n";
         continue;
       }
       std::vector<size_t> idx;
-      if (count > 4 * static_cast<size_t>(aw) && !xa.log) {
+      if (count > 4 * static_cast<size_t>(aw) && !xa.log && !ya.log) {
         idx = ReduceToColumns(s.x, s.y, xa.lo, xa.hi, static_cast<int>(aw));
       } else {
         idx.resize(count);
         for (size_t k = 0; k < count; ++k) idx[k] = k;
       }
-      const std::string dash = s.style == PlotSeries::Style::kDashed ? " stroke-dasharray=\"5,3\"" : "";
+      const std::string dash = s.style == PlotSeries::Style::kDashed   ? " stroke-dasharray=\"5,3\""
+                               : s.style == PlotSeries::Style::kDotted ? " stroke-dasharray=\"1.5,2.5\""
+                                                                       : "";
       std::string points;
       const auto flush = [&] {
         if (!points.empty())
@@ -297,7 +338,7 @@ std::string SvgFigure(const PlotFigure& f) {
       };
       std::string dots;  // kLineDots: a dot at every sample too
       for (const size_t k : idx) {
-        if (!xa.Shows(s.x[k]) || !std::isfinite(s.y[k])) {
+        if (!shown(k, s)) {
           flush();
           continue;
         }
@@ -327,11 +368,61 @@ std::string SvgFigure(const PlotFigure& f) {
         }
       if (!listed.empty()) {
         const double row = 18, box_w = text_w + 44, box_h = row * static_cast<double>(listed.size()) + 8;
-        const bool at_left =
-            a.legend_corner == PlotAxes::Corner::kUpperLeft || a.legend_corner == PlotAxes::Corner::kLowerLeft;
-        const bool at_bottom =
-            a.legend_corner == PlotAxes::Corner::kLowerLeft || a.legend_corner == PlotAxes::Corner::kLowerRight;
-        const double bx = at_left ? ax + 8 : ax + aw - box_w - 8, by = at_bottom ? at + ah - box_h - 8 : at + 8;
+        // A place of the box: h and v each 0 (left, top), 1 (centre) or 2 (right, bottom).
+        const auto box = [&](int h, int v) {
+          return std::make_pair(h == 0   ? ax + 8
+                                : h == 1 ? ax + (aw - box_w) / 2
+                                         : ax + aw - box_w - 8,
+                                v == 0   ? at + 8
+                                : v == 1 ? at + (ah - box_h) / 2
+                                         : at + ah - box_h - 8);
+        };
+        const PlotAxes::Corner c = a.legend_corner;
+        int place_h = c == PlotAxes::Corner::kUpperLeft || c == PlotAxes::Corner::kLowerLeft ? 0 : 2;
+        int place_v = c == PlotAxes::Corner::kLowerLeft || c == PlotAxes::Corner::kLowerRight ? 2 : 0;
+        if (c == PlotAxes::Corner::kBest) {
+          // What each place's box would cover of the lines and bands; the fewest wins (the corners first,
+          // then the middles of the sides, then the centre).
+          size_t fewest = std::numeric_limits<size_t>::max();
+          const int places[9][2] = {{2, 0}, {0, 0}, {0, 2}, {2, 2}, {2, 1}, {0, 1}, {1, 2}, {1, 0}, {1, 1}};
+          for (const auto& place : places) {
+            const auto [bx, by] = box(place[0], place[1]);
+            size_t covered = 0;
+            const auto inside = [&](double u, double v) {
+              covered += u >= bx && u <= bx + box_w && v >= by && v <= by + box_h;
+            };
+            // A line's samples and its segments between them, every 4 px; the bands' edges likewise.
+            const auto trace = [&](const std::vector<double>& xs, const std::vector<double>& ys, bool joined) {
+              bool have = false;
+              double u0 = 0, v0 = 0;
+              for (size_t k = 0; k < std::min(xs.size(), ys.size()); ++k) {
+                if (!xa.Shows(xs[k]) || !ya.Shows(ys[k])) {
+                  have = false;
+                  continue;
+                }
+                const double u = px(xs[k]), v = py(ys[k]);
+                if (have && joined) {
+                  const int n = static_cast<int>(std::ceil(std::hypot(u - u0, v - v0) / 4.0));
+                  for (int j = 1; j < n; ++j) inside(u0 + (u - u0) * j / n, v0 + (v - v0) * j / n);
+                }
+                inside(u, v);
+                u0 = u, v0 = v, have = true;
+              }
+            };
+            for (const PlotSeries& s : a.series) {
+              const bool joined = s.style != PlotSeries::Style::kCircles && s.style != PlotSeries::Style::kDots;
+              trace(s.x, s.y, joined);
+              trace(s.x, s.band_low, true);
+              trace(s.x, s.band_high, true);
+            }
+            if (covered < fewest) {
+              fewest = covered;
+              place_h = place[0];
+              place_v = place[1];
+            }
+          }
+        }
+        const auto [bx, by] = box(place_h, place_v);
         svg += fmt::format(
             "<g font-size=\"12\"><rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"white\" "
             "fill-opacity=\"0.85\" "
@@ -350,7 +441,9 @@ std::string SvgFigure(const PlotFigure& f) {
             svg += fmt::format(
                 "<line x1=\"{0}\" y1=\"{2}\" x2=\"{1}\" y2=\"{2}\" stroke=\"{3}\" stroke-width=\"{4}\"{5}/>", Px(x),
                 Px(x + 22), Px(y), s.color, std::max(1.0, s.width),
-                s.style == PlotSeries::Style::kDashed ? " stroke-dasharray=\"5,3\"" : "");
+                s.style == PlotSeries::Style::kDashed   ? " stroke-dasharray=\"5,3\""
+                : s.style == PlotSeries::Style::kDotted ? " stroke-dasharray=\"1.5,2.5\""
+                                                        : "");
           svg += fmt::format("<text x=\"{}\" y=\"{}\">{}</text>\n", Px(x + 30), Px(y + 4), Escaped(s.label));
         }
         svg += "</g>\n";

@@ -1,7 +1,8 @@
 #pragma once
 // Line plots as SVG, drawn in the process that has the data: a figure of axes in rows and columns, each
-// column on one shared x axis (linear, or logarithmic with ticks at the decades), each axes with lines,
-// markers, a grid at "nice" ticks and a label, a legend and a title. A browser
+// column on one shared x axis (linear, or logarithmic with ticks at the decades), each axes with its own
+// y axis (linear or logarithmic), lines, markers, bands, a grid at "nice" ticks and a label, a legend and
+// a title. A browser
 // shows them sharp at any zoom (report.html embeds them), and drawing one takes milliseconds, where
 // starting matplotlib took 0.4 CPU seconds.
 //
@@ -14,8 +15,11 @@
 namespace mrvs::io {
 
 struct PlotSeries {
-  enum class Style { kLine, kDashed, kCircles, kDots };
+  enum class Style { kLine, kDashed, kDotted, kCircles, kDots };
   std::vector<double> x, y;
+  /// A band from band_low to band_high at each x (both as long as x, or empty: none), filled in the
+  /// series' colour, light, under its line.
+  std::vector<double> band_low, band_high;
   std::string label;  // in the legend; empty: not listed
   std::string color = "#1f77b4";
   Style style = Style::kLine;
@@ -27,13 +31,16 @@ struct PlotAxes {
   std::string title;  // above the axes
   std::string ylabel;
   bool log_x = false;  // a logarithmic x axis (ticks at the decades); the first axes of a column decides
+  bool log_y = false;  // a logarithmic y axis (ticks at the decades; 1-2-5 ticks within less than one)
   std::vector<PlotSeries> series;
   std::vector<double> vlines;  // dotted vertical lines at these x
   std::string vline_color = "black";
   std::string vline_label;  // written beside the first of them
   bool zero_line = false;   // a thin line at y = 0
   bool legend = false;      // the legend of this axes' labelled series, in a corner
-  enum class Corner { kUpperRight, kUpperLeft, kLowerLeft, kLowerRight };
+  /// kBest: of the corners, the middles of the sides and the centre, the place where the legend's box
+  /// covers the least of the lines and bands (the corners first on a tie).
+  enum class Corner { kUpperRight, kUpperLeft, kLowerLeft, kLowerRight, kBest };
   Corner legend_corner = Corner::kUpperRight;
 };
 

@@ -85,6 +85,7 @@ void DrawRunFigures(const std::string& run_dir, const summary::ErrorSamples& lin
     if (switched) a.vlines.push_back(loop.errors->switch_instant_sec);
     if (x && switched) a.vline_label = "switch";
     a.legend = x;
+    a.legend_corner = io::PlotAxes::Corner::kBest;
     whole.axes.push_back(std::move(a));
   }
   io::WriteSvgFigure(run_dir + "/errors.svg", whole);
@@ -129,6 +130,7 @@ void DrawRunFigures(const std::string& run_dir, const summary::ErrorSamples& lin
     }
     a.zero_line = true;
     a.legend = x;
+    a.legend_corner = io::PlotAxes::Corner::kBest;
     last.axes.push_back(std::move(a));
   }
   io::WriteSvgFigure(run_dir + "/errors_steady.svg", last);

@@ -1,13 +1,14 @@
 #pragma once
 // Helpers shared by the unit tests: the message of the error a call throws, a parameter struct's broken
 // rule, a scratch folder of one test
-// (removed at its end), and the loader's message for the default scenario with overrides.
+// (removed at its end), a file's content, and the loader's message for the default scenario with overrides.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <sstream>
 #include <string>
 
 #include "mrvs/common/error.h"
@@ -34,6 +35,14 @@ std::string BrokenRule(const Params& p) {
   const bool valid = p.IsValid(&e);
   EXPECT_EQ(p.IsValid(nullptr), valid);
   return valid ? "" : e.Message();
+}
+
+/// The whole content of a file ("" when it cannot be read).
+inline std::string ReadFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
 }
 
 /// A fixture with a folder of its own under the system's temporary directory
