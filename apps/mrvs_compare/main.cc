@@ -2,8 +2,8 @@
 //   mrvs_compare RUN_DIR RUN_DIR... --out DIR [--labels a,b,...] [--no-plots]
 // Reads each run's summary.json, errors.csv (and scenario.yaml's duration_sec), refuses runs whose time
 // axes differ, and writes DIR/compare.csv (one row per metric, one column per run), DIR/compare.json, the
-// overlays of the runs' errors (scripts/plot/compare.py: compare_errors.png over the whole run and
-// compare_steady.png over the last base period, as the paper's Fig. 9) and DIR/compare.html
+// overlays of the runs' errors (summary/compare_figures.h, SVG drawn here: compare_errors.svg over the whole
+// run and compare_steady.svg over the last base period, as the paper's Fig. 9) and DIR/compare.html
 // (scripts/plot/report.py compare DIR), and prints the table.
 #include <algorithm>
 #include <cmath>
@@ -24,6 +24,8 @@
 #include "mrvs/io/csv.h"
 #include "mrvs/io/json.h"
 #include "mrvs/io/plot.h"
+#include "mrvs/summary/compare_figures.h"
+#include "mrvs/summary/metrics.h"
 #include "mrvs/summary/run_summary.h"
 
 namespace {
@@ -46,8 +48,8 @@ constexpr const char* kUsage =
     "\n"
     "writes  DIR/compare.csv         one row per metric (SI units, as summary.json), one column per run\n"
     "        DIR/compare.json        the runs (label, folder, scenario, controller, hash) and the metrics\n"
-    "        DIR/compare_errors.png  e_x and e_y of every run over the whole run (paper Fig. 9)\n"
-    "        DIR/compare_steady.png  the same over the last base period T0 (steady state)\n"
+    "        DIR/compare_errors.svg  e_x and e_y of every run over the whole run (paper Fig. 9)\n"
+    "        DIR/compare_steady.svg  the same over the last base period T0 (steady state)\n"
     "        DIR/compare.html        the page: table, plots, links to each run's report.html\n"
     "and prints the table (lengths in mm).\n"
     "\n"
@@ -55,7 +57,7 @@ constexpr const char* kUsage =
     "  --out DIR         output folder (required; created)\n"
     "  --labels A,B,...  one non-empty, unique label per run, in order (default: each run's scenario name,\n"
     "                    with its folder's name where two are equal)\n"
-    "  --no-plots        no PNG overlays (the CSV, JSON and page only)\n"
+    "  --no-plots        no overlays (the CSV, JSON and page only)\n"
     "  --help            this text\n"
     "  --version         print the version\n"
     "\n"
@@ -381,7 +383,8 @@ int Main(int argc, char** argv) {
   if (ec || !fs::is_directory(out))
     throw RunError("cannot create the output folder " + out + ": " + (ec ? ec.message() : "not a directory"));
   // What an earlier comparison left: no stale plot passes for this one.
-  for (const char* f : {"compare.csv", "compare.json", "compare_errors.png", "compare_steady.png", "compare.html"})
+  for (const char* f : {"compare.csv", "compare.json", "compare_errors.svg", "compare_steady.svg", "compare.html",
+                        "compare_errors.png", "compare_steady.png"})  // the PNGs: what earlier versions drew
     fs::remove(fs::path(out) / f, ec);
 
   const std::vector<Metric> metrics = Metrics(runs);
@@ -433,7 +436,10 @@ int Main(int argc, char** argv) {
   std::string plot_note, report_note;
   if (!o.no_plots) {
     try {
-      mrvs::io::RunPlotScript("compare.py", {out});
+      std::vector<mrvs::summary::ComparedRun> compared;
+      for (const auto& r : runs)
+        compared.push_back({r.label, r.summary, mrvs::summary::ReadErrorSamples(r.dir + "/errors.csv")});
+      mrvs::summary::DrawCompareFigures(out, compared, name);
     } catch (const RunError& e) {
       plot_note = e.what();
       json["plot_error"] = plot_note;
@@ -476,7 +482,7 @@ int Main(int argc, char** argv) {
   if (!plot_note.empty()) fmt::print("  plots: {}\n", plot_note);
   if (!report_note.empty()) fmt::print("  report: {}\n", report_note);
   std::string listed;
-  for (const char* f : {"compare.html", "compare.csv", "compare.json", "compare_errors.png", "compare_steady.png"})
+  for (const char* f : {"compare.html", "compare.csv", "compare.json", "compare_errors.svg", "compare_steady.svg"})
     if (fs::exists(fs::path(out) / f)) listed += std::string(" ") + f;
   fmt::print("  outputs in {}/:{}\n", fs::absolute(out).lexically_normal().string(), listed);
   std::fflush(stdout);

@@ -1519,11 +1519,15 @@ def compare(ctx):
         check(not os.path.exists(os.path.join(out, "compare.csv")), f"a refused comparison wrote {out}/compare.csv")
         print(f"refused: {lines[0]}")
 
-    def png_size(path):
-        with open(path, "rb") as f:
-            head = f.read(24)
-        check(head[:8] == b"\x89PNG\r\n\x1a\n" and head[12:16] == b"IHDR", f"{path} is not a PNG")
-        return int.from_bytes(head[16:20], "big"), int.from_bytes(head[20:24], "big")
+    def svg_parts(path):
+        """A figure's lines (their points) and circles, from the well-formed SVG document."""
+        import xml.etree.ElementTree as ET
+        check(os.path.isfile(path), f"{path} missing")
+        root = ET.parse(path).getroot()
+        ns = "{http://www.w3.org/2000/svg}"
+        check(root.tag == ns + "svg", f"{path} is not an SVG document")
+        lines = [[tuple(map(float, p.split(","))) for p in e.get("points").split()] for e in root.iter(ns + "polyline")]
+        return lines, list(root.iter(ns + "circle"))
 
     def at(s, path):
         for k in path.split("."):
@@ -1571,12 +1575,20 @@ def compare(ctx):
         for label, s in zip(labels, sums):
             check(cj["metrics"][metric][label] == at(s, path), f"compare.json {metric} ({label})")
     # The plots and the page.
-    for png in ("compare_errors.png", "compare_steady.png"):
-        p = os.path.join(out, png)
-        check(os.path.isfile(p) and os.path.getsize(p) > 10000, f"{png} missing or empty")
-        w, h = png_size(p)
-        print(f"{png}: {w} x {h} px")
-        check(400 <= w <= 4000 and 300 <= h <= 4000 and w >= h, f"{png}: {w} x {h} px")
+    # The overlays: each run's line on both axes; over the steady window, each run's rejection points
+    # t = i Ty + nu_k Ty marked on both axes (counted here from summary.json's timing), and two legend marks.
+    lines, _ = svg_parts(os.path.join(out, "compare_errors.svg"))
+    check(len(lines) == 4 and all(len(l_) > 100 for l_ in lines), f"compare_errors.svg: {[len(l_) for l_ in lines]} points")
+    lines, circles = svg_parts(os.path.join(out, "compare_steady.svg"))
+    check(len(lines) == 4 and all(len(l_) > 100 for l_ in lines), f"compare_steady.svg: {[len(l_) for l_ in lines]} points")
+    t_end = min(float(read_csv(os.path.join(d, "errors.csv"))[1][-1][0]) for d in (fb, sr))
+    t0 = max(s["timing"]["base_period_sec"] for s in sums)
+    marks = 0
+    for s in sums:
+        ty, nu = s["timing"]["output_period_sec"], s["timing"]["nu"] or [1.0]
+        marks += len({round((i + v) * ty, 9) for i in range(int((t_end - t0) / ty) - 2, int(t_end / ty) + 2) for v in nu
+                      if t_end - t0 - 1e-9 <= (i + v) * ty <= t_end + 1e-9})
+    check(len(circles) == 2 * marks + 2, f"compare_steady.svg: {len(circles)} marks, expected 2 x {marks} + 2")
     page = open(os.path.join(out, "compare.html")).read()
     for d in (fb, sr):
         check(os.path.relpath(os.path.join(d, "report.html"), out) in page, f"compare.html does not link {d}'s report")
@@ -1596,7 +1608,7 @@ def compare(ctx):
     r, _ = compare_cmd([fb, sr], out2, ["--labels", "multirate,single_rate", "--no-plots"])
     check(r.returncode == 0, f"--labels: exit {r.returncode}: {r.stderr}")
     check(read_csv(os.path.join(out2, "compare.csv"))[0] == ["metric", "multirate", "single_rate"], "--labels ignored")
-    check(not os.path.exists(os.path.join(out2, "compare_errors.png")), "--no-plots drew plots")
+    check(not os.path.exists(os.path.join(out2, "compare_errors.svg")), "--no-plots drew plots")
     copy = ctx.out("compare_feedback_copy")
     shutil.copytree(fb, copy)
     r, _ = compare_cmd([fb, copy], out2, ["--no-plots"])

@@ -287,12 +287,13 @@ std::string SvgFigure(const PlotFigure& f) {
     if (a.zero_line && !a.log_y)
       svg += fmt::format("<line x1=\"{0}\" y1=\"{2}\" x2=\"{1}\" y2=\"{2}\" stroke=\"black\" stroke-width=\"0.5\"/>\n",
                          Px(ax), Px(ax + aw), Px(py(0.0)));
-    for (const double v : a.vlines)
-      if (xa.Shows(v))
+    const auto vline_color = [&](size_t k) { return k < a.vline_colors.size() ? a.vline_colors[k] : a.vline_color; };
+    for (size_t k = 0; k < a.vlines.size(); ++k)
+      if (xa.Shows(a.vlines[k]))
         svg += fmt::format(
             "<line x1=\"{0}\" y1=\"{1}\" x2=\"{0}\" y2=\"{2}\" stroke=\"{3}\" stroke-width=\"0.7\" "
             "stroke-dasharray=\"1.5,2\"/>\n",
-            Px(px(v)), Px(at), Px(at + ah), a.vline_color);
+            Px(px(a.vlines[k])), Px(at), Px(at + ah), vline_color(k));
     for (const PlotSeries& s : a.series) {  // the bands first, under every line
       const size_t count = std::min({s.x.size(), s.band_low.size(), s.band_high.size()});
       std::string upper, lower;
@@ -350,9 +351,13 @@ std::string SvgFigure(const PlotFigure& f) {
       if (!dots.empty()) svg += fmt::format("<g fill=\"{}\">{}</g>\n", s.color, dots);
     }
     svg += "</g>\n";
-    if (!a.vlines.empty() && !a.vline_label.empty())
+    if (!a.vlines.empty() && !a.vline_label.empty() && a.vline_labels.empty())
       svg += fmt::format("<text x=\"{}\" y=\"{}\" font-size=\"12\">{}</text>\n", Px(px(a.vlines.front()) + 4),
                          Px(at + 14), Escaped(a.vline_label));
+    for (size_t k = 0; k < std::min(a.vlines.size(), a.vline_labels.size()); ++k)
+      if (xa.Shows(a.vlines[k]) && !a.vline_labels[k].empty())
+        svg += fmt::format("<text x=\"{}\" y=\"{}\" font-size=\"12\" fill=\"{}\">{}</text>\n", Px(px(a.vlines[k]) + 4),
+                           Px(at + 14 + 14 * static_cast<double>(k)), vline_color(k), Escaped(a.vline_labels[k]));
     svg += fmt::format(
         "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"none\" stroke=\"black\" "
         "stroke-width=\"0.8\"/>\n",

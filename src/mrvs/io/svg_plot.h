@@ -36,8 +36,11 @@ struct PlotAxes {
   std::vector<double> vlines;  // dotted vertical lines at these x
   std::string vline_color = "black";
   std::string vline_label;  // written beside the first of them
-  bool zero_line = false;   // a thin line at y = 0
-  bool legend = false;      // the legend of this axes' labelled series, in a corner
+  /// Per vertical line (as long as vlines, or empty): its own colour, and a label beside it (one below the
+  /// other from the top, in the line's colour), instead of vline_color and vline_label.
+  std::vector<std::string> vline_colors, vline_labels;
+  bool zero_line = false;  // a thin line at y = 0
+  bool legend = false;     // the legend of this axes' labelled series, in a corner
   /// kBest: of the corners, the middles of the sides and the centre, the place where the legend's box
   /// covers the least of the lines and bands (the corners first on a tie).
   enum class Corner { kUpperRight, kUpperLeft, kLowerLeft, kLowerRight, kBest };

@@ -35,17 +35,6 @@ summary::ErrorSamples From(const summary::ErrorSamples& e, double from) {
   return out;
 }
 
-// Linear interpolation of (t, v) at `at` (t increasing; clamped at the ends), as numpy.interp.
-double Interp(const std::vector<double>& t, const std::vector<double>& v, double at) {
-  if (t.empty()) return std::nan("");
-  if (at <= t.front()) return v.front();
-  if (at >= t.back()) return v.back();
-  const size_t hi = static_cast<size_t>(std::upper_bound(t.begin(), t.end(), at) - t.begin());
-  const size_t lo = hi - 1;
-  const double w = (at - t[lo]) / (t[hi] - t[lo]);
-  return v[lo] + w * (v[hi] - v[lo]);
-}
-
 io::PlotSeries Line(std::vector<double> t, std::vector<double> e, const char* label, const char* color,
                     io::PlotSeries::Style style, double width) {
   io::PlotSeries s;
@@ -120,8 +109,8 @@ void DrawRunFigures(const std::string& run_dir, const summary::ErrorSamples& lin
     if (!marks.empty()) {
       std::vector<double> at_run, at_lin;
       for (const double tk : marks) {
-        at_run.push_back(Interp(run.t_sec, x ? run.e_x : run.e_y, tk));
-        at_lin.push_back(Interp(lin.t_sec, x ? lin.e_x : lin.e_y, tk));
+        at_run.push_back(summary::InterpolateAt(run.t_sec, x ? run.e_x : run.e_y, tk));
+        at_lin.push_back(summary::InterpolateAt(lin.t_sec, x ? lin.e_x : lin.e_y, tk));
       }
       a.series.push_back(
           Line(marks, at_run, "pipeline at the rejection points", kPointColor, io::PlotSeries::Style::kCircles, 1.0));

@@ -62,4 +62,13 @@ double Median(std::vector<double> v) {
   return 0.5 * (hi + *std::max_element(v.begin(), v.begin() + static_cast<long>(k)));
 }
 
+double InterpolateAt(const std::vector<double>& t, const std::vector<double>& v, double at) {
+  if (t.empty()) return std::nan("");
+  if (at <= t.front()) return v.front();
+  if (at >= t.back()) return v.back();
+  const size_t hi = static_cast<size_t>(std::upper_bound(t.begin(), t.end(), at) - t.begin());
+  const double w = (at - t[hi - 1]) / (t[hi] - t[hi - 1]);
+  return v[hi - 1] + w * (v[hi] - v[hi - 1]);
+}
+
 }  // namespace mrvs::summary

@@ -35,6 +35,10 @@ ErrorMetrics ComputeErrorMetrics(const ErrorSamples& e, double base_period_sec, 
 /// Reads t_sec, e_x, e_y from an errors.csv (pipeline or mrvs_analyze simulate). RunError if unreadable.
 ErrorSamples ReadErrorSamples(const std::string& errors_csv);
 
+/// v at `at` by linear interpolation of (t, v), t increasing; clamped to the first and last value outside
+/// [t.front(), t.back()] (as numpy.interp); NaN when t is empty.
+double InterpolateAt(const std::vector<double>& t, const std::vector<double>& v, double at);
+
 /// Median of a list (0 for an empty one).
 double Median(std::vector<double> v);
 
