@@ -10,7 +10,7 @@ PACKAGES=(
   liblcm-dev liblcm-bin liblcm-java default-jdk-headless
   default-jre libjchart2d-java xvfb xdotool imagemagick
   libgtest-dev libgmock-dev libbenchmark-dev
-  ffmpeg python3 python3-matplotlib python3-numpy
+  ffmpeg python3
   iproute2 util-linux
   clang-14 libclang-rt-14-dev clang-format-14
   slurm-wlm munge

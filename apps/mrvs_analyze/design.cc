@@ -1,8 +1,9 @@
 // mrvs_analyze design: the scenario's controller designed for one workspace axis (docs/CONTROL.md):
 // DIR/design.json with the lifted matrices (eqs (4)-(7)), F_p, F_d (eq (22)), the Gopinath observer
 // (eqs (15)-(16)), the controller in state-space form (eq (23), generalised for the measurement delay),
-// the closed-loop poles, and for the feedforward controller its estimator and switch; DIR/design.png
+// the closed-loop poles, and for the feedforward controller its estimator and switch; DIR/design.svg
 // (the poles in the z-plane).
+#include <cmath>
 #include <string>
 
 #include <fmt/core.h>
@@ -12,11 +13,85 @@
 #include "mrvs/control/linalg.h"
 #include "mrvs/control/visual_axis.h"
 #include "mrvs/io/json.h"
-#include "mrvs/io/plot.h"
+#include "mrvs/io/svg_plot.h"
 #include "subcommand.h"
 
 namespace mrvs::apps {
 namespace {
+
+// design.svg, from design.json's content: the closed-loop poles of one axis, the requested regulator,
+// observer (and feedforward estimator) poles, the modelled disturbance modes e^{+-j k w0 Ty}, the unit circle.
+void DrawPoles(const std::string& dir, const io::Json& d) {
+  const double ty = d.at("timing").at("output_period_sec").get<double>();
+  const io::Json& design = d.at("design");
+  io::PlotAxes a;
+  a.x_lo = a.y_lo = -1.15;
+  a.x_hi = a.y_hi = 1.15;
+  a.ylabel = "Im z";
+  io::PlotSeries circle;
+  for (int i = 0; i <= 400; ++i) {
+    circle.x.push_back(std::cos(2 * M_PI * i / 400));
+    circle.y.push_back(std::sin(2 * M_PI * i / 400));
+  }
+  circle.color = "black";
+  circle.width = 0.6;
+  a.series.push_back(std::move(circle));
+  const auto marks = [&](const char* label, io::PlotSeries::Style style, const char* colour) {
+    io::PlotSeries m;
+    m.label = label;
+    m.style = style;
+    m.color = colour;
+    return m;
+  };
+  io::PlotSeries cl = marks("closed loop (one axis)", io::PlotSeries::Style::kCrosses, "#1f77b4");
+  for (const io::Json& p : d.at("closed_loop_poles")) {
+    cl.x.push_back(p.at("re").get<double>());
+    cl.y.push_back(p.at("im").get<double>());
+  }
+  const auto on_real_axis = [&](io::PlotSeries m, const io::Json& poles) {
+    for (const io::Json& z : poles) {
+      m.x.push_back(z.get<double>());
+      m.y.push_back(0.0);
+    }
+    return m;
+  };
+  a.series.push_back(std::move(cl));
+  a.series.push_back(on_real_axis(marks("requested regulator poles", io::PlotSeries::Style::kCircles, "#ff7f0e"),
+                                  design.at("regulator_requested_poles_z")));
+  a.series.push_back(on_real_axis(marks("requested observer poles", io::PlotSeries::Style::kSquares, "#2ca02c"),
+                                  design.at("observer").at("requested_poles_z")));
+  const io::Json& model = design.at("disturbance_model");
+  const double w0 = 2 * M_PI / model.at("base_period_sec").get<double>();
+  io::PlotSeries modes = marks("disturbance modes (internal model)", io::PlotSeries::Style::kPluses, "#d62728");
+  if (model.at("constant").get<bool>()) {
+    modes.x.push_back(1.0);
+    modes.y.push_back(0.0);
+  }
+  for (const io::Json& k : model.at("harmonics"))
+    for (const double sign : {1.0, -1.0}) {
+      modes.x.push_back(std::cos(k.get<double>() * w0 * ty));
+      modes.y.push_back(sign * std::sin(k.get<double>() * w0 * ty));
+    }
+  a.series.push_back(std::move(modes));
+  if (d.contains("feedforward") && d["feedforward"].value("estimator_kind", "gopinath") == "gopinath")
+    a.series.push_back(
+        on_real_axis(marks("requested estimator poles (open loop)", io::PlotSeries::Style::kDiamonds, "#9467bd"),
+                     d["feedforward"].at("estimator").at("requested_poles_z")));
+  a.zero_line = true;
+  a.vlines = {0.0};
+  a.vline_color = "#999999";
+  a.legend = true;
+  a.legend_corner = io::PlotAxes::Corner::kLowerLeft;  // the poles cluster near the real axis, inside the circle
+  io::PlotFigure f;
+  f.title = fmt::format("{}: {}; Ty = {:g} ms, N = {}, design of one axis", d.at("scenario").get<std::string>(),
+                        d.at("controller").get<std::string>(), 1e3 * ty, d.at("timing").at("N").get<int>());
+  f.xlabel = "Re z";
+  // Square axes: the plot area's width equals its height (the figure's margins: 106 px across, 96 down).
+  f.width_px = 760;
+  f.height_px = 760 - 106 + 96;
+  f.axes.push_back(std::move(a));
+  io::WriteSvgFigure(dir + "/design.svg", f);
+}
 
 int Run(const cli::Args& args) {
   const scenario::Scenario s = LoadScenario(args);
@@ -101,8 +176,8 @@ int Run(const cli::Args& args) {
         d.feedforward->estimator_kind == control::EstimatorKind::kKalman ? "least-squares (Kalman)" : "Gopinath",
         d.feedforward->switch_frame, d.feedforward->switch_frame * Ty, d.feedforward->estimator_residual,
         control::FeedforwardDesign::kMaxEstimatorResidual, d.feedforward->estimator_noise_gain);
-  if (s.output.plots) io::RunPlotScript("design_poles.py", {dir});
-  fmt::print("wrote {}/design.json{}\n", dir, s.output.plots ? ", design.png" : "");
+  if (s.output.plots) DrawPoles(dir, root);
+  fmt::print("wrote {}/design.json{}\n", dir, s.output.plots ? ", design.svg" : "");
   return 0;
 }
 

@@ -4,7 +4,8 @@
 // e(i Ty) = S X_o(i Ty) and X_c(i Ty) = T X_o(i Ty), S + T = 1 (docs/CONTROL.md).
 // Writes DIR/frequency_response.csv (dB, log-spaced up to the Nyquist frequency of Ty, plus the modelled
 // harmonic frequencies), DIR/frequency_response.json (peaks and the values at the harmonics) and
-// DIR/frequency_response.png.
+// DIR/frequency_response.svg (the three designs side by side, |S| and |T| in dB).
+#include <algorithm>
 #include <cmath>
 #include <iterator>
 #include <string>
@@ -16,7 +17,7 @@
 #include "mrvs/control/analysis.h"
 #include "mrvs/io/csv.h"
 #include "mrvs/io/json.h"
-#include "mrvs/io/plot.h"
+#include "mrvs/io/svg_plot.h"
 #include "subcommand.h"
 
 namespace mrvs::apps {
@@ -29,6 +30,47 @@ struct Curve {
   control::LiftedLoop loop;
   double peak_s_db = -1e300, peak_s_hz = 0.0, peak_t_db = -1e300, peak_t_hz = 0.0;
 };
+
+// frequency_response.svg: per design, |S| and |T| [dB, clipped at -80] on a logarithmic frequency axis up
+// to the Nyquist frequency, the modelled harmonics dotted.
+void DrawFrequencyResponse(const std::string& dir, const scenario::Scenario& s, const std::vector<double>& grid,
+                           const std::vector<std::vector<double>>& rows, const std::vector<double>& harmonic_hz,
+                           double nyquist_hz) {
+  const char* titles[] = {"(a) feedback repetitive", "(b) feedforward repetitive (C2)", "(c) single-rate repetitive"};
+  io::PlotFigure f;
+  f.title = s.name + ": S = e / X_o, T = X_c / X_o at t = i Ty (dotted: modelled harmonics)";
+  f.xlabel = "frequency [Hz]";
+  f.width_px = 1500;
+  f.height_px = 500;
+  f.columns = 3;
+  for (size_t c = 0; c < 3; ++c) {
+    io::PlotAxes a;
+    a.title = titles[c];
+    a.log_x = true;
+    a.x_lo = grid.front();
+    a.x_hi = nyquist_hz;
+    a.y_lo = -80;
+    a.y_hi = 30;
+    if (c == 0) a.ylabel = "gain [dB] (clipped at -80)";
+    for (const bool sens : {true, false}) {
+      io::PlotSeries l;
+      l.x = grid;
+      for (const auto& row : rows) l.y.push_back(std::max(row[1 + 2 * c + (sens ? 0 : 1)], -80.0));
+      l.label = sens ? "S" : "T";
+      l.color = sens ? "#1f77b4" : "#ff7f0e";
+      l.style = sens ? io::PlotSeries::Style::kLine : io::PlotSeries::Style::kDashed;
+      l.width = 1.2;
+      a.series.push_back(std::move(l));
+    }
+    a.vlines = harmonic_hz;
+    a.vline_color = "grey";
+    a.zero_line = true;
+    a.legend = true;
+    a.legend_corner = io::PlotAxes::Corner::kLowerRight;
+    f.axes.push_back(std::move(a));
+  }
+  io::WriteSvgFigure(dir + "/frequency_response.svg", f);
+}
 
 int Run(const cli::Args& args) {
   const scenario::Scenario s = LoadScenario(args);
@@ -53,6 +95,7 @@ int Run(const cli::Args& args) {
 
   io::CsvWriter csv(dir + "/frequency_response.csv", {"freq_hz", "S_feedback_db", "T_feedback_db", "S_feedforward_db",
                                                       "T_feedforward_db", "S_single_rate_db", "T_single_rate_db"});
+  std::vector<std::vector<double>> rows;
   for (double f : grid) {
     std::vector<double> row = {f};
     for (Curve& c : curves) {
@@ -64,6 +107,7 @@ int Run(const cli::Args& args) {
       if (tdb > c.peak_t_db) c.peak_t_db = tdb, c.peak_t_hz = f;
     }
     csv.Row(row);
+    rows.push_back(std::move(row));
   }
   csv.Close();
 
@@ -101,9 +145,9 @@ int Run(const cli::Args& args) {
                c.peak_t_db, c.peak_t_hz, line);
   }
   io::WriteJson(dir + "/frequency_response.json", root);
-  if (s.output.plots) io::RunPlotScript("frequency_response.py", {dir});
+  if (s.output.plots) DrawFrequencyResponse(dir, s, grid, rows, harmonic_hz, nyquist_hz);
   fmt::print("wrote {}/frequency_response.csv, frequency_response.json{}\n", dir,
-             s.output.plots ? ", frequency_response.png" : "");
+             s.output.plots ? ", frequency_response.svg" : "");
   return 0;
 }
 

@@ -2,7 +2,8 @@
 // (pipeline/linear_counterpart.h).
 // Writes DIR/errors.csv (t_sec, p_WO_x, p_WO_y, p_WC_x, p_WC_y, e_x, e_y at the arm period, e = p_WO - p_WC),
 // DIR/summary.json (the steady-state RMS error over the last base period, exact and from the samples,
-// and the transient figures) and DIR/errors.png.
+// and the transient figures) and DIR/errors.svg (the error over the whole run; the last base period with
+// the rejection points t = i Ty + nu_k Ty marked).
 #include <cmath>
 #include <string>
 
@@ -11,12 +12,75 @@
 #include "control_common.h"
 #include "mrvs/control/controller.h"
 #include "mrvs/io/json.h"
-#include "mrvs/io/plot.h"
+#include "mrvs/io/svg_plot.h"
 #include "mrvs/pipeline/linear_counterpart.h"
+#include "mrvs/summary/compare_figures.h"
+#include "mrvs/summary/metrics.h"
 #include "subcommand.h"
 
 namespace mrvs::apps {
 namespace {
+
+// errors.svg: e_x and e_y over the whole run [mm] (the feedforward controller's switch dotted), and e_x over
+// the last base period [um] with its values at the rejection points.
+void DrawErrors(const std::string& dir, const scenario::Scenario& s, const pipeline::LinearCounterpart& lin,
+                const io::Json& sum) {
+  const summary::ErrorSamples& e = lin.samples;
+  if (e.t_sec.empty()) throw RunError(dir + "/errors.csv: no samples to plot");
+  io::PlotFigure f;
+  f.title = fmt::format("{}: {}, exact linear model", s.name, control::ControllerTypeName(s.controller.type));
+  f.height_px = 720;
+  io::PlotAxes whole;
+  whole.ylabel = "error [mm]";
+  whole.xlabel = "t [s]";
+  for (const bool x : {true, false}) {
+    io::PlotSeries line;
+    line.x = e.t_sec;
+    for (const double v : x ? e.e_x : e.e_y) line.y.push_back(1e3 * v);
+    line.label = x ? "Xo - Xc" : "Yo - Yc";
+    line.color = x ? "#1f77b4" : "#ff7f0e";
+    line.width = 0.9;
+    whole.series.push_back(std::move(line));
+  }
+  if (lin.switch_instant_sec) {
+    whole.vlines.push_back(*lin.switch_instant_sec);
+    whole.vline_label = "switch";
+  }
+  whole.legend = true;
+  whole.legend_corner = io::PlotAxes::Corner::kBest;
+  summary::SummaryTiming timing;
+  timing.output_period_sec = s.timing.output_period_sec;
+  timing.nu = sum.at("timing").at("nu").get<std::vector<double>>();
+  const double t_end = e.t_sec.back(), from = t_end - s.controller.base_period_sec;
+  io::PlotAxes steady;
+  steady.ylabel = "Xo - Xc [um]";
+  steady.title = fmt::format("steady state (last base period), RMS |e| = {:.3g} um", 1e6 * lin.steady_rms_m);
+  steady.xlabel = "t [s]";
+  io::PlotSeries last;
+  for (size_t i = 0; i < e.t_sec.size(); ++i)
+    if (e.t_sec[i] >= from - 1e-9) {
+      last.x.push_back(e.t_sec[i]);
+      last.y.push_back(1e6 * e.e_x[i]);
+    }
+  last.label = "Xo - Xc";
+  last.color = "#1f77b4";
+  steady.series.push_back(std::move(last));
+  io::PlotSeries marks;
+  for (const double tk : summary::RejectionPoints(timing, from, t_end)) {
+    marks.x.push_back(tk);
+    marks.y.push_back(1e6 * summary::InterpolateAt(e.t_sec, e.e_x, tk));
+  }
+  marks.style = io::PlotSeries::Style::kCircles;
+  marks.color = "#d62728";
+  marks.label = fmt::format("rejection points t = i Ty + nu_k Ty (M = {})", timing.nu.size());
+  if (!marks.x.empty()) steady.series.push_back(std::move(marks));
+  steady.zero_line = true;
+  steady.legend = true;
+  steady.legend_corner = io::PlotAxes::Corner::kBest;
+  f.axes = {std::move(whole), std::move(steady)};
+  f.share_x = false;  // the whole run above, its last base period below
+  io::WriteSvgFigure(dir + "/errors.svg", f);
+}
 
 int Run(const cli::Args& args) {
   const scenario::Scenario s = LoadScenario(args);
@@ -35,8 +99,8 @@ int Run(const cli::Args& args) {
       "max at the rejection points {:.3g} m\n",
       lin.steady_window_sec[1] - lin.steady_window_sec[0], lin.steady_rms_m, lin.steady_rms_x_m, lin.steady_rms_y_m,
       lin.sampled.steady_max_m, lin.steady_max_at_rejection_points_m);
-  if (s.output.plots) io::RunPlotScript("simulate_errors.py", {dir});
-  fmt::print("wrote {}/errors.csv, summary.json{}\n", dir, s.output.plots ? ", errors.png" : "");
+  if (s.output.plots) DrawErrors(dir, s, lin, sum);
+  fmt::print("wrote {}/errors.csv, summary.json{}\n", dir, s.output.plots ? ", errors.svg" : "");
   return 0;
 }
 

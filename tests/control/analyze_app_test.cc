@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -18,6 +19,8 @@
 #include "mrvs/io/json.h"
 #include "mrvs/scenario/loader.h"
 #include "mrvs/scenario/target.h"
+#include "mrvs/test/svg_util.h"
+#include "mrvs/test/test_util.h"
 
 namespace mrvs {
 namespace {
@@ -49,8 +52,19 @@ std::string OutDir(const std::string& name) {
   return d;
 }
 
-bool NonEmpty(const std::string& path) {
-  return std::filesystem::exists(path) && std::filesystem::file_size(path) > 1000;
+// An SVG figure the app drew, and its axes' frames (black, unfilled rects).
+std::string Figure(const std::string& path) {
+  const std::string svg = test::ReadFile(path);
+  EXPECT_EQ(svg.rfind("<svg ", 0), 0u) << path;
+  return svg;
+}
+
+const auto Frames = test::SvgFrames;
+
+size_t CountWith(const std::string& svg, const std::string& element, const std::string& attr, const std::string& v) {
+  size_t n = 0;
+  for (const std::string& e : test::SvgElements(svg, element)) n += test::SvgAttr(e, attr) == v;
+  return n;
 }
 
 TEST(AnalyzeApp, Design) {
@@ -67,7 +81,13 @@ TEST(AnalyzeApp, Design) {
   const scenario::Scenario s = scenario::LoadScenario("config/paper_fig9_feedforward.yaml");
   const control::ControllerDesign d = control::DesignController(s.plant, s.timing, s.controller);
   EXPECT_EQ(j.at("design").at("F_d").at(0).at(0).get<double>(), d.feedforward->c2.F_d(0, 0));
-  EXPECT_TRUE(NonEmpty(out + "/design.png"));
+  // design.svg: a cross per closed-loop pole and a plus per disturbance mode (each also once in the legend).
+  const std::string svg = Figure(out + "/design.svg");
+  const size_t modes = 2 * j.at("design").at("disturbance_model").at("harmonics").size() +
+                       (j.at("design").at("disturbance_model").at("constant").get<bool>() ? 1 : 0);
+  EXPECT_EQ(CountWith(svg, "path", "stroke", "#1f77b4"), j.at("closed_loop_poles").size() + 1);
+  EXPECT_EQ(CountWith(svg, "path", "stroke", "#d62728"), modes + 1);
+  EXPECT_EQ(Frames(svg).size(), 1u);
 }
 
 TEST(AnalyzeApp, FrequencyResponseFig8) {
@@ -88,7 +108,12 @@ TEST(AnalyzeApp, FrequencyResponseFig8) {
     // S + T = 1: |T| <= 1 + |S| in linear units.
     for (int c : {1, 3, 5}) EXPECT_LE(std::pow(10.0, row[c + 1] / 20), 1.0 + std::pow(10.0, row[c] / 20) + 1e-9);
   }
-  EXPECT_TRUE(NonEmpty(out + "/frequency_response.png"));
+  // frequency_response.svg: three axes, |S| and |T| of each over the whole grid.
+  const std::string svg = Figure(out + "/frequency_response.svg");
+  EXPECT_EQ(Frames(svg).size(), 3u);
+  const auto lines = test::SvgElements(svg, "polyline");
+  ASSERT_EQ(lines.size(), 6u);
+  for (const auto& l : lines) EXPECT_EQ(test::SvgPoints(l).size(), t.rows.size());
 }
 
 TEST(AnalyzeApp, ErrorRatioFig10) {
@@ -108,7 +133,26 @@ TEST(AnalyzeApp, ErrorRatioFig10) {
   c.harmonics = {7};
   auto ctrl = control::MakeController(control::DesignController(s.plant, s.timing, c));
   EXPECT_EQ(t.rows[6][1], control::ErrorRatio(s.plant, ctrl.get(), 7 * 2 * M_PI, 2.0, 7.0));
-  EXPECT_TRUE(NonEmpty(out + "/error_ratio.png"));
+  // error_ratio.svg: both lines on a log axis spanning their values with 5 % margins (in decades).
+  const std::string svg = Figure(out + "/error_ratio.svg");
+  const auto frames = Frames(svg);
+  ASSERT_EQ(frames.size(), 1u);
+  const auto lines = test::SvgElements(svg, "polyline");
+  ASSERT_EQ(lines.size(), 2u);
+  double lo = 1e300, hi = 0;
+  for (const auto& row : t.rows)
+    for (int c : {1, 2}) lo = std::min(lo, row[c]), hi = std::max(hi, row[c]);
+  const double l0 = std::log10(lo) - 0.05 * std::log10(hi / lo), l1 = std::log10(hi) + 0.05 * std::log10(hi / lo);
+  for (int c : {1, 2}) {
+    const auto p = test::SvgPoints(lines[static_cast<size_t>(c - 1)]);
+    ASSERT_EQ(p.size(), t.rows.size());
+    for (size_t i = 0; i < p.size(); ++i)  // 0.06 px: the document writes a tenth of a pixel
+      EXPECT_NEAR(
+          p[i].second,
+          frames[0].y + frames[0].h - (std::log10(t.rows[i][static_cast<size_t>(c)]) - l0) / (l1 - l0) * frames[0].h,
+          0.06)
+          << "k = " << i + 1;
+  }
 }
 
 TEST(AnalyzeApp, SimulateFig9) {
@@ -139,7 +183,13 @@ TEST(AnalyzeApp, SimulateFig9) {
     } else {
       EXPECT_LT(rms, 2e-5);  // perfect rejection at Ty / 2 leaves micrometres between the points
     }
-    EXPECT_TRUE(NonEmpty(out + "/errors.png"));
+    // errors.svg: the whole run (both axes) and the last base period with a mark at each rejection point
+    // (i + nu_k) Ty in [9, 10] s (and one in the legend).
+    const std::string svg = Figure(out + "/errors.svg");
+    EXPECT_EQ(Frames(svg).size(), 2u);
+    EXPECT_EQ(test::SvgElements(svg, "polyline").size(), 3u);
+    const size_t nu = j.at("timing").at("nu").size();
+    EXPECT_EQ(CountWith(svg, "circle", "r", "4"), 25 * nu + 1 + 1) << "both ends of the window, and the legend";
   }
 }
 

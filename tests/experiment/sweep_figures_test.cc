@@ -56,17 +56,10 @@ SweepFigureInput Input() {
   return in;
 }
 
-struct Frame {
-  double x, y, w, h;
-};
-
-Frame AxesFrame(const std::string& svg) {
-  for (const std::string& r : test::SvgElements(svg, "rect"))
-    if (test::SvgAttr(r, "stroke") == "black" && test::SvgAttr(r, "fill") == "none")
-      return {std::stod(test::SvgAttr(r, "x")), std::stod(test::SvgAttr(r, "y")), std::stod(test::SvgAttr(r, "width")),
-              std::stod(test::SvgAttr(r, "height"))};
-  ADD_FAILURE() << "no axes frame";
-  return {};
+test::SvgFrame AxesFrame(const std::string& svg) {
+  const auto frames = test::SvgFrames(svg);
+  if (frames.empty()) ADD_FAILURE() << "no axes frame";
+  return frames.empty() ? test::SvgFrame{} : frames.front();
 }
 
 TEST_F(SweepFigures, EachLineIsTheMeanOfTheSeedsWithTheirBand) {
@@ -97,7 +90,7 @@ TEST_F(SweepFigures, EachLineIsTheMeanOfTheSeedsWithTheirBand) {
       }
   const double l0 = std::log10(lo) - 0.05 * std::log10(hi / lo), l1 = std::log10(hi) + 0.05 * std::log10(hi / lo);
   const double x0 = -0.02 * 4, x1 = 4 + 0.02 * 4;
-  const Frame fr = AxesFrame(svg);
+  const test::SvgFrame fr = AxesFrame(svg);
   const auto y_px = [&](double mm) { return fr.y + fr.h - (std::log10(mm) - l0) / (l1 - l0) * fr.h; };
   const std::string types[] = {"multirate_feedback_repetitive", "single_rate"};  // the lines' order: by name
   for (size_t l = 0; l < 2; ++l) {

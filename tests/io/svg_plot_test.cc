@@ -99,19 +99,8 @@ TEST(SvgPlot, ReducedLinesKeepEveryColumnsFirstLastLowestAndHighest) {
   }
 }
 
-struct Frame {
-  double x, y, w, h;
-};
-
-// The axes' frames: the rects drawn with a black stroke and no fill, in order.
-std::vector<Frame> Frames(const std::string& svg) {
-  std::vector<Frame> frames;
-  for (const std::string& r : test::SvgElements(svg, "rect"))
-    if (test::SvgAttr(r, "stroke") == "black" && test::SvgAttr(r, "fill") == "none")
-      frames.push_back({std::stod(test::SvgAttr(r, "x")), std::stod(test::SvgAttr(r, "y")),
-                        std::stod(test::SvgAttr(r, "width")), std::stod(test::SvgAttr(r, "height"))});
-  return frames;
-}
+using Frame = test::SvgFrame;
+const auto Frames = test::SvgFrames;
 
 // The points of each polyline, in order.
 std::vector<std::vector<std::pair<double, double>>> Polylines(const std::string& svg) {

@@ -96,7 +96,7 @@ TEST(RunFigures, DrawsBothAxesOfTheRunAndTheLinearModel) {
   ASSERT_GT(fw, 0) << "no axes frame";
   std::vector<double> cx;
   for (const std::string& c : test::SvgElements(steady, "circle"))
-    if (test::SvgAttr(c, "r") == "4" && test::SvgAttr(c, "fill").empty())
+    if (test::SvgAttr(c, "r") == "4" && test::SvgAttr(c, "fill") == "none")  // hollow: the run's markers
       cx.push_back(std::stod(test::SvgAttr(c, "cx")));
   ASSERT_GE(cx.size(), 50u);
   for (int k = 0; k < 50; ++k) {

@@ -62,6 +62,32 @@ struct Range {
 
 double Step(const std::vector<double>& ticks) { return ticks.size() > 1 ? ticks[1] - ticks[0] : 1.0; }
 
+bool IsMarker(PlotSeries::Style s) {
+  return s != PlotSeries::Style::kLine && s != PlotSeries::Style::kDashed && s != PlotSeries::Style::kDotted;
+}
+
+// One marker at (x, y) in `color`: hollow shapes of about 8 px, or a dot.
+std::string Marker(PlotSeries::Style style, double x, double y, const std::string& color) {
+  const std::string stroke = fmt::format("fill=\"none\" stroke=\"{}\" stroke-width=\"1.2\"", color);
+  switch (style) {
+    case PlotSeries::Style::kDots:
+      return fmt::format("<circle cx=\"{}\" cy=\"{}\" r=\"1.8\" fill=\"{}\"/>", Px(x), Px(y), color);
+    case PlotSeries::Style::kSquares:
+      return fmt::format("<rect x=\"{}\" y=\"{}\" width=\"7\" height=\"7\" {}/>", Px(x - 3.5), Px(y - 3.5), stroke);
+    case PlotSeries::Style::kDiamonds:
+      return fmt::format("<polygon points=\"{},{} {},{} {},{} {},{}\" {}/>", Px(x), Px(y - 5), Px(x + 5), Px(y), Px(x),
+                         Px(y + 5), Px(x - 5), Px(y), stroke);
+    case PlotSeries::Style::kCrosses:
+      return fmt::format("<path d=\"M{} {}L{} {}M{} {}L{} {}\" {}/>", Px(x - 4.5), Px(y - 4.5), Px(x + 4.5),
+                         Px(y + 4.5), Px(x - 4.5), Px(y + 4.5), Px(x + 4.5), Px(y - 4.5), stroke);
+    case PlotSeries::Style::kPluses:
+      return fmt::format("<path d=\"M{} {}L{} {}M{} {}L{} {}\" {}/>", Px(x - 6), Px(y), Px(x + 6), Px(y), Px(x),
+                         Px(y - 6), Px(x), Px(y + 6), stroke);
+    default:
+      return fmt::format("<circle cx=\"{}\" cy=\"{}\" r=\"4\" {}/>", Px(x), Px(y), stroke);
+  }
+}
+
 // Width of a text in pixels, estimated (the browser chooses the font): 0.6 of the font size per character.
 double TextWidth(const std::string& text, double font_px) { return 0.6 * font_px * static_cast<double>(text.size()); }
 
@@ -149,14 +175,18 @@ struct Axis {
   bool decades = true;  // log: the labelled ticks are decades (else 1-2-5 ticks of `step`)
 };
 
-// The axis over `values` (a log axis: the positive ones), padded by `pad` of its width on each side.
-Axis MakeAxis(bool log, const std::vector<double>& values, double pad, int min_ticks) {
+// The axis over `values` (a log axis: the positive ones), padded by `pad` of its width on each side; or
+// exactly [lo, hi] when both are finite (and, for a log axis, positive).
+Axis MakeAxis(bool log, const std::vector<double>& values, double pad, int min_ticks, double lo = NAN,
+              double hi = NAN) {
   Axis x;
   x.log = log;
   Range r;
   for (const double v : values)
     if (!log || v > 0) r.Add(log ? std::log10(v) : v);
-  const Range padded = r.Padded(pad);
+  Range padded = r.Padded(pad);
+  if (std::isfinite(lo) && std::isfinite(hi) && hi > lo && (!log || lo > 0))
+    padded = log ? Range{std::log10(lo), std::log10(hi)} : Range{lo, hi};
   if (!log) {
     x.lo = padded.lo;
     x.hi = padded.hi;
@@ -184,7 +214,8 @@ Axis MakeXAxis(const std::vector<const PlotAxes*>& column) {
   std::vector<double> xs;
   for (const PlotAxes* a : column)
     for (const PlotSeries& s : a->series) xs.insert(xs.end(), s.x.begin(), s.x.end());
-  return MakeAxis(!column.empty() && column.front()->log_x, xs, 0.02, 5);
+  if (column.empty()) return MakeAxis(false, xs, 0.02, 5);
+  return MakeAxis(column.front()->log_x, xs, 0.02, 5, column.front()->x_lo, column.front()->x_hi);
 }
 
 }  // namespace
@@ -199,15 +230,19 @@ std::string SvgFigure(const PlotFigure& f) {
     if (!f.axes[i].title.empty()) (i < columns ? titled_first_row : titled_below_first_row) = true;
   const double left = 86, right = 20, col_gap = 100, bottom = 56;
   const double top = (f.title.empty() ? 15 : 40) + (titled_first_row ? 22 : 0);
-  const double gap = titled_below_first_row ? 40 : 16;
+  const double gap = (titled_below_first_row ? 40 : 16) + (f.share_x ? 0 : 46);
   const double aw = (W - left - right - col_gap * static_cast<double>(columns - 1)) / static_cast<double>(columns);
   const double ah = (H - top - bottom - gap * static_cast<double>(rows - 1)) / static_cast<double>(rows);
 
-  std::vector<Axis> x_axes;
-  for (size_t c = 0; c < columns; ++c) {
-    std::vector<const PlotAxes*> column;
-    for (size_t i = c; i < f.axes.size(); i += columns) column.push_back(&f.axes[i]);
-    x_axes.push_back(MakeXAxis(column));
+  std::vector<Axis> x_axes;  // per column, or per axes when they do not share them
+  if (f.share_x) {
+    for (size_t c = 0; c < columns; ++c) {
+      std::vector<const PlotAxes*> column;
+      for (size_t i = c; i < f.axes.size(); i += columns) column.push_back(&f.axes[i]);
+      x_axes.push_back(MakeXAxis(column));
+    }
+  } else {
+    for (const PlotAxes& a : f.axes) x_axes.push_back(MakeXAxis({&a}));
   }
 
   std::string svg = fmt::format(
@@ -222,11 +257,11 @@ std::string SvgFigure(const PlotFigure& f) {
   for (size_t i = 0; i < f.axes.size(); ++i) {
     const PlotAxes& a = f.axes[i];
     const size_t row = i / columns, col = i % columns;
-    const Axis& xa = x_axes[col];
+    const Axis& xa = x_axes[f.share_x ? col : i];
     const double ax = left + static_cast<double>(col) * (aw + col_gap);
     const double at = top + static_cast<double>(row) * (ah + gap);
     const auto px = [&](double x) { return xa.Map(x, ax, aw); };
-    const bool bottom_of_column = i + columns >= f.axes.size();
+    const bool bottom_of_column = i + columns >= f.axes.size() || !f.share_x;
     std::vector<double> yvalues;
     for (const PlotSeries& s : a.series)
       for (size_t k = 0; k < std::min(s.x.size(), s.y.size()); ++k) {
@@ -238,7 +273,7 @@ std::string SvgFigure(const PlotFigure& f) {
         }
       }
     if (a.zero_line && !a.log_y) yvalues.push_back(0.0);
-    const Axis ya = MakeAxis(a.log_y, yvalues, 0.05, 4);
+    const Axis ya = MakeAxis(a.log_y, yvalues, 0.05, 4, a.y_lo, a.y_hi);
     const std::vector<double>& yticks = ya.ticks;
     const auto py = [&](double y) { return at + ah - ya.Fraction(y) * ah; };
     const auto shown = [&](size_t k, const PlotSeries& s) { return xa.Shows(s.x[k]) && ya.Shows(s.y[k]); };
@@ -278,9 +313,10 @@ std::string SvgFigure(const PlotFigure& f) {
       for (const double t : xa.ticks)
         svg += fmt::format("<text x=\"{}\" y=\"{}\">{}</text>", Px(px(t)), Px(at + ah + 18), xa.Text(t));
       svg += "</g>\n";
-      if (!f.xlabel.empty())
+      const std::string& xlabel = !f.share_x && !a.xlabel.empty() ? a.xlabel : f.xlabel;
+      if (!xlabel.empty())
         svg += fmt::format("<text x=\"{}\" y=\"{}\" text-anchor=\"middle\">{}</text>\n", Px(ax + aw / 2),
-                           Px(at + ah + 42), Escaped(f.xlabel));
+                           Px(at + ah + 42), Escaped(xlabel));
     }
 
     svg += fmt::format("<g clip-path=\"url(#axes{})\" fill=\"none\">\n", i);
@@ -308,14 +344,10 @@ std::string SvgFigure(const PlotFigure& f) {
     }
     for (const PlotSeries& s : a.series) {
       const size_t count = std::min(s.x.size(), s.y.size());
-      if (s.style == PlotSeries::Style::kCircles || s.style == PlotSeries::Style::kDots) {
-        const bool circles = s.style == PlotSeries::Style::kCircles;
-        svg += circles ? fmt::format("<g stroke=\"{}\" stroke-width=\"1\">", s.color)
-                       : fmt::format("<g fill=\"{}\">", s.color);
+      if (IsMarker(s.style)) {
+        svg += "<g>";
         for (size_t k = 0; k < count; ++k)
-          if (shown(k, s))
-            svg += fmt::format("<circle cx=\"{}\" cy=\"{}\" r=\"{}\"/>", Px(px(s.x[k])), Px(py(s.y[k])),
-                               circles ? "4" : "1.8");
+          if (shown(k, s)) svg += Marker(s.style, px(s.x[k]), py(s.y[k]), s.color);
         svg += "</g>\n";
         continue;
       }
@@ -393,8 +425,9 @@ std::string SvgFigure(const PlotFigure& f) {
           for (const auto& place : places) {
             const auto [bx, by] = box(place[0], place[1]);
             size_t covered = 0;
+            size_t weight = 1;  // a marker hidden counts as much as 20 points of a line
             const auto inside = [&](double u, double v) {
-              covered += u >= bx && u <= bx + box_w && v >= by && v <= by + box_h;
+              covered += weight * (u >= bx && u <= bx + box_w && v >= by && v <= by + box_h);
             };
             // A line's samples and its segments between them, every 4 px; the bands' edges likewise.
             const auto trace = [&](const std::vector<double>& xs, const std::vector<double>& ys, bool joined) {
@@ -415,8 +448,10 @@ std::string SvgFigure(const PlotFigure& f) {
               }
             };
             for (const PlotSeries& s : a.series) {
-              const bool joined = s.style != PlotSeries::Style::kCircles && s.style != PlotSeries::Style::kDots;
+              const bool joined = !IsMarker(s.style);
+              weight = joined ? 1 : 20;
               trace(s.x, s.y, joined);
+              weight = 1;
               trace(s.x, s.band_low, true);
               trace(s.x, s.band_high, true);
             }
@@ -437,11 +472,8 @@ std::string SvgFigure(const PlotFigure& f) {
           const PlotSeries& s = *listed[k];
           const double y = by + 4 + row * (static_cast<double>(k) + 0.5);
           const double x = bx + 8;
-          if (s.style == PlotSeries::Style::kCircles)
-            svg += fmt::format("<circle cx=\"{}\" cy=\"{}\" r=\"4\" fill=\"none\" stroke=\"{}\"/>", Px(x + 11), Px(y),
-                               s.color);
-          else if (s.style == PlotSeries::Style::kDots)
-            svg += fmt::format("<circle cx=\"{}\" cy=\"{}\" r=\"1.8\" fill=\"{}\"/>", Px(x + 11), Px(y), s.color);
+          if (IsMarker(s.style))
+            svg += Marker(s.style, x + 11, y, s.color);
           else
             svg += fmt::format(
                 "<line x1=\"{0}\" y1=\"{2}\" x2=\"{1}\" y2=\"{2}\" stroke=\"{3}\" stroke-width=\"{4}\"{5}/>", Px(x),

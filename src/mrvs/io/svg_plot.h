@@ -9,13 +9,15 @@
 // Long lines are reduced, per pixel column of the plot, to the samples that set what that column shows:
 // the first, the lowest, the highest and the last (in their order), so that a 10 000-sample line drawn
 // 900 pixels wide keeps its envelope and every extreme exactly.
+#include <limits>
 #include <string>
 #include <vector>
 
 namespace mrvs::io {
 
 struct PlotSeries {
-  enum class Style { kLine, kDashed, kDotted, kCircles, kDots };
+  /// Lines (kLine, kDashed, kDotted) or markers at the samples (the others, hollow but for kDots).
+  enum class Style { kLine, kDashed, kDotted, kCircles, kDots, kSquares, kDiamonds, kCrosses, kPluses };
   std::vector<double> x, y;
   /// A band from band_low to band_high at each x (both as long as x, or empty: none), filled in the
   /// series' colour, light, under its line.
@@ -30,8 +32,13 @@ struct PlotSeries {
 struct PlotAxes {
   std::string title;  // above the axes
   std::string ylabel;
+  std::string xlabel;  // under the axes, in a figure whose axes do not share x axes (else the figure's)
   bool log_x = false;  // a logarithmic x axis (ticks at the decades); the first axes of a column decides
   bool log_y = false;  // a logarithmic y axis (ticks at the decades; 1-2-5 ticks within less than one)
+  /// Fixed limits of the y axis (both finite: exactly these, no margin; else from the data). x_lo, x_hi:
+  /// the same for the x axis; the first axes of a column decides.
+  double y_lo = std::numeric_limits<double>::quiet_NaN(), y_hi = std::numeric_limits<double>::quiet_NaN();
+  double x_lo = std::numeric_limits<double>::quiet_NaN(), x_hi = std::numeric_limits<double>::quiet_NaN();
   std::vector<PlotSeries> series;
   std::vector<double> vlines;  // dotted vertical lines at these x
   std::string vline_color = "black";
@@ -53,6 +60,7 @@ struct PlotFigure {
   int width_px = 1100;
   int height_px = 660;
   int columns = 1;             // axes side by side; each column shares its x axis
+  bool share_x = true;         // false: every axes has an x axis of its own, labelled under it
   std::vector<PlotAxes> axes;  // row by row, left to right
 };
 

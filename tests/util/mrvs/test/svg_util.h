@@ -38,4 +38,19 @@ inline std::vector<std::pair<double, double>> SvgPoints(const std::string& polyl
   return points;
 }
 
+/// An axes' frame: the rect drawn with a black stroke and no fill, in the document's pixels.
+struct SvgFrame {
+  double x, y, w, h;
+};
+
+/// The frames of every axes of the figure, in order.
+inline std::vector<SvgFrame> SvgFrames(const std::string& svg) {
+  std::vector<SvgFrame> frames;
+  for (const std::string& r : SvgElements(svg, "rect"))
+    if (SvgAttr(r, "stroke") == "black" && SvgAttr(r, "fill") == "none")
+      frames.push_back({std::stod(SvgAttr(r, "x")), std::stod(SvgAttr(r, "y")), std::stod(SvgAttr(r, "width")),
+                        std::stod(SvgAttr(r, "height"))});
+  return frames;
+}
+
 }  // namespace mrvs::test
