@@ -1,6 +1,6 @@
 #pragma once
-// PNG plots are drawn by matplotlib scripts in scripts/plot/, run with Debian's python3 (which has
-// python3-matplotlib and python3-numpy; a python3 earlier on PATH may not).
+// The pages (report.html, sweep.html, compare.html) are written by scripts/plot/report.py, run with
+// Debian's python3 (Python's standard library only); the figures are SVG drawn by the apps (svg_plot.h).
 #include <memory>
 #include <string>
 #include <vector>
@@ -23,10 +23,9 @@ struct PlotUsage {
 /// when it fails or cannot start.
 PlotUsage RunPlotScript(const std::string& script, const std::vector<std::string>& args);
 
-/// A plot script started before its data exist, so that its imports (about 0.6 s of matplotlib and numpy)
-/// overlap the computation: `<python> <script> args... --wait` imports what it needs, then reads one line
-/// from stdin and plots on "go" (it exits without writing anything on any other line or at the end of its
-/// input). The script must take --wait.
+/// A plot script started before its data exist, so that its start and imports overlap the computation: `<python>
+/// <script> args... --wait` imports what it needs, then reads one line from stdin and plots on "go" (it exits without
+/// writing anything on any other line or at the end of its input). The script must take --wait.
 class EarlyPlot {
  public:
   /// Starts it now; where it cannot start (no script, no interpreter), Go runs it then and reports why.

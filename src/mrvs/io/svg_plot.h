@@ -4,7 +4,7 @@
 // y axis (linear or logarithmic), lines, markers, bands, a grid at "nice" ticks and a label, a legend and
 // a title. A browser
 // shows them sharp at any zoom (report.html embeds them), and drawing one takes milliseconds, where
-// starting matplotlib took 0.4 CPU seconds.
+// starting a plotting library in another process took 0.4 CPU seconds.
 //
 // Long lines are reduced, per pixel column of the plot, to the samples that set what that column shows:
 // the first, the lowest, the highest and the last (in their order), so that a 10 000-sample line drawn

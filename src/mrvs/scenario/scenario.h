@@ -71,7 +71,7 @@ struct OutputParams {
   std::string dir;                  // default: out/<name>
   bool video = true;                // camera.mp4 and world.mp4
   int camera_video_width_px = 640;  // camera.mp4's width (frames scaled down, aspect kept); 0: the camera's
-  bool plots = true;                // PNG plots (matplotlib)
+  bool plots = true;                // the SVG figures
   bool linear = true;               // the exact linear counterpart in summary.json (linear, steady_rms_vs_linear)
   bool report = true;               // report.html, the page a person opens
 };
