@@ -80,6 +80,8 @@ for mode, title in (("warm", "a camera worker per slot (the default)"), ("cold",
     u = med(cores_used)
     print(f"  a point alone keeps {u:.2f} cores busy (CPU seconds of all its processes / its wall time): two at a "
           f"time can take no less than {u / 2:.2f} of the serial time")
+print(f"two at a time with camera workers against one at a time with a camera per point (each point as a "
+      f"single mrvs_run runs it): the pool {med(pool[('warm', 2)]) / med(pool[('cold', 1)]):.2f} of the time")
 for jobs in (1, 2):
     print(f"camera workers against a camera per point, --jobs {jobs}: the pool "
           f"{med(pool[('cold', jobs)]) / med(pool[('warm', jobs)]):.2f}x faster, the whole command "
