@@ -423,7 +423,8 @@ std::string SvgFigure(const PlotFigure& f) {
           size_t fewest = std::numeric_limits<size_t>::max();
           const int places[9][2] = {{2, 0}, {0, 0}, {0, 2}, {2, 2}, {2, 1}, {0, 1}, {1, 2}, {1, 0}, {1, 1}};
           for (const auto& place : places) {
-            const auto [bx, by] = box(place[0], place[1]);
+            const std::pair<double, double> at_place = box(place[0], place[1]);
+            const double bx = at_place.first, by = at_place.second;  // (a lambda below uses them)
             size_t covered = 0;
             size_t weight = 1;  // a marker hidden counts as much as 20 points of a line
             const auto inside = [&](double u, double v) {
