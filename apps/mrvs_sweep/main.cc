@@ -615,7 +615,11 @@ int RunSweep(const std::vector<std::string>& argv) {
   const std::string camera_bin = SelfDir() + "/mrvs_camera";
   std::vector<mrvs::ChildProcess*> workers(static_cast<size_t>(jobs), nullptr);
   std::vector<bool> slot_busy(static_cast<size_t>(jobs), false);
-  if (warm) fs::create_directories(dir + "/camera_workers", ec);
+  std::vector<int> worker_starts(static_cast<size_t>(jobs), 0);
+  if (warm) {  // the workers' logs of this run of the pool (an earlier run's go)
+    fs::remove_all(dir + "/camera_workers", ec);
+    fs::create_directories(dir + "/camera_workers", ec);
+  }
   auto worker_for = [&](int slot) -> mrvs::ChildProcess& {
     mrvs::ChildProcess*& w = workers[static_cast<size_t>(slot)];
     if (w && !w->done) return *w;
@@ -626,9 +630,12 @@ int RunSweep(const std::vector<std::string>& argv) {
     }
     std::vector<std::string> cmd = {camera_bin, "worker"};
     if (!url.empty()) cmd.insert(cmd.end(), {"--lcm-url", url});
-    w = &procs.Start(fmt::format("camera worker {}", slot), cmd, fmt::format("{}/camera_workers/slot{}.log", dir, slot),
-                     /*forward_stderr=*/false,
-                     /*stdin_pipe=*/true);
+    // Its log: slotK.log, then slotK-2.log for the slot's second worker, ... (each keeps what it served).
+    const int n = ++worker_starts[static_cast<size_t>(slot)];
+    w = &procs.Start(fmt::format("camera worker {}", slot), cmd,
+                     n == 1 ? fmt::format("{}/camera_workers/slot{}.log", dir, slot)
+                            : fmt::format("{}/camera_workers/slot{}-{}.log", dir, slot, n),
+                     /*forward_stderr=*/false, /*stdin_pipe=*/true);
     return *w;
   };
   while ((next < todo.size() && !g_stop.load()) || !running.empty()) {
@@ -641,8 +648,17 @@ int RunSweep(const std::vector<std::string>& argv) {
         const std::string run_id = mrvs::messaging::NewRunId();
         const std::string pdir = plan.PointDir(i);
         const std::string request = "serve\t" + run_id + "\t" + pdir + "/point.yaml\t" + pdir + "\n";
-        if (!procs.WriteStdin(worker_for(slot), request) && !procs.WriteStdin(worker_for(slot), request))
-          throw mrvs::RunError(fmt::format("the camera worker of slot {} takes no request", slot));
+        if (!procs.WriteStdin(worker_for(slot), request)) {
+          // Its pipe is closed: it has ended, or is ending, unreaped yet. Replaced now.
+          mrvs::ChildProcess*& w = workers[static_cast<size_t>(slot)];
+          fmt::print(stderr, "mrvs_sweep: the camera worker of slot {} takes no request ({}); starting another\n", slot,
+                     w->HowEnded());
+          std::fflush(stderr);
+          procs.Signal(*w, SIGKILL);
+          w = nullptr;
+          if (!procs.WriteStdin(worker_for(slot), request))
+            throw mrvs::RunError(fmt::format("the camera worker of slot {} takes no request", slot));
+        }
         cmd.insert(cmd.end(), {"--camera-run-id", run_id});
       }
       slot_busy[static_cast<size_t>(slot)] = true;

@@ -604,6 +604,9 @@ grid:
     for r in failed:
         check(r["point"] == rows[1]["point"] and "camera" in r["error"], f"failed {r['point']}: {r['error']}")
     check(rows[0]["status"] == rows[2]["status"] == rows[3]["status"] == "done", "the restarted worker served nothing")
+    logs = sorted(os.listdir(os.path.join(out, "camera_workers")))
+    check(logs == ["slot0-2.log", "slot0.log"], f"worker logs {logs}: each worker keeps its own")
+    check(" ok " in open(os.path.join(out, "camera_workers", "slot0-2.log")).read(), "the second worker's log")
 
 
 @case
