@@ -1,7 +1,7 @@
 // mrvs_analyze arm-response: how well eq (26) and the exact sampled model of the 1 ms inner loop describe
 // the simulated arm (nonlinear dynamics, joint DOB, workspace PD at the arm period), measured by
-// correlation over whole periods of small sinusoidal commands from 0.1 Hz to the Nyquist frequency of Tu
-// (docs/ARM.md). Writes DIR/arm_response.csv (the scenario's arm), DIR/arm_response_cases.csv (the same
+// correlation over one period of a small odd multisine command, lines from 0.1 Hz to the Nyquist frequency
+// of Tu (docs/ARM.md). Writes DIR/arm_response.csv (the scenario's arm), DIR/arm_response_cases.csv (the same
 // for 20 % inertia and payload mismatch, with and without the observer), DIR/arm_response.json and
 // DIR/arm_response.svg.
 #include <algorithm>
@@ -186,7 +186,8 @@ int Run(const cli::Args& args) {
   WriteScenarioFile(dir, args, s);
   const double h = s.timing.arm_period_sec;
   const double f_max = 1.0 / (2.0 * s.timing.input_period_sec);  // Nyquist frequency of Tu
-  const std::vector<int> periods = arm::ResponsePeriodsSteps(h, kMinFrequencyHz, f_max, kPoints);
+  const arm::ResponseOptions options;
+  const arm::Multisine signal = arm::MakeMultisine(h, kMinFrequencyHz, f_max, kPoints, options);
 
   io::CsvWriter main_csv(dir + "/arm_response.csv", kColumns);
   std::vector<std::string> case_columns = kColumns;
@@ -194,24 +195,31 @@ int Run(const cli::Args& args) {
   io::CsvWriter cases_csv(dir + "/arm_response_cases.csv", case_columns);
 
   io::Json cases = io::Json::array();
-  fmt::print("arm response of {}: h = {} s, {} frequencies per axis from {} Hz to {} Hz\n", s.name, FormatDouble(h),
-             periods.size(), FormatDouble(kMinFrequencyHz), FormatDouble(f_max));
+  fmt::print("arm response of {}: h = {} s, an odd multisine of {} lines per axis from {} Hz to {} Hz\n", s.name,
+             FormatDouble(h), signal.harmonics.size(), FormatDouble(signal.freq_hz(0, h)),
+             FormatDouble(signal.freq_hz(signal.harmonics.size() - 1, h)));
   fmt::print("{:<28} {:>21} {:>21} {:>21}\n", "case", "vs eq (26) <= 10 Hz", "vs sampled <= 10 Hz",
              "vs sampled <= Nyq.");
-  // The cases are independent simulations: measured on every core, then written in their order.
+  // The cases' axes are independent simulations: measured on every core, then written in their order.
   const std::vector<arm::ResponseCase> all_cases = arm::RobustnessCases(s.arm);
-  std::vector<std::vector<arm::ResponseRow>> measured(all_cases.size());
+  std::vector<std::vector<arm::ResponseRow>> per_axis(2 * all_cases.size());
   {
     std::atomic<size_t> next{0};
     auto work = [&] {
-      for (size_t i; (i = next++) < all_cases.size();)
-        measured[i] = arm::MeasureResponseTable(all_cases[i].params, h, s.plant.kp, s.plant.kd, periods);
+      for (size_t i; (i = next++) < per_axis.size();)
+        per_axis[i] = arm::MeasureResponseRows(all_cases[i / 2].params, h, s.plant.kp, s.plant.kd,
+                                               static_cast<int>(i % 2), signal, options);
     };
-    const size_t n_threads = std::clamp<size_t>(std::thread::hardware_concurrency(), 1, all_cases.size());
+    const size_t n_threads = std::clamp<size_t>(std::thread::hardware_concurrency(), 1, per_axis.size());
     std::vector<std::thread> pool;
     for (size_t t = 1; t < n_threads; ++t) pool.emplace_back(work);
     work();
     for (auto& t : pool) t.join();
+  }
+  std::vector<std::vector<arm::ResponseRow>> measured(all_cases.size());
+  for (size_t i = 0; i < all_cases.size(); ++i) {
+    measured[i] = per_axis[2 * i];
+    measured[i].insert(measured[i].end(), per_axis[2 * i + 1].begin(), per_axis[2 * i + 1].end());
   }
   for (size_t case_index = 0; case_index < all_cases.size(); ++case_index) {
     const arm::ResponseCase& c = all_cases[case_index];
@@ -230,10 +238,11 @@ int Run(const cli::Args& args) {
     const arm::MatchSummary eq26_all = arm::Match(rows, arm::ModelKind::kEq26, f_max);
     const arm::MatchSummary sampled_lo = arm::Match(rows, arm::ModelKind::kSampled, kBoundUpToHz);
     const arm::MatchSummary sampled_all = arm::Match(rows, arm::ModelKind::kSampled, f_max);
-    int64_t saturated = 0, singular = 0;
-    for (const auto& r : rows) {
-      saturated += r.saturated_steps;
-      singular += r.near_singular_steps;
+    int64_t saturated = 0, singular = 0;  // of the two runs (one per axis; each row holds its run's)
+    for (size_t i = 0; i < rows.size(); ++i) {
+      if (i > 0 && rows[i].axis == rows[i - 1].axis) continue;
+      saturated += rows[i].saturated_steps;
+      singular += rows[i].near_singular_steps;
     }
     const bool meets = eq26_lo.max_gain_error_db <= kBoundGainDb && eq26_lo.max_phase_error_deg <= kBoundPhaseDeg;
     io::Json j = io::Json::object();
@@ -267,7 +276,21 @@ int Run(const cli::Args& args) {
   root["input_period_sec"] = s.timing.input_period_sec;
   root["nyquist_hz"] = f_max;
   root["min_frequency_hz"] = kMinFrequencyHz;
-  root["amplitude_m"] = arm::ResponseOptions{}.amplitude_m;
+  root["amplitude_m"] = options.amplitude_m;
+  io::Json ms = io::Json::object();
+  ms["window_steps"] = signal.window_steps;
+  ms["settle_sec"] = options.settle_sec;
+  ms["component_amplitude_m"] = signal.component_amplitude_m;
+  io::Json harmonics = io::Json::array(), freqs = io::Json::array(), phases = io::Json::array();
+  for (size_t i = 0; i < signal.harmonics.size(); ++i) {
+    harmonics.push_back(signal.harmonics[i]);
+    freqs.push_back(signal.freq_hz(i, h));
+    phases.push_back(signal.phases[i]);
+  }
+  ms["harmonics"] = harmonics;
+  ms["frequencies_hz"] = freqs;
+  ms["phases_rad"] = phases;
+  root["multisine"] = ms;
   root["eq26"] = io::Json{{"kp", s.plant.kp}, {"kd", s.plant.kd}};
   io::Json bound = io::Json::object();
   bound["up_to_hz"] = kBoundUpToHz;
