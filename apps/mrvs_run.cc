@@ -97,6 +97,7 @@ mrvs::summary::ProcessUsage Usage(double cpu_sec, long max_rss_kb) {
 int Run(const mrvs::cli::Args& args) {
   using namespace mrvs;
   const auto t_start = Clock::now();
+  PreferHugePagesInChildren();  // the camera's start touches thousands of fresh pages
   // What this process and the children it waited for had used before it began: a shell that ran a build
   // and then exec'd mrvs_run hands its children's CPU time on (getrusage keeps it across exec).
   struct rusage self0 {
@@ -315,6 +316,17 @@ int Run(const mrvs::cli::Args& args) {
     }
     summary.resources = r;
     summary.command_wall_sec = std::chrono::duration<double>(Clock::now() - t_start).count();
+    // Before, during and after the loop, from the loop's ends on the machine's monotonic clock (which
+    // steady_clock is, in this process and the controller's).
+    const std::optional<summary::LoopFigures>& l = summary.loop;
+    if (l && l->loop_start_monotonic_sec && l->loop_end_monotonic_sec) {
+      summary::CommandPhases p;
+      p.before_loop_sec =
+          *l->loop_start_monotonic_sec - std::chrono::duration<double>(t_start.time_since_epoch()).count();
+      p.loop_sec = *l->loop_end_monotonic_sec - *l->loop_start_monotonic_sec;
+      p.after_loop_sec = *summary.command_wall_sec - p.before_loop_sec - p.loop_sec;
+      summary.command_phases = p;
+    }
   };
   resources();
   try {

@@ -64,6 +64,10 @@ whole = med(lambda x: x["command_wall_sec"])
 print(f"whole command ({runs} runs, both videos, plots, linear counterpart, report.html), medians:")
 print(f"  {whole:.2f} s for {w[0]['simulated_sec']:.1f} s simulated: {w[0]['simulated_sec'] / whole:.2f}x real time;"
       f" whole command / loop {med(lambda x: x['command_wall_sec'] / x['wall_sec']):.2f}")
+if all("command_phases" in x for x in w):  # builds before it had no such account
+    print(f"  before the loop {med(lambda x: x['command_phases']['before_loop_sec']):.3f} s (the processes' start, "
+          f"the renderer's set-up), after it {med(lambda x: x['command_phases']['after_loop_sec']):.3f} s (their end, "
+          "the summary, the figures, the page)")
 print(f"  CPU seconds, all processes: {med(lambda x: x['resources']['total_cpu_sec']):.2f}")
 # "report": the page's Python process ("plots" in builds before the plots were drawn in mrvs_run).
 for p in ("camera", "controller", "report", "plots", "launcher"):

@@ -18,16 +18,20 @@
 #include "mrvs/pipeline/camera_server.h"
 #include "mrvs/pipeline/signals.h"
 #include "mrvs/pipeline/threads.h"
+#include "mrvs/render/osmesa_library.h"
 #include "subcommand.h"
 
 namespace {
 
 int RunServe(const mrvs::cli::Args& args) {
   using namespace mrvs;
+  // OpenCV's first, which opens libraries of its own (TBB's), then libOSMesa's load beside the scenario, the
+  // bus and the server's set-up (a dlopen waits for another's end).
+  pipeline::RunOpenCvOnCallingThreads();
+  render::StartLoadingOsMesa();
   const auto s = apps::LoadScenario(args);
   const std::string url = args.Value("lcm-url");
   messaging::CheckUrl(url);
-  pipeline::RunOpenCvOnCallingThreads();
   const auto& stop = pipeline::InstallStopSignals();
   if (!args.Has("run-id")) {                                                  // a camera server
     const std::string out = args.out ? *args.out : s.output.dir + "/camera";  // runs go to out/<run id>/

@@ -11,6 +11,7 @@
 #include "mrvs/common/error.h"
 #include "mrvs/io/json.h"
 #include "mrvs/io/png.h"
+#include "mrvs/render/osmesa_library.h"
 #include "mrvs/render/scene_renderer.h"
 #include "mrvs/vision/camera_model.h"
 #include "mrvs/vision/feature.h"
@@ -26,6 +27,7 @@ Eigen::Vector2d PairFlag(const cli::Args& args, const std::string& flag) {
 }
 
 int Snapshot(const cli::Args& args) {
+  render::StartLoadingOsMesa();  // beside the scenario's loading
   const scenario::Scenario s = LoadScenario(args);
   const Eigen::Vector2d p_WC = PairFlag(args, "p_WC");
   const Eigen::Vector2d p_WO = PairFlag(args, "p_WO");

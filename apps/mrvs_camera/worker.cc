@@ -34,6 +34,7 @@
 #include "mrvs/pipeline/camera_server.h"
 #include "mrvs/pipeline/signals.h"
 #include "mrvs/pipeline/threads.h"
+#include "mrvs/render/osmesa_library.h"
 #include "mrvs/scenario/loader.h"
 #include "subcommand.h"
 
@@ -57,9 +58,10 @@ void Answer(const std::string& line) {
 
 int RunWorker(const mrvs::cli::Args& args) {
   using namespace mrvs;
+  pipeline::RunOpenCvOnCallingThreads();  // first: it opens libraries of its own (TBB's)
+  render::StartLoadingOsMesa();           // while the pool starts and sends the first request
   const std::string url = args.Value("lcm-url");
   messaging::CheckUrl(url);
-  pipeline::RunOpenCvOnCallingThreads();
   const auto& stop = pipeline::InstallStopSignals();
   std::optional<messaging::Bus> bus_storage;  // made at the first request: a worker told nothing sets up nothing
   std::string line;

@@ -9,8 +9,6 @@
 // and the renderer's start-up: its construction (context, shaders compiled, texture made and uploaded, one
 // warm-up frame; the first renderer of the process also creates llvmpipe's threads) and the texture alone.
 //   usage: build/release/bench/render_floor [FRAMES=400]
-#include <GL/osmesa.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -21,6 +19,7 @@
 #include <fmt/core.h>
 #include <opencv2/core.hpp>
 
+#include "mrvs/render/osmesa_library.h"
 #include "mrvs/render/plane_texture.h"
 #include "mrvs/render/scene_renderer.h"
 #include "mrvs/vision/params.h"
@@ -47,7 +46,7 @@ Pose PoseAt(int i) {
 
 template <typename F>
 F Gl(const char* name) {
-  auto f = reinterpret_cast<F>(OSMesaGetProcAddress(name));
+  auto f = reinterpret_cast<F>(mrvs::render::OsMesa().GetProcAddress(name));
   if (!f) {
     fmt::print(stderr, "render_floor: OSMesa has no {}\n", name);
     std::exit(1);

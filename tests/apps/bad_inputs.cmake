@@ -214,6 +214,19 @@ execute_process(COMMAND ${BIN}/mrvs_camera worker INPUT_FILE ${tmp}/worker_empty
 if(NOT rc EQUAL 0 OR NOT err STREQUAL "")
   message(SEND_ERROR "mrvs_camera worker at end of input: rc=${rc} stderr='${err}'")
 endif()
+# A renderer library that cannot be opened (MRVS_OSMESA_LIBRARY names the library instead of libOSMesa.so.8):
+# one line naming it and the package, exit 1, no image.
+execute_process(COMMAND ${CMAKE_COMMAND} -E env MRVS_OSMESA_LIBRARY=${tmp}/no/libOSMesa.so.8
+                        ${BIN}/mrvs_camera snapshot --config config/default.yaml --p_WC 0.3,0.4 --p_WO 0.3,0.4
+                        --out ${tmp}/no_osmesa.png
+                WORKING_DIRECTORY ${SRC} TIMEOUT 60 RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+string(STRIP "${err}" line)
+string(REGEX MATCHALL "\n" newlines "${err}")
+list(LENGTH newlines nlines)
+if(NOT rc EQUAL 1 OR NOT nlines EQUAL 1 OR EXISTS ${tmp}/no_osmesa.png OR NOT line MATCHES
+   "^mrvs_camera: error: renderer: cannot open ${tmp}/no/libOSMesa.so.8 \\(Debian package libosmesa6\\): .*No such file")
+  message(SEND_ERROR "mrvs_camera without its renderer library: rc=${rc} stderr='${err}'")
+endif()
 expect(mrvs_run 2 "^mrvs_run: error: --lcm-log ${tmp}/no/such/folder/x.lcmlog: cannot be written: no folder ${tmp}/no/such/folder$"
        --config config/default.yaml --lcm-log ${tmp}/no/such/folder/x.lcmlog --check)
 expect(mrvs_run 2 "^mrvs_run: error: --lcm-log ${tmp}: cannot be written: it is a folder$"

@@ -3,9 +3,12 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <chrono>
+#include <cstdlib>
 #include <string>
 
 #include "mrvs/common/error.h"
@@ -122,6 +125,30 @@ TEST(RunCaptured, ReturnsStdoutAndTheExit) {
   EXPECT_EQ(out, "a\nb");
   EXPECT_EQ(c.exit_code, 2);
   EXPECT_EQ(c.last_line, "oops");
+}
+
+// The processes started afterwards get glibc's huge-page tunable, unless GLIBC_TUNABLES was set: then
+// theirs stays as it was. (In a child of its own: the test's environment stays untouched.)
+TEST(PreferHugePagesInChildren, SetsTheTunableUnlessOneIsSet) {
+  auto child_sees = [](const char* before) {
+    std::string out;
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+      if (before)
+        ::setenv("GLIBC_TUNABLES", before, 1);
+      else
+        ::unsetenv("GLIBC_TUNABLES");
+      PreferHugePagesInChildren();
+      std::string seen;
+      RunCaptured("env", {"/bin/sh", "-c", "printf %s \"$GLIBC_TUNABLES\""}, &seen);
+      std::_Exit(seen == (before ? before : "glibc.malloc.hugetlb=1") ? 0 : 1);
+    }
+    int st = 0;
+    ::waitpid(pid, &st, 0);
+    return WIFEXITED(st) && WEXITSTATUS(st) == 0;
+  };
+  EXPECT_TRUE(child_sees(nullptr));
+  EXPECT_TRUE(child_sees("glibc.malloc.arena_max=2"));
 }
 
 }  // namespace

@@ -325,7 +325,16 @@ def report(ctx):
     r = subprocess.run(["/bin/sh", "-c", f'/bin/sh -c "{burn}"; exec "$@"', "sh"] + cmd, capture_output=True,
                        text=True, timeout=300)
     check(r.returncode == 0, f"mrvs_run after a busy child: exit {r.returncode}: {r.stderr}")
-    res = summary(bare)["resources"]
+    s = summary(bare)
+    res = s["resources"]
+    # The whole command's time before, during and after the loop: from the loop's ends on the monotonic
+    # clock, the loop's own wall time, and adding up to the whole command's.
+    ph = s["command_phases"]
+    check(abs(ph["loop_sec"] - s["wall_sec"]) < 1e-9 and ph["before_loop_sec"] > 0 and ph["after_loop_sec"] > 0
+          and abs(ph["before_loop_sec"] + ph["loop_sec"] + ph["after_loop_sec"] - s["command_wall_sec"]) < 1e-9,
+          f"command_phases {ph} against wall_sec {s['wall_sec']} and command_wall_sec {s['command_wall_sec']}")
+    check(f"{ph['before_loop_sec']:.2f} s before the loop, {ph['after_loop_sec']:.2f} s after it" in r.stdout,
+          f"the speed line does not give the phases: {r.stdout}")
     parts = sum(res[k]["cpu_sec"] for k in ("camera", "controller", "launcher"))
     check(abs(res["total_cpu_sec"] - parts) < 0.1,  # the parts are all the processes of this run
           f"total_cpu_sec {res['total_cpu_sec']:.2f} for processes of {parts:.2f} CPU s in all")
@@ -861,15 +870,30 @@ def replay_other_run(ctx):
     alone = ctx.out("replay_alone")
     ctx.run("config/paper_fig9_single_rate.yaml", alone, sets=ISOLATION_SETS, extra=["--lcm-url", LCM_URL])
     out = ctx.out("replay_target")
-    # The log lasts a fraction of a second (lockstep); played at 1/20 speed it spans the paced 2 s run.
-    player = subprocess.Popen(["lcm-logplayer", "--lcm-url=" + LCM_URL, "-s", "0.05", log],
-                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    # The log lasts about half a second (the processes' start, then 50 lockstep frames). It is played once
+    # the paced 2 s run is under way (its processes subscribed), at half speed: every message of the log
+    # reaches the run while its loop runs (the player plays the first at once, the rest at their offsets).
+    src = summary(logged)
+    log_span = src["command_phases"]["before_loop_sec"] + src["wall_sec"]
+    check(0.4 + 2 * log_span < 2.0, f"the logged run took too long ({log_span:.2f} s) to replay within 2 s")
+    run = subprocess.Popen(ctx.run_cmd("config/paper_fig9_single_rate.yaml", out, sets=ISOLATION_SETS,
+                                       extra=["--lcm-url", LCM_URL, "--realtime"]),
+                           stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    player = None
     try:
-        ctx.run("config/paper_fig9_single_rate.yaml", out, sets=ISOLATION_SETS,
-                extra=["--lcm-url", LCM_URL, "--realtime"])
+        time.sleep(0.4)
+        player = subprocess.Popen(["lcm-logplayer", "--lcm-url=" + LCM_URL, "-s", "0.5", log],
+                                  stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        stdout, stderr = run.communicate(timeout=300)
     finally:
-        player.kill()
-        player.wait()
+        if run.poll() is None:
+            run.kill()
+        if player:
+            player.kill()
+            player.wait()
+    sys.stdout.write(stdout)
+    sys.stderr.write(stderr)
+    check(run.returncode == 0, f"the run during the replay: exit {run.returncode}")
     s = summary(out)
     print(f"foreign messages during the replay: controller {s['foreign_messages']}, camera "
           f"{s['camera']['foreign_messages']}")

@@ -94,6 +94,63 @@ TEST(Csv, ReadsCrLfLinesAndRejectsAnOpenQuote) {
   EXPECT_EQ(ErrorOf([&] { ReadCsv(path); }), path + ":2: unterminated quoted cell");
 }
 
+// ReadCsvColumns reads what ReadCsv reads, column by column: every case of the general reader, the quoted
+// files (which it hands to the general reader) included, and lines that cross its 64 KiB buffer.
+TEST(Csv, ColumnsAreReadCsvsColumns) {
+  const std::string dir = FreshDir();
+  std::string long_cell(70000, '7');  // a line longer than the reader's buffer
+  std::string many;                   // lines crossing the buffer's end at every offset
+  for (int i = 0; i < 5000; ++i)
+    many += std::to_string(i * 0.001) + "," + std::to_string(-i) + ",x" + std::to_string(i) + "\n";
+  const std::vector<std::pair<std::string, std::string>> files = {
+      {"plain", "t_sec,e_x,e_y\n0,1.5,-2\n0.001,1e-20,3\n"},
+      {"no_final_newline", "t_sec,e_x,e_y\n0,1,2\n1,2,3"},
+      {"crlf", "t_sec,e_x,e_y\r\n0,1,2\r\n1,2,3\r\n"},
+      {"odd_cells", "t_sec,e_x,e_y\n+1, 2,0x10\nnan,inf,abc\n,,\n"},
+      {"quoted", "t_sec,e_x,e_y\n1,\"2\",3\n4,\"a,b\",6\n"},
+      {"quoted_late", "t_sec,e_x,e_y\n1,2,3\n4,5,\"6\"\n"},
+      {"other_order", "e_y,junk,t_sec,e_x\n1,z,2,3\n4,w,5,6\n"},
+      {"long_line", "t_sec,e_x,e_y\n1," + long_cell + ",3\n4,5,6\n"},
+      {"many", "t_sec,e_x,e_y\n" + many},
+      {"header_only", "t_sec,e_x,e_y\n"},
+  };
+  for (const auto& [name, text] : files) {
+    const std::string path = dir + "/" + name + ".csv";
+    std::ofstream(path, std::ios::binary) << text;
+    const CsvTable t = ReadCsv(path);
+    const std::vector<std::vector<double>> c = ReadCsvColumns(path, {"t_sec", "e_x", "e_y"});
+    ASSERT_EQ(c.size(), 3u) << name;
+    for (size_t k = 0; k < 3; ++k) {
+      const std::vector<double> want = t.Column(k == 0 ? "t_sec" : k == 1 ? "e_x" : "e_y");
+      ASSERT_EQ(c[k].size(), want.size()) << name;
+      for (size_t i = 0; i < want.size(); ++i) {
+        if (std::isnan(want[i]))
+          EXPECT_TRUE(std::isnan(c[k][i])) << name << " row " << i;
+        else
+          EXPECT_EQ(c[k][i], want[i]) << name << " row " << i;  // bit for bit
+      }
+    }
+  }
+  // The same numbers: the odd cells as strtod reads them.
+  const auto odd = ReadCsvColumns(dir + "/odd_cells.csv", {"e_y", "t_sec"});
+  EXPECT_EQ(odd[0][0], 16.0);
+  EXPECT_EQ(odd[1][0], 1.0);
+  EXPECT_TRUE(std::isnan(odd[0][1]) && std::isnan(odd[0][2]));
+  EXPECT_EQ(ReadCsvColumns(dir + "/long_line.csv", {"e_x"})[0][1], 5.0);
+  // The errors: the same as ReadCsv's, with the line of a row of the wrong size.
+  std::ofstream(dir + "/short_row.csv") << "a,b\n1,2\n3\n";
+  EXPECT_EQ(ErrorOf([&] { ReadCsvColumns(dir + "/short_row.csv", {"a"}); }),
+            ErrorOf([&] { ReadCsv(dir + "/short_row.csv"); }));
+  EXPECT_EQ(ErrorOf([&] { ReadCsvColumns(dir + "/short_row.csv", {"a"}); }),
+            dir + "/short_row.csv:3: 1 cells, header has 2");
+  EXPECT_EQ(ErrorOf([&] { ReadCsvColumns(dir + "/plain.csv", {"t_sec", "nope"}); }), "CSV has no column 'nope'");
+  EXPECT_EQ(ErrorOf([&] { ReadCsvColumns(dir + "/header_only.csv", {"nope"}); }), "CSV has no column 'nope'");
+  std::ofstream(dir + "/empty.csv") << "";
+  EXPECT_EQ(ErrorOf([&] { ReadCsvColumns(dir + "/empty.csv", {"a"}); }), dir + "/empty.csv: empty CSV file");
+  EXPECT_EQ(ErrorOf([&] { ReadCsvColumns(dir + "/none.csv", {"a"}); }),
+            "cannot read " + dir + "/none.csv: No such file or directory");
+}
+
 // A writer killed at any moment of its own work leaves the header and whole rows only, each with its
 // newline and every cell, in order. The child writes rows as fast as it can; it is stopped (SIGSTOP) at
 // a different time each round and then killed, so that the kill lands wherever its code was, but not

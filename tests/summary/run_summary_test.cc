@@ -50,6 +50,8 @@ RunSummary Full() {
   l.errors = e;
   l.simulated_sec = 10.0;
   l.wall_sec = 1.25;
+  l.loop_start_monotonic_sec = 1000.25;
+  l.loop_end_monotonic_sec = 1001.5;
   l.realtime_paced = true;
   l.realtime_lateness_us = Lateness{10000, 12.0, 150.0, 900.0};
   l.realtime_scheduling = "SCHED_FIFO priority 10";
@@ -79,6 +81,7 @@ RunSummary Full() {
   r.total_cpu_sec = 4.4;
   s.resources = r;
   s.command_wall_sec = 2.5;
+  s.command_phases = CommandPhases{0.75, 1.25, 0.5};
   return s;
 }
 
@@ -99,6 +102,9 @@ TEST(RunSummary, WritesAndReadsBackEveryField) {
   EXPECT_EQ(back.camera->bad_messages, 4);
   EXPECT_EQ(back.resources->report->peak_rss_mb, 90);
   EXPECT_EQ(back.files, s.files);
+  EXPECT_EQ(back.loop->loop_end_monotonic_sec, 1001.5);
+  ASSERT_TRUE(back.command_phases);
+  EXPECT_EQ(back.command_phases->after_loop_sec, 0.5);
 }
 
 TEST(RunSummary, DerivedFiguresAreComputedFromTheFields) {
@@ -185,7 +191,9 @@ TEST(RunSummary, TheBriefReportShowsTheFieldsInTheirUnits) {
   EXPECT_THAT(b,
               HasSubstr("pacing: each arm step started after its wall-clock time by p50 12 us, p99 150 us, max 900 us "
                         "(SCHED_FIFO priority 10)\n"));
-  EXPECT_THAT(b, HasSubstr("whole command: 2.50 s (4.0x real time), 4.40 CPU seconds"));
+  EXPECT_THAT(
+      b,
+      HasSubstr("whole command: 2.50 s (4.0x real time): 0.75 s before the loop, 0.50 s after it, 4.40 CPU seconds"));
   EXPECT_THAT(b, HasSubstr("bus: run abc123, 3 re-requests; bad messages 2 (controller), 4 (camera); foreign "
                            "messages 7 (controller), 6 (camera)"));
   EXPECT_THAT(b, Not(HasSubstr("error:")));

@@ -10,6 +10,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
@@ -310,9 +311,17 @@ void Supervisor::WaitAll(const std::vector<ChildProcess*>& children, double grac
         for (ChildProcess* c : children) Signal(*c, SIGKILL);
     }
   }
-  // What they wrote last (a grandchild may keep the pipe open: read what is there, do not wait for it).
-  for (int i = 0; i < 5; ++i) Pump(i == 0 ? 10 : 0);
+  // What they wrote last: all of it is in their pipes now that they have ended (a grandchild may keep a
+  // pipe open: read what is there, do not wait for it).
+  for (int i = 0; i < 5; ++i) {
+    const bool open =
+        std::any_of(children.begin(), children.end(), [](const ChildProcess* c) { return c->stderr_fd >= 0; });
+    if (!open) break;
+    Pump(0);
+  }
 }
+
+void PreferHugePagesInChildren() { ::setenv("GLIBC_TUNABLES", "glibc.malloc.hugetlb=1", /*overwrite=*/0); }
 
 ChildProcess RunCaptured(const std::string& name, const std::vector<std::string>& argv, std::string* out) {
   char path[] = "/tmp/mrvs_capture_XXXXXX";

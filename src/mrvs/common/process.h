@@ -83,4 +83,11 @@ ChildProcess RunCaptured(const std::string& name, const std::vector<std::string>
 /// "SIGKILL", "SIGTERM", ... ("signal N" for others).
 std::string SignalName(int sig);
 
+/// For the processes a launcher starts from now on (mrvs_run, mrvs_sweep): glibc's malloc on transparent
+/// huge pages (GLIBC_TUNABLES=glibc.malloc.hugetlb=1: glibc 2.35 and later; ignored by an older glibc and
+/// where the kernel has them off), unless GLIBC_TUNABLES is set already. A fresh 4 KiB page of heap costs
+/// a page fault, and a camera's start touches thousands (Mesa's shader compiler, the renderer's and the
+/// encoder's buffers): docs/PERFORMANCE.md "Start-up of each process".
+void PreferHugePagesInChildren();
+
 }  // namespace mrvs

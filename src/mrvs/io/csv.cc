@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <iterator>
 
 #include <fmt/core.h>
 
@@ -247,6 +248,18 @@ void ReadRecords(const std::string& path, std::vector<std::string>* columns, Row
   }
 }
 
+// A cell's number; NaN for a cell that is not one.
+double CellNumber(const std::string& c) {
+  // from_chars for the usual cell (several times faster); strtod for what only it reads (a leading '+' or
+  // blank, hexadecimal), so that every cell reads as before.
+  double v = 0.0;
+  const auto [at, ec] = std::from_chars(c.data(), c.data() + c.size(), v);
+  if (ec == std::errc() && at == c.data() + c.size() && !c.empty()) return v;
+  char* end = nullptr;
+  v = std::strtod(c.c_str(), &end);
+  return (end && *end == '\0' && !c.empty()) ? v : std::nan("");
+}
+
 }  // namespace
 
 CsvTable ReadCsv(const std::string& path) {
@@ -254,22 +267,118 @@ CsvTable ReadCsv(const std::string& path) {
   ReadRecords(path, &t.columns, [&](const std::vector<std::string>& cells) {
     std::vector<double> row;
     row.reserve(cells.size());
-    for (const auto& c : cells) {
-      // from_chars for the usual cell (several times faster); strtod for what only it reads (a leading
-      // '+' or blank, hexadecimal), so that every cell reads as before.
-      double v = 0.0;
-      const auto [at, ec] = std::from_chars(c.data(), c.data() + c.size(), v);
-      if (ec == std::errc() && at == c.data() + c.size() && !c.empty()) {
-        row.push_back(v);
-        continue;
-      }
-      char* end = nullptr;
-      v = std::strtod(c.c_str(), &end);
-      row.push_back((end && *end == '\0' && !c.empty()) ? v : std::nan(""));
-    }
+    for (const auto& c : cells) row.push_back(CellNumber(c));
     t.rows.push_back(std::move(row));
   });
   return t;
+}
+
+namespace {
+
+// The lines of a file, as getline gives them (no line after a final line break), read through one
+// buffer that is reused: reading a whole file into fresh memory costs a page fault per 4 KiB, which on
+// some virtual machines is most of the time of a read.
+class LineReader {
+ public:
+  explicit LineReader(const std::string& path) : path_(path), fd_(::open(path.c_str(), O_RDONLY | O_CLOEXEC)) {
+    if (fd_ < 0) throw RunError("cannot read " + path + ": " + std::strerror(errno));
+  }
+  ~LineReader() { ::close(fd_); }
+  LineReader(const LineReader&) = delete;
+  LineReader& operator=(const LineReader&) = delete;
+
+  // The next line [*b, *e) without its line break; valid until the next call. False at the end.
+  bool Next(const char** b, const char** e) {
+    while (true) {
+      const char* nl = static_cast<const char*>(std::memchr(buf_.data() + start_, '\n', end_ - start_));
+      if (nl != nullptr || (eof_ && start_ < end_)) {
+        *b = buf_.data() + start_;
+        *e = nl != nullptr ? nl : buf_.data() + end_;
+        start_ = nl != nullptr ? static_cast<size_t>(nl - buf_.data()) + 1 : end_;
+        return true;
+      }
+      if (eof_) return false;
+      // Keep the partial line, at the front; a line longer than the buffer doubles it.
+      std::memmove(buf_.data(), buf_.data() + start_, end_ - start_);
+      end_ -= start_;
+      start_ = 0;
+      if (end_ == buf_.size()) buf_.resize(2 * buf_.size());
+      ssize_t n;
+      do {
+        n = ::read(fd_, buf_.data() + end_, buf_.size() - end_);
+      } while (n < 0 && errno == EINTR);
+      if (n < 0) throw RunError("cannot read " + path_ + ": " + std::strerror(errno));
+      if (n == 0) eof_ = true;
+      end_ += static_cast<size_t>(n);
+    }
+  }
+
+ private:
+  std::string path_;
+  int fd_;
+  std::vector<char> buf_ = std::vector<char>(1 << 16);
+  size_t start_ = 0, end_ = 0;
+  bool eof_ = false;
+};
+
+// ReadCsvColumns for a file without a double quote: the same cells as the general reader's, split in
+// place (no string per cell), only the wanted ones converted. False at the first quote (the general reader
+// reads the file then).
+bool ReadUnquotedColumns(const std::string& path, const std::vector<std::string>& columns,
+                         std::vector<std::vector<double>>* out) {
+  LineReader in(path);
+  const char *b = nullptr, *e = nullptr;
+  auto trim_cr = [&] {
+    if (e > b && *(e - 1) == '\r') --e;  // CRLF
+  };
+  if (!in.Next(&b, &e)) throw RunError(path + ": empty CSV file");
+  trim_cr();
+  if (std::memchr(b, '"', static_cast<size_t>(e - b)) != nullptr) return false;
+  CsvTable header;
+  for (const char* c = b;;) {
+    const char* comma = static_cast<const char*>(std::memchr(c, ',', static_cast<size_t>(e - c)));
+    header.columns.emplace_back(c, comma ? comma : e);
+    if (!comma) break;
+    c = comma + 1;
+  }
+  std::vector<int> slot(header.columns.size(), -1);  // cell index -> wanted column, or -1
+  for (size_t i = 0; i < columns.size(); ++i) slot[header.Index(columns[i])] = static_cast<int>(i);
+  out->assign(columns.size(), {});
+  std::string cell;  // a cell from_chars does not read whole, for CellNumber
+  for (size_t line_no = 2; in.Next(&b, &e); ++line_no) {
+    trim_cr();
+    if (std::memchr(b, '"', static_cast<size_t>(e - b)) != nullptr) return false;
+    size_t n = 0;
+    for (const char* c = b;; ++n) {
+      const char* comma = static_cast<const char*>(std::memchr(c, ',', static_cast<size_t>(e - c)));
+      const char* end = comma ? comma : e;
+      if (n < slot.size() && slot[n] >= 0) {
+        double v = 0.0;
+        const auto [at, ec] = std::from_chars(c, end, v);
+        if (ec != std::errc() || at != end || c == end) {
+          cell.assign(c, end);
+          v = CellNumber(cell);
+        }
+        (*out)[static_cast<size_t>(slot[n])].push_back(v);
+      }
+      if (!comma) break;
+      c = comma + 1;
+    }
+    if (n + 1 != header.columns.size())
+      throw RunError(fmt::format("{}:{}: {} cells, header has {}", path, line_no, n + 1, header.columns.size()));
+  }
+  return true;
+}
+
+}  // namespace
+
+std::vector<std::vector<double>> ReadCsvColumns(const std::string& path, const std::vector<std::string>& columns) {
+  std::vector<std::vector<double>> out;
+  if (ReadUnquotedColumns(path, columns, &out)) return out;
+  const CsvTable t = ReadCsv(path);
+  out.clear();
+  for (const std::string& c : columns) out.push_back(t.Column(c));
+  return out;
 }
 
 CsvText ReadCsvText(const std::string& path) {

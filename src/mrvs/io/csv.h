@@ -74,6 +74,10 @@ struct CsvText {
 
 /// RunError if the file cannot be read or a row has the wrong number of cells.
 CsvTable ReadCsv(const std::string& path);
+/// Only the named columns, in that order, each a vector of its rows' numbers (the same numbers as
+/// ReadCsv's; the other cells are not converted). RunError as ReadCsv, and naming a column the header
+/// lacks.
+std::vector<std::vector<double>> ReadCsvColumns(const std::string& path, const std::vector<std::string>& columns);
 /// The same, keeping every cell's text.
 CsvText ReadCsvText(const std::string& path);
 

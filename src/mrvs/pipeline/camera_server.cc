@@ -23,11 +23,7 @@ double MicrosSince(std::chrono::steady_clock::time_point t0) {
 }  // namespace
 
 CameraServer::CameraServer(const scenario::Scenario& s, const std::string& video_path)
-    : s_(s),
-      target_(s.target),
-      camera_(s.camera),
-      renderer_(s.camera, s.target.disc_radius_m, s.seed),
-      extractor_(vision::MakeFeatureExtractor(s.feature, s.camera)) {
+    : s_(s), target_(s.target), camera_(s.camera), extractor_(vision::MakeFeatureExtractor(s.feature, s.camera)) {
   if (!video_path.empty()) {
     // camera.mp4 at output.camera_video_width_px (the rendered frames scaled by area averaging; 0: native).
     // H.264 in 4:2:0 needs an even width and height: at the camera's own scale an odd one loses its last
@@ -44,6 +40,7 @@ CameraServer::CameraServer(const scenario::Scenario& s, const std::string& video
     }
     video_ = std::make_unique<io::VideoWriter>(video_path, 1.0 / s.timing.output_period_sec, video_size_);
   }
+  renderer_ = std::make_unique<render::SceneRenderer>(s.camera, s.target.disc_radius_m, s.seed);
 }
 
 CameraServer::~CameraServer() {
@@ -63,7 +60,7 @@ const mrvs::lcmt_mrvs_feature& CameraServer::Answer(const mrvs::lcmt_mrvs_captur
   const Eigen::Vector2d p_WO = target_.Position(req.t_sec);
 
   const auto t0 = std::chrono::steady_clock::now();
-  const cv::Mat& image = renderer_.Render(p_WC, req.theta_rad, p_WO);
+  const cv::Mat& image = renderer_->Render(p_WC, req.theta_rad, p_WO);
   image_ = &image;
   const double render_us = MicrosSince(t0);
   const vision::Feature f = extractor_->Extract(image);

@@ -48,8 +48,10 @@ class CameraServer {
   const scenario::Scenario& s_;
   scenario::TargetTrajectory target_;
   vision::CameraModel camera_;
-  render::SceneRenderer renderer_;
   std::unique_ptr<vision::FeatureExtractor> extractor_;
+  // Made last in the constructor: what comes before it runs while libOSMesa may still be loading
+  // (render/osmesa_library.h).
+  std::unique_ptr<render::SceneRenderer> renderer_;
   std::unique_ptr<io::VideoWriter> video_;
   mrvs::lcmt_mrvs_feature last_;
   bool has_last_ = false;

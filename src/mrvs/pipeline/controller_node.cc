@@ -34,6 +34,9 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// The time on CLOCK_MONOTONIC (libstdc++'s steady_clock), comparable between the processes of a machine.
+double MonotonicSec(Clock::time_point t) { return std::chrono::duration<double>(t.time_since_epoch()).count(); }
+
 double MicrosSince(Clock::time_point t0) {
   return std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
 }
@@ -279,7 +282,8 @@ RunResult ControllerNode::Run(FrameSource& frames) {
   } catch (const RunError& e) {
     result.error = e.what();
   }
-  const double wall_sec = std::chrono::duration<double>(Clock::now() - wall_start).count();
+  const auto wall_end = Clock::now();
+  const double wall_sec = std::chrono::duration<double>(wall_end - wall_start).count();
   if (opt_.progress) {  // the line goes: what follows is the summary
     fmt::print(opt_.progress, "\r\033[K");
     std::fflush(opt_.progress);
@@ -328,6 +332,8 @@ RunResult ControllerNode::Run(FrameSource& frames) {
     l.errors = summary::ComputeErrorMetrics(log.samples(), s_.controller.base_period_sec, Ty, switch_time);
   l.simulated_sec = result.frames_done * Ty;
   l.wall_sec = wall_sec;
+  l.loop_start_monotonic_sec = MonotonicSec(wall_start);
+  l.loop_end_monotonic_sec = MonotonicSec(wall_end);
   l.realtime_paced = opt_.realtime;
   if (opt_.realtime && !actions.lateness_us().empty())
     l.realtime_lateness_us = summary::Lateness::Of(actions.lateness_us());

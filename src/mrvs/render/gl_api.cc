@@ -1,10 +1,9 @@
 #include "mrvs/render/gl_api.h"
 
-#include <GL/osmesa.h>
-
 #include <string>
 
 #include "mrvs/common/error.h"
+#include "mrvs/render/osmesa_library.h"
 
 namespace mrvs::render {
 
@@ -12,7 +11,7 @@ namespace {
 
 template <typename Fn>
 void Fetch(Fn* out, const char* name) {
-  OSMESAproc p = OSMesaGetProcAddress(name);
+  OSMESAproc p = OsMesa().GetProcAddress(name);
   if (p == nullptr) throw RunError(std::string("OSMesa does not provide the OpenGL function ") + name);
   *out = reinterpret_cast<Fn>(p);
 }

@@ -1,8 +1,8 @@
 #pragma once
 // The OpenGL entry points the renderer uses, fetched from the OSMesa library itself with
-// OSMesaGetProcAddress. Nothing links libGL: with the vendor-neutral libGL dispatcher an OSMesa context is
-// not visible to it, so direct calls could reach no context at all. The pointers dispatch to the context
-// current in the calling thread.
+// OSMesaGetProcAddress (osmesa_library.h opens it). Nothing links libGL: with the vendor-neutral libGL dispatcher an
+// OSMesa context is not visible to it, so direct calls could reach no context at all. The pointers dispatch to the
+// context current in the calling thread.
 #include <GL/gl.h>
 #include <GL/glext.h>
 

@@ -1,7 +1,5 @@
 #include "mrvs/render/scene_renderer.h"
 
-#include <GL/osmesa.h>
-
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -12,6 +10,7 @@
 
 #include "mrvs/common/error.h"
 #include "mrvs/render/gl_api.h"
+#include "mrvs/render/osmesa_library.h"
 
 namespace mrvs::render {
 
@@ -112,6 +111,7 @@ Eigen::Matrix4d GlProjection(const vision::CameraParams& camera, double near_m, 
 }
 
 struct SceneRenderer::Gl {
+  const OsMesaApi* os = nullptr;  // set before the context
   OSMesaContext context = nullptr;
   GlApi api;
   GLuint plane_program = 0, disc_program = 0;
@@ -121,7 +121,7 @@ struct SceneRenderer::Gl {
   // Destroying the context frees every object it holds (deleting them one by one would need the context
   // current, and another renderer's may be).
   ~Gl() {
-    if (context != nullptr) OSMesaDestroyContext(context);
+    if (context != nullptr) os->DestroyContext(context);
   }
 
   GLuint Compile(GLenum kind, const char* source, const char* what) const {
@@ -193,7 +193,8 @@ SceneRenderer::SceneRenderer(const vision::CameraParams& camera, double disc_rad
                          OSMESA_CONTEXT_MINOR_VERSION,
                          3,
                          0};
-  gl_->context = OSMesaCreateContextAttribs(attribs, nullptr);
+  gl_->os = &OsMesa();  // waits for the library if StartLoadingOsMesa is still opening it
+  gl_->context = gl_->os->CreateContextAttribs(attribs, nullptr);
   if (gl_->context == nullptr) throw RunError("renderer: OSMesa cannot create an OpenGL 3.3 core context");
   MakeCurrent();
   gl_->api = GlApi::Load();
@@ -270,8 +271,8 @@ SceneRenderer::SceneRenderer(const vision::CameraParams& camera, double disc_rad
 SceneRenderer::~SceneRenderer() = default;
 
 void SceneRenderer::MakeCurrent() {
-  if (OSMesaGetCurrentContext() == gl_->context) return;
-  if (!OSMesaMakeCurrent(gl_->context, rgba_.data(), GL_UNSIGNED_BYTE, kWindowSide, kWindowSide))
+  if (gl_->os->GetCurrentContext() == gl_->context) return;
+  if (!gl_->os->MakeCurrent(gl_->context, rgba_.data(), GL_UNSIGNED_BYTE, kWindowSide, kWindowSide))
     throw RunError("renderer: OSMesa cannot bind its colour buffer");
 }
 

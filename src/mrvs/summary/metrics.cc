@@ -49,8 +49,8 @@ ErrorMetrics ComputeErrorMetrics(const ErrorSamples& e, double T0, double Ty, do
 }
 
 ErrorSamples ReadErrorSamples(const std::string& errors_csv) {
-  const io::CsvTable t = io::ReadCsv(errors_csv);
-  return {t.Column("t_sec"), t.Column("e_x"), t.Column("e_y")};
+  std::vector<std::vector<double>> c = io::ReadCsvColumns(errors_csv, {"t_sec", "e_x", "e_y"});
+  return {std::move(c[0]), std::move(c[1]), std::move(c[2])};
 }
 
 double Median(std::vector<double> v) {

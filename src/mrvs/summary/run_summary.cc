@@ -238,6 +238,8 @@ void Visit(A& a, LoopFigures& l) {
   a("errors", l.errors);
   a("simulated_sec", l.simulated_sec);
   a("wall_sec", l.wall_sec);
+  a("loop_start_monotonic_sec", l.loop_start_monotonic_sec);
+  a("loop_end_monotonic_sec", l.loop_end_monotonic_sec);
   a.Derived("realtime_factor", l.realtime_factor());
   a("realtime_paced", l.realtime_paced);
   a("realtime_lateness_us", l.realtime_lateness_us);
@@ -269,6 +271,13 @@ void Visit(A& a, LinearFigures& l) {
 }
 
 template <class A>
+void Visit(A& a, CommandPhases& p) {
+  a("before_loop_sec", p.before_loop_sec);
+  a("loop_sec", p.loop_sec);
+  a("after_loop_sec", p.after_loop_sec);
+}
+
+template <class A>
 void Visit(A& a, Resources& r) {
   a("camera", r.camera);
   a("controller", r.controller);
@@ -296,6 +305,7 @@ void Visit(A& a, RunSummary& s) {
   a("files", s.files);
   a("resources", s.resources);
   a("command_wall_sec", s.command_wall_sec);
+  a("command_phases", s.command_phases);
   a("plot_error", s.plot_error);
 }
 
@@ -390,8 +400,12 @@ std::string RunSummary::BriefReport() const {
                      l.realtime_lateness_us->p50, l.realtime_lateness_us->p99, l.realtime_lateness_us->max,
                      l.realtime_scheduling ? fmt::format(" ({})", *l.realtime_scheduling) : "");
     if (command_wall_sec && resources)
-      fmt::format_to(to, "  whole command: {:.2f} s ({:.1f}x real time), {:.2f} CPU seconds over all its processes\n",
-                     *command_wall_sec, l.simulated_sec / *command_wall_sec, resources->total_cpu_sec);
+      fmt::format_to(to, "  whole command: {:.2f} s ({:.1f}x real time){}, {:.2f} CPU seconds over all its processes\n",
+                     *command_wall_sec, l.simulated_sec / *command_wall_sec,
+                     command_phases ? fmt::format(": {:.2f} s before the loop, {:.2f} s after it",
+                                                  command_phases->before_loop_sec, command_phases->after_loop_sec)
+                                    : "",
+                     resources->total_cpu_sec);
   }
   if (loop || camera) {
     fmt::format_to(to,

@@ -62,6 +62,9 @@ struct LoopFigures {
   std::optional<SummaryDesign> design;
   std::optional<ErrorMetrics> errors;  // absent when no error sample was logged
   double simulated_sec = 0, wall_sec = 0;
+  // The loop's start and end on the machine's monotonic clock (CLOCK_MONOTONIC, the same in every process
+  // of the machine), for mrvs_run's account of the whole command (CommandPhases).
+  std::optional<double> loop_start_monotonic_sec, loop_end_monotonic_sec;
   bool realtime_paced = false;
   std::optional<Lateness> realtime_lateness_us;
   /// --realtime: how the paced thread was scheduled ("SCHED_FIFO priority 10", or SCHED_OTHER and why).
@@ -97,6 +100,13 @@ struct LinearFigures {
   double steady_rms_m = 0, steady_max_m = 0;
 };
 
+/// Where the whole command's time went (mrvs_run): before the frame loop (the processes' start, the
+/// camera's renderer set-up), the loop, and after it (the processes' end, the videos' last frames, the
+/// summary, the figures, the page). They add up to command_wall_sec.
+struct CommandPhases {
+  double before_loop_sec = 0, loop_sec = 0, after_loop_sec = 0;
+};
+
 /// The whole command's cost (mrvs_run): each process and all together.
 struct Resources {
   std::optional<ProcessUsage> camera, controller;  // as each ended (wait4: with the processes it waited for)
@@ -123,6 +133,7 @@ struct RunSummary {
   std::optional<std::vector<std::string>> files;  // the run folder's files
   std::optional<Resources> resources;
   std::optional<double> command_wall_sec;
+  std::optional<CommandPhases> command_phases;
   std::optional<std::string> plot_error;
 
   /// The run's steady-state RMS over the exact linear counterpart's (NaN when either is missing).
