@@ -35,6 +35,7 @@
 #include "mrvs/pipeline/signals.h"
 #include "mrvs/pipeline/threads.h"
 #include "mrvs/render/osmesa_library.h"
+#include "mrvs/render/scene_renderer.h"
 #include "mrvs/scenario/loader.h"
 #include "subcommand.h"
 
@@ -64,6 +65,8 @@ int RunWorker(const mrvs::cli::Args& args) {
   messaging::CheckUrl(url);
   const auto& stop = pipeline::InstallStopSignals();
   std::optional<messaging::Bus> bus_storage;  // made at the first request: a worker told nothing sets up nothing
+  // The last run's renderer, reset for the next (its context and programs kept); none after a failure.
+  std::unique_ptr<render::SceneRenderer> renderer;
   std::string line;
   while (!stop.load() && std::getline(std::cin, line)) {
     const std::vector<std::string> f = SplitTabs(line);
@@ -85,13 +88,15 @@ int RunWorker(const mrvs::cli::Args& args) {
       std::unique_ptr<pipeline::CameraServer> server;
       const auto t_setup = std::chrono::steady_clock::now();
       try {
-        server = std::make_unique<pipeline::CameraServer>(s, s.output.video ? out + "/camera.mp4" : "");
+        server =
+            std::make_unique<pipeline::CameraServer>(s, s.output.video ? out + "/camera.mp4" : "", std::move(renderer));
         setup_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_setup).count();
       } catch (const RunError& e) {
         pipeline::ReportCameraFailure(bus, run_id, e.what());
         throw;
       }
       r = pipeline::ServeCamera(bus, *server, s, run_id, &stop, /*startup_allowance_sec=*/10.0, cpu0);
+      if (r.ok) renderer = server->TakeRenderer();
     } catch (const UserError& e) {  // its scenario: that run's failure, told to its controller
       pipeline::ReportCameraFailure(bus, run_id, e.what());
       r.error = e.what();

@@ -182,6 +182,55 @@ TEST(SceneRenderer, SameSceneGivesTheSameBytes) {
   EXPECT_GT(cv::norm(first, c.Render(kCamera, 0.3, p_WO), cv::NORM_INF), 0.0);
 }
 
+// A renderer reset to other arguments renders what a new renderer of them renders, byte for byte: another
+// size, intrinsics, depth, supersampling, light gain, noise, blur, disc and seed, and back; the texture
+// magnified (bilinear) in one set-up and minified (mipmaps) in the other; the noise restarts at its seed.
+TEST(SceneRenderer, ResetIsANewRenderer) {
+  vision::CameraParams a;  // 640 x 480, f = 800 px at 1 m: the texture magnified
+  a.noise_stddev = 2.0;
+  vision::CameraParams b;
+  b.width_px = 320;
+  b.height_px = 200;
+  b.focal_px = 200.0;  // a texel smaller than a pixel: mipmaps
+  b.principal_point_px = {150.0, 110.0};
+  b.depth_m = 1.3;
+  b.supersampling = 2;
+  b.light_gain = 0.8;
+  b.blur_sigma_px = 1.0;
+  b.noise_stddev = 4.0;
+  const Eigen::Vector2d p_WO = kCamera + Eigen::Vector2d(0.03, -0.02);
+  auto frames = [&](SceneRenderer& r) {
+    std::vector<cv::Mat> out;
+    for (int i = 0; i < 3; ++i)
+      out.push_back(r.Render(kCamera + Eigen::Vector2d(0.002 * i, 0.0), 0.1 * i, p_WO).clone());
+    return out;
+  };
+  auto same = [](const std::vector<cv::Mat>& x, const std::vector<cv::Mat>& y) {
+    if (x.size() != y.size()) return false;
+    for (size_t i = 0; i < x.size(); ++i)
+      if (x[i].size() != y[i].size() || cv::norm(x[i], y[i], cv::NORM_INF) != 0.0) return false;
+    return true;
+  };
+  SceneRenderer fresh_a(a, 0.02, 5);
+  const std::vector<cv::Mat> want_a = frames(fresh_a);
+  SceneRenderer fresh_b(b, 0.03, 9);
+  const std::vector<cv::Mat> want_b = frames(fresh_b);
+  ASSERT_FALSE(same(want_a, want_b));
+  SceneRenderer r(a, 0.02, 5);
+  frames(r);  // frames drawn before the reset (and noise drawn from the generator) change nothing
+  r.Reset(b, 0.03, 9);
+  EXPECT_TRUE(same(frames(r), want_b));
+  r.Reset(a, 0.02, 5);
+  EXPECT_TRUE(same(frames(r), want_a));
+  r.Reset(a, 0.02, 5);  // the same arguments again: the noise starts again at its seed
+  EXPECT_TRUE(same(frames(r), want_a));
+  // The seed alone: another texture, uploaded again.
+  SceneRenderer fresh_a6(a, 0.02, 6);
+  const std::vector<cv::Mat> want_a6 = frames(fresh_a6);
+  r.Reset(a, 0.02, 6);
+  EXPECT_TRUE(same(frames(r), want_a6));
+}
+
 TEST(SceneRenderer, NoiseIsSeededGaussianAndFreshEachFrame) {
   vision::CameraParams cam;
   cam.noise_stddev = 5.0;

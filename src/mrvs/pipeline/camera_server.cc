@@ -22,7 +22,8 @@ double MicrosSince(std::chrono::steady_clock::time_point t0) {
 
 }  // namespace
 
-CameraServer::CameraServer(const scenario::Scenario& s, const std::string& video_path)
+CameraServer::CameraServer(const scenario::Scenario& s, const std::string& video_path,
+                           std::unique_ptr<render::SceneRenderer> renderer)
     : s_(s), target_(s.target), camera_(s.camera), extractor_(vision::MakeFeatureExtractor(s.feature, s.camera)) {
   if (!video_path.empty()) {
     // camera.mp4 at output.camera_video_width_px (the rendered frames scaled by area averaging; 0: native).
@@ -40,7 +41,12 @@ CameraServer::CameraServer(const scenario::Scenario& s, const std::string& video
     }
     video_ = std::make_unique<io::VideoWriter>(video_path, 1.0 / s.timing.output_period_sec, video_size_);
   }
-  renderer_ = std::make_unique<render::SceneRenderer>(s.camera, s.target.disc_radius_m, s.seed);
+  if (renderer) {
+    renderer->Reset(s.camera, s.target.disc_radius_m, s.seed);
+    renderer_ = std::move(renderer);
+  } else {
+    renderer_ = std::make_unique<render::SceneRenderer>(s.camera, s.target.disc_radius_m, s.seed);
+  }
 }
 
 CameraServer::~CameraServer() {

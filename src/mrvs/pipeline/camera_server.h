@@ -23,8 +23,10 @@ namespace mrvs::pipeline {
 
 class CameraServer {
  public:
-  /// `video_path` empty: no video.
-  CameraServer(const scenario::Scenario& s, const std::string& video_path);
+  /// `video_path` empty: no video. `renderer`: one to reuse (SceneRenderer::Reset to this scenario's
+  /// camera, disc and seed) instead of a new one.
+  CameraServer(const scenario::Scenario& s, const std::string& video_path,
+               std::unique_ptr<render::SceneRenderer> renderer = nullptr);
   ~CameraServer();
 
   /// Renders and extracts the frame of `request`; the same seq asked again gets the same answer without
@@ -40,6 +42,8 @@ class CameraServer {
   void Finish();
 
   int frames_rendered() const { return frames_; }
+  /// The renderer, for the next run's server (this one renders no more).
+  std::unique_ptr<render::SceneRenderer> TakeRenderer() { return std::move(renderer_); }
   const cv::Mat& last_image() const;
 
  private:

@@ -168,6 +168,7 @@ struct SceneRenderer::Gl {
 SceneRenderer::SceneRenderer(const vision::CameraParams& camera, double disc_radius_m, uint64_t seed)
     : camera_(camera),
       disc_radius_m_(disc_radius_m),
+      seed_(seed),
       texture_(MakePlaneTexture(seed)),
       effects_(camera, seed),
       gl_(std::make_unique<Gl>()),
@@ -175,8 +176,6 @@ SceneRenderer::SceneRenderer(const vision::CameraParams& camera, double disc_rad
       vertices_(static_cast<size_t>(kFloatsPerVertex) * (kPlaneVertices + kDiscVertices)) {
   MRVS_CHECK(disc_radius_m > 0.0, "the target disc radius must be positive");
   MRVS_CHECK(camera.supersampling >= 1, "supersampling must be at least 1");
-  clean_.create(camera.height_px, camera.width_px, CV_8UC1);
-  image_.create(camera.height_px, camera.width_px, CV_8UC1);
 
   const int attribs[] = {OSMESA_FORMAT,
                          OSMESA_RGBA,
@@ -204,35 +203,7 @@ SceneRenderer::SceneRenderer(const vision::CameraParams& camera, double disc_rad
 
   gl_->plane_program = gl_->Link(kPlaneFragmentShader, "plane");
   gl_->disc_program = gl_->Link(kDiscFragmentShader, "disc");
-
-  // Projection, the same for both programs (near and far planes bracket the target plane).
-  const Eigen::Matrix4f P = GlProjection(camera, 0.5 * camera.depth_m, 2.0 * camera.depth_m).cast<float>();
-  for (GLuint p : {gl_->plane_program, gl_->disc_program}) {
-    g.UseProgram(p);
-    g.UniformMatrix4fv(g.GetUniformLocation(p, "projection"), 1, GL_FALSE, P.data());  // column-major
-    g.Uniform1f(g.GetUniformLocation(p, "gain"), static_cast<float>(camera.light_gain));
-  }
-  g.UseProgram(gl_->plane_program);
-  g.Uniform1i(g.GetUniformLocation(gl_->plane_program, "plane"), 0);
-  g.UseProgram(gl_->disc_program);
-  g.Uniform1f(g.GetUniformLocation(gl_->disc_program, "disc_level"), kDiscLevel / 255.0f);
-  g.Uniform1i(g.GetUniformLocation(gl_->disc_program, "samples"), camera.supersampling);
-
-  // Plane texture, repeated over the plane.
   g.GenTextures(1, &gl_->texture);
-  g.ActiveTexture(GL_TEXTURE0);
-  g.BindTexture(GL_TEXTURE_2D, gl_->texture);
-  g.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
-  g.TexImage2D(GL_TEXTURE_2D, 0, GL_R8, texture_.texels.cols, texture_.texels.rows, 0, GL_RED, GL_UNSIGNED_BYTE,
-               texture_.texels.data);
-  g.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_REPEAT);
-  g.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_REPEAT);
-  // A texel covering at least a pixel is only ever magnified: bilinear filtering is all it needs. Smaller
-  // texels need mipmaps (trilinear filtering).
-  const bool magnified = texture_.texel_m / camera_.metres_per_px() >= 1.0;
-  if (!magnified) g.GenerateMipmap(GL_TEXTURE_2D);
-  g.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, magnified ? GL_LINEAR : GL_LINEAR_MIPMAP_LINEAR);
-  g.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
 
   // One vertex buffer for both quads, allocated once and rewritten every frame.
   g.GenVertexArrays(1, &gl_->vao);
@@ -251,9 +222,69 @@ SceneRenderer::SceneRenderer(const vision::CameraParams& camera, double disc_rad
   // The image is drawn into a one-channel 8-bit framebuffer object and read straight into clean_: the OSMesa
   // window buffer (rgba_) is only what the context needs to be current and is never drawn into.
   g.GenRenderbuffers(1, &gl_->colour);
-  g.BindRenderbuffer(GL_RENDERBUFFER, gl_->colour);
-  g.RenderbufferStorage(GL_RENDERBUFFER, GL_R8, camera.width_px, camera.height_px);
   g.GenFramebuffers(1, &gl_->framebuffer);
+  Configure(/*upload_texture=*/true);
+}
+
+void SceneRenderer::Reset(const vision::CameraParams& camera, double disc_radius_m, uint64_t seed) {
+  MRVS_CHECK(disc_radius_m > 0.0, "the target disc radius must be positive");
+  MRVS_CHECK(camera.supersampling >= 1, "supersampling must be at least 1");
+  camera_ = vision::CameraModel(camera);
+  disc_radius_m_ = disc_radius_m;
+  const bool new_texture = seed != seed_;
+  if (new_texture) texture_ = MakePlaneTexture(seed);
+  seed_ = seed;
+  effects_ = ImageEffects(camera, seed);
+  Configure(new_texture);
+}
+
+void SceneRenderer::Configure(bool upload_texture) {
+  const vision::CameraParams& camera = camera_.params();
+  clean_.create(camera.height_px, camera.width_px, CV_8UC1);  // reallocated only for another size
+  image_.create(camera.height_px, camera.width_px, CV_8UC1);
+  MakeCurrent();
+  const GlApi& g = gl_->api;
+
+  // Projection, the same for both programs (near and far planes bracket the target plane).
+  const Eigen::Matrix4f P = GlProjection(camera, 0.5 * camera.depth_m, 2.0 * camera.depth_m).cast<float>();
+  for (GLuint p : {gl_->plane_program, gl_->disc_program}) {
+    g.UseProgram(p);
+    g.UniformMatrix4fv(g.GetUniformLocation(p, "projection"), 1, GL_FALSE, P.data());  // column-major
+    g.Uniform1f(g.GetUniformLocation(p, "gain"), static_cast<float>(camera.light_gain));
+  }
+  g.UseProgram(gl_->plane_program);
+  g.Uniform1i(g.GetUniformLocation(gl_->plane_program, "plane"), 0);
+  g.UseProgram(gl_->disc_program);
+  g.Uniform1f(g.GetUniformLocation(gl_->disc_program, "disc_level"), kDiscLevel / 255.0f);
+  g.Uniform1i(g.GetUniformLocation(gl_->disc_program, "samples"), camera.supersampling);
+
+  // Plane texture, repeated over the plane.
+  g.ActiveTexture(GL_TEXTURE0);
+  g.BindTexture(GL_TEXTURE_2D, gl_->texture);
+  if (upload_texture) {
+    g.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    g.TexImage2D(GL_TEXTURE_2D, 0, GL_R8, texture_.texels.cols, texture_.texels.rows, 0, GL_RED, GL_UNSIGNED_BYTE,
+                 texture_.texels.data);
+    g.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_REPEAT);
+    g.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_REPEAT);
+    mipmapped_ = false;
+  }
+  // A texel covering at least a pixel is only ever magnified: bilinear filtering is all it needs. Smaller
+  // texels need mipmaps (trilinear filtering), made once for the texels they are of.
+  const bool magnified = texture_.texel_m / camera_.metres_per_px() >= 1.0;
+  if (!magnified && !mipmapped_) {
+    g.GenerateMipmap(GL_TEXTURE_2D);
+    mipmapped_ = true;
+  }
+  g.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, magnified ? GL_LINEAR : GL_LINEAR_MIPMAP_LINEAR);
+  g.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+
+  // The framebuffer at the image's size.
+  g.BindRenderbuffer(GL_RENDERBUFFER, gl_->colour);
+  if (framebuffer_size_ != cv::Size(camera.width_px, camera.height_px)) {
+    g.RenderbufferStorage(GL_RENDERBUFFER, GL_R8, camera.width_px, camera.height_px);
+    framebuffer_size_ = cv::Size(camera.width_px, camera.height_px);
+  }
   g.BindFramebuffer(GL_FRAMEBUFFER, gl_->framebuffer);
   g.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, gl_->colour);
   if (g.CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)

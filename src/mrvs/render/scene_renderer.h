@@ -39,6 +39,11 @@ class SceneRenderer {
  public:
   /// RunError if the GL context, shaders or buffers cannot be created.
   SceneRenderer(const vision::CameraParams& camera, double disc_radius_m, uint64_t seed);
+  /// Makes this renderer what a new one of these arguments would be (the same bytes for the same poses)
+  /// without a new context: its OpenGL context, programs and shader variants are kept, the plane texture
+  /// is made again only for another seed. What a camera that serves run after run (mrvs_camera worker)
+  /// saves at each run: about 50 ms of set-up.
+  void Reset(const vision::CameraParams& camera, double disc_radius_m, uint64_t seed);
   ~SceneRenderer();
   SceneRenderer(const SceneRenderer&) = delete;
   SceneRenderer& operator=(const SceneRenderer&) = delete;
@@ -60,11 +65,15 @@ class SceneRenderer {
 
  private:
   struct Gl;  // OSMesa context and GL objects
+  // Everything of the scene's set-up in GL (uniforms, the texture, the framebuffer's size), then a warm-up
+  // frame; upload_texture: texture_ is new.
+  void Configure(bool upload_texture);
   void MakeCurrent();
   void Rasterise(const Eigen::Vector2d& p_WC, double theta_rad, const Eigen::Vector2d& p_WO);  // into clean_
 
   vision::CameraModel camera_;
   double disc_radius_m_;
+  uint64_t seed_;
   PlaneTexture texture_;
   ImageEffects effects_;
   std::unique_ptr<Gl> gl_;
@@ -74,6 +83,8 @@ class SceneRenderer {
   cv::Mat clean_;  // CV_8UC1
   cv::Mat image_;  // CV_8UC1, what Render returns
   double last_render_time_us_ = 0.0;
+  bool mipmapped_ = false;           // the texture's mipmaps are made for its texels
+  cv::Size framebuffer_size_{0, 0};  // the framebuffer's storage
 };
 
 }  // namespace mrvs::render
