@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <random>
 #include <string>
@@ -331,6 +332,51 @@ TEST(SvgPlot, TheBestLegendPlaceCoversNoLine) {
       EXPECT_NEAR(std::stod(test::SvgAttr(r, "x")), fr.x + 8, 0.06);
       EXPECT_NEAR(std::stod(test::SvgAttr(r, "y")), fr.y + 8, 0.06);
     }
+}
+
+// kBest keeps the legend off the zero line, the vertical lines and their labels too: with a line along
+// the bottom only, the upper right corner would do; a vertical line near the right edge (labelled) and a
+// zero line across the middle of the height push the box to the upper left, clear of all three.
+TEST(SvgPlot, TheBestLegendPlaceAvoidsTheZeroAndVerticalLines) {
+  PlotFigure f;
+  PlotAxes a;
+  a.legend = true;
+  a.legend_corner = PlotAxes::Corner::kBest;
+  PlotSeries bottom;
+  bottom.x = {0.0, 10.0};
+  bottom.y = {-10.0, -10.0};
+  bottom.label = "a line along the bottom";
+  PlotSeries top;  // the axes' range up to +10, so that y = 0 lies in the middle
+  top.x = {0.0};
+  top.y = {10.0};
+  top.style = PlotSeries::Style::kCircles;
+  a.series = {bottom, top};
+  auto legend_box = [](const std::string& svg) {
+    for (const std::string& r : test::SvgElements(svg, "rect"))
+      if (test::SvgAttr(r, "stroke") == "#cccccc")
+        return std::array<double, 4>{std::stod(test::SvgAttr(r, "x")), std::stod(test::SvgAttr(r, "y")),
+                                     std::stod(test::SvgAttr(r, "width")), std::stod(test::SvgAttr(r, "height"))};
+    return std::array<double, 4>{};
+  };
+  f.axes = {a};
+  const Frame fr = Frames(SvgFigure(f)).at(0);
+  const std::array<double, 4> plain = legend_box(SvgFigure(f));
+  EXPECT_GT(plain[0], fr.x + fr.w / 2) << "without the vertical line the legend sits on the right";
+  a.vlines = {9.0};
+  a.vline_labels = {"switch"};
+  a.zero_line = true;
+  f.axes = {a};
+  const std::string svg = SvgFigure(f);
+  const std::array<double, 4> b = legend_box(svg);
+  double u_vline = -1, v_zero = -1;  // where the SVG draws them
+  for (const std::string& l : test::SvgElements(svg, "line")) {
+    if (test::SvgAttr(l, "stroke-dasharray") == "1.5,2") u_vline = std::stod(test::SvgAttr(l, "x1"));
+    if (test::SvgAttr(l, "stroke-width") == "0.5") v_zero = std::stod(test::SvgAttr(l, "y1"));
+  }
+  ASSERT_GT(u_vline, fr.x + fr.w / 2);
+  ASSERT_NEAR(v_zero, fr.y + fr.h / 2, fr.h / 10);
+  EXPECT_TRUE(b[0] + b[2] < u_vline || b[0] > u_vline + 60) << "the legend box lies on the vertical line or its label";
+  EXPECT_TRUE(b[1] + b[3] < v_zero || b[1] > v_zero) << "the legend box lies on the zero line";
 }
 
 TEST(SvgPlot, GapsBreakTheLine) {

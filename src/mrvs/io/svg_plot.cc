@@ -418,8 +418,9 @@ std::string SvgFigure(const PlotFigure& f) {
         int place_h = c == PlotAxes::Corner::kUpperLeft || c == PlotAxes::Corner::kLowerLeft ? 0 : 2;
         int place_v = c == PlotAxes::Corner::kLowerLeft || c == PlotAxes::Corner::kLowerRight ? 2 : 0;
         if (c == PlotAxes::Corner::kBest) {
-          // What each place's box would cover of the lines and bands; the fewest wins (the corners first,
-          // then the middles of the sides, then the centre).
+          // What each place's box would cover of the lines, bands, markers, the zero line and the vertical
+          // lines with their labels; the fewest wins (the corners first, then the middles of the sides,
+          // then the centre).
           size_t fewest = std::numeric_limits<size_t>::max();
           const int places[9][2] = {{2, 0}, {0, 0}, {0, 2}, {2, 2}, {2, 1}, {0, 1}, {1, 2}, {1, 0}, {1, 1}};
           for (const auto& place : places) {
@@ -456,6 +457,25 @@ std::string SvgFigure(const PlotFigure& f) {
               trace(s.x, s.band_low, true);
               trace(s.x, s.band_high, true);
             }
+            // In pixels, every 4 px: the zero line across, each vertical line down, a label's text (its
+            // extent at 7 px a character, 12 px high, above its baseline).
+            const auto segment = [&](double u0, double v0, double u1, double v1) {
+              const int n = std::max(1, static_cast<int>(std::ceil(std::hypot(u1 - u0, v1 - v0) / 4.0)));
+              for (int j = 0; j <= n; ++j) inside(u0 + (u1 - u0) * j / n, v0 + (v1 - v0) * j / n);
+            };
+            const auto label = [&](double u, double v_base, const std::string& text) {
+              const double w = 7.0 * static_cast<double>(text.size());
+              for (double dv = 0; dv <= 12; dv += 4) segment(u, v_base - dv, u + w, v_base - dv);
+            };
+            if (a.zero_line && !a.log_y && ya.Shows(0.0)) segment(ax, py(0.0), ax + aw, py(0.0));
+            for (size_t k = 0; k < a.vlines.size(); ++k) {
+              if (!xa.Shows(a.vlines[k])) continue;
+              segment(px(a.vlines[k]), at, px(a.vlines[k]), at + ah);
+              if (k < a.vline_labels.size() && !a.vline_labels[k].empty())
+                label(px(a.vlines[k]) + 4, at + 14 + 14 * static_cast<double>(k), a.vline_labels[k]);
+            }
+            if (!a.vlines.empty() && !a.vline_label.empty() && a.vline_labels.empty() && xa.Shows(a.vlines.front()))
+              label(px(a.vlines.front()) + 4, at + 14, a.vline_label);
             if (covered < fewest) {
               fewest = covered;
               place_h = place[0];
