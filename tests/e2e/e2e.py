@@ -870,19 +870,20 @@ def replay_other_run(ctx):
     alone = ctx.out("replay_alone")
     ctx.run("config/paper_fig9_single_rate.yaml", alone, sets=ISOLATION_SETS, extra=["--lcm-url", LCM_URL])
     out = ctx.out("replay_target")
-    # The log lasts about half a second (the processes' start, then 50 lockstep frames). It is played once
-    # the paced 2 s run is under way (its processes subscribed), at half speed: every message of the log
-    # reaches the run while its loop runs (the player plays the first at once, the rest at their offsets).
+    # The log lasts about half a second (the processes' start, then 50 lockstep frames; longer under a
+    # sanitizer). It is played once the paced 2 s run is under way (its processes subscribed), at the speed
+    # that spreads it over 1.2 s: every message of the log reaches the run while its loop runs (the player
+    # plays the first at once, the rest at their offsets).
     src = summary(logged)
-    log_span = src["command_phases"]["before_loop_sec"] + src["wall_sec"]
-    check(0.4 + 2 * log_span < 2.0, f"the logged run took too long ({log_span:.2f} s) to replay within 2 s")
+    log_span = src["command_phases"]["before_loop_sec"] + src["wall_sec"]  # at most: the log starts later
+    speed = f"{max(log_span / 1.2, 0.05):.3f}"
     run = subprocess.Popen(ctx.run_cmd("config/paper_fig9_single_rate.yaml", out, sets=ISOLATION_SETS,
                                        extra=["--lcm-url", LCM_URL, "--realtime"]),
                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     player = None
     try:
         time.sleep(0.4)
-        player = subprocess.Popen(["lcm-logplayer", "--lcm-url=" + LCM_URL, "-s", "0.5", log],
+        player = subprocess.Popen(["lcm-logplayer", "--lcm-url=" + LCM_URL, "-s", speed, log],
                                   stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         stdout, stderr = run.communicate(timeout=300)
     finally:
