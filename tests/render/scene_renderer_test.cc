@@ -107,6 +107,58 @@ TEST(SceneRenderer, PlaneIsALowContrastTexturedScene) {
   EXPECT_NEAR(mean_step(t.cols - 1, 0), mean_step(24, 25), 1.0);  // 1 grey level: grain differences vary by that
 }
 
+// The plane's pixels against the texture's bilinear interpolation at each pixel centre, computed here in
+// double from the texels: texel (r, c) is the value at world ((c + 1/2) t, (r + 1/2) t) (texel size t,
+// GL's texel centres), repeated with the tile. Both image sizes of the shipped scenarios (texels of 1.6 px and
+// 3.2 px, magnified: bilinear filtering), the camera turned. What is left is the rounding to 8 bits (1/2 a
+// level, a mean of 1/4 over many pixels) and llvmpipe's own precision in the texture coordinates and weights.
+// Measured: at most 0.50 and 0.72 levels, a mean of 0.245, with llvmpipe's float filtering (osmesa_library.h
+// kGallivmPerf); its 8-bit path, which quantises the weights, gives at most 1.0 and a mean of 0.286, which
+// the mean's bound tells apart.
+TEST(SceneRenderer, PlaneIsTheTextureFilteredBilinearly) {
+  struct Case {
+    int width, height;
+    double focal_px, theta_rad;
+  };
+  for (const Case& k : {Case{640, 480, 800.0, 0.37}, Case{960, 720, 1600.0, -1.1}}) {
+    vision::CameraParams cam;
+    cam.width_px = k.width;
+    cam.height_px = k.height;
+    cam.focal_px = k.focal_px;
+    cam.principal_point_px = {k.width / 2.0, k.height / 2.0};
+    SceneRenderer r(cam, 0.02, 11);
+    r.Render(kCamera, k.theta_rad, kFarAway);
+    const cv::Mat& img = r.clean_image();
+    const cv::Mat& tex = r.texture().texels;
+    const double t = r.texture().texel_m;
+    ASSERT_GE(t / r.camera().metres_per_px(), 1.0);  // magnified: bilinear, no mipmaps
+    auto texel = [&](long row, long col) {
+      const long n = tex.rows;
+      return static_cast<double>(
+          tex.at<uint8_t>(static_cast<int>(((row % n) + n) % n), static_cast<int>(((col % n) + n) % n)));
+    };
+    double max_err = 0.0, sum_err = 0.0;
+    for (int v = 0; v < img.rows; ++v) {
+      for (int u = 0; u < img.cols; ++u) {
+        const Eigen::Vector2d p_W = r.camera().BackProject(kCamera, k.theta_rad, Eigen::Vector2d(u, v));
+        const double x = p_W.x() / t - 0.5, y = p_W.y() / t - 0.5;
+        const double x0 = std::floor(x), y0 = std::floor(y), a = x - x0, b = y - y0;
+        const long c0 = static_cast<long>(x0), r0 = static_cast<long>(y0);
+        const double exact = (1 - b) * ((1 - a) * texel(r0, c0) + a * texel(r0, c0 + 1)) +
+                             b * ((1 - a) * texel(r0 + 1, c0) + a * texel(r0 + 1, c0 + 1));
+        const double err = std::fabs(img.at<uint8_t>(v, u) - exact);
+        max_err = std::max(max_err, err);
+        sum_err += err;
+      }
+    }
+    SCOPED_TRACE(std::to_string(k.width) + " x " + std::to_string(k.height));
+    EXPECT_LE(max_err, 0.8);                           // the rounding's 1/2, and llvmpipe's precision
+    EXPECT_LE(sum_err / (img.rows * img.cols), 0.26);  // rounding errors spread over [0, 1/2]: mean 1/4
+    std::printf("%d x %d: plane against exact bilinear: max %.3f, mean %.3f levels\n", k.width, k.height, max_err,
+                sum_err / (img.rows * img.cols));
+  }
+}
+
 // Per-pixel coverage of the rendered disc, c = (P - I) / (P - D), from a render with the disc and one of the
 // same view without it (P), against the exact disc/pixel overlap.
 void CheckCoverage(int supersampling, double theta_rad, const Eigen::Vector2d& offset_m) {

@@ -13,6 +13,7 @@
 namespace mrvs::render {
 
 const char* const kOsMesaLibrary = "libOSMesa.so.8";
+const char* const kGallivmPerf = "no_aos_sampling";
 
 namespace {
 
@@ -49,6 +50,9 @@ Loaded Load() {
   return l;  // never closed: contexts and llvmpipe's threads live until the process ends
 }
 
+// Read by llvmpipe when the first context is created; set on the thread that starts the load, before it.
+void SetLlvmpipeOptions() { ::setenv("GALLIVM_PERF", kGallivmPerf, /*overwrite=*/0); }
+
 std::mutex& LoadMutex() {
   static std::mutex m;
   return m;
@@ -65,6 +69,7 @@ std::shared_future<Loaded>& Pending() {
 void StartLoadingOsMesa() {
   std::lock_guard<std::mutex> lock(LoadMutex());
   if (Pending().valid()) return;
+  SetLlvmpipeOptions();
   Pending() = std::async(std::launch::async, Load).share();
 }
 
@@ -72,7 +77,10 @@ const OsMesaApi& OsMesa() {
   std::shared_future<Loaded> f;
   {
     std::lock_guard<std::mutex> lock(LoadMutex());
-    if (!Pending().valid()) Pending() = std::async(std::launch::deferred, Load).share();
+    if (!Pending().valid()) {
+      SetLlvmpipeOptions();
+      Pending() = std::async(std::launch::deferred, Load).share();
+    }
     f = Pending();
   }
   const Loaded& l = f.get();  // a deferred load runs here, once

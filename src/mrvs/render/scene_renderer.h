@@ -10,7 +10,7 @@
 // inside the pixel (s = camera.supersampling), exactly the samples a render at s times the resolution
 // followed by an s x s box filter would take, but evaluated only where the disc's edge crosses a pixel.
 // The plane texture is smooth at the pixel scale and is filtered by the texture unit (bilinear while a
-// texel spans at least a pixel, trilinear with mipmaps otherwise).
+// texel spans at least a pixel, trilinear with mipmaps otherwise), in float (osmesa_library.h kGallivmPerf).
 //
 // One OSMesa context per renderer, created in the constructor with every buffer of the renderer's own (the
 // images, the vertices, the read-back): no frame allocates an image. Underneath, llvmpipe bins each frame in
