@@ -3,9 +3,13 @@
 // With --run-id (as mrvs_run starts it) the camera is the one started for that run; with --camera
 // external, or without --run-id, it finds a camera server on the bus (mrvs_camera serve without
 // --run-id, on this host or another) whose camera-relevant scenario matches. See README.md.
+#include <fcntl.h>
+#include <sys/socket.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 
 #include <fmt/core.h>
 
@@ -36,6 +40,18 @@ int Run(const mrvs::cli::Args& args) {
   messaging::CheckUrl(url);
   const std::string run_id = args.Has("run-id") ? args.Value("run-id") : messaging::NewRunId();
   messaging::CheckRunId(run_id);
+  // --loop-fd: one byte as the loop begins, then closed (mrvs_run starts the page's process and the
+  // linear counterpart then, so that they do not share the cores with the camera's start).
+  int loop_fd = -1;
+  if (args.Has("loop-fd")) {
+    const std::string v = args.Value("loop-fd");
+    char* end = nullptr;
+    const long fd = std::strtol(v.c_str(), &end, 10);
+    if (v.empty() || *end != '\0' || fd < 3 || fd > 1023 || ::fcntl(static_cast<int>(fd), F_GETFD) < 0)
+      throw UserError("--loop-fd " + v + ": not an open file descriptor above 2");
+    loop_fd = static_cast<int>(fd);
+    ::fcntl(loop_fd, F_SETFD, FD_CLOEXEC);  // nothing this process starts inherits it
+  }
   if (apps::ReportCheck(args, s)) return 0;
   const std::string out = apps::OutputDir(args, s);
   if (!args.Has("quiet")) apps::WriteScenarioFile(out, args, s);  // started by hand (mrvs_run writes its own)
@@ -58,6 +74,16 @@ int Run(const mrvs::cli::Args& args) {
   opt.design = &design;  // designed once, above
   opt.publish_arm_state = [&](const lcmt_mrvs_arm_state& m) { source.Publish(m); };
   opt.publish_input = [&](const lcmt_mrvs_input& m) { source.Publish(m); };
+  opt.on_loop_start = [&loop_fd] {
+    if (loop_fd < 0) return;
+    const char byte = 'L';
+    // A socket: no SIGPIPE if the launcher is gone. Anything else (a pipe given by hand): write.
+    if (::send(loop_fd, &byte, 1, MSG_NOSIGNAL) < 0 && errno == ENOTSOCK) {
+      [[maybe_unused]] const ssize_t w = ::write(loop_fd, &byte, 1);
+    }
+    ::close(loop_fd);
+    loop_fd = -1;
+  };
   pipeline::ControllerNode node(s, opt);
 
   pipeline::RunResult r;
@@ -123,6 +149,9 @@ int main(int argc, char** argv) {
                  "without --run-id. attached: the run's camera is a worker that serves other runs too "
                  "(mrvs_camera worker); its summary comes in its DONE"},
                 {"realtime", "", "pace simulated time to the wall clock"},
+                {"loop-fd", "FD",
+                 "write one byte to this open descriptor as the frame loop begins, then close it (mrvs_run "
+                 "passes it)"},
                 {"quiet", "", "no start line (mrvs_run, which starts it, prints its own)"}};
   return mrvs::cli::RunApp(spec, argc, argv, Run);
 }

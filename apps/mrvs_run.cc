@@ -6,6 +6,7 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/resource.h>
+#include <sys/socket.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -60,6 +61,16 @@ long CompleteRows(const std::string& path) {
   std::fclose(f);
   return lines > 0 ? lines - 1 : 0;
 }
+
+// A descriptor closed when it goes.
+struct OwnedFd {
+  int fd = -1;
+  void Close() {
+    if (fd >= 0) ::close(fd);
+    fd = -1;
+  }
+  ~OwnedFd() { Close(); }
+};
 
 // The exact linear counterpart, computed by a thread beside the run. Joined before it is read, and
 // always before it goes (a thread still running at destruction would end the process).
@@ -162,12 +173,30 @@ int Run(const mrvs::cli::Args& args) {
   RemoveEarlier(fs::path(out) / "linear.log");  // what earlier versions wrote
   apps::WriteScenarioFile(out, args, s);
 
-  // The exact linear counterpart needs only the scenario and the design: computed beside the run, by a
-  // thread of this process (no second process starts), into DIR/linear/.
+  // What the run's end needs but its start does not: the page's Python process (report.py --wait, which
+  // imports while the run goes on and writes report.html when told "go" after it) and the exact linear
+  // counterpart (only the scenario and the design: a thread of this process, into DIR/linear/). Both wait
+  // for the controller's word that the frame loop has begun (its --loop-fd; the end of that socket if it
+  // fails before), so that they do not share the cores with the camera's start, which the first frame
+  // waits for. Declared in this order: the thread ends (the socket's far end closed) before the page goes.
+  std::optional<io::EarlyPlot> page;
+  OwnedFd loop_started;  // this end: the thread's
   LinearJob linear_job;
   linear_job.wanted = s.output.plots || s.output.linear;
-  if (linear_job.wanted) {
+  OwnedFd loop_fd;  // the controller's end, this process's copy
+  if (linear_job.wanted || s.output.report) {
+    int sv[2];
+    if (::socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, sv) != 0)
+      throw RunError(std::string("socketpair: ") + std::strerror(errno));
+    loop_started.fd = sv[0];
+    loop_fd.fd = sv[1];
     linear_job.thread = std::thread([&] {
+      char byte = 0;
+      while (::recv(loop_started.fd, &byte, 1, 0) < 0 && errno == EINTR) {
+      }
+      loop_started.Close();
+      if (s.output.report) page.emplace("report.py", std::vector<std::string>{"run", out});
+      if (!linear_job.wanted) return;
       const auto t_linear = Clock::now();
       const std::string linear = out + "/linear";
       try {
@@ -201,6 +230,10 @@ int Run(const mrvs::cli::Args& args) {
   cam.insert(cam.end(), common.begin(), common.end());
   std::vector<std::string> ctl = {bin + "/mrvs_controller"};
   ctl.insert(ctl.end(), common.begin(), common.end());
+  if (loop_fd.fd >= 0) {
+    ctl.push_back("--loop-fd");
+    ctl.push_back(std::to_string(kPassedFd));
+  }
   if (args.Has("realtime")) ctl.push_back("--realtime");
   if (external || attached) {
     ctl.push_back("--camera");
@@ -208,11 +241,8 @@ int Run(const mrvs::cli::Args& args) {
   }
   std::vector<ChildProcess*> run;
   if (!external && !attached) run.push_back(&procs.Start("mrvs_camera", cam));
-  run.push_back(&procs.Start("mrvs_controller", ctl));
-  // The page's Python process starts now, beside the run, so that its start and imports overlap it;
-  // it writes report.html when told "go" after the run (scripts/plot/report.py --wait).
-  std::optional<io::EarlyPlot> page;
-  if (s.output.report) page.emplace("report.py", std::vector<std::string>{"run", out});
+  run.push_back(&procs.Start("mrvs_controller", ctl, "", /*forward_stderr=*/true, /*stdin_pipe=*/false, loop_fd.fd));
+  loop_fd.Close();  // the controller's copy is the only one left: its end (or its word) reaches the thread
   procs.WaitAll(run, s.pipeline.peer_timeout_sec + 2.0, stop, &pipeline::StopSignal);
   ChildProcess& controller = *run.back();
   if (logger) {
@@ -272,7 +302,7 @@ int Run(const mrvs::cli::Args& args) {
     ok = false;
   }
   std::string plot_note;
-  linear_job.Join();
+  linear_job.Join();  // the page's process, too, has started by now
   if (ok && linear_job.wanted) {
     if (!linear_job.error.empty()) {
       plot_note = "the exact linear counterpart failed: " + linear_job.error;

@@ -198,6 +198,13 @@ expect(mrvs_run 2 "^mrvs_run: error: --run-id goes with --camera attached \\(oth
        --config config/default.yaml --run-id abc --check)
 expect(mrvs_controller 2 "^mrvs_controller: error: --camera attached needs the run's --run-id$"
        --config config/default.yaml --camera attached --check)
+# --loop-fd (mrvs_run's word that the loop has begun): a descriptor that is open, above 2.
+expect(mrvs_controller 2 "^mrvs_controller: error: --loop-fd 900: not an open file descriptor above 2$"
+       --config config/default.yaml --loop-fd 900 --check)
+expect(mrvs_controller 2 "^mrvs_controller: error: --loop-fd 1: not an open file descriptor above 2$"
+       --config config/default.yaml --loop-fd 1 --check)
+expect(mrvs_controller 2 "^mrvs_controller: error: --loop-fd x3: not an open file descriptor above 2$"
+       --config config/default.yaml --loop-fd x3 --check)
 expect(mrvs_camera 2 "^mrvs_camera: error: --config FILE is required; see --help$" serve --out ${tmp}/never)
 # mrvs_camera worker (mrvs_sweep's camera per slot) takes its runs on standard input: a line that is not a
 # request is refused, naming it; end of input ends it with 0 (in neither case is the bus set up).

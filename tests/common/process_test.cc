@@ -3,6 +3,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -117,6 +118,24 @@ TEST(Supervisor, WritingToAChildThatHasEndedFailsWithoutEndingThisProcess) {
   EXPECT_FALSE(s.WriteStdin(c, "again\n"));
   s.CloseStdin(c);
   EXPECT_FALSE(s.WriteStdin(c, "closed\n"));
+}
+
+// A descriptor handed to a child (mrvs_run's --loop-fd socket): the child finds it as kPassedFd and what it
+// writes there arrives here; the one it inherits is its only other copy, so its end is the end of file.
+TEST(Supervisor, HandsADescriptorToAChildAsFdThree) {
+  int sv[2];
+  ASSERT_EQ(::socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, sv), 0);
+  Supervisor s;
+  const std::string script = "printf L >&" + std::to_string(kPassedFd) + "; sleep 0.2";
+  ChildProcess& c = s.Start("writer", {"/bin/sh", "-c", script}, "", false, false, /*pass_fd=*/sv[1]);
+  ::close(sv[1]);
+  char buf[4] = {};
+  ASSERT_EQ(::recv(sv[0], buf, sizeof buf, 0), 1);
+  EXPECT_EQ(buf[0], 'L');
+  EXPECT_EQ(::recv(sv[0], buf, sizeof buf, 0), 0);  // the child has ended: its copy is closed
+  s.WaitAll({&c}, 5.0, kNever, nullptr);
+  EXPECT_TRUE(c.ok());
+  ::close(sv[0]);
 }
 
 TEST(RunCaptured, ReturnsStdoutAndTheExit) {

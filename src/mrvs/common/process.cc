@@ -137,7 +137,7 @@ void Supervisor::CloseStdin(ChildProcess& c) {
 }
 
 ChildProcess& Supervisor::Start(const std::string& name, const std::vector<std::string>& argv,
-                                const std::string& stdout_path, bool forward_stderr, bool stdin_pipe) {
+                                const std::string& stdout_path, bool forward_stderr, bool stdin_pipe, int pass_fd) {
   int fds[2];
   if (::pipe2(fds, O_CLOEXEC) != 0) throw RunError("cannot start " + name + ": pipe: " + std::strerror(errno));
   int in[2] = {-1, -1};
@@ -151,6 +151,7 @@ ChildProcess& Supervisor::Start(const std::string& name, const std::vector<std::
   posix_spawn_file_actions_init(&fa);
   posix_spawn_file_actions_adddup2(&fa, fds[1], STDERR_FILENO);
   if (stdin_pipe) posix_spawn_file_actions_adddup2(&fa, in[0], STDIN_FILENO);
+  if (pass_fd >= 0) posix_spawn_file_actions_adddup2(&fa, pass_fd, kPassedFd);  // dup2 clears its close-on-exec
   if (!stdout_path.empty())
     posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, stdout_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   posix_spawnattr_t attr;

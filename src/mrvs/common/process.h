@@ -11,6 +11,9 @@
 
 namespace mrvs {
 
+/// The descriptor number a child started with Start's `pass_fd` finds it under.
+constexpr int kPassedFd = 3;
+
 struct ChildProcess {
   std::string name;
   pid_t pid = -1;
@@ -48,9 +51,11 @@ class Supervisor {
   /// reaches only this process, which forwards it). stdout goes to `stdout_path` (truncated) if given,
   /// else to this process's stdout; stderr is piped through this process (and forwarded to its stderr
   /// unless `forward_stderr` is false; its last line is kept either way). With `stdin_pipe`, its stdin is
-  /// a pipe whose write end is `stdin_fd` (close it with CloseStdin). RunError if it cannot start.
+  /// a pipe whose write end is `stdin_fd` (close it with CloseStdin). With `pass_fd` >= 0, the child gets
+  /// that descriptor as its kPassedFd (this process keeps its own). RunError if it cannot start.
   ChildProcess& Start(const std::string& name, const std::vector<std::string>& argv,
-                      const std::string& stdout_path = "", bool forward_stderr = true, bool stdin_pipe = false);
+                      const std::string& stdout_path = "", bool forward_stderr = true, bool stdin_pipe = false,
+                      int pass_fd = -1);
   /// Writes `text` to a child's stdin pipe; false when the child has closed it (it has ended).
   bool WriteStdin(ChildProcess& c, const std::string& text);
   /// Closes a child's stdin pipe (it reads end of file).

@@ -18,6 +18,19 @@ std::string PlotPython() {
   return env && *env ? env : "/usr/bin/python3";
 }
 
+namespace {
+
+// The interpreter's command line for a script: -S, without the site module, which a script of the standard
+// library alone does not need and whose start (the site folders and their .pth files) is about a third of
+// the interpreter's own (docs/PERFORMANCE.md "Before the first frame and after the last").
+std::vector<std::string> ScriptCommand(const std::string& path, const std::vector<std::string>& args) {
+  std::vector<std::string> argv = {PlotPython(), "-S", path};
+  argv.insert(argv.end(), args.begin(), args.end());
+  return argv;
+}
+
+}  // namespace
+
 std::string PlotScriptDir() {
   const char* env = std::getenv("MRVS_PLOT_DIR");
   if (env && *env) return env;
@@ -34,9 +47,7 @@ std::string PlotScriptDir() {
 PlotUsage RunPlotScript(const std::string& script, const std::vector<std::string>& args) {
   const std::string path = PlotScriptDir() + "/" + script;
   if (!std::filesystem::exists(path)) throw RunError("plot script not found: " + path);
-  std::vector<std::string> argv = {PlotPython(), path};
-  argv.insert(argv.end(), args.begin(), args.end());
-  const ChildProcess c = RunCaptured("plot " + script, argv);
+  const ChildProcess c = RunCaptured("plot " + script, ScriptCommand(path, args));
   if (!c.ok()) throw RunError("plot " + script + " failed (" + c.HowEnded() + "): " + c.last_line);
   return {c.cpu_sec, c.max_rss_kb};
 }
@@ -50,8 +61,7 @@ EarlyPlot::EarlyPlot(const std::string& script, std::vector<std::string> args)
     : script_(script), args_(std::move(args)) {
   const std::string path = PlotScriptDir() + "/" + script_;
   if (!std::filesystem::exists(path)) return;  // Go says so
-  std::vector<std::string> argv = {PlotPython(), path};
-  argv.insert(argv.end(), args_.begin(), args_.end());
+  std::vector<std::string> argv = ScriptCommand(path, args_);
   argv.push_back("--wait");
   auto r = std::make_unique<Running>();
   try {

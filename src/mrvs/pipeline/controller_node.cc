@@ -232,6 +232,7 @@ RunResult ControllerNode::Run(FrameSource& frames) {
   actions.set_steps_per_frame(timing.steps_per_frame, frames_total);
   FrameStatistics stats;
 
+  if (opt_.on_loop_start) opt_.on_loop_start();
   // Only this thread (the world view's and the logs' threads have started already, with the default).
   const std::optional<std::string> scheduling =
       opt_.realtime ? std::optional<std::string>(EnterRealtimeScheduling()) : std::nullopt;

@@ -41,6 +41,9 @@ struct ControllerOptions {
   /// The visual controller's design when the caller has made it already (DesignVisualController); the
   /// node makes it otherwise.
   const control::ControllerDesign* design = nullptr;
+  /// Called once, as the frame loop begins (the files are open, the first frame comes next), e.g. to tell
+  /// the launcher that the start is over. Not called for a run that fails before.
+  std::function<void()> on_loop_start;
 };
 
 struct RunResult {
