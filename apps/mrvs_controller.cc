@@ -84,6 +84,13 @@ int Run(const mrvs::cli::Args& args) {
     ::close(loop_fd);
     loop_fd = -1;
   };
+  // The camera is waited for once the node's files are made (ControllerNode::Run).
+  opt.wait_for_frames = [&source, external] {
+    if (external)
+      source.FindCamera(/*startup_allowance_sec=*/0.0);
+    else
+      source.WaitForCamera(/*startup_allowance_sec=*/10.0);
+  };
   pipeline::ControllerNode node(s, opt);
 
   pipeline::RunResult r;
@@ -91,15 +98,11 @@ int Run(const mrvs::cli::Args& args) {
     if (external) {
       if (!args.Has("run-id"))
         fmt::print("mrvs_controller: run {}: looking for a camera (mrvs_camera serve) on {}\n", run_id, bus.url_text());
-      std::fflush(stdout);
-      source.FindCamera(/*startup_allowance_sec=*/0.0);
-    } else {
-      if (!args.Has("quiet"))
-        fmt::print("mrvs_controller: run {0}: waiting for its camera (mrvs_camera serve --run-id {0}) on {1}\n", run_id,
-                   bus.url_text());
-      std::fflush(stdout);
-      source.WaitForCamera(/*startup_allowance_sec=*/10.0);
+    } else if (!args.Has("quiet")) {
+      fmt::print("mrvs_controller: run {0}: waiting for its camera (mrvs_camera serve --run-id {0}) on {1}\n", run_id,
+                 bus.url_text());
     }
+    std::fflush(stdout);
     r = node.Run(source);
   } catch (const RunError& e) {
     r.error = e.what();

@@ -11,6 +11,8 @@
 #include <set>
 #include <vector>
 
+#include "mrvs/common/error.h"
+#include "mrvs/pipeline/controller_node.h"
 #include "mrvs/pipeline/linear_counterpart.h"
 #include "mrvs/pipeline/plant_model.h"
 #include "mrvs/scenario/loader.h"
@@ -239,6 +241,59 @@ TEST(FrameStepper, TheClosedLoopFollowsTheExactLinearModel) {
   // model; the arm follows its command closely enough that the two agree to 1 %.
   const SteadyRms single = ClosedLoop({"controller.type=single_rate"}, "single_rate");
   EXPECT_NEAR(single.pipeline / single.linear, 1.0, 0.01);
+}
+
+// ControllerNode waits for its frames' peer (the camera) once its files are made, then says that the loop
+// begins, then asks for the first frame; a wait that fails ends the run before any frame and leaves none of
+// the files it made.
+TEST(ControllerNode, WaitsForItsFramesOnceItsFilesAreMadeAndRemovesThemWhenTheWaitFails) {
+  namespace fs = std::filesystem;
+  const scenario::Scenario s = scenario::LoadScenario("config/default.yaml", {"duration_sec=0.8"});
+  const std::vector<std::string> files = {"errors.csv", "frames.csv", "timing.csv", "world.mp4"};
+  for (const bool camera_comes : {false, true}) {
+    SCOPED_TRACE(camera_comes ? "the camera comes" : "the camera never comes");
+    const std::string dir = ::testing::TempDir() + "/controller_node_wait_" + std::to_string(camera_comes);
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    GeometricSource source(s);
+    std::vector<std::string> events;
+    ControllerOptions opt;
+    opt.out_dir = dir;
+    opt.video = true;
+    opt.run_id = "t";
+    opt.wait_for_frames = [&] {
+      for (const auto& f : files) EXPECT_TRUE(fs::exists(dir + "/" + f)) << f << " made before the wait";
+      EXPECT_TRUE(source.requests.empty());
+      events.push_back("wait");
+      if (!camera_comes) throw RunError("the camera did not start");
+    };
+    opt.on_loop_start = [&] {
+      EXPECT_TRUE(source.requests.empty());
+      events.push_back("loop");
+    };
+    ControllerNode node(s, opt);
+    if (!camera_comes) {
+      EXPECT_THROW(
+          {
+            try {
+              node.Run(source);
+            } catch (const RunError& e) {
+              EXPECT_STREQ(e.what(), "the camera did not start");
+              throw;
+            }
+          },
+          RunError);
+      EXPECT_EQ(events, std::vector<std::string>{"wait"});
+      EXPECT_TRUE(source.requests.empty());
+      for (const auto& f : files) EXPECT_FALSE(fs::exists(dir + "/" + f)) << f << " left behind";
+    } else {
+      const RunResult r = node.Run(source);
+      EXPECT_TRUE(r.complete) << r.error;
+      EXPECT_EQ(events, (std::vector<std::string>{"wait", "loop"}));
+      EXPECT_EQ(static_cast<int>(source.requests.size()), r.frames_total);
+      for (const auto& f : files) EXPECT_TRUE(fs::exists(dir + "/" + f)) << f;
+    }
+  }
 }
 
 }  // namespace

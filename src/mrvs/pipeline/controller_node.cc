@@ -232,6 +232,14 @@ RunResult ControllerNode::Run(FrameSource& frames) {
   actions.set_steps_per_frame(timing.steps_per_frame, frames_total);
   FrameStatistics stats;
 
+  if (opt_.wait_for_frames) {
+    try {
+      opt_.wait_for_frames();
+    } catch (...) {
+      log.Discard();  // a run with no frame leaves no empty logs behind
+      throw;
+    }
+  }
   if (opt_.on_loop_start) opt_.on_loop_start();
   // Only this thread (the world view's and the logs' threads have started already, with the default).
   const std::optional<std::string> scheduling =

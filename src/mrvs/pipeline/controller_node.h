@@ -41,6 +41,11 @@ struct ControllerOptions {
   /// The visual controller's design when the caller has made it already (DesignVisualController); the
   /// node makes it otherwise.
   const control::ControllerDesign* design = nullptr;
+  /// Called once the node has made its files and state, before the first frame: waits for the frames' peer
+  /// (the camera, which may still be starting), so that what the node makes first is not on the way
+  /// between the camera's start and the first frame. A RunError from it ends Run with that error, before
+  /// any frame, and the files made are removed.
+  std::function<void()> wait_for_frames;
   /// Called once, as the frame loop begins (the files are open, the first frame comes next), e.g. to tell
   /// the launcher that the start is over. Not called for a run that fails before.
   std::function<void()> on_loop_start;

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 
 #include <fmt/core.h>
 
@@ -75,7 +76,8 @@ std::string WorldVideo::Close() {
 
 RunLogger::RunLogger(const scenario::Scenario& s, const std::string& out_dir, int num_inputs, bool video,
                      size_t arm_steps)
-    : num_inputs_(num_inputs),
+    : out_dir_(out_dir),
+      num_inputs_(num_inputs),
       errors_csv_(out_dir + "/errors.csv",
                   {"t_sec", "p_WO_x", "p_WO_y", "p_WC_x", "p_WC_y", "e_x", "e_y", "x_ref_x", "x_ref_y", "q1_rad",
                    "q2_rad", "tau1_nm", "tau2_nm", "tau_dist_hat1_nm", "tau_dist_hat2_nm"}),
@@ -163,6 +165,13 @@ std::string RunLogger::Close() {
     if (first.empty()) first = e;
   }
   return first;
+}
+
+void RunLogger::Discard() {
+  Close();
+  std::error_code ec;  // a file that cannot be removed stays
+  for (const char* f : {"errors.csv", "frames.csv", "timing.csv"}) std::filesystem::remove(out_dir_ + "/" + f, ec);
+  if (world_video_) std::filesystem::remove(out_dir_ + "/world.mp4", ec);
 }
 
 }  // namespace mrvs::pipeline

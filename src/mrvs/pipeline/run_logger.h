@@ -82,10 +82,14 @@ class RunLogger {
   /// Finalises every file (the video too). Every file is closed even when one fails; the first failure
   /// is returned ("" when none).
   std::string Close();
+  /// Closes every file and removes it: for a run that ends before its first frame, which has nothing
+  /// to keep (what cannot be removed stays; nothing is thrown).
+  void Discard();
 
   const summary::ErrorSamples& samples() const { return samples_; }
 
  private:
+  const std::string out_dir_;
   const int num_inputs_;
   io::CsvWriter errors_csv_, frames_csv_, timing_csv_;
   std::unique_ptr<WorldVideo> world_video_;
