@@ -180,7 +180,8 @@ int Run(const mrvs::cli::Args& args) {
   // fails before), so that they do not share the cores with the camera's start, which the first frame
   // waits for. Declared in this order: the thread ends (the socket's far end closed) before the page goes.
   std::optional<io::EarlyPlot> page;
-  OwnedFd loop_started;  // this end: the thread's
+  std::string page_error;  // why the page's process could not be made ready
+  OwnedFd loop_started;    // this end: the thread's
   LinearJob linear_job;
   linear_job.wanted = s.output.plots || s.output.linear;
   OwnedFd loop_fd;  // the controller's end, this process's copy
@@ -195,7 +196,11 @@ int Run(const mrvs::cli::Args& args) {
       while (::recv(loop_started.fd, &byte, 1, 0) < 0 && errno == EINTR) {
       }
       loop_started.Close();
-      if (s.output.report) page.emplace("report.py", std::vector<std::string>{"run", out});
+      try {  // nothing may leave this thread: the page then runs after the run, or says why it cannot
+        if (s.output.report) page.emplace("report.py", std::vector<std::string>{"run", out});
+      } catch (const std::exception& e) {
+        page_error = e.what();
+      }
       if (!linear_job.wanted) return;
       const auto t_linear = Clock::now();
       const std::string linear = out + "/linear";
@@ -382,6 +387,7 @@ int Run(const mrvs::cli::Args& args) {
   } catch (const RunError& e) {
     report_note = e.what();
   }
+  if (report_note.empty() && !page_error.empty()) report_note = "report.html: " + page_error;
   page.reset();
   if (!plot_note.empty()) summary.plot_error = plot_note;
   list_files();
