@@ -229,7 +229,18 @@ int Run(const mrvs::cli::Args& args) {
     if (!url.empty()) la.push_back("--lcm-url=" + url);
     la.push_back(lcm_log);
     logger = &procs.Start("lcm-logger", la);
-    std::this_thread::sleep_for(std::chrono::milliseconds(300));  // subscribed before the first message
+    // Subscribed before the first message: once its receive socket is bound to the URL's port (then a
+    // little longer, for its join of the group, which follows the bind), at most 5 s; 300 ms where that
+    // cannot be seen (no /proc).
+    const int port = messaging::UdpmPort(url);
+    const auto t_logger = Clock::now();
+    bool bound = false;
+    while (port > 0 && std::chrono::duration<double>(Clock::now() - t_logger).count() < 5.0) {
+      if ((bound = messaging::HoldsUdpSocketOnPort(logger->pid, port))) break;
+      procs.Poll(2);
+      if (logger->done) break;  // it failed: reported with the run
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(bound ? 20 : 300));
   }
   std::vector<std::string> cam = {bin + "/mrvs_camera", "serve"};
   cam.insert(cam.end(), common.begin(), common.end());

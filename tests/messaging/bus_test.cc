@@ -1,10 +1,16 @@
 #include "mrvs/messaging/bus.h"
 
+#include <arpa/inet.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
+#include <cstdlib>
 #include <limits>
 #include <set>
+#include <string>
 
 #include "mrvs/common/error.h"
 #include "mrvs/messaging/channels.h"
@@ -187,6 +193,40 @@ TEST(Bus, UnsubscribeStopsDelivery) {
   bus.Publish(kRun.feature, lcmt_mrvs_feature{});
   EXPECT_FALSE(bus.HandleFor(50));
   EXPECT_EQ(n, 1);
+}
+
+TEST(Bus, UdpmPortOfAUrl) {
+  EXPECT_EQ(UdpmPort("udpm://239.255.76.67:7667?ttl=0"), 7667);
+  EXPECT_EQ(UdpmPort("udpm://239.1.2.3:9999"), 9999);
+  EXPECT_EQ(UdpmPort("udpm://239.1.2.3"), 7667);  // LCM's default port
+  EXPECT_EQ(UdpmPort("memq://"), 0);
+  const char* saved = std::getenv("LCM_DEFAULT_URL");
+  const std::string before = saved ? saved : "";
+  ::setenv("LCM_DEFAULT_URL", "udpm://239.9.9.9:7001?ttl=0", 1);
+  EXPECT_EQ(UdpmPort(""), 7001);
+  ::unsetenv("LCM_DEFAULT_URL");
+  EXPECT_EQ(UdpmPort(""), 7667);
+  if (saved) ::setenv("LCM_DEFAULT_URL", before.c_str(), 1);
+}
+
+// A UDP socket of this process bound to a port the kernel chose: found on that port, not on another,
+// and no longer once closed; a process that does not exist holds none.
+TEST(Bus, HoldsUdpSocketOnPortSeesABoundSocket) {
+  const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+  ASSERT_GE(fd, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_ANY);
+  a.sin_port = 0;
+  ASSERT_EQ(::bind(fd, reinterpret_cast<const sockaddr*>(&a), sizeof a), 0);
+  socklen_t len = sizeof a;
+  ASSERT_EQ(::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len), 0);
+  const int port = ntohs(a.sin_port);
+  EXPECT_TRUE(HoldsUdpSocketOnPort(::getpid(), port));
+  EXPECT_FALSE(HoldsUdpSocketOnPort(::getpid(), port == 65535 ? 65534 : port + 1));
+  EXPECT_FALSE(HoldsUdpSocketOnPort(999999999, port));
+  ::close(fd);
+  EXPECT_FALSE(HoldsUdpSocketOnPort(::getpid(), port));
 }
 
 TEST(Bus, BadUrlIsARunError) { EXPECT_THROW(Bus("nonsense://x"), RunError); }

@@ -8,6 +8,10 @@
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
 #include <utility>
 
 #include <fmt/core.h>
@@ -101,17 +105,62 @@ bool Bus::HandleFor(int timeout_ms) {
   return r > 0;
 }
 
-void CheckMulticastRoute(const std::string& url) {
+namespace {
+
+// The group and port of a udpm:// URL ("" = LCM's default); false for another kind of URL.
+bool ParseUdpm(const std::string& url, std::string* group, int* port) {
   std::string u = url;
   if (u.empty()) {
     const char* env = std::getenv("LCM_DEFAULT_URL");
     u = env && *env ? env : "udpm://239.255.76.67:7667";
   }
-  if (u.rfind("udpm://", 0) != 0) return;
+  if (u.rfind("udpm://", 0) != 0) return false;
   const std::string rest = u.substr(7, u.find('?') == std::string::npos ? std::string::npos : u.find('?') - 7);
   const size_t colon = rest.find(':');
-  const std::string group = rest.substr(0, colon);
-  const int port = colon == std::string::npos ? 7667 : std::atoi(rest.c_str() + colon + 1);
+  *group = rest.substr(0, colon);
+  *port = colon == std::string::npos ? 7667 : std::atoi(rest.c_str() + colon + 1);
+  return true;
+}
+
+}  // namespace
+
+int UdpmPort(const std::string& url) {
+  std::string group;
+  int port = 0;
+  return ParseUdpm(url, &group, &port) ? port : 0;
+}
+
+bool HoldsUdpSocketOnPort(int pid, int port) {
+  // /proc/net/udp: "sl local_address rem_address st tx_queue:rx_queue tr:tm->when retrnsmt uid timeout inode",
+  // addresses as hex IP:PORT.
+  std::ifstream udp("/proc/net/udp");
+  if (!udp) return false;
+  std::set<std::string> inodes;
+  std::string line;
+  std::getline(udp, line);  // the header
+  while (std::getline(udp, line)) {
+    std::istringstream in(line);
+    std::string sl, local, remote, st, queues, timer, retr, uid, timeout, inode;
+    if (!(in >> sl >> local >> remote >> st >> queues >> timer >> retr >> uid >> timeout >> inode)) continue;
+    const size_t colon = local.find(':');
+    if (colon == std::string::npos) continue;
+    if (std::strtol(local.c_str() + colon + 1, nullptr, 16) == port) inodes.insert("socket:[" + inode + "]");
+  }
+  if (inodes.empty()) return false;
+  std::error_code ec;
+  for (std::filesystem::directory_iterator it("/proc/" + std::to_string(pid) + "/fd", ec), end; !ec && it != end;
+       it.increment(ec)) {
+    const std::filesystem::path target = std::filesystem::read_symlink(it->path(), ec);
+    if (!ec && inodes.count(target.string())) return true;
+    ec.clear();
+  }
+  return false;
+}
+
+void CheckMulticastRoute(const std::string& url) {
+  std::string group;
+  int port = 0;
+  if (!ParseUdpm(url, &group, &port)) return;
   sockaddr_in a{};
   a.sin_family = AF_INET;
   a.sin_port = htons(static_cast<uint16_t>(port));
