@@ -23,3 +23,9 @@ mrvs_add_app(mrvs_sweep SOURCES mrvs_sweep/main.cc
 
 mrvs_add_app(mrvs_compare SOURCES mrvs_compare/main.cc
   DEPS mrvs::summary mrvs::io mrvs::common fmt::fmt)
+
+# The launchers' rtld-audit module (src/mrvs/common/prefault_audit.cc), built with them.
+if(TARGET mrvs_prefault)
+  add_dependencies(mrvs_run mrvs_prefault)
+  add_dependencies(mrvs_sweep mrvs_prefault)
+endif()

@@ -84,6 +84,11 @@ int Run(const mrvs::cli::Args& args) {
     ::close(loop_fd);
     loop_fd = -1;
   };
+  // The camera finishes camera.mp4 while this process finishes world.mp4 and its logs (source.Stop below
+  // tells it again and waits for its DONE).
+  opt.on_loop_end = [&source](bool complete, const std::string& error, double t_sec) {
+    source.TellStop(!complete, error, t_sec);
+  };
   // The camera is waited for once the node's files are made (ControllerNode::Run).
   opt.wait_for_frames = [&source, external] {
     if (external)

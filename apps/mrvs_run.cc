@@ -86,6 +86,18 @@ struct LinearJob {
   ~LinearJob() { Join(); }
 };
 
+// The run's two figures, drawn by a thread once the controller has ended (errors.csv and its summary are
+// complete then) while the camera finishes camera.mp4.
+struct FiguresJob {
+  std::thread thread;
+  bool drawn = false;
+  std::string error;  // why they could not be drawn
+  void Join() {
+    if (thread.joinable()) thread.join();
+  }
+  ~FiguresJob() { Join(); }
+};
+
 // Removes what an earlier run left at `path` (a file, or the linear/ folder); RunError naming it if that fails.
 void RemoveEarlier(const fs::path& path) {
   std::error_code ec;
@@ -108,7 +120,8 @@ mrvs::summary::ProcessUsage Usage(double cpu_sec, long max_rss_kb) {
 int Run(const mrvs::cli::Args& args) {
   using namespace mrvs;
   const auto t_start = Clock::now();
-  PreferHugePagesInChildren();  // the camera's start touches thousands of fresh pages
+  PreferHugePagesInChildren();    // the camera's start touches thousands of fresh pages
+  PrefaultLibrariesInChildren();  // and its libLLVM's relocations thousands more
   // What this process and the children it waited for had used before it began: a shell that ran a build
   // and then exec'd mrvs_run hands its children's CPU time on (getrusage keeps it across exec).
   struct rusage self0 {
@@ -259,8 +272,25 @@ int Run(const mrvs::cli::Args& args) {
   if (!external && !attached) run.push_back(&procs.Start("mrvs_camera", cam));
   run.push_back(&procs.Start("mrvs_controller", ctl, "", /*forward_stderr=*/true, /*stdin_pipe=*/false, loop_fd.fd));
   loop_fd.Close();  // the controller's copy is the only one left: its end (or its word) reaches the thread
-  procs.WaitAll(run, s.pipeline.peer_timeout_sec + 2.0, stop, &pipeline::StopSignal);
   ChildProcess& controller = *run.back();
+  // The figures need only the controller's files and the linear counterpart: drawn as soon as the
+  // controller has ended well, beside the camera's end (kept below only if the whole run went well).
+  FiguresJob figures;
+  const auto on_end = [&](ChildProcess& c) {
+    if (&c != &controller || !c.ok() || stop.load() || !s.output.plots || !linear_job.wanted) return;
+    linear_job.Join();  // here, on this thread (it has ended long since: it runs beside the loop)
+    if (!linear_job.error.empty() || !linear_job.result) return;  // said below
+    figures.thread = std::thread([&] {
+      try {
+        const summary::RunSummary controller_summary = summary::RunSummary::Read(out + "/summary.json");
+        pipeline::DrawRunFigures(out, linear_job.result->samples, controller_summary);
+        figures.drawn = true;
+      } catch (const std::exception& e) {
+        figures.error = e.what();
+      }
+    });
+  };
+  procs.WaitAll(run, s.pipeline.peer_timeout_sec + 2.0, stop, &pipeline::StopSignal, on_end);
   if (logger) {
     procs.Signal(*logger, SIGINT);
     procs.WaitAll({logger}, 3.0, stop, nullptr);
@@ -381,16 +411,27 @@ int Run(const mrvs::cli::Args& args) {
     failure += std::string(failure.empty() ? "" : "; ") + e.what();
     ok = false;
   }
-  // The plots, drawn here as SVG from the run's errors.csv and the linear counterpart's (a few
-  // milliseconds: no plotting process), then the page a person opens (every figure, plot and video of the
-  // folder; also for a failed run, whose page says what failed) by scripts/plot/report.py, which needs
-  // no plotting library. Then the summary once more: its files and the resources, the page's included.
+  // The plots, SVG from the run's errors.csv and the linear counterpart's (a few milliseconds: no plotting
+  // process; drawn above as the controller ended), then the page a person opens (every figure, plot and
+  // video of the folder; also for a failed run, whose page says what failed) by scripts/plot/report.py,
+  // which needs no plotting library. Then the summary once more: its files and the resources, the page's
+  // included.
   std::string report_note;
+  figures.Join();
   if (ok && s.output.plots && plot_note.empty() && summary.linear.has_value()) {
-    try {
-      pipeline::DrawRunFigures(out, linear_job.result->samples, summary);
-    } catch (const std::exception& e) {
-      plot_note = e.what();
+    if (!figures.error.empty()) {
+      plot_note = figures.error;
+    } else if (!figures.drawn) {
+      try {
+        pipeline::DrawRunFigures(out, linear_job.result->samples, summary);
+      } catch (const std::exception& e) {
+        plot_note = e.what();
+      }
+    }
+  } else if (figures.drawn) {  // the run failed after the controller's end: it has no figures
+    for (const char* f : {"errors.svg", "errors_steady.svg"}) {
+      std::error_code ec;
+      fs::remove(fs::path(out) / f, ec);
     }
   }
   try {

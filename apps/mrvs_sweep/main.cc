@@ -791,6 +791,7 @@ int Status(const std::string& dir) {
 
 int Main(int argc, char** argv) {
   mrvs::PreferHugePagesInChildren();  // for the camera workers and the runs (each run's mrvs_run too)
+  mrvs::PrefaultLibrariesInChildren();
   std::vector<std::string> args(argv + 1, argv + argc);
   for (const auto& s : args) {
     if (s == "--help" || s == "-h") {

@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <string>
+#include <vector>
 
 #include "mrvs/common/error.h"
 
@@ -136,6 +137,25 @@ TEST(Supervisor, HandsADescriptorToAChildAsFdThree) {
   s.WaitAll({&c}, 5.0, kNever, nullptr);
   EXPECT_TRUE(c.ok());
   ::close(sv[0]);
+}
+
+// on_end comes once for each child as it is found ended, with its exit, while the others run on.
+TEST(Supervisor, WaitAllSaysWhenEachChildEnds) {
+  Supervisor s;
+  ChildProcess& quick = s.Start("quick", {"/bin/sh", "-c", "exit 3"}, "", false);
+  ChildProcess& slow = s.Start("slow", {"/bin/sh", "-c", "sleep 0.5"}, "", false);
+  std::vector<std::string> ended;
+  bool slow_ran_on = false;
+  s.WaitAll({&quick, &slow}, 5.0, kNever, nullptr, [&](ChildProcess& c) {
+    ended.push_back(c.name);
+    if (&c == &quick) {
+      EXPECT_EQ(c.exit_code, 3);
+      slow_ran_on = !slow.done;
+    }
+  });
+  EXPECT_EQ(ended, (std::vector<std::string>{"quick", "slow"}));
+  EXPECT_TRUE(slow_ran_on);
+  EXPECT_TRUE(slow.ok());
 }
 
 TEST(RunCaptured, ReturnsStdoutAndTheExit) {

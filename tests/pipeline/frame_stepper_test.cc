@@ -245,7 +245,8 @@ TEST(FrameStepper, TheClosedLoopFollowsTheExactLinearModel) {
 
 // ControllerNode waits for its frames' peer (the camera) once its files are made, then says that the loop
 // begins, then asks for the first frame; a wait that fails ends the run before any frame and leaves none of
-// the files it made.
+// the files it made. As the loop ends, after the last frame and before its summary is written, it says so
+// (the camera then finishes its own files while the node finishes its own).
 TEST(ControllerNode, WaitsForItsFramesOnceItsFilesAreMadeAndRemovesThemWhenTheWaitFails) {
   namespace fs = std::filesystem;
   const scenario::Scenario s = scenario::LoadScenario("config/default.yaml", {"duration_sec=0.8"});
@@ -271,6 +272,14 @@ TEST(ControllerNode, WaitsForItsFramesOnceItsFilesAreMadeAndRemovesThemWhenTheWa
       EXPECT_TRUE(source.requests.empty());
       events.push_back("loop");
     };
+    opt.on_loop_end = [&](bool complete, const std::string& error, double t_sec) {
+      EXPECT_TRUE(complete) << error;
+      EXPECT_DOUBLE_EQ(t_sec, 0.8);
+      EXPECT_EQ(static_cast<int>(source.requests.size()), 20);  // 0.8 s at Ty = 40 ms
+      EXPECT_FALSE(fs::exists(dir + "/summary.json"));
+      events.push_back("end");
+      throw RunError("ignored");  // the node goes on
+    };
     ControllerNode node(s, opt);
     if (!camera_comes) {
       EXPECT_THROW(
@@ -289,7 +298,8 @@ TEST(ControllerNode, WaitsForItsFramesOnceItsFilesAreMadeAndRemovesThemWhenTheWa
     } else {
       const RunResult r = node.Run(source);
       EXPECT_TRUE(r.complete) << r.error;
-      EXPECT_EQ(events, (std::vector<std::string>{"wait", "loop"}));
+      EXPECT_EQ(events, (std::vector<std::string>{"wait", "loop", "end"}));
+      EXPECT_TRUE(fs::exists(dir + "/summary.json"));
       EXPECT_EQ(static_cast<int>(source.requests.size()), r.frames_total);
       for (const auto& f : files) EXPECT_TRUE(fs::exists(dir + "/" + f)) << f;
     }

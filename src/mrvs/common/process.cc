@@ -278,18 +278,26 @@ void Supervisor::Signal(ChildProcess& c, int sig) {
 }
 
 void Supervisor::WaitAll(const std::vector<ChildProcess*>& children, double grace_sec, const std::atomic<bool>& stop,
-                         int (*stop_signal)()) {
+                         int (*stop_signal)(), const std::function<void(ChildProcess&)>& on_end) {
   bool forwarded = false, failed = false, termed = false;
   Clock::time_point failed_at{};
+  std::vector<bool> told(children.size(), false);  // on_end called
   while (true) {
     Pump(20);
     bool all = true;
-    for (ChildProcess* c : children) {
-      if (!Reap(*c, false))
+    for (size_t i = 0; i < children.size(); ++i) {
+      ChildProcess* c = children[i];
+      if (!Reap(*c, false)) {
         all = false;
-      else if (!c->ok() && !failed) {
+        continue;
+      }
+      if (!c->ok() && !failed) {
         failed = true;
         failed_at = Clock::now();
+      }
+      if (on_end && !told[i]) {
+        told[i] = true;
+        on_end(*c);
       }
     }
     if (all) break;
@@ -323,6 +331,21 @@ void Supervisor::WaitAll(const std::vector<ChildProcess*>& children, double grac
 }
 
 void PreferHugePagesInChildren() { ::setenv("GLIBC_TUNABLES", "glibc.malloc.hugetlb=1", /*overwrite=*/0); }
+
+std::string PrefaultLibrariesInChildren() {
+  if (std::getenv("LD_AUDIT") != nullptr) return "";
+  char exe[4096];
+  const ssize_t n = ::readlink("/proc/self/exe", exe, sizeof(exe) - 1);
+  if (n <= 0) return "";
+  std::string path(exe, static_cast<size_t>(n));
+  const size_t bin = path.rfind('/');
+  if (bin == std::string::npos) return "";
+  path.resize(bin);  // <bin>
+  path += "/../libexec/mrvs/mrvs_prefault.so";
+  if (path.find(':') != std::string::npos || ::access(path.c_str(), R_OK) != 0) return "";
+  ::setenv("LD_AUDIT", path.c_str(), /*overwrite=*/0);
+  return path;
+}
 
 ChildProcess RunCaptured(const std::string& name, const std::vector<std::string>& argv, std::string* out) {
   char path[] = "/tmp/mrvs_capture_XXXXXX";

@@ -5,6 +5,7 @@
 #include <sys/types.h>
 
 #include <atomic>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -63,9 +64,10 @@ class Supervisor {
 
   /// Waits for `children` (all started here). When one fails, or `stop` is set (the signal that
   /// `stop_signal()` names is then forwarded; SIGINT if it names none), the others get `grace_sec` to notice and finish
-  /// on their own (they finalise their files), then SIGTERM, then 5 s later SIGKILL.
+  /// on their own (they finalise their files), then SIGTERM, then 5 s later SIGKILL. `on_end`, if given, is
+  /// called once for each of them as it is found ended (done, with its exit), while the others may run on.
   void WaitAll(const std::vector<ChildProcess*>& children, double grace_sec, const std::atomic<bool>& stop,
-               int (*stop_signal)());
+               int (*stop_signal)(), const std::function<void(ChildProcess&)>& on_end = nullptr);
   /// Waits up to `timeout_ms` for output or an end (forwarding stderr meanwhile), then marks every child
   /// that has ended as done: a pool of children polls this and looks at `done`.
   void Poll(int timeout_ms);
@@ -94,5 +96,13 @@ std::string SignalName(int sig);
 /// a page fault, and a camera's start touches thousands (Mesa's shader compiler, the renderer's and the
 /// encoder's buffers): docs/PERFORMANCE.md "Start-up of each process".
 void PreferHugePagesInChildren();
+
+/// For the processes a launcher starts from now on: LD_AUDIT names the project's rtld-audit module
+/// (<bin>/../libexec/mrvs/mrvs_prefault.so, prefault_audit.cc), which populates each shared library's
+/// writable segments in one system call as the loader maps it, before its relocations write them a page
+/// fault at a time (the camera's libLLVM: 9.3 MB). Left alone where LD_AUDIT is set already (an empty one
+/// turns it off), where the module is not there, or where its path holds a colon (LD_AUDIT's separator).
+/// Returns the module's path, or "" where it is not used.
+std::string PrefaultLibrariesInChildren();
 
 }  // namespace mrvs

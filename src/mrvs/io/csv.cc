@@ -1,6 +1,7 @@
 #include "mrvs/io/csv.h"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -344,6 +345,11 @@ bool ReadUnquotedColumns(const std::string& path, const std::vector<std::string>
   std::vector<int> slot(header.columns.size(), -1);  // cell index -> wanted column, or -1
   for (size_t i = 0; i < columns.size(); ++i) slot[header.Index(columns[i])] = static_cast<int>(i);
   out->assign(columns.size(), {});
+  // Room for as many rows as lines of the header's length would fill the file (rows are longer than the
+  // header in the project's files): the columns grow without copies, each page written once.
+  struct stat st {};
+  if (::stat(path.c_str(), &st) == 0 && st.st_size > 0)
+    for (auto& column : *out) column.reserve(static_cast<size_t>(st.st_size) / static_cast<size_t>(e - b + 1) + 1);
   std::string cell;  // a cell from_chars does not read whole, for CellNumber
   for (size_t line_no = 2; in.Next(&b, &e); ++line_no) {
     trim_cr();

@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <limits>
+#include <tuple>
+#include <vector>
 
 #include <fmt/core.h>
 
@@ -211,9 +214,17 @@ Axis MakeAxis(bool log, const std::vector<double>& values, double pad, int min_t
 }
 
 Axis MakeXAxis(const std::vector<const PlotAxes*>& column) {
+  // Only each series' extremes of what the axis shows (finite, and positive on a logarithmic axis): the
+  // axis is made from the range of the values.
+  const bool log = !column.empty() && column.front()->log_x;
   std::vector<double> xs;
   for (const PlotAxes* a : column)
-    for (const PlotSeries& s : a->series) xs.insert(xs.end(), s.x.begin(), s.x.end());
+    for (const PlotSeries& s : a->series) {
+      Range r;
+      for (const double v : s.x)
+        if (!log || v > 0) r.Add(v);
+      if (!r.empty()) xs.insert(xs.end(), {r.lo, r.hi});
+    }
   if (column.empty()) return MakeAxis(false, xs, 0.02, 5);
   return MakeAxis(column.front()->log_x, xs, 0.02, 5, column.front()->x_lo, column.front()->x_hi);
 }
@@ -376,7 +387,7 @@ std::string SvgFigure(const PlotFigure& f) {
           continue;
         }
         if (!points.empty()) points += ' ';
-        points += Px(px(s.x[k])) + "," + Px(py(s.y[k]));
+        fmt::format_to(std::back_inserter(points), "{:.1f},{:.1f}", px(s.x[k]), py(s.y[k]));
         if (s.dots) dots += fmt::format("<circle cx=\"{}\" cy=\"{}\" r=\"1.8\"/>", Px(px(s.x[k])), Px(py(s.y[k])));
       }
       flush();
@@ -420,68 +431,69 @@ std::string SvgFigure(const PlotFigure& f) {
         if (c == PlotAxes::Corner::kBest) {
           // What each place's box would cover of the lines, bands, markers, the zero line and the vertical
           // lines with their labels; the fewest wins (the corners first, then the middles of the sides,
-          // then the centre).
-          size_t fewest = std::numeric_limits<size_t>::max();
+          // then the centre). What the boxes could cover is traced once, each point counted for every place
+          // whose box holds it.
           const int places[9][2] = {{2, 0}, {0, 0}, {0, 2}, {2, 2}, {2, 1}, {0, 1}, {1, 2}, {1, 0}, {1, 1}};
-          for (const auto& place : places) {
-            const std::pair<double, double> at_place = box(place[0], place[1]);
-            const double bx = at_place.first, by = at_place.second;  // (a lambda below uses them)
-            size_t covered = 0;
-            size_t weight = 1;  // a marker hidden counts as much as 20 points of a line
-            const auto inside = [&](double u, double v) {
-              covered += weight * (u >= bx && u <= bx + box_w && v >= by && v <= by + box_h);
-            };
-            // A line's samples and its segments between them, every 4 px; the bands' edges likewise.
-            const auto trace = [&](const std::vector<double>& xs, const std::vector<double>& ys, bool joined) {
-              bool have = false;
-              double u0 = 0, v0 = 0;
-              for (size_t k = 0; k < std::min(xs.size(), ys.size()); ++k) {
-                if (!xa.Shows(xs[k]) || !ya.Shows(ys[k])) {
-                  have = false;
-                  continue;
-                }
-                const double u = px(xs[k]), v = py(ys[k]);
-                if (have && joined) {
-                  const int n = static_cast<int>(std::ceil(std::hypot(u - u0, v - v0) / 4.0));
-                  for (int j = 1; j < n; ++j) inside(u0 + (u - u0) * j / n, v0 + (v - v0) * j / n);
-                }
-                inside(u, v);
-                u0 = u, v0 = v, have = true;
+          double box_x[9], box_y[9];
+          for (int p = 0; p < 9; ++p) std::tie(box_x[p], box_y[p]) = box(places[p][0], places[p][1]);
+          size_t covered[9] = {};
+          size_t weight = 1;  // a marker hidden counts as much as 20 points of a line
+          const auto inside = [&](double u, double v) {
+            for (int p = 0; p < 9; ++p)
+              covered[p] += weight * (u >= box_x[p] && u <= box_x[p] + box_w && v >= box_y[p] && v <= box_y[p] + box_h);
+          };
+          // A line's samples and its segments between them, every 4 px; the bands' edges likewise.
+          const auto trace = [&](const std::vector<double>& xs, const std::vector<double>& ys, bool joined) {
+            bool have = false;
+            double u0 = 0, v0 = 0;
+            for (size_t k = 0; k < std::min(xs.size(), ys.size()); ++k) {
+              if (!xa.Shows(xs[k]) || !ya.Shows(ys[k])) {
+                have = false;
+                continue;
               }
-            };
-            for (const PlotSeries& s : a.series) {
-              const bool joined = !IsMarker(s.style);
-              weight = joined ? 1 : 20;
-              trace(s.x, s.y, joined);
-              weight = 1;
-              trace(s.x, s.band_low, true);
-              trace(s.x, s.band_high, true);
+              const double u = px(xs[k]), v = py(ys[k]);
+              if (have && joined) {
+                const int n = static_cast<int>(std::ceil(std::hypot(u - u0, v - v0) / 4.0));
+                for (int j = 1; j < n; ++j) inside(u0 + (u - u0) * j / n, v0 + (v - v0) * j / n);
+              }
+              inside(u, v);
+              u0 = u, v0 = v, have = true;
             }
-            // In pixels, every 4 px: the zero line across, each vertical line down, a label's text (its
-            // extent at 7 px a character, 12 px high, above its baseline).
-            const auto segment = [&](double u0, double v0, double u1, double v1) {
-              const int n = std::max(1, static_cast<int>(std::ceil(std::hypot(u1 - u0, v1 - v0) / 4.0)));
-              for (int j = 0; j <= n; ++j) inside(u0 + (u1 - u0) * j / n, v0 + (v1 - v0) * j / n);
-            };
-            const auto label = [&](double u, double v_base, const std::string& text) {
-              const double w = 7.0 * static_cast<double>(text.size());
-              for (double dv = 0; dv <= 12; dv += 4) segment(u, v_base - dv, u + w, v_base - dv);
-            };
-            if (a.zero_line && !a.log_y && ya.Shows(0.0)) segment(ax, py(0.0), ax + aw, py(0.0));
-            for (size_t k = 0; k < a.vlines.size(); ++k) {
-              if (!xa.Shows(a.vlines[k])) continue;
-              segment(px(a.vlines[k]), at, px(a.vlines[k]), at + ah);
-              if (k < a.vline_labels.size() && !a.vline_labels[k].empty())
-                label(px(a.vlines[k]) + 4, at + 14 + 14 * static_cast<double>(k), a.vline_labels[k]);
-            }
-            if (!a.vlines.empty() && !a.vline_label.empty() && a.vline_labels.empty() && xa.Shows(a.vlines.front()))
-              label(px(a.vlines.front()) + 4, at + 14, a.vline_label);
-            if (covered < fewest) {
-              fewest = covered;
-              place_h = place[0];
-              place_v = place[1];
-            }
+          };
+          for (const PlotSeries& s : a.series) {
+            const bool joined = !IsMarker(s.style);
+            weight = joined ? 1 : 20;
+            trace(s.x, s.y, joined);
+            weight = 1;
+            trace(s.x, s.band_low, true);
+            trace(s.x, s.band_high, true);
           }
+          // In pixels, every 4 px: the zero line across, each vertical line down, a label's text (its
+          // extent at 7 px a character, 12 px high, above its baseline).
+          const auto segment = [&](double u0, double v0, double u1, double v1) {
+            const int n = std::max(1, static_cast<int>(std::ceil(std::hypot(u1 - u0, v1 - v0) / 4.0)));
+            for (int j = 0; j <= n; ++j) inside(u0 + (u1 - u0) * j / n, v0 + (v1 - v0) * j / n);
+          };
+          const auto label = [&](double u, double v_base, const std::string& text) {
+            const double w = 7.0 * static_cast<double>(text.size());
+            for (double dv = 0; dv <= 12; dv += 4) segment(u, v_base - dv, u + w, v_base - dv);
+          };
+          if (a.zero_line && !a.log_y && ya.Shows(0.0)) segment(ax, py(0.0), ax + aw, py(0.0));
+          for (size_t k = 0; k < a.vlines.size(); ++k) {
+            if (!xa.Shows(a.vlines[k])) continue;
+            segment(px(a.vlines[k]), at, px(a.vlines[k]), at + ah);
+            if (k < a.vline_labels.size() && !a.vline_labels[k].empty())
+              label(px(a.vlines[k]) + 4, at + 14 + 14 * static_cast<double>(k), a.vline_labels[k]);
+          }
+          if (!a.vlines.empty() && !a.vline_label.empty() && a.vline_labels.empty() && xa.Shows(a.vlines.front()))
+            label(px(a.vlines.front()) + 4, at + 14, a.vline_label);
+          size_t fewest = std::numeric_limits<size_t>::max();
+          for (int p = 0; p < 9; ++p)
+            if (covered[p] < fewest) {
+              fewest = covered[p];
+              place_h = places[p][0];
+              place_v = places[p][1];
+            }
         }
         const auto [bx, by] = box(place_h, place_v);
         svg += fmt::format(

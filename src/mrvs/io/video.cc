@@ -455,8 +455,8 @@ void VideoWriter::Enqueue(const cv::Mat& frame, Prepare prepare) {
       reported_ = true;
       throw RunError(error_);
     }
-    b = free_.front();
-    free_.pop_front();
+    b = free_.back();  // the one freed last: its pages are in memory already, and in the cache
+    free_.pop_back();
   }
   cv::Mat& dst = buffers_[static_cast<size_t>(b)];
   if (prepare)

@@ -71,7 +71,8 @@ class VideoWriter {
   // Queue of frame buffers: `free_` ready to fill, `full_` waiting for the writer thread (the front one
   // stays in `full_` until it is in the file, so that Drain() waits for it). Deep enough that a burst of
   // frames (a keyframe costs several times a P frame) never waits for the encoder. Buffers are allocated
-  // at once but touched only when filled (16 x 0.9 MB at 640 x 480).
+  // at once but touched only when filled (16 x 0.9 MB at 640 x 480), and the buffer freed last is filled
+  // first: a queue that stays short touches only the few buffers it needs (a fresh page costs a fault).
   static constexpr int kQueue = 16;
   std::vector<cv::Mat> buffers_;
   std::vector<Prepare> prepare_;  // per buffer: empty for a frame given whole

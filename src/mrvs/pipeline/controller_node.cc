@@ -293,6 +293,12 @@ RunResult ControllerNode::Run(FrameSource& frames) {
   }
   const auto wall_end = Clock::now();
   const double wall_sec = std::chrono::duration<double>(wall_end - wall_start).count();
+  if (opt_.on_loop_end) {
+    try {
+      opt_.on_loop_end(result.complete, result.error, result.frames_done * Ty);
+    } catch (const std::exception&) {  // told again by the caller, after the files
+    }
+  }
   if (opt_.progress) {  // the line goes: what follows is the summary
     fmt::print(opt_.progress, "\r\033[K");
     std::fflush(opt_.progress);

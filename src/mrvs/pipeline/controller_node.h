@@ -49,6 +49,11 @@ struct ControllerOptions {
   /// Called once, as the frame loop begins (the files are open, the first frame comes next), e.g. to tell
   /// the launcher that the start is over. Not called for a run that fails before.
   std::function<void()> on_loop_start;
+  /// Called once, as the frame loop ends, before the node closes its files (the last flush, world.mp4's
+  /// last frames) and writes the summary: with whether the run is complete so far, why not, and the
+  /// simulated time reached. E.g. to tell the camera to finish its own files meanwhile. Not called for a
+  /// run that fails before the loop; what it throws is ignored (the caller tells the camera again after).
+  std::function<void(bool complete, const std::string& error, double t_sec)> on_loop_end;
 };
 
 struct RunResult {

@@ -145,6 +145,10 @@ void LcmFrameSource::SendControl(int8_t kind, const std::string& text, double t_
   bus_.Publish(ch_.control, ControlMessage(run_id_, control_seq_++, kind, "controller", t_sec, text));
 }
 
+void LcmFrameSource::TellStop(bool error, const std::string& text, double t_sec) {
+  SendControl(error ? Control::ERROR : Control::STOP, text, t_sec);
+}
+
 void LcmFrameSource::WaitForReady(double limit_sec, const std::string& what) {
   const auto t0 = Clock::now();
   auto last_ready = t0 - std::chrono::seconds(1);

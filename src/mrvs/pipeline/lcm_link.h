@@ -84,6 +84,9 @@ class LcmFrameSource : public FrameSource {
   /// Tells the camera the run is over (kind STOP, or ERROR with text) at simulated time t_sec and waits
   /// up to `wait_sec` for its DONE. Returns whether DONE arrived.
   bool Stop(bool error, const std::string& text, double t_sec, double wait_sec);
+  /// The first message of Stop, sent now without waiting: the camera finishes its files (camera.mp4's
+  /// last frames) while this process finishes its own; Stop later repeats it (UDP can drop it) and waits.
+  void TellStop(bool error, const std::string& text, double t_sec);
   void Publish(mrvs::lcmt_mrvs_arm_state m);
   void Publish(mrvs::lcmt_mrvs_input m);
 
