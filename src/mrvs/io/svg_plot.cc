@@ -261,6 +261,7 @@ std::string SvgFigure(const PlotFigure& f) {
       "font-family=\"DejaVu Sans, Arial, sans-serif\" font-size=\"14\">\n"
       "<rect width=\"{0}\" height=\"{1}\" fill=\"white\"/>\n",
       f.width_px, f.height_px);
+  svg.reserve(256 * 1024);  // a run's errors.svg is about 125 KB: it grows without copies (pages touched as written)
   if (!f.title.empty())
     svg += fmt::format("<text x=\"{}\" y=\"25\" text-anchor=\"middle\" font-size=\"14\">{}</text>\n",
                        Px(left + (W - left - right) / 2), Escaped(f.title));
@@ -273,16 +274,24 @@ std::string SvgFigure(const PlotFigure& f) {
     const double at = top + static_cast<double>(row) * (ah + gap);
     const auto px = [&](double x) { return xa.Map(x, ax, aw); };
     const bool bottom_of_column = i + columns >= f.axes.size() || !f.share_x;
+    // The y axis is made from the range of what is shown: each series' extremes (finite, and positive on a
+    // logarithmic axis) stand for all its values.
     std::vector<double> yvalues;
-    for (const PlotSeries& s : a.series)
+    for (const PlotSeries& s : a.series) {
+      Range r;
+      const auto add = [&](double v) {
+        if (!a.log_y || v > 0) r.Add(v);
+      };
       for (size_t k = 0; k < std::min(s.x.size(), s.y.size()); ++k) {
         if (!xa.Shows(s.x[k])) continue;
-        yvalues.push_back(s.y[k]);
+        add(s.y[k]);
         if (k < s.band_low.size() && k < s.band_high.size()) {
-          yvalues.push_back(s.band_low[k]);
-          yvalues.push_back(s.band_high[k]);
+          add(s.band_low[k]);
+          add(s.band_high[k]);
         }
       }
+      if (!r.empty()) yvalues.insert(yvalues.end(), {r.lo, r.hi});
+    }
     if (a.zero_line && !a.log_y) yvalues.push_back(0.0);
     const Axis ya = MakeAxis(a.log_y, yvalues, 0.05, 4, a.y_lo, a.y_hi);
     const std::vector<double>& yticks = ya.ticks;
@@ -373,6 +382,7 @@ std::string SvgFigure(const PlotFigure& f) {
                                : s.style == PlotSeries::Style::kDotted ? " stroke-dasharray=\"1.5,2.5\""
                                                                        : "";
       std::string points;
+      points.reserve(12 * idx.size());  // "xxx.x,yyy.y " a point: the text grows without copies
       const auto flush = [&] {
         if (!points.empty())
           svg +=

@@ -35,7 +35,7 @@ summary::ErrorSamples From(const summary::ErrorSamples& e, double from) {
   return out;
 }
 
-io::PlotSeries Line(std::vector<double> t, std::vector<double> e, const char* label, const char* color,
+io::PlotSeries Line(std::vector<double> t, const std::vector<double>& e, const char* label, const char* color,
                     io::PlotSeries::Style style, double width) {
   io::PlotSeries s;
   s.x = std::move(t);
