@@ -1,7 +1,11 @@
 #include "app_common.h"
 
+#include <unistd.h>
+
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <iterator>
 #include <system_error>
 
 #include <fmt/core.h>
@@ -70,6 +74,22 @@ void WriteScenarioFile(const std::string& dir, const cli::Args& args, const scen
   io::WriteFileAtomic(dir + "/scenario.yaml", scenario::ResolvedYaml(s, dir, header));
 }
 
+io::Json RunEnvironment() {
+  // The variables that change how a run goes (never its results): the project's own, LCM's default URL
+  // and Mesa's renderer.
+  static const char* const kNamed[] = {"LCM_DEFAULT_URL", "LP_NUM_THREADS", "GALLIUM_DRIVER"};
+  io::Json env = io::Json::object();
+  for (char** e = environ; e && *e; ++e) {
+    const std::string kv(*e);
+    const size_t eq = kv.find('=');
+    if (eq == std::string::npos) continue;
+    const std::string name = kv.substr(0, eq);
+    const bool named = std::find(std::begin(kNamed), std::end(kNamed), name) != std::end(kNamed);
+    if (named || name.rfind("MRVS_", 0) == 0) env[name] = kv.substr(eq + 1);
+  }
+  return env;
+}
+
 io::Json Provenance(const cli::Args& args, const scenario::Scenario& s) {
   io::Json command = io::Json::array(), sets = io::Json::array();
   for (const auto& a : args.argv) command.push_back(a);
@@ -79,7 +99,8 @@ io::Json Provenance(const cli::Args& args, const scenario::Scenario& s) {
                   {"command", command},
                   {"scenario_file", args.config},
                   {"overrides", sets},
-                  {"scenario_hash", s.resolved_hash}};
+                  {"scenario_hash", s.resolved_hash},
+                  {"environment", RunEnvironment()}};
 }
 
 }  // namespace mrvs::apps

@@ -26,7 +26,10 @@ bool ReportCheck(const cli::Args& args, const scenario::Scenario& s);
 void WriteScenarioFile(const std::string& dir, const cli::Args& args, const scenario::Scenario& s);
 
 /// How a run was made, for summary.json: mrvs version, git describe (when built from a checkout), the
-/// command line, the scenario file, the overrides and the resolved scenario's hash.
+/// command line, the scenario file, the overrides, the resolved scenario's hash and RunEnvironment().
 io::Json Provenance(const cli::Args& args, const scenario::Scenario& s);
+/// The environment variables that change how a run goes (MRVS_*, LCM_DEFAULT_URL, LP_NUM_THREADS,
+/// GALLIUM_DRIVER) that are set, by name: provenance's "environment".
+io::Json RunEnvironment();
 
 }  // namespace mrvs::apps

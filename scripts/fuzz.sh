@@ -20,7 +20,7 @@ export ASAN_OPTIONS="detect_leaks=1:allocator_may_return_null=1"
 export LSAN_OPTIONS="suppressions=$PWD/cmake/lsan.supp:print_suppressions=0"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 failed=0
-for target in loader set_override messages; do
+for target in loader set_override messages datagram; do
   bin=build/fuzz/fuzz/${target}_fuzz
   work=build/fuzz/corpus/$target
   crashes=build/fuzz/crashes/$target

@@ -82,10 +82,11 @@ class Ctx:
         cmd += list(extra)
         return cmd
 
-    def run(self, config, out, sets=(), extra=(), timeout=300, expect_rc=0):
+    def run(self, config, out, sets=(), extra=(), timeout=300, expect_rc=0, env=None):
         cmd = self.run_cmd(config, out, sets, extra)
         t0 = time.monotonic()
-        r = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
+        r = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout,
+                           env=None if env is None else {**os.environ, **env})
         wall = time.monotonic() - t0
         sys.stdout.write(r.stdout)
         sys.stderr.write(r.stderr)
@@ -940,6 +941,46 @@ class TwoHosts:
         for p in self.holders.values():
             p.kill()
             p.wait()
+
+
+@case
+def lcm_receivers(ctx):
+    # The processes read LCM's socket themselves (messaging/udpm_receiver.h); MRVS_LCM_RECEIVE=liblcm has
+    # liblcm's receive thread do it. Both give byte-identical results, provenance says which was asked
+    # for, and a camera server that receives through liblcm serves a controller that reads its own socket
+    # (and the other way round): the wire is LCM's either way.
+    sets = ["duration_sec=2.0", "output.plots=false"]
+    own, lib = ctx.out("receive_socket"), ctx.out("receive_liblcm")
+    ctx.run("config/default.yaml", own, sets=sets, extra=["--lcm-url", LCM_URL])
+    ctx.run("config/default.yaml", lib, sets=sets, extra=["--lcm-url", LCM_URL], env={"MRVS_LCM_RECEIVE": "liblcm"})
+    same_files(own, lib, ("errors.csv", "frames.csv", "camera.mp4", "world.mp4"))
+    check("MRVS_LCM_RECEIVE" not in summary(own)["provenance"]["environment"], "provenance: the default named")
+    check(summary(lib)["provenance"]["environment"].get("MRVS_LCM_RECEIVE") == "liblcm",
+          f"provenance environment: {summary(lib)['provenance']['environment']}")
+    for camera_receives, run_receives in (("liblcm", "socket"), ("socket", "liblcm")):
+        cam_out = ctx.out(f"receive_server_{camera_receives}")
+        camera = subprocess.Popen([os.path.join(ctx.bin, "mrvs_camera"), "serve", "--config", "config/default.yaml",
+                                   "--lcm-url", LCM_URL, "--out", cam_out, "--once"] +
+                                  sum((["--set", x] for x in sets), []),
+                                  stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                                  env={**os.environ, "MRVS_LCM_RECEIVE": camera_receives})
+        try:
+            out = ctx.out(f"receive_mixed_{run_receives}")
+            ctx.run("config/default.yaml", out, sets=sets, extra=["--camera", "external", "--lcm-url", LCM_URL],
+                    env={"MRVS_LCM_RECEIVE": run_receives})
+            s = summary(out)
+            check(s["complete"] and s["frame_retries"] == 0, f"{out}: complete {s['complete']}, "
+                  f"re-requests {s['frame_retries']}")
+            same_files(own, out, ("errors.csv", "frames.csv"))
+            camera.communicate(timeout=30)
+            check(camera.returncode == 0, f"camera server ({camera_receives}): exit {camera.returncode}")
+        finally:
+            if camera.poll() is None:
+                camera.kill()
+    bad = ctx.out("receive_bad")
+    r, _ = ctx.run("config/default.yaml", bad, sets=sets, extra=["--lcm-url", LCM_URL], expect_rc=2,
+                   env={"MRVS_LCM_RECEIVE": "thread"})
+    check("MRVS_LCM_RECEIVE=thread: use socket (the default) or liblcm" in r.stderr, f"unclear error: {r.stderr}")
 
 
 @case

@@ -1,13 +1,15 @@
 # Fuzz targets (libFuzzer, clang, the `fuzz` preset: -fsanitize=fuzzer,address,undefined). Without
 # MRVS_FUZZ each target is linked with fuzz_driver.cc instead, and ctest replays its corpus and every input
 # that once crashed it (regressions/) as a regression test. scripts/fuzz.sh runs them for longer.
-set(MRVS_FUZZ_TARGETS loader_fuzz set_override_fuzz messages_fuzz)
+set(MRVS_FUZZ_TARGETS loader_fuzz set_override_fuzz messages_fuzz datagram_fuzz)
 set(loader_fuzz_DEPS mrvs::scenario)
 set(set_override_fuzz_DEPS mrvs::scenario mrvs::common)
 set(messages_fuzz_DEPS mrvs::pipeline)
+set(datagram_fuzz_DEPS mrvs::messaging)
 set(loader_fuzz_CORPUS loader ${PROJECT_SOURCE_DIR}/config)
 set(set_override_fuzz_CORPUS set_override)
 set(messages_fuzz_CORPUS messages)
+set(datagram_fuzz_CORPUS datagram)
 foreach(t ${MRVS_FUZZ_TARGETS})
   if(MRVS_FUZZ)
     add_executable(${t} ${t}.cc)

@@ -4,10 +4,15 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <netinet/in.h>
+#include <sched.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <limits>
 #include <set>
 #include <string>
@@ -37,9 +42,63 @@ std::vector<uint8_t> WithInt32At(std::vector<uint8_t> buf, size_t at, int32_t v)
   return buf;
 }
 
-// memq:// delivers within one LCM instance: publish and receive on the same Bus.
-TEST(Bus, TypedRoundTripOnMemq) {
-  Bus bus("memq://");
+// The tests below run on three transports: memq:// (one LCM instance), and udpm:// on this process's
+// own network namespace, received by the Bus's own socket and by liblcm's receive thread.
+struct Transport {
+  const char* name;
+  const char* url;
+  Bus::Receive receive;
+};
+void PrintTo(const Transport& t, std::ostream* os) { *os << t.name; }
+
+// Puts this process in a network namespace of its own whose loopback carries multicast (as
+// scripts/netns.sh does for the e2e tests), once; "" when done, else why not. Not root: in a user
+// namespace of its own too, mapping the caller to root there.
+std::string EnterPrivateNetwork() {
+  static const std::string error = []() -> std::string {
+    if (::unshare(CLONE_NEWNET) != 0) {
+      const uid_t uid = ::getuid();
+      const gid_t gid = ::getgid();
+      if (::unshare(CLONE_NEWUSER | CLONE_NEWNET) != 0)
+        return std::string("unshare(CLONE_NEWNET) failed: ") + std::strerror(errno);
+      auto write = [](const char* path, const std::string& text) {
+        std::ofstream f(path);
+        f << text;
+        return static_cast<bool>(f.flush());
+      };
+      if (!write("/proc/self/setgroups", "deny") || !write("/proc/self/uid_map", "0 " + std::to_string(uid) + " 1") ||
+          !write("/proc/self/gid_map", "0 " + std::to_string(gid) + " 1"))
+        return "cannot map the user into the new user namespace";
+    }
+    if (std::system("ip link set lo up && ip route add 224.0.0.0/4 dev lo") != 0)
+      return "ip link set lo up / ip route add 224.0.0.0/4 dev lo failed in the new network namespace";
+    return "";
+  }();
+  return error;
+}
+
+class BusOn : public ::testing::TestWithParam<Transport> {
+ protected:
+  void SetUp() override {
+    if (std::string(GetParam().url).rfind("udpm://", 0) == 0) {
+      const std::string error = EnterPrivateNetwork();
+      ASSERT_EQ(error, "") << "a private network namespace is needed for udpm://";
+    }
+  }
+  Bus Make() const { return Bus(GetParam().url, 64, GetParam().receive); }
+};
+
+constexpr const char* kUdpm = "udpm://239.255.76.67:7667?ttl=0";
+
+INSTANTIATE_TEST_SUITE_P(Transports, BusOn,
+                         ::testing::Values(Transport{"memq", "memq://", Bus::Receive::kLiblcm},
+                                           Transport{"udpm_own_socket", kUdpm, Bus::Receive::kOwnSocket},
+                                           Transport{"udpm_liblcm", kUdpm, Bus::Receive::kLiblcm}),
+                         [](const ::testing::TestParamInfo<Transport>& p) { return std::string(p.param.name); });
+
+// A message published on a Bus comes back to it (memq://: one instance; udpm://: multicast's loopback).
+TEST_P(BusOn, TypedRoundTrip) {
+  Bus bus = Make();
   std::vector<lcmt_mrvs_capture_request> got;
   bus.Subscribe<lcmt_mrvs_capture_request>(kRun.capture, [&](const lcmt_mrvs_capture_request& m) { got.push_back(m); });
   lcmt_mrvs_capture_request r{};
@@ -59,8 +118,8 @@ TEST(Bus, TypedRoundTripOnMemq) {
   EXPECT_EQ(bus.bad_messages(), 0);
 }
 
-TEST(Bus, UndecodableMessagesAreCountedPerChannelAndIgnored) {
-  Bus bus("memq://");
+TEST_P(BusOn, UndecodableMessagesAreCountedPerChannelAndIgnored) {
+  Bus bus = Make();
   int good = 0, control = 0;
   bus.Subscribe<lcmt_mrvs_feature>(kRun.feature, [&](const lcmt_mrvs_feature&) { ++good; });
   bus.Subscribe<lcmt_mrvs_run_control>(kRun.control, [&](const lcmt_mrvs_run_control&) { ++control; });
@@ -88,8 +147,8 @@ TEST(Bus, UndecodableMessagesAreCountedPerChannelAndIgnored) {
 // The lengths inside a message are hostile input: lcm-gen's decode trusts them (a string length of 0
 // throws std::length_error inside LCM's dispatch, INT32_MIN overflows and reads out of bounds), so the
 // wire check refuses them before decode, and the message is only counted.
-TEST(Bus, HostileLengthsAreRefusedBeforeDecode) {
-  Bus bus("memq://");
+TEST_P(BusOn, HostileLengthsAreRefusedBeforeDecode) {
+  Bus bus = Make();
   int good = 0;
   bus.Subscribe<lcmt_mrvs_run_control>(kRun.control, [&](const lcmt_mrvs_run_control&) { ++good; });
   bus.Subscribe<lcmt_mrvs_camera_offer>(kCameraOfferChannel, [&](const lcmt_mrvs_camera_offer&) { ++good; });
@@ -141,8 +200,8 @@ TEST(Bus, PublishRefusesAMessageThatDoesNotEncodeWhole) {
 }
 
 // What a subscriber throws never unwinds through LCM's C code: HandleFor rethrows it, and the bus goes on.
-TEST(Bus, ASubscriberExceptionIsRethrownByHandleFor) {
-  Bus bus("memq://");
+TEST_P(BusOn, ASubscriberExceptionIsRethrownByHandleFor) {
+  Bus bus = Make();
   int calls = 0;
   bus.Subscribe<lcmt_mrvs_run_control>(kRun.control, [&](const lcmt_mrvs_run_control& m) {
     ++calls;
@@ -158,8 +217,8 @@ TEST(Bus, ASubscriberExceptionIsRethrownByHandleFor) {
   EXPECT_EQ(calls, 2);
 }
 
-TEST(Bus, OtherRunsTrafficIsCountedAsForeignAndNeverDelivered) {
-  Bus bus("memq://");
+TEST_P(BusOn, OtherRunsTrafficIsCountedAsForeignAndNeverDelivered) {
+  Bus bus = Make();
   int mine = 0;
   bus.Subscribe<lcmt_mrvs_feature>(kRun.feature, [&](const lcmt_mrvs_feature&) { ++mine; });
   bus.CountForeignExcept(kRun.prefix);
@@ -183,8 +242,8 @@ TEST(Bus, OtherRunsTrafficIsCountedAsForeignAndNeverDelivered) {
   EXPECT_EQ(bus.foreign_messages(), 4);
 }
 
-TEST(Bus, UnsubscribeStopsDelivery) {
-  Bus bus("memq://");
+TEST_P(BusOn, UnsubscribeStopsDelivery) {
+  Bus bus = Make();
   int n = 0;
   const int token = bus.Subscribe<lcmt_mrvs_feature>(kRun.feature, [&](const lcmt_mrvs_feature&) { ++n; });
   bus.Publish(kRun.feature, lcmt_mrvs_feature{});
@@ -193,6 +252,161 @@ TEST(Bus, UnsubscribeStopsDelivery) {
   bus.Publish(kRun.feature, lcmt_mrvs_feature{});
   EXPECT_FALSE(bus.HandleFor(50));
   EXPECT_EQ(n, 1);
+}
+
+int ThreadsOfThisProcess() {
+  int n = 0;
+  for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator("/proc/self/task")) ++n;
+  return n;
+}
+
+// The Bus's own socket receives what liblcm sends, as liblcm's receiving does: the same messages in the
+// same order, short ones and one in fragments (LCM fragments a message of more than 65 499 bytes), and
+// without a thread of its own (liblcm's receiving starts one: the wake-ups it costs are why).
+TEST(BusOwnSocket, ReceivesWhatLiblcmSendsAsLiblcmDoesWithoutAThread) {
+  ASSERT_EQ(EnterPrivateNetwork(), "");
+  const int threads0 = ThreadsOfThisProcess();
+  Bus own(kUdpm, 64, Bus::Receive::kOwnSocket);
+  ASSERT_TRUE(own.receives_itself());
+  std::vector<std::string> got_own, got_liblcm;
+  own.Subscribe<lcmt_mrvs_run_control>(kRun.control,
+                                       [&](const lcmt_mrvs_run_control& m) { got_own.push_back(m.text); });
+  EXPECT_FALSE(own.HandleFor(0));
+  EXPECT_EQ(ThreadsOfThisProcess(), threads0);
+
+  Bus other(kUdpm, 64, Bus::Receive::kLiblcm);
+  ASSERT_FALSE(other.receives_itself());
+  other.Subscribe<lcmt_mrvs_run_control>(kRun.control,
+                                         [&](const lcmt_mrvs_run_control& m) { got_liblcm.push_back(m.text); });
+  EXPECT_EQ(ThreadsOfThisProcess(), threads0 + 1);  // liblcm's receive thread
+
+  lcm_t* sender = lcm_create(kUdpm);  // liblcm alone, as another LCM program on the URL
+  ASSERT_NE(sender, nullptr);
+  std::vector<std::string> sent;
+  // 65 400 bytes of text still fit one datagram; 65 600 and 120 000 do not: two fragments each.
+  for (size_t n : {size_t{0}, size_t{5}, size_t{1000}, size_t{65400}, size_t{65600}, size_t{120000}, size_t{7}}) {
+    lcmt_mrvs_run_control c{};
+    c.run_id = "abc123";
+    c.text = std::string(n, 'a');
+    for (size_t i = 0; i < n; i += 97) c.text[i] = static_cast<char>('a' + (i / 97) % 26);
+    sent.push_back(c.text);
+    const std::vector<uint8_t> buf = Encode(c);
+    ASSERT_EQ(lcm_publish(sender, kRun.control.c_str(), buf.data(), static_cast<unsigned>(buf.size())), 0);
+    lcm_publish(sender, "MRVS_SOMEONE_ELSE", buf.data(), static_cast<unsigned>(buf.size()));  // not subscribed
+    while (got_own.size() < sent.size() && own.HandleFor(1000)) {
+    }
+    while (got_liblcm.size() < sent.size() && other.HandleFor(1000)) {
+    }
+  }
+  lcm_destroy(sender);
+  EXPECT_EQ(got_own.size(), sent.size());
+  EXPECT_TRUE(got_own == sent) << "the own socket's messages differ from what was sent";
+  EXPECT_TRUE(got_liblcm == sent) << "liblcm's messages differ from what was sent";
+  EXPECT_FALSE(own.HandleFor(20));  // nothing else: the unsubscribed channel is dropped
+  EXPECT_EQ(own.bad_messages(), 0);
+  EXPECT_EQ(own.malformed_datagrams(), 0);
+}
+
+// The kernel keeps what the Bus does not subscribe to out of its socket (a socket filter): what is not
+// LCM's, other channels, one whose name only starts like a subscribed one, a datagram cut inside the
+// channel's name. None of it wakes HandleFor; a fragment after a message's first passes (it names no
+// channel) and is dropped by the assembler. The subscribed channel's message after it arrives.
+TEST(BusOwnSocket, OnlyTheSubscribedChannelsReachTheSocket) {
+  ASSERT_EQ(EnterPrivateNetwork(), "");
+  Bus bus(kUdpm, 64, Bus::Receive::kOwnSocket);
+  int n = 0;
+  bus.Subscribe<lcmt_mrvs_run_control>(kRun.control, [&](const lcmt_mrvs_run_control&) { ++n; });
+  const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+  ASSERT_GE(fd, 0);
+  sockaddr_in to{};
+  to.sin_family = AF_INET;
+  to.sin_port = htons(7667);
+  ASSERT_EQ(inet_pton(AF_INET, "239.255.76.67", &to.sin_addr), 1);
+  auto send = [&](const std::vector<uint8_t>& d) {
+    ASSERT_EQ(::sendto(fd, d.data(), d.size(), 0, reinterpret_cast<const sockaddr*>(&to), sizeof to),
+              static_cast<ssize_t>(d.size()));
+  };
+  auto lcm_short = [](const std::string& channel, bool nul) {
+    std::string d("LC02\0\0\0\1", 8);
+    d += channel;
+    if (nul) d.push_back('\0');
+    return std::vector<uint8_t>(d.begin(), d.end());
+  };
+  send({1, 2, 3});                                    // shorter than a header
+  send({'X', 'Y', 'Z', '0', 0, 0, 0, 1, 'M', 0, 1});  // another magic
+  std::vector<uint8_t> long_channel = lcm_short(std::string(100, 'M'), true);
+  send(long_channel);
+  send(lcm_short(kRun.control + "X", true));                                   // starts like the subscribed channel
+  send(lcm_short(kRun.control, false));                                        // cut before the channel's NUL
+  send(lcm_short(kRun.control.substr(0, 10), true));                           // a part of it
+  send(lcm_short(ChannelsFor("zz9").control, true));                           // another run's
+  send({'L', 'C', '0', '3', 0, 0, 0, 3, 0, 0, 0, 9, 0, 0, 0, 0, 0, 5, 0, 2});  // fragment 5 of 2
+  ::close(fd);
+  EXPECT_FALSE(bus.HandleFor(50));
+  EXPECT_EQ(bus.malformed_datagrams(), 1);  // the fragment, the only one that passed the filter
+  lcmt_mrvs_run_control c{};
+  bus.Publish(kRun.control, c);
+  EXPECT_TRUE(bus.HandleFor(1000));
+  EXPECT_EQ(n, 1);
+  EXPECT_EQ(bus.bad_messages(), 0);
+}
+
+// A Bus that does not read for a while (a camera that renders, a worker between runs) while other runs
+// flood the URL: its socket's queue holds only its own channels, so nothing of its own is lost, and
+// other runs' messages are still counted as foreign, from a socket of their own. (Without the filter the
+// kernel's queue of 208 KiB would be full long before the flood's end, and the message dropped.)
+TEST(BusOwnSocket, AnIdleBusMissesNothingOfItsOwnWhileOtherRunsFloodTheUrl) {
+  ASSERT_EQ(EnterPrivateNetwork(), "");
+  Bus bus(kUdpm, 64, Bus::Receive::kOwnSocket);
+  std::vector<int64_t> got;
+  bus.Subscribe<lcmt_mrvs_capture_request>(kRun.capture,
+                                           [&](const lcmt_mrvs_capture_request& m) { got.push_back(m.seq); });
+  bus.CountForeignExcept(kRun.prefix);
+  lcm_t* other = lcm_create(kUdpm);
+  ASSERT_NE(other, nullptr);
+  const RunChannels zz = ChannelsFor("zz9");
+  const std::vector<uint8_t> state = Encode(lcmt_mrvs_arm_state{});
+  for (int i = 0; i < 5000; ++i) {
+    lcm_publish(other, zz.arm_state.c_str(), state.data(), static_cast<unsigned>(state.size()));
+    lcm_publish(other, "OTHER_PROJECT", state.data(), static_cast<unsigned>(state.size()));
+    lcm_publish(other, kCameraCallChannel, state.data(), static_cast<unsigned>(state.size()));
+  }
+  lcmt_mrvs_capture_request r{};
+  r.run_id = "abc123";
+  r.seq = 42;
+  const std::vector<uint8_t> mine = Encode(r);
+  lcm_publish(other, kRun.capture.c_str(), mine.data(), static_cast<unsigned>(mine.size()));
+  lcm_destroy(other);
+  EXPECT_TRUE(bus.HandleFor(1000));
+  EXPECT_EQ(got, std::vector<int64_t>{42});
+  const int64_t foreign = bus.foreign_messages();
+  EXPECT_GT(foreign, 0);  // what the foreign socket's own queue held of the 5000
+  EXPECT_LE(foreign, 5000);
+  EXPECT_FALSE(bus.HandleFor(20));
+}
+
+TEST(BusOwnSocket, TheEnvironmentChoosesTheReceiverAndABadValueIsAUserError) {
+  ASSERT_EQ(EnterPrivateNetwork(), "");
+  const char* saved = std::getenv("MRVS_LCM_RECEIVE");
+  const std::string before = saved ? saved : "";
+  ::unsetenv("MRVS_LCM_RECEIVE");
+  EXPECT_TRUE(Bus(kUdpm).receives_itself());
+  EXPECT_FALSE(Bus("memq://").receives_itself());  // liblcm delivers within the instance
+  ::setenv("MRVS_LCM_RECEIVE", "liblcm", 1);
+  EXPECT_FALSE(Bus(kUdpm).receives_itself());
+  ::setenv("MRVS_LCM_RECEIVE", "socket", 1);
+  EXPECT_TRUE(Bus(kUdpm).receives_itself());
+  ::setenv("MRVS_LCM_RECEIVE", "thread", 1);
+  try {
+    Bus bus(kUdpm);
+    FAIL() << "no error";
+  } catch (const UserError& e) {
+    EXPECT_STREQ(e.what(), "MRVS_LCM_RECEIVE=thread: use socket (the default) or liblcm");
+  }
+  if (saved)
+    ::setenv("MRVS_LCM_RECEIVE", before.c_str(), 1);
+  else
+    ::unsetenv("MRVS_LCM_RECEIVE");
 }
 
 TEST(Bus, UdpmPortOfAUrl) {

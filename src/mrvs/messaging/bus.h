@@ -5,9 +5,13 @@
 // ignored (never a crash, never LCM's own stderr noise), and a bounded wait for messages. Nothing a
 // subscriber throws reaches LCM's C code: it is kept and rethrown by HandleFor.
 //
-// LCM 1.3.1 queues at most `queue_capacity` undelivered messages per subscription and silently drops the
-// rest; the lockstep protocol keeps at most one message in flight per channel, so the default is ample.
-// Each run has channels of its own (channels.h), so other runs' traffic never reaches these queues.
+// On a udpm:// URL the messages are received by the thread that calls HandleFor, from a multicast socket
+// of the Bus's own (udpm_receiver.h), not by liblcm's receive thread: half the wake-ups per message.
+// MRVS_LCM_RECEIVE=liblcm in the environment (or Receive::kLiblcm) keeps liblcm's receiving, to compare.
+// liblcm (memq://, and udpm:// with kLiblcm) queues at most `queue_capacity` undelivered messages per
+// subscription and silently drops the rest; the own socket queues in the kernel's receive buffer (the
+// URL's recv_buf_size). The lockstep protocol keeps at most one message in flight per channel, so either
+// is ample. Each run has channels of its own (channels.h), so other runs' traffic never reaches them.
 #include <lcm/lcm.h>
 
 #include <cstdint>
@@ -21,14 +25,20 @@
 #include <mrvs/wire_check.hpp>
 
 #include "mrvs/common/error.h"
+#include "mrvs/messaging/udpm_receiver.h"
 
 namespace mrvs::messaging {
 
 class Bus {
  public:
+  /// Who receives a udpm:// URL's messages: the Bus's own socket, read by HandleFor's thread, or
+  /// liblcm's receive thread. kFromEnvironment: MRVS_LCM_RECEIVE ("liblcm" or "socket"; unset: socket).
+  enum class Receive { kFromEnvironment, kOwnSocket, kLiblcm };
+
   /// Opens LCM on `url` ("" = LCM's default, $LCM_DEFAULT_URL or udpm://239.255.76.67:7667?ttl=0).
-  /// RunError if LCM cannot start (apps check the URL with CheckUrl first).
-  explicit Bus(const std::string& url, int queue_capacity = 64);
+  /// RunError if LCM cannot start (apps check the URL with CheckUrl first); UserError for an
+  /// MRVS_LCM_RECEIVE that is neither.
+  explicit Bus(const std::string& url, int queue_capacity = 64, Receive receive = Receive::kFromEnvironment);
   ~Bus();
   Bus(const Bus&) = delete;
   Bus& operator=(const Bus&) = delete;
@@ -84,16 +94,26 @@ class Bus {
   int64_t bad_messages() const { return bad_messages_; }
   const std::map<std::string, int64_t>& bad_messages_by_channel() const { return bad_by_channel_; }
   const std::string& last_bad_message() const { return last_bad_; }
-  /// Messages of other runs seen (see CountForeignExcept, NoteForeign).
-  int64_t foreign_messages() const { return foreign_messages_; }
+  /// Messages of other runs seen (see CountForeignExcept, NoteForeign). With the own socket, those
+  /// queued on its socket for them are counted first.
+  int64_t foreign_messages();
+  /// Whether the Bus reads a udpm:// URL's socket itself (false: liblcm receives).
+  bool receives_itself() const { return socket_ != nullptr; }
+  /// Datagrams on the URL that were not LCM's, with the own socket (liblcm drops them unseen).
+  int64_t malformed_datagrams() const { return assembler_ ? assembler_->malformed() : 0; }
   const std::string& url() const { return url_; }
   /// The URL as a person reads it ("the default LCM URL" when empty).
   std::string url_text() const;
 
  private:
   struct RawSub;
-  int SubscribeRaw(const std::string& channel, std::function<void(const char*, const void*, int)> fn);
+  int SubscribeRaw(const std::string& channel, std::function<void(const char*, const void*, int)> fn,
+                   bool prefix = false);
   void NoteBad(const std::string& channel, int size);
+  bool Wants(const char* channel) const;
+  bool HandleOwnSocket(int timeout_ms);
+  void FilterForSubscriptions();  // the own socket's filter: the subscribed channels
+  void CountQueuedForeign();
 
   std::string url_;
   int queue_capacity_;
@@ -108,6 +128,12 @@ class Bus {
   std::string last_bad_;
   int64_t foreign_messages_ = 0;
   std::exception_ptr pending_;  // thrown by a subscriber inside LCM's dispatch; rethrown by HandleFor
+  UdpmAddress address_;
+  std::unique_ptr<UdpmSocket> socket_;          // udpm:// received here; null: liblcm receives
+  std::unique_ptr<UdpmSocket> foreign_socket_;  // with socket_: other runs' messages, only counted
+  std::unique_ptr<DatagramAssembler> assembler_;
+  std::vector<uint8_t> datagram_;
+  std::vector<int> matching_;  // tokens of the subscriptions a message goes to
 };
 
 /// RunError, in one line, when the multicast group of `url` ("" = LCM's default URL) has no route from
@@ -124,7 +150,8 @@ int UdpmPort(const std::string& url);
 bool HoldsUdpSocketOnPort(int pid, int port);
 
 /// UserError unless `url` is empty (LCM's default) or a udpm:// URL: the pipeline's processes are
-/// separate, so memq:// (one process) cannot carry a run, and other providers are not supported.
+/// separate, so memq:// (one process) cannot carry a run, and other providers are not supported. Also
+/// for an MRVS_LCM_RECEIVE that is neither socket nor liblcm.
 void CheckUrl(const std::string& url);
 
 }  // namespace mrvs::messaging
