@@ -38,6 +38,7 @@ int Run(const mrvs::cli::Args& args) {
   if (camera == "attached" && !args.Has("run-id")) throw UserError("--camera attached needs the run's --run-id");
   const std::string url = args.Value("lcm-url");
   messaging::CheckUrl(url);
+  pipeline::CheckLoopPriorityEnvironment();
   const std::string run_id = args.Has("run-id") ? args.Value("run-id") : messaging::NewRunId();
   messaging::CheckRunId(run_id);
   // --loop-fd: one byte as the loop begins, then closed (mrvs_run starts the page's process and the

@@ -36,6 +36,7 @@
 #include "mrvs/pipeline/plant_model.h"
 #include "mrvs/pipeline/run_figures.h"
 #include "mrvs/pipeline/signals.h"
+#include "mrvs/pipeline/threads.h"
 #include "mrvs/summary/run_summary.h"
 
 namespace {
@@ -143,6 +144,7 @@ int Run(const mrvs::cli::Args& args) {
   if (attached) messaging::CheckRunId(args.Value("run-id"));
   const std::string url = args.Value("lcm-url");
   messaging::CheckUrl(url);
+  pipeline::CheckLoopPriorityEnvironment();
   const std::string lcm_log = args.Value("lcm-log");
   if (!lcm_log.empty() && !fs::exists("/usr/bin/lcm-logger"))
     throw UserError("--lcm-log needs lcm-logger (Debian package liblcm-bin)");

@@ -32,6 +32,7 @@ int RunServe(const mrvs::cli::Args& args) {
   const auto s = apps::LoadScenario(args);
   const std::string url = args.Value("lcm-url");
   messaging::CheckUrl(url);
+  pipeline::CheckLoopPriorityEnvironment();
   const auto& stop = pipeline::InstallStopSignals();
   if (!args.Has("run-id")) {                                                  // a camera server
     const std::string out = args.out ? *args.out : s.output.dir + "/camera";  // runs go to out/<run id>/

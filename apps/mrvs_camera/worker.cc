@@ -63,6 +63,7 @@ int RunWorker(const mrvs::cli::Args& args) {
   render::StartLoadingOsMesa();           // while the pool starts and sends the first request
   const std::string url = args.Value("lcm-url");
   messaging::CheckUrl(url);
+  pipeline::CheckLoopPriorityEnvironment();
   const auto& stop = pipeline::InstallStopSignals();
   std::optional<messaging::Bus> bus_storage;  // made at the first request: a worker told nothing sets up nothing
   // The last run's renderer, reset for the next (its context and programs kept); none after a failure.

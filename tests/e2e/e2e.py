@@ -204,16 +204,31 @@ def fig9_compare(ctx):
 
 @case
 def repeatable(ctx):
+    # Two runs of one scenario give the same bytes; the second with the loop's threads at the ordinary
+    # priority (MRVS_LOOP_PRIORITY=normal), which changes how fast, never what.
     outs = []
-    for k in range(2):
+    for k, env in enumerate((None, {"MRVS_LOOP_PRIORITY": "normal"})):
         out = ctx.out(f"repeat_{k}")
-        ctx.run("config/default.yaml", out, sets=["duration_sec=2.0", "output.plots=false"])
+        ctx.run("config/default.yaml", out, sets=["duration_sec=2.0", "output.plots=false"], env=env)
         outs.append(out)
     for f in ("errors.csv", "frames.csv", "camera.mp4", "world.mp4"):
         a = open(os.path.join(outs[0], f), "rb").read()
         b = open(os.path.join(outs[1], f), "rb").read()
         check(a == b, f"{f} differs between two runs of the same scenario")
     check(open(os.path.join(outs[0], "timing.csv")).read() != "", "timing.csv empty")
+    first, second = summary(outs[0]), summary(outs[1])
+    for s in (first, second):
+        print(f"loop: {s['loop_scheduling']}, camera: {s['camera']['scheduling']}")
+    # As root (CI) the default is SCHED_FIFO; elsewhere a refusal that says so.
+    for got in (first["loop_scheduling"], first["camera"]["scheduling"]):
+        check(got == "SCHED_FIFO priority 5" or got.startswith("SCHED_OTHER: SCHED_FIFO refused: "),
+              f"scheduling: {got!r}")
+    check(second["loop_scheduling"] == second["camera"]["scheduling"] == "SCHED_OTHER: MRVS_LOOP_PRIORITY=normal",
+          f"with MRVS_LOOP_PRIORITY=normal: {second['loop_scheduling']!r}, {second['camera']['scheduling']!r}")
+    bad = ctx.out("repeat_bad")
+    r, _ = ctx.run("config/default.yaml", bad, sets=["duration_sec=2.0"], expect_rc=2,
+                   env={"MRVS_LOOP_PRIORITY": "high"})
+    check("MRVS_LOOP_PRIORITY=high: use fifo (the default) or normal" in r.stderr, f"unclear error: {r.stderr}")
 
 
 @case

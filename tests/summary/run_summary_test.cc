@@ -55,6 +55,7 @@ RunSummary Full() {
   l.realtime_paced = true;
   l.realtime_lateness_us = Lateness{10000, 12.0, 150.0, 900.0};
   l.realtime_scheduling = "SCHED_FIFO priority 10";
+  l.loop_scheduling = "SCHED_FIFO priority 10";
   l.stage_median_us = {2000, 300, 400, 20, 300, 500, 100, 600};
   l.frame_wall_us = 5000;
   l.frame_retries = 3;
@@ -95,6 +96,7 @@ TEST(RunSummary, WritesAndReadsBackEveryField) {
   ASSERT_TRUE(back.loop && back.loop->errors && back.loop->design && back.loop->realtime_lateness_us);
   EXPECT_EQ(back.loop->frames_valid, 247);
   EXPECT_EQ(back.loop->realtime_scheduling, "SCHED_FIFO priority 10");
+  EXPECT_EQ(back.loop->loop_scheduling, "SCHED_FIFO priority 10");
   EXPECT_EQ(back.loop->timing.nu, (std::vector<double>{0.0, 0.25, 0.5, 0.75}));
   EXPECT_EQ(back.loop->errors->settle_after_switch_sec, 0.43);
   EXPECT_EQ(back.loop->stage_median_us[static_cast<size_t>(Stage::kRoundtrip)], 500);

@@ -13,6 +13,7 @@
 #include "mrvs/io/json.h"
 #include "mrvs/pipeline/lcm_link_detail.h"
 #include "mrvs/pipeline/signals.h"
+#include "mrvs/pipeline/threads.h"
 
 namespace mrvs::pipeline {
 
@@ -36,7 +37,8 @@ std::string CameraServeResult::Json() const {
                        {"bad_messages_by_channel", bad},
                        {"foreign_messages", foreign_messages},
                        {"cpu_sec", cpu_sec},
-                       {"peak_rss_mb", peak_rss_mb}});
+                       {"peak_rss_mb", peak_rss_mb},
+                       {"scheduling", scheduling}});
 }
 
 double ProcessCpuSec() {
@@ -54,6 +56,7 @@ CameraServeResult ServeCamera(messaging::Bus& bus, CameraServer& server, const s
   const auto bad_by_channel0 = bus.bad_messages_by_channel();
   CameraServeResult r;
   r.run_id = run_id;
+  r.scheduling = EnterCriticalPathScheduling();  // the thread each frame waits for
   bool started = false, stop = false, controller_waits = false;
   bool have_request = false;
   mrvs::lcmt_mrvs_capture_request request;

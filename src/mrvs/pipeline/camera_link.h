@@ -25,6 +25,8 @@ struct CameraServeResult {
   /// This run's CPU seconds in the camera's process (all its threads, from cpu_sec_before of ServeCamera)
   /// and the process's peak resident memory [MB].
   double cpu_sec = 0.0, peak_rss_mb = 0.0;
+  /// How the serving thread was scheduled (EnterCriticalPathScheduling).
+  std::string scheduling;
   /// The camera's summary as camera_summary.json and the DONE text hold it.
   std::string Json() const;
 };

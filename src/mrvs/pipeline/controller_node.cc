@@ -24,6 +24,7 @@
 #include "mrvs/pipeline/plant_model.h"
 #include "mrvs/pipeline/run_logger.h"
 #include "mrvs/pipeline/signals.h"
+#include "mrvs/pipeline/threads.h"
 #include "mrvs/scenario/target.h"
 #include "mrvs/summary/metrics.h"
 #include "mrvs/summary/run_summary.h"
@@ -242,8 +243,7 @@ RunResult ControllerNode::Run(FrameSource& frames) {
   }
   if (opt_.on_loop_start) opt_.on_loop_start();
   // Only this thread (the world view's and the logs' threads have started already, with the default).
-  const std::optional<std::string> scheduling =
-      opt_.realtime ? std::optional<std::string>(EnterRealtimeScheduling()) : std::nullopt;
+  const std::string scheduling = opt_.realtime ? EnterRealtimeScheduling() : EnterCriticalPathScheduling();
   const auto wall_start = Clock::now();
   auto last_progress = wall_start;
   try {
@@ -352,7 +352,8 @@ RunResult ControllerNode::Run(FrameSource& frames) {
   l.realtime_paced = opt_.realtime;
   if (opt_.realtime && !actions.lateness_us().empty())
     l.realtime_lateness_us = summary::Lateness::Of(actions.lateness_us());
-  l.realtime_scheduling = scheduling;
+  if (opt_.realtime) l.realtime_scheduling = scheduling;
+  l.loop_scheduling = scheduling;
   for (int k = 0; k < summary::kStageCount; ++k)
     l.stage_median_us[static_cast<size_t>(k)] = summary::Median(stats.stage_us[static_cast<size_t>(k)]);
   l.frame_wall_us = result.frames_done ? 1e6 * wall_sec / result.frames_done : 0.0;

@@ -244,6 +244,7 @@ void Visit(A& a, LoopFigures& l) {
   a("realtime_paced", l.realtime_paced);
   a("realtime_lateness_us", l.realtime_lateness_us);
   a("realtime_scheduling", l.realtime_scheduling);
+  a("loop_scheduling", l.loop_scheduling);
   a("stage_median_us", l.stage_median_us);
   a("frame_wall_us", l.frame_wall_us);
   a.Derived("stage_sum_median_us", l.stage_sum_median_us());

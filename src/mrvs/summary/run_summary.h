@@ -69,6 +69,9 @@ struct LoopFigures {
   std::optional<Lateness> realtime_lateness_us;
   /// --realtime: how the paced thread was scheduled ("SCHED_FIFO priority 10", or SCHED_OTHER and why).
   std::optional<std::string> realtime_scheduling;
+  /// How the loop's thread was scheduled (pipeline::EnterCriticalPathScheduling; with --realtime the same
+  /// as realtime_scheduling).
+  std::optional<std::string> loop_scheduling;
   StageTimes stage_median_us{};
   double frame_wall_us = 0;
   int64_t frame_retries = 0, bad_messages = 0, foreign_messages = 0;
