@@ -21,6 +21,7 @@
 #include "mrvs/pipeline/controller_node.h"
 #include "mrvs/pipeline/lcm_link.h"
 #include "mrvs/pipeline/plant_model.h"
+#include "mrvs/pipeline/scheduling.h"
 #include "mrvs/pipeline/signals.h"
 #include "mrvs/pipeline/threads.h"
 #include "mrvs/summary/run_summary.h"

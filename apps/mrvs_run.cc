@@ -35,8 +35,8 @@
 #include "mrvs/pipeline/linear_counterpart.h"
 #include "mrvs/pipeline/plant_model.h"
 #include "mrvs/pipeline/run_figures.h"
+#include "mrvs/pipeline/scheduling.h"
 #include "mrvs/pipeline/signals.h"
-#include "mrvs/pipeline/threads.h"
 #include "mrvs/summary/run_summary.h"
 
 namespace {

@@ -16,6 +16,7 @@
 #include "mrvs/messaging/bus.h"
 #include "mrvs/pipeline/camera_link.h"
 #include "mrvs/pipeline/camera_server.h"
+#include "mrvs/pipeline/scheduling.h"
 #include "mrvs/pipeline/signals.h"
 #include "mrvs/pipeline/threads.h"
 #include "mrvs/render/osmesa_library.h"

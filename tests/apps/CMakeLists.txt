@@ -27,3 +27,11 @@ add_test(NAME app.bad_inputs COMMAND ${CMAKE_COMMAND}
          -DBIN=${PROJECT_BINARY_DIR}/bin -DSRC=${PROJECT_SOURCE_DIR}
          -P ${CMAKE_CURRENT_SOURCE_DIR}/bad_inputs.cmake)
 set_tests_properties(app.bad_inputs PROPERTIES LABELS app TIMEOUT 300)
+# The launchers start their processes as soon as they can: they load none of the heavy libraries that
+# only the camera and the controller need (OpenCV, ViSP, Mesa), which cost each a few milliseconds of
+# loading before the first process starts (mrvs_run --version: 5.5 ms without OpenCV, 10.8 ms with it).
+foreach(app mrvs_run mrvs_sweep)
+  add_test(NAME app.${app}.light_start
+           COMMAND sh -c "if ldd \"$0\" | grep -E 'libopencv|libvisp|libOSMesa|libLLVM'; then exit 1; fi" $<TARGET_FILE:${app}>)
+  set_tests_properties(app.${app}.light_start PROPERTIES LABELS app)
+endforeach()

@@ -12,8 +12,8 @@
 #include "mrvs/common/error.h"
 #include "mrvs/io/json.h"
 #include "mrvs/pipeline/lcm_link_detail.h"
+#include "mrvs/pipeline/scheduling.h"
 #include "mrvs/pipeline/signals.h"
-#include "mrvs/pipeline/threads.h"
 
 namespace mrvs::pipeline {
 

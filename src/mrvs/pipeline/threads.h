@@ -1,6 +1,5 @@
 #pragma once
 // How the camera's and the controller's processes use threads beyond their own.
-#include <string>
 
 namespace mrvs::pipeline {
 
@@ -10,20 +9,5 @@ namespace mrvs::pipeline {
 /// command costs, on the two cores that the renderer, the encoders and the other process need. The
 /// images are small: converting or annotating one takes a fraction of a millisecond on one thread.
 void RunOpenCvOnCallingThreads();
-
-/// The threads that each frame waits for, the camera's serving thread and the controller's loop, take a
-/// core first when they wake: SCHED_FIFO at kCriticalPathPriority (low among real-time priorities, below
-/// --realtime's pacing thread), where the process may (root, CAP_SYS_NICE, or an RLIMIT_RTPRIO limit),
-/// with SCHED_RESET_ON_FORK so that the threads and processes they start are ordinary ones. Both block
-/// between their parts of a frame (a message, the renderer's threads, a full video queue), so they hold a
-/// core only for a frame's own work; the encoders and the renderer's threads share the rest as before.
-/// MRVS_LOOP_PRIORITY=normal in the environment leaves the thread as it is. Returns what the thread got,
-/// for the summaries: "SCHED_FIFO priority 5", or "SCHED_OTHER: " and why.
-inline constexpr int kCriticalPathPriority = 5;
-std::string EnterCriticalPathScheduling();
-
-/// UserError for an MRVS_LOOP_PRIORITY that is neither fifo (the default) nor normal; the apps check it
-/// as they start.
-void CheckLoopPriorityEnvironment();
 
 }  // namespace mrvs::pipeline

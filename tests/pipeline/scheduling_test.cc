@@ -1,4 +1,4 @@
-#include "mrvs/pipeline/threads.h"
+#include "mrvs/pipeline/scheduling.h"
 
 #include <gtest/gtest.h>
 #include <sched.h>
@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "mrvs/common/error.h"
+#include "mrvs/pipeline/scheduling.h"
 
 namespace mrvs::pipeline {
 namespace {
