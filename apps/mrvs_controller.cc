@@ -42,8 +42,10 @@ int Run(const mrvs::cli::Args& args) {
   pipeline::CheckLoopPriorityEnvironment();
   const std::string run_id = args.Has("run-id") ? args.Value("run-id") : messaging::NewRunId();
   messaging::CheckRunId(run_id);
-  // --loop-fd: one byte as the loop begins, then closed (mrvs_run starts the page's process and the
-  // linear counterpart then, so that they do not share the cores with the camera's start).
+  // --loop-fd: 'L' as the loop begins (mrvs_run starts the page's process and the linear counterpart then,
+  // so that they do not share the cores with the camera's start), 'F' once a complete run's files and
+  // summary.json are written (mrvs_run draws the figures then, while the camera finishes camera.mp4), then
+  // closed.
   int loop_fd = -1;
   if (args.Has("loop-fd")) {
     const std::string v = args.Value("loop-fd");
@@ -76,15 +78,16 @@ int Run(const mrvs::cli::Args& args) {
   opt.design = &design;  // designed once, above
   opt.publish_arm_state = [&](const lcmt_mrvs_arm_state& m) { source.Publish(m); };
   opt.publish_input = [&](const lcmt_mrvs_input& m) { source.Publish(m); };
-  opt.on_loop_start = [&loop_fd] {
+  const auto tell_launcher = [&loop_fd](char byte) {
     if (loop_fd < 0) return;
-    const char byte = 'L';
     // A socket: no SIGPIPE if the launcher is gone. Anything else (a pipe given by hand): write.
     if (::send(loop_fd, &byte, 1, MSG_NOSIGNAL) < 0 && errno == ENOTSOCK) {
       [[maybe_unused]] const ssize_t w = ::write(loop_fd, &byte, 1);
     }
-    ::close(loop_fd);
-    loop_fd = -1;
+  };
+  opt.on_loop_start = [&tell_launcher] { tell_launcher('L'); };
+  opt.on_files_written = [&tell_launcher](bool complete) {
+    if (complete) tell_launcher('F');
   };
   // The camera finishes camera.mp4 while this process finishes world.mp4 and its logs (source.Stop below
   // tells it again and waits for its DONE).
@@ -123,6 +126,10 @@ int Run(const mrvs::cli::Args& args) {
     } catch (const RunError&) {
     }
   }
+  if (loop_fd >= 0) {  // its 'F' went as the files were written; the camera's DONE is waited for below
+    ::close(loop_fd);
+    loop_fd = -1;
+  }
   source.Stop(!r.complete, r.error, r.frames_done * s.timing.output_period_sec, /*wait_sec=*/3.0);
   if (camera_reports && !source.camera_report().empty()) {
     // The camera's own summary, as it reported it in DONE (a server's files stay on its host).
@@ -160,8 +167,8 @@ int main(int argc, char** argv) {
                  "(mrvs_camera worker); its summary comes in its DONE"},
                 {"realtime", "", "pace simulated time to the wall clock"},
                 {"loop-fd", "FD",
-                 "write one byte to this open descriptor as the frame loop begins, then close it (mrvs_run "
-                 "passes it)"},
+                 "write L to this open descriptor as the frame loop begins, F once a complete run's files are "
+                 "written, then close it (mrvs_run passes it)"},
                 {"quiet", "", "no start line (mrvs_run, which starts it, prints its own)"}};
   return mrvs::cli::RunApp(spec, argc, argv, Run);
 }

@@ -14,9 +14,11 @@
 #include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <thread>
@@ -81,14 +83,28 @@ struct LinearJob {
   std::optional<mrvs::pipeline::LinearCounterpart> result;
   std::string error;  // why it failed ("" if it did not)
   double sec = 0.0;   // its wall time
+  // Set as the thread ends (the fields above are final then), for the figures' thread.
+  std::mutex mutex;
+  std::condition_variable ended_cv;
+  bool ended = false;
+  void End() {
+    const std::lock_guard<std::mutex> lock(mutex);
+    ended = true;
+    ended_cv.notify_all();
+  }
+  void WaitForEnd() {
+    std::unique_lock<std::mutex> lock(mutex);
+    ended_cv.wait(lock, [this] { return ended; });
+  }
   void Join() {
     if (thread.joinable()) thread.join();
   }
   ~LinearJob() { Join(); }
 };
 
-// The run's two figures, drawn by a thread once the controller has ended (errors.csv and its summary are
-// complete then) while the camera finishes camera.mp4.
+// The run's two figures, drawn by a thread once the controller says that a complete run's files are
+// written (errors.csv and its summary.json; 'F' on its --loop-fd, before it waits for the camera's DONE),
+// while the camera finishes camera.mp4. Without that word they are drawn after the run.
 struct FiguresJob {
   std::thread thread;
   bool drawn = false;
@@ -196,10 +212,12 @@ int Run(const mrvs::cli::Args& args) {
   // waits for. Declared in this order: the thread ends (the socket's far end closed) before the page goes.
   std::optional<io::EarlyPlot> page;
   std::string page_error;  // why the page's process could not be made ready
-  OwnedFd loop_started;    // this end: the thread's
+  OwnedFd loop_started;    // this end: the linear counterpart's thread's, then the figures' thread's
   LinearJob linear_job;
   linear_job.wanted = s.output.plots || s.output.linear;
-  OwnedFd loop_fd;  // the controller's end, this process's copy
+  const bool figures_wanted = s.output.plots;  // (plots imply the linear counterpart)
+  FiguresJob figures;                          // joined before the linear counterpart goes
+  OwnedFd loop_fd;                             // the controller's end, this process's copy
   if (linear_job.wanted || s.output.report) {
     int sv[2];
     if (::socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, sv) != 0)
@@ -207,10 +225,14 @@ int Run(const mrvs::cli::Args& args) {
     loop_started.fd = sv[0];
     loop_fd.fd = sv[1];
     linear_job.thread = std::thread([&] {
+      struct Ended {  // however the thread ends
+        LinearJob& job;
+        ~Ended() { job.End(); }
+      } ended{linear_job};
       char byte = 0;
       while (::recv(loop_started.fd, &byte, 1, 0) < 0 && errno == EINTR) {
       }
-      loop_started.Close();
+      if (!figures_wanted) loop_started.Close();  // else the figures' thread reads the controller's next word
       try {  // nothing may leave this thread: the page then runs after the run, or says why it cannot
         if (s.output.report) page.emplace("report.py", std::vector<std::string>{"run", out});
       } catch (const std::exception& e) {
@@ -232,6 +254,26 @@ int Run(const mrvs::cli::Args& args) {
       }
       linear_job.sec = std::chrono::duration<double>(Clock::now() - t_linear).count();
     });
+    if (figures_wanted) {
+      figures.thread = std::thread([&] {
+        linear_job.WaitForEnd();  // the controller's 'L' has been read by then, and the counterpart is made
+        char word = 0;
+        ssize_t n = 0;
+        while ((n = ::recv(loop_started.fd, &word, 1, 0)) < 0 && errno == EINTR) {
+        }
+        loop_started.Close();
+        // 'F': a complete run's files are written. Anything else (its end, a stop): drawn after the run if
+        // it went well.
+        if (n != 1 || word != 'F' || stop.load() || !linear_job.error.empty() || !linear_job.result) return;
+        try {
+          const summary::RunSummary controller_summary = summary::RunSummary::Read(out + "/summary.json");
+          pipeline::DrawRunFigures(out, linear_job.result->samples, controller_summary);
+          figures.drawn = true;
+        } catch (const std::exception& e) {
+          figures.error = e.what();
+        }
+      });
+    }
   }
 
   const auto t0 = Clock::now();
@@ -274,25 +316,8 @@ int Run(const mrvs::cli::Args& args) {
   if (!external && !attached) run.push_back(&procs.Start("mrvs_camera", cam));
   run.push_back(&procs.Start("mrvs_controller", ctl, "", /*forward_stderr=*/true, /*stdin_pipe=*/false, loop_fd.fd));
   loop_fd.Close();  // the controller's copy is the only one left: its end (or its word) reaches the thread
-  ChildProcess& controller = *run.back();
-  // The figures need only the controller's files and the linear counterpart: drawn as soon as the
-  // controller has ended well, beside the camera's end (kept below only if the whole run went well).
-  FiguresJob figures;
-  const auto on_end = [&](ChildProcess& c) {
-    if (&c != &controller || !c.ok() || stop.load() || !s.output.plots || !linear_job.wanted) return;
-    linear_job.Join();  // here, on this thread (it has ended long since: it runs beside the loop)
-    if (!linear_job.error.empty() || !linear_job.result) return;  // said below
-    figures.thread = std::thread([&] {
-      try {
-        const summary::RunSummary controller_summary = summary::RunSummary::Read(out + "/summary.json");
-        pipeline::DrawRunFigures(out, linear_job.result->samples, controller_summary);
-        figures.drawn = true;
-      } catch (const std::exception& e) {
-        figures.error = e.what();
-      }
-    });
-  };
-  procs.WaitAll(run, s.pipeline.peer_timeout_sec + 2.0, stop, &pipeline::StopSignal, on_end);
+  const ChildProcess& controller = *run.back();
+  procs.WaitAll(run, s.pipeline.peer_timeout_sec + 2.0, stop, &pipeline::StopSignal);
   if (logger) {
     procs.Signal(*logger, SIGINT);
     procs.WaitAll({logger}, 3.0, stop, nullptr);

@@ -380,6 +380,32 @@ def by_hand(ctx):
     r, _ = ctx.run("config/default.yaml", ctx.out("by_hand_run"), sets=["duration_sec=1.0", "output.plots=false"])
     check("waiting for its" not in r.stdout, "mrvs_run's children print their start lines")
 
+    # --loop-fd (what mrvs_run gives the controller): 'L' as the loop begins; 'F' once the complete run's
+    # summary.json is written, before the camera's DONE is waited for; then the end of the pipe.
+    out = ctx.out("by_hand_loop_fd")
+    common = ["--config", "config/default.yaml", "--out", out, "--run-id", "byhand2", "--set", "duration_sec=1.0",
+              "--lcm-url", LCM_URL, "--quiet"]
+    cam = subprocess.Popen([os.path.join(ctx.bin, "mrvs_camera"), "serve"] + common, stdout=subprocess.PIPE,
+                           stderr=subprocess.PIPE, text=True)
+    rd, wr = os.pipe()
+    ctl = subprocess.Popen([os.path.join(ctx.bin, "mrvs_controller")] + common + ["--loop-fd", str(wr)],
+                           pass_fds=(wr,), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    os.close(wr)
+    words = []
+    while True:
+        b = os.read(rd, 1)
+        if not b:
+            break
+        words.append(b)
+        if b == b"F":
+            s = summary(out)
+            check(s["complete"] and s["frames_total"] == 25, f"'F' before the complete summary: {s.get('complete')}")
+    os.close(rd)
+    ctl.communicate(timeout=60)
+    cam.communicate(timeout=60)
+    check(ctl.returncode == 0 and cam.returncode == 0, f"exit {ctl.returncode} (controller), {cam.returncode} (camera)")
+    check(words == [b"L", b"F"], f"the controller's words on --loop-fd: {words}")
+
 
 def run_on_terminal(cmd, timeout=600):
     """Runs cmd with its stdout on a pseudo-terminal (as a user's shell would); returns (exit, text)."""

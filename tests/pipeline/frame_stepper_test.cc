@@ -8,7 +8,9 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <set>
+#include <string>
 #include <vector>
 
 #include "mrvs/common/error.h"
@@ -18,6 +20,7 @@
 #include "mrvs/scenario/loader.h"
 #include "mrvs/scenario/target.h"
 #include "mrvs/summary/metrics.h"
+#include "mrvs/summary/run_summary.h"
 
 namespace mrvs::pipeline {
 namespace {
@@ -246,7 +249,8 @@ TEST(FrameStepper, TheClosedLoopFollowsTheExactLinearModel) {
 // ControllerNode waits for its frames' peer (the camera) once its files are made, then says that the loop
 // begins, then asks for the first frame; a wait that fails ends the run before any frame and leaves none of
 // the files it made. As the loop ends, after the last frame and before its summary is written, it says so
-// (the camera then finishes its own files while the node finishes its own).
+// (the camera then finishes its own files while the node finishes its own); once its files and summary
+// are written, before it lets go of its state, it says that too.
 TEST(ControllerNode, WaitsForItsFramesOnceItsFilesAreMadeAndRemovesThemWhenTheWaitFails) {
   namespace fs = std::filesystem;
   const scenario::Scenario s = scenario::LoadScenario("config/default.yaml", {"duration_sec=0.8"});
@@ -280,6 +284,17 @@ TEST(ControllerNode, WaitsForItsFramesOnceItsFilesAreMadeAndRemovesThemWhenTheWa
       events.push_back("end");
       throw RunError("ignored");  // the node goes on
     };
+    opt.on_files_written = [&](bool complete) {
+      EXPECT_TRUE(complete);
+      // Every file closed: the summary whole, the logs' last rows and world.mp4 finalised.
+      EXPECT_TRUE(summary::RunSummary::Read(dir + "/summary.json").complete);
+      std::ifstream frames(dir + "/frames.csv");
+      size_t lines = 0;
+      for (std::string line; std::getline(frames, line);) ++lines;
+      EXPECT_EQ(lines, 21u);  // the header and 20 frames
+      events.push_back("files");
+      throw RunError("ignored");
+    };
     ControllerNode node(s, opt);
     if (!camera_comes) {
       EXPECT_THROW(
@@ -298,7 +313,7 @@ TEST(ControllerNode, WaitsForItsFramesOnceItsFilesAreMadeAndRemovesThemWhenTheWa
     } else {
       const RunResult r = node.Run(source);
       EXPECT_TRUE(r.complete) << r.error;
-      EXPECT_EQ(events, (std::vector<std::string>{"wait", "loop", "end"}));
+      EXPECT_EQ(events, (std::vector<std::string>{"wait", "loop", "end", "files"}));
       EXPECT_TRUE(fs::exists(dir + "/summary.json"));
       EXPECT_EQ(static_cast<int>(source.requests.size()), r.frames_total);
       for (const auto& f : files) EXPECT_TRUE(fs::exists(dir + "/" + f)) << f;

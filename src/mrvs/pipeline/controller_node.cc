@@ -371,6 +371,12 @@ RunResult ControllerNode::Run(FrameSource& frames) {
     result.error += (result.error.empty() ? "" : "; ") + std::string(e.what());
     result.complete = false;
   }
+  if (opt_.on_files_written) {
+    try {
+      opt_.on_files_written(result.complete);
+    } catch (const std::exception&) {
+    }
+  }
   return result;
 }
 

@@ -54,6 +54,10 @@ struct ControllerOptions {
   /// simulated time reached. E.g. to tell the camera to finish its own files meanwhile. Not called for a
   /// run that fails before the loop; what it throws is ignored (the caller tells the camera again after).
   std::function<void(bool complete, const std::string& error, double t_sec)> on_loop_end;
+  /// Called once summary.json is written (every other file of the node closed before it), with whether
+  /// the run is complete: before Run lets go of its state (the video's buffers, the threads), e.g. to tell
+  /// the launcher that the files can be read. What it throws is ignored.
+  std::function<void(bool complete)> on_files_written;
 };
 
 struct RunResult {
