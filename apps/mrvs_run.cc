@@ -1,6 +1,6 @@
 // mrvs_run: the product as a user meets it. Loads and validates the scenario, makes the output folder,
 // starts mrvs_camera serve and mrvs_controller on the same scenario, LCM URL and a new run id (and
-// lcm-logger with --lcm-log), waits for both (with --camera external only the controller, which finds a
+// records their messages with --lcm-log), waits for both (with --camera external only the controller, which finds a
 // camera server on the bus), draws the plots beside the exact linear counterpart (computed here),
 // prints a one-screen summary, and exits non-zero if either process failed (stopping the other).
 #include <fcntl.h>
@@ -34,6 +34,7 @@
 #include "mrvs/io/plot.h"
 #include "mrvs/messaging/bus.h"
 #include "mrvs/messaging/channels.h"
+#include "mrvs/messaging/log_recorder.h"
 #include "mrvs/pipeline/linear_counterpart.h"
 #include "mrvs/pipeline/plant_model.h"
 #include "mrvs/pipeline/run_figures.h"
@@ -162,8 +163,6 @@ int Run(const mrvs::cli::Args& args) {
   messaging::CheckUrl(url);
   pipeline::CheckLoopPriorityEnvironment();
   const std::string lcm_log = args.Value("lcm-log");
-  if (!lcm_log.empty() && !fs::exists("/usr/bin/lcm-logger"))
-    throw UserError("--lcm-log needs lcm-logger (Debian package liblcm-bin)");
   if (!lcm_log.empty()) {  // --check refuses a log that could not be written, too
     const fs::path parent = fs::absolute(lcm_log).parent_path();
     std::error_code ec;
@@ -175,7 +174,7 @@ int Run(const mrvs::cli::Args& args) {
   }
   if (apps::ReportCheck(args, s)) return 0;
   const std::string out = apps::OutputDir(args, s);
-  if (!lcm_log.empty()) {  // lcm-logger only says "fopen failed" and exits: find out now
+  if (!lcm_log.empty()) {  // one line now, not a failure once the processes run
     const int fd = ::open(lcm_log.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC, 0644);
     if (fd < 0) throw UserError("--lcm-log " + lcm_log + ": cannot be written: " + std::strerror(errno));
     ::close(fd);
@@ -278,27 +277,10 @@ int Run(const mrvs::cli::Args& args) {
 
   const auto t0 = Clock::now();
   Supervisor procs;
-  ChildProcess* logger = nullptr;
-  if (!lcm_log.empty()) {
-    // Only this run's channels: other runs on the same URL stay out of its log.
-    std::vector<std::string> la = {"/usr/bin/lcm-logger", "-f", "-q",
-                                   "--channel=" + messaging::ChannelsFor(run_id).prefix + ".*"};
-    if (!url.empty()) la.push_back("--lcm-url=" + url);
-    la.push_back(lcm_log);
-    logger = &procs.Start("lcm-logger", la);
-    // Subscribed before the first message: once its receive socket is bound to the URL's port (then a
-    // little longer, for its join of the group, which follows the bind), at most 5 s; 300 ms where that
-    // cannot be seen (no /proc).
-    const int port = messaging::UdpmPort(url);
-    const auto t_logger = Clock::now();
-    bool bound = false;
-    while (port > 0 && std::chrono::duration<double>(Clock::now() - t_logger).count() < 5.0) {
-      if ((bound = messaging::HoldsUdpSocketOnPort(logger->pid, port))) break;
-      procs.Poll(2);
-      if (logger->done) break;  // it failed: reported with the run
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(bound ? 20 : 300));
-  }
+  // Every message of the run's own channels (other runs on the same URL stay out of its log), received by a
+  // socket of this process's that is bound and joined before either process starts.
+  std::optional<messaging::LogRecorder> recorder;
+  if (!lcm_log.empty()) recorder.emplace(url, messaging::ChannelsFor(run_id).prefix, lcm_log);
   std::vector<std::string> cam = {bin + "/mrvs_camera", "serve"};
   cam.insert(cam.end(), common.begin(), common.end());
   std::vector<std::string> ctl = {bin + "/mrvs_controller"};
@@ -318,9 +300,22 @@ int Run(const mrvs::cli::Args& args) {
   loop_fd.Close();  // the controller's copy is the only one left: its end (or its word) reaches the thread
   const ChildProcess& controller = *run.back();
   procs.WaitAll(run, s.pipeline.peer_timeout_sec + 2.0, stop, &pipeline::StopSignal);
-  if (logger) {
-    procs.Signal(*logger, SIGINT);
-    procs.WaitAll({logger}, 3.0, stop, nullptr);
+  std::optional<summary::LcmLogFigures> log_figures;
+  if (recorder) {
+    // What the processes sent before their end is on this host's socket within microseconds; 50 ms of
+    // quiet on the bus is ample for a loaded machine's softirq backlog to reach it.
+    const messaging::LogCounts c = recorder->Finish(0.05, 2.0);
+    recorder.reset();
+    summary::LcmLogFigures f;
+    f.file = lcm_log;
+    f.messages = c.messages;
+    f.messages_by_channel = c.by_channel;
+    f.missing = c.missing;
+    f.kernel_drops = c.kernel_drops;
+    f.receive_buffer_bytes = c.receive_buffer_bytes;
+    f.error = c.error;
+    f.complete = c.complete();
+    log_figures = f;
   }
   const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
 
@@ -369,11 +364,7 @@ int Run(const mrvs::cli::Args& args) {
   summary.provenance = apps::Provenance(args, s);
   summary.exit_status.emplace();
   for (ChildProcess* c : run) (*summary.exit_status)[c->name == "mrvs_camera" ? "camera" : "controller"] = c->status();
-  if (logger && !logger->ok() && logger->signal != SIGINT) {
-    failure += std::string(failure.empty() ? "" : "; ") + "lcm-logger " + logger->HowEnded() +
-               (logger->last_line.empty() ? "" : ": " + logger->last_line);
-    ok = false;
-  }
+  summary.lcm_log = log_figures;
   std::string plot_note;
   linear_job.Join();  // the page's process, too, has started by now
   if (ok && linear_job.wanted) {
@@ -494,10 +485,12 @@ int Run(const mrvs::cli::Args& args) {
   fmt::print("  outputs in {}/:{}\n", fs::absolute(out).lexically_normal().string(), listed);
   if (fs::exists(fs::path(out) / "report.html"))
     fmt::print("  open in a browser: file://{}\n", (fs::absolute(out).lexically_normal() / "report.html").string());
-  if (logger) fmt::print("  LCM log: {}\n", lcm_log);
+  if (log_figures) fmt::print("  LCM log: {}\n", log_figures->Describe());
   std::fflush(stdout);
   if (stop.load()) throw RunError(std::string(pipeline::StopReason()) + "; files so far are in " + out);
   if (!ok) throw RunError(failure.empty() ? std::string("the run failed") : failure);
+  // The run is whole, but not the record of its messages that was asked for.
+  if (log_figures && !log_figures->complete) throw RunError("the LCM log is incomplete: " + log_figures->Describe());
   return 0;
 }
 
@@ -505,15 +498,17 @@ int main(int argc, char** argv) {
   mrvs::cli::AppSpec spec;
   spec.name = "mrvs_run";
   spec.summary = "runs a scenario end to end: camera process + controller process over LCM";
-  spec.flags = {{"lcm-url", "URL", "LCM URL for both processes (default: LCM's default)"},
-                {"camera", "local|external|attached",
-                 "external: start only the controller, which finds a camera server on the bus (mrvs_camera serve "
-                 "--config F, on this host or another); attached: start only the controller, whose camera is a "
-                 "worker that is up already (--run-id); default local"},
-                {"run-id", "ID",
-                 "with --camera attached: the run id that its camera worker (mrvs_camera worker, as mrvs_sweep starts "
-                 "them) was told to serve"},
-                {"realtime", "", "pace simulated time to the wall clock (default: as fast as possible)"},
-                {"lcm-log", "FILE", "record every message of the run in LCM's log format (lcm-logplayer reads it)"}};
+  spec.flags = {
+      {"lcm-url", "URL", "LCM URL for both processes (default: LCM's default)"},
+      {"camera", "local|external|attached",
+       "external: start only the controller, which finds a camera server on the bus (mrvs_camera serve "
+       "--config F, on this host or another); attached: start only the controller, whose camera is a "
+       "worker that is up already (--run-id); default local"},
+      {"run-id", "ID",
+       "with --camera attached: the run id that its camera worker (mrvs_camera worker, as mrvs_sweep starts "
+       "them) was told to serve"},
+      {"realtime", "", "pace simulated time to the wall clock (default: as fast as possible)"},
+      {"lcm-log", "FILE",
+       "record every message of the run in LCM's log format (lcm-logplayer reads it); exit 1 if any was lost"}};
   return mrvs::cli::RunApp(spec, argc, argv, Run);
 }

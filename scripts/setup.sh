@@ -12,10 +12,15 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   ffmpeg python3
   iproute2 util-linux
-  clang-14 libclang-rt-14-dev clang-format-14
+  clang-14 libclang-rt-14-dev libomp-14-dev clang-format-14
   slurm-wlm munge
   chromium python3-websocket python3-yaml
+  debootstrap
 )
+# libomp-14-dev: ViSP's CMake package adds -fopenmp to every target that uses it (it was built with
+# OpenMP), and with it Eigen includes <omp.h>; clang 14 (the fuzz preset) finds that header only in this
+# package. The fuzz targets keep the flags of the release and asan builds, so they fuzz the same code.
+# debootstrap: scripts/fresh-root.sh (CI's check of the README's commands on a fresh Debian 12 root).
 
 missing=()
 for p in "${PACKAGES[@]}"; do

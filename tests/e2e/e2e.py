@@ -1436,6 +1436,40 @@ def lcm_log(ctx):
     check(counts[run + "INPUT"] == frames * n_inputs, f"{counts[run + 'INPUT']} input messages for {frames} frames x N = {n_inputs}")
     check(counts[run + "ARM_STATE"] == frames * n_inputs, f"{counts[run + 'ARM_STATE']} arm states, one per Tu expected")
     check(counts[run + "CONTROL"] >= 2, "no READY/STOP/DONE in the log")
+    # The summary's account of the log is the log's: every event counted, none lost.
+    got = s.get("lcm_log", {})
+    check(got.get("complete") is True and got.get("missing") == 0 and got.get("kernel_drops") == 0,
+          f"the summary says the log is not whole: {got}")
+    check(got.get("messages") == sum(counts.values()) and got.get("messages_by_channel") == counts,
+          f"the summary counts {got.get('messages_by_channel')}, the log holds {counts}")
+
+    # A log that lost messages says so and exits 1, and the run's own results stay whole. A sender on the
+    # run's channels whose numbering jumps (LCM numbers each sender's messages: 0, then 3) has lost two
+    # messages on the way, as a starved receiver would have.
+    import socket
+    lossy = ctx.out("lcm_log_lossy")
+    os.makedirs(lossy, exist_ok=True)
+    lossy_log = os.path.join(lossy, "run.lcmlog")
+    p = subprocess.Popen(ctx.run_cmd("config/default.yaml", lossy, sets=["duration_sec=2.0", "output.plots=false"],
+                                     extra=["--lcm-url", LCM_URL, "--realtime", "--lcm-log", lossy_log]),
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    note = f"MRVS_{run_id_of(lossy)}_NOTE".encode()  # a channel of the run's that no process subscribes
+    sender = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    sender.setsockopt(socket.IPPROTO_IP, socket.IP_MULTICAST_TTL, 0)
+    for seqno in (0, 3):
+        sender.sendto(struct.pack(">II", 0x4C433032, seqno) + note + b"\0" + b"note", ("239.255.76.67", 7667))
+    sender.close()
+    stdout, stderr = p.communicate(timeout=120)
+    print(stdout, stderr)
+    check(p.returncode == 1, f"a log that lost messages: exit {p.returncode}, expected 1")
+    check("the LCM log is incomplete" in stderr and "2 messages never reached it" in stderr,
+          f"the error does not say what the log lost: {stderr.strip()}")
+    check("INCOMPLETE: 2 messages never reached it" in stdout, "the console's LCM log line does not say it")
+    s = summary(lossy)
+    got = s.get("lcm_log", {})
+    check(s["complete"] and s["frames_done"] == s["frames_total"], "the run's own results were not kept")
+    check(got.get("complete") is False and got.get("missing") == 2, f"the summary's account of the log: {got}")
+    check(got["messages_by_channel"].get(note.decode()) == 2, f"the two notes are not in the log: {got}")
 
 
 class Xvfb:

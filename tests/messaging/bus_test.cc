@@ -20,6 +20,7 @@
 #include "mrvs/common/error.h"
 #include "mrvs/messaging/channels.h"
 #include "mrvs/messaging/messages.h"
+#include "mrvs/test/private_network.h"
 
 namespace mrvs::messaging {
 namespace {
@@ -51,31 +52,7 @@ struct Transport {
 };
 void PrintTo(const Transport& t, std::ostream* os) { *os << t.name; }
 
-// Puts this process in a network namespace of its own whose loopback carries multicast (as
-// scripts/netns.sh does for the e2e tests), once; "" when done, else why not. Not root: in a user
-// namespace of its own too, mapping the caller to root there.
-std::string EnterPrivateNetwork() {
-  static const std::string error = []() -> std::string {
-    if (::unshare(CLONE_NEWNET) != 0) {
-      const uid_t uid = ::getuid();
-      const gid_t gid = ::getgid();
-      if (::unshare(CLONE_NEWUSER | CLONE_NEWNET) != 0)
-        return std::string("unshare(CLONE_NEWNET) failed: ") + std::strerror(errno);
-      auto write = [](const char* path, const std::string& text) {
-        std::ofstream f(path);
-        f << text;
-        return static_cast<bool>(f.flush());
-      };
-      if (!write("/proc/self/setgroups", "deny") || !write("/proc/self/uid_map", "0 " + std::to_string(uid) + " 1") ||
-          !write("/proc/self/gid_map", "0 " + std::to_string(gid) + " 1"))
-        return "cannot map the user into the new user namespace";
-    }
-    if (std::system("ip link set lo up && ip route add 224.0.0.0/4 dev lo") != 0)
-      return "ip link set lo up / ip route add 224.0.0.0/4 dev lo failed in the new network namespace";
-    return "";
-  }();
-  return error;
-}
+using test::EnterPrivateNetwork;
 
 class BusOn : public ::testing::TestWithParam<Transport> {
  protected:
@@ -407,40 +384,6 @@ TEST(BusOwnSocket, TheEnvironmentChoosesTheReceiverAndABadValueIsAUserError) {
     ::setenv("MRVS_LCM_RECEIVE", before.c_str(), 1);
   else
     ::unsetenv("MRVS_LCM_RECEIVE");
-}
-
-TEST(Bus, UdpmPortOfAUrl) {
-  EXPECT_EQ(UdpmPort("udpm://239.255.76.67:7667?ttl=0"), 7667);
-  EXPECT_EQ(UdpmPort("udpm://239.1.2.3:9999"), 9999);
-  EXPECT_EQ(UdpmPort("udpm://239.1.2.3"), 7667);  // LCM's default port
-  EXPECT_EQ(UdpmPort("memq://"), 0);
-  const char* saved = std::getenv("LCM_DEFAULT_URL");
-  const std::string before = saved ? saved : "";
-  ::setenv("LCM_DEFAULT_URL", "udpm://239.9.9.9:7001?ttl=0", 1);
-  EXPECT_EQ(UdpmPort(""), 7001);
-  ::unsetenv("LCM_DEFAULT_URL");
-  EXPECT_EQ(UdpmPort(""), 7667);
-  if (saved) ::setenv("LCM_DEFAULT_URL", before.c_str(), 1);
-}
-
-// A UDP socket of this process bound to a port the kernel chose: found on that port, not on another,
-// and no longer once closed; a process that does not exist holds none.
-TEST(Bus, HoldsUdpSocketOnPortSeesABoundSocket) {
-  const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
-  ASSERT_GE(fd, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_addr.s_addr = htonl(INADDR_ANY);
-  a.sin_port = 0;
-  ASSERT_EQ(::bind(fd, reinterpret_cast<const sockaddr*>(&a), sizeof a), 0);
-  socklen_t len = sizeof a;
-  ASSERT_EQ(::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len), 0);
-  const int port = ntohs(a.sin_port);
-  EXPECT_TRUE(HoldsUdpSocketOnPort(::getpid(), port));
-  EXPECT_FALSE(HoldsUdpSocketOnPort(::getpid(), port == 65535 ? 65534 : port + 1));
-  EXPECT_FALSE(HoldsUdpSocketOnPort(999999999, port));
-  ::close(fd);
-  EXPECT_FALSE(HoldsUdpSocketOnPort(::getpid(), port));
 }
 
 TEST(Bus, BadUrlIsARunError) { EXPECT_THROW(Bus("nonsense://x"), RunError); }

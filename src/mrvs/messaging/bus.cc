@@ -10,10 +10,6 @@
 #include <chrono>
 #include <cstdlib>
 #include <cstring>
-#include <filesystem>
-#include <fstream>
-#include <set>
-#include <sstream>
 #include <utility>
 
 #include <fmt/core.h>
@@ -220,38 +216,6 @@ bool Bus::HandleFor(int timeout_ms) {
   if (r < 0 && errno == EINTR) return false;  // a signal (SIGINT/SIGTERM): the caller polls its stop flag
   if (r < 0) throw RunError("LCM failed while waiting for messages (" + url_text() + ")");
   return r > 0;
-}
-
-int UdpmPort(const std::string& url) {
-  UdpmAddress a;
-  return ParseUdpmUrl(url, &a) ? a.port : 0;
-}
-
-bool HoldsUdpSocketOnPort(int pid, int port) {
-  // /proc/net/udp: "sl local_address rem_address st tx_queue:rx_queue tr:tm->when retrnsmt uid timeout inode",
-  // addresses as hex IP:PORT.
-  std::ifstream udp("/proc/net/udp");
-  if (!udp) return false;
-  std::set<std::string> inodes;
-  std::string line;
-  std::getline(udp, line);  // the header
-  while (std::getline(udp, line)) {
-    std::istringstream in(line);
-    std::string sl, local, remote, st, queues, timer, retr, uid, timeout, inode;
-    if (!(in >> sl >> local >> remote >> st >> queues >> timer >> retr >> uid >> timeout >> inode)) continue;
-    const size_t colon = local.find(':');
-    if (colon == std::string::npos) continue;
-    if (std::strtol(local.c_str() + colon + 1, nullptr, 16) == port) inodes.insert("socket:[" + inode + "]");
-  }
-  if (inodes.empty()) return false;
-  std::error_code ec;
-  for (std::filesystem::directory_iterator it("/proc/" + std::to_string(pid) + "/fd", ec), end; !ec && it != end;
-       it.increment(ec)) {
-    const std::filesystem::path target = std::filesystem::read_symlink(it->path(), ec);
-    if (!ec && inodes.count(target.string())) return true;
-    ec.clear();
-  }
-  return false;
 }
 
 void CheckMulticastRoute(const std::string& url) {

@@ -140,15 +140,6 @@ class Bus {
 /// this host: LCM would print a block of its own and fail. Other URLs pass.
 void CheckMulticastRoute(const std::string& url);
 
-/// The UDP port of a udpm:// URL ("" = LCM's default URL: $LCM_DEFAULT_URL or port 7667); 0 for another
-/// kind of URL.
-int UdpmPort(const std::string& url);
-
-/// Whether process `pid` holds a UDP socket bound to local `port` (IPv4), from /proc/net/udp and the
-/// process's descriptors: an LCM process has subscribed once its receive socket is bound (lcm-logger's
-/// start, which mrvs_run waits for). False when either cannot be read.
-bool HoldsUdpSocketOnPort(int pid, int port);
-
 /// UserError unless `url` is empty (LCM's default) or a udpm:// URL: the pipeline's processes are
 /// separate, so memq:// (one process) cannot carry a run, and other providers are not supported. Also
 /// for an MRVS_LCM_RECEIVE that is neither socket nor liblcm.

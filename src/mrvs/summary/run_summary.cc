@@ -43,6 +43,8 @@ void Visit(A& a, LinearFigures& l);
 template <class A>
 void Visit(A& a, Resources& r);
 template <class A>
+void Visit(A& a, LcmLogFigures& l);
+template <class A>
 void Visit(A& a, RunSummary& s);
 
 // Writes each visited field into a JSON object; an absent optional writes nothing.
@@ -289,6 +291,18 @@ void Visit(A& a, Resources& r) {
 }
 
 template <class A>
+void Visit(A& a, LcmLogFigures& l) {
+  a("file", l.file);
+  a("complete", l.complete);
+  a("messages", l.messages);
+  a("messages_by_channel", l.messages_by_channel);
+  a("missing", l.missing);
+  a("kernel_drops", l.kernel_drops);
+  a("receive_buffer_bytes", l.receive_buffer_bytes);
+  a("error", l.error);
+}
+
+template <class A>
 void Visit(A& a, RunSummary& s) {
   a("scenario", s.scenario);
   a("scenario_hash", s.scenario_hash);
@@ -308,6 +322,7 @@ void Visit(A& a, RunSummary& s) {
   a("command_wall_sec", s.command_wall_sec);
   a("command_phases", s.command_phases);
   a("plot_error", s.plot_error);
+  a("lcm_log", s.lcm_log);
 }
 
 }  // namespace
@@ -341,6 +356,18 @@ CameraReport CameraReport::FromJson(const io::Json& j) {
   count("bad_messages", &c.bad_messages);
   count("foreign_messages", &c.foreign_messages);
   return c;
+}
+
+std::string LcmLogFigures::Describe() const {
+  std::string text = fmt::format("{}: {} messages of the run", file, messages);
+  if (complete) return text + ", none lost";
+  text += "; INCOMPLETE:";
+  if (missing > 0) text += fmt::format(" {} messages never reached it", missing);
+  if (kernel_drops > 0)
+    text += fmt::format("{} {} datagrams dropped for want of room in its {:.0f} MiB receive buffer",
+                        missing > 0 ? ";" : "", kernel_drops, static_cast<double>(receive_buffer_bytes) / (1 << 20));
+  if (!error.empty()) text += (missing > 0 || kernel_drops > 0 ? "; " : " ") + error;
+  return text;
 }
 
 double RunSummary::steady_rms_vs_linear() const {

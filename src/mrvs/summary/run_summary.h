@@ -119,6 +119,20 @@ struct Resources {
   double total_cpu_sec = 0;  // the launcher and every process it reaped
 };
 
+/// mrvs_run --lcm-log: what the log holds and what it lost (messaging::LogRecorder).
+struct LcmLogFigures {
+  std::string file;
+  int64_t messages = 0;                                // written to the log, on the run's channels
+  std::map<std::string, int64_t> messages_by_channel;  // the same, per channel
+  int64_t missing = 0;       // messages of the run's senders that never reached the log (their numbering)
+  int64_t kernel_drops = 0;  // datagrams the log's socket had no room for
+  int64_t receive_buffer_bytes = 0;
+  std::string error;  // why the recording failed ("" if it did not)
+  bool complete = false;
+  /// "FILE: 452 messages, none lost" or what was lost, in one line.
+  std::string Describe() const;
+};
+
 struct RunSummary {
   // Which run.
   std::string scenario, scenario_hash, run_id;
@@ -138,6 +152,7 @@ struct RunSummary {
   std::optional<double> command_wall_sec;
   std::optional<CommandPhases> command_phases;
   std::optional<std::string> plot_error;
+  std::optional<LcmLogFigures> lcm_log;
 
   /// The run's steady-state RMS over the exact linear counterpart's (NaN when either is missing).
   double steady_rms_vs_linear() const;
