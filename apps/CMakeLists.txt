@@ -1,16 +1,16 @@
 add_library(mrvs_app_common STATIC app_common.cc)
 target_include_directories(mrvs_app_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(mrvs_app_common PUBLIC mrvs::scenario mrvs::common mrvs::io PRIVATE fmt::fmt mrvs_warnings)
+target_link_libraries(mrvs_app_common PUBLIC mrvs::scenario mrvs::summary mrvs::common mrvs::io PRIVATE fmt::fmt mrvs_warnings)
 target_compile_definitions(mrvs_app_common PUBLIC MRVS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # Each subcommand is one .cc in its app's folder (see subcommand.h).
 file(GLOB MRVS_ANALYZE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mrvs_analyze/*.cc)
 mrvs_add_app(mrvs_analyze SOURCES ${MRVS_ANALYZE_SOURCES}
-  DEPS mrvs_app_common mrvs::control mrvs::arm mrvs::io mrvs::pipeline fmt::fmt)
+  DEPS mrvs_app_common mrvs::control mrvs::arm mrvs::io mrvs::pipeline mrvs::summary fmt::fmt)
 
 file(GLOB MRVS_CAMERA_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mrvs_camera/*.cc)
 mrvs_add_app(mrvs_camera SOURCES ${MRVS_CAMERA_SOURCES}
-  DEPS mrvs_app_common mrvs::vision mrvs::render mrvs::messaging mrvs::io mrvs::pipeline fmt::fmt)
+  DEPS mrvs_app_common mrvs::vision mrvs::render mrvs::messaging mrvs::io mrvs::pipeline mrvs::summary fmt::fmt)
 
 mrvs_add_app(mrvs_controller SOURCES mrvs_controller.cc
   DEPS mrvs_app_common mrvs::pipeline mrvs::summary fmt::fmt)

@@ -13,6 +13,7 @@
 #include "mrvs/common/error.h"
 #include "mrvs/common/yaml_reader.h"
 #include "mrvs/scenario/loader.h"
+#include "mrvs/summary/run_folder.h"
 
 namespace mrvs::apps {
 
@@ -71,7 +72,7 @@ void WriteScenarioFile(const std::string& dir, const cli::Args& args, const scen
   header += "# command: " + cli::OneLine(command) + "\n";
   header += "# from: " + cli::OneLine(args.config) + (sets.empty() ? "" : " with --set " + cli::OneLine(sets)) + "\n";
   header += "# scenario hash: " + s.resolved_hash + "\n";
-  io::WriteFileAtomic(dir + "/scenario.yaml", scenario::ResolvedYaml(s, dir, header));
+  io::WriteFileAtomic(summary::InRun(dir, summary::RunFile::kScenario), scenario::ResolvedYaml(s, dir, header));
 }
 
 io::Json RunEnvironment() {

@@ -24,6 +24,7 @@
 #include "mrvs/pipeline/scheduling.h"
 #include "mrvs/pipeline/signals.h"
 #include "mrvs/pipeline/threads.h"
+#include "mrvs/summary/run_folder.h"
 #include "mrvs/summary/run_summary.h"
 
 namespace {
@@ -122,7 +123,7 @@ int Run(const mrvs::cli::Args& args) {
       failed.scenario_hash = s.resolved_hash;
       failed.run_id = run_id;
       failed.error = r.error;
-      io::WriteJson(out + "/summary.json", failed.ToJson());
+      io::WriteJson(summary::InRun(out, summary::RunFile::kSummary), failed.ToJson());
     } catch (const RunError&) {
     }
   }
@@ -142,7 +143,7 @@ int Run(const mrvs::cli::Args& args) {
     }
     if (external) cam["camera_id"] = source.camera_id();
     try {
-      io::WriteJson(out + "/camera_summary.json", cam);
+      io::WriteJson(summary::InRun(out, summary::RunFile::kCameraSummary), cam);
     } catch (const RunError&) {
       if (r.complete) throw;  // otherwise the run's own failure is the one to report
     }

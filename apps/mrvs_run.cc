@@ -40,6 +40,7 @@
 #include "mrvs/pipeline/run_figures.h"
 #include "mrvs/pipeline/scheduling.h"
 #include "mrvs/pipeline/signals.h"
+#include "mrvs/summary/run_folder.h"
 #include "mrvs/summary/run_summary.h"
 
 namespace {
@@ -195,12 +196,9 @@ int Run(const mrvs::cli::Args& args) {
     common.push_back(url);
   }
   // Remove what a previous run left, so that no stale file passes for this run's output.
-  for (const char* f : {"errors.csv", "frames.csv", "timing.csv", "summary.json", "camera_summary.json", "camera.mp4",
-                        "world.mp4", "errors.svg", "errors_steady.svg", "report.html", "errors.png",
-                        "errors_steady.png"})  // the PNGs: what earlier versions drew
-    RemoveEarlier(fs::path(out) / f);
-  RemoveEarlier(fs::path(out) / "linear");
-  RemoveEarlier(fs::path(out) / "linear.log");  // what earlier versions wrote
+  for (const summary::RunFileSpec& f : summary::RunFiles())
+    if (f.file != summary::RunFile::kScenario) RemoveEarlier(fs::path(out) / f.name);
+  for (const std::string& f : summary::EarlierRunFiles()) RemoveEarlier(fs::path(out) / f);
   apps::WriteScenarioFile(out, args, s);
 
   // What the run's end needs but its start does not: the page's Python process (report.py --wait, which
@@ -239,14 +237,14 @@ int Run(const mrvs::cli::Args& args) {
       }
       if (!linear_job.wanted) return;
       const auto t_linear = Clock::now();
-      const std::string linear = out + "/linear";
+      const std::string linear = summary::InRun(out, summary::RunFile::kLinear);
       try {
         fs::create_directories(linear);
         apps::WriteScenarioFile(linear, args, s);
         pipeline::LinearCounterpart lin = pipeline::SimulateLinearCounterpart(s, design, linear);
         io::Json lin_summary = lin.ToJson(s, design);
         lin_summary["provenance"] = apps::Provenance(args, s);
-        io::WriteJson(linear + "/summary.json", lin_summary);
+        io::WriteJson(summary::InRun(linear, summary::RunFile::kSummary), lin_summary);
         linear_job.result = std::move(lin);
       } catch (const std::exception& e) {
         linear_job.error = e.what();
@@ -265,7 +263,8 @@ int Run(const mrvs::cli::Args& args) {
         // it went well.
         if (n != 1 || word != 'F' || stop.load() || !linear_job.error.empty() || !linear_job.result) return;
         try {
-          const summary::RunSummary controller_summary = summary::RunSummary::Read(out + "/summary.json");
+          const summary::RunSummary controller_summary =
+              summary::RunSummary::Read(summary::InRun(out, summary::RunFile::kSummary));
           pipeline::DrawRunFigures(out, linear_job.result->samples, controller_summary);
           figures.drawn = true;
         } catch (const std::exception& e) {
@@ -321,7 +320,7 @@ int Run(const mrvs::cli::Args& args) {
 
   // Merge what the camera reported into the summary, and compare with the exact linear counterpart. A
   // controller that died wrote no summary: say here what is known, so that every run leaves one.
-  const std::string summary_path = out + "/summary.json";
+  const std::string summary_path = summary::InRun(out, summary::RunFile::kSummary);
   std::optional<summary::RunSummary> written;
   try {
     if (fs::exists(summary_path)) written = summary::RunSummary::Read(summary_path);
@@ -348,14 +347,15 @@ int Run(const mrvs::cli::Args& args) {
     summary.error = controller.ok() ? "the controller wrote no summary"
                                     : "mrvs_controller " + controller.HowEnded() +
                                           (controller.last_line.empty() ? "" : ": " + controller.last_line);
-    summary.frames_done = static_cast<int>(CompleteRows(out + "/frames.csv"));
+    summary.frames_done = static_cast<int>(CompleteRows(summary::InRun(out, summary::RunFile::kFrames)));
   }
-  if (fs::exists(out + "/camera_summary.json")) {
+  const std::string camera_summary_path = summary::InRun(out, summary::RunFile::kCameraSummary);
+  if (fs::exists(camera_summary_path)) {
     try {
-      summary.camera = summary::CameraReport::FromJson(io::ReadJson(out + "/camera_summary.json"));
+      summary.camera = summary::CameraReport::FromJson(io::ReadJson(camera_summary_path));
     } catch (const RunError& e) {
       summary::CameraReport unreadable;
-      unreadable.error = std::string("unreadable camera_summary.json: ") + e.what();
+      unreadable.error = "unreadable " + summary::FileName(summary::RunFile::kCameraSummary) + ": " + e.what();
       unreadable.json = io::Json{{"error", unreadable.error}};
       summary.camera = unreadable;
     }
@@ -373,17 +373,18 @@ int Run(const mrvs::cli::Args& args) {
     } else {
       // Its samples' figures, computed as for the run's own (steady_rms_vs_linear compares like with like).
       const pipeline::LinearCounterpart& lin = *linear_job.result;
-      summary.linear =
-          summary::LinearFigures{out + "/linear/errors.csv", lin.sampled.steady_rms_m, lin.sampled.steady_max_m};
+      summary.linear = summary::LinearFigures{
+          summary::InRun(summary::InRun(out, summary::RunFile::kLinear), summary::RunFile::kErrors),
+          lin.sampled.steady_rms_m, lin.sampled.steady_max_m};
     }
   } else if (linear_job.wanted) {
-    RemoveEarlier(fs::path(out) / "linear");  // a run that failed has no counterpart to compare with
+    RemoveEarlier(summary::InRun(out, summary::RunFile::kLinear));  // a failed run has no counterpart to compare with
   }
   auto list_files = [&] {
     summary.files.emplace();
-    for (const char* f : {"scenario.yaml", "errors.csv", "frames.csv", "timing.csv", "summary.json", "camera.mp4",
-                          "world.mp4", "errors.svg", "errors_steady.svg", "camera_summary.json", "report.html"})
-      if (fs::exists(fs::path(out) / f) || std::string(f) == "summary.json") summary.files->push_back(f);
+    for (const summary::RunFileSpec& f : summary::RunFiles())
+      if (!f.folder && (fs::exists(fs::path(out) / f.name) || f.file == summary::RunFile::kSummary))
+        summary.files->push_back(f.name);
   };
   list_files();
   // What the whole command cost, start to exit: each process as it ended (wait4: with the processes it
@@ -447,9 +448,9 @@ int Run(const mrvs::cli::Args& args) {
       }
     }
   } else if (figures.drawn) {  // the run failed after the controller's end: it has no figures
-    for (const char* f : {"errors.svg", "errors_steady.svg"}) {
+    for (const summary::RunFile f : {summary::RunFile::kErrorsFigure, summary::RunFile::kErrorsSteadyFigure}) {
       std::error_code ec;
-      fs::remove(fs::path(out) / f, ec);
+      fs::remove(summary::InRun(out, f), ec);
     }
   }
   try {
@@ -457,7 +458,8 @@ int Run(const mrvs::cli::Args& args) {
   } catch (const RunError& e) {
     report_note = e.what();
   }
-  if (report_note.empty() && !page_error.empty()) report_note = "report.html: " + page_error;
+  if (report_note.empty() && !page_error.empty())
+    report_note = summary::FileName(summary::RunFile::kReport) + ": " + page_error;
   page.reset();
   if (!plot_note.empty()) summary.plot_error = plot_note;
   list_files();
@@ -479,12 +481,12 @@ int Run(const mrvs::cli::Args& args) {
   if (!plot_note.empty()) fmt::print("  plots: {}\n", plot_note);
   if (!report_note.empty()) fmt::print("  report: {}\n", report_note);
   std::string listed;
-  for (const char* f : {"report.html", "scenario.yaml", "errors.csv", "frames.csv", "timing.csv", "summary.json",
-                        "camera.mp4", "world.mp4", "errors.svg", "errors_steady.svg"})
-    if (fs::exists(fs::path(out) / f)) listed += std::string(" ") + f;
+  for (const summary::RunFileSpec& f : summary::RunFiles())
+    if (!f.folder && fs::exists(fs::path(out) / f.name)) listed += " " + f.name;
   fmt::print("  outputs in {}/:{}\n", fs::absolute(out).lexically_normal().string(), listed);
-  if (fs::exists(fs::path(out) / "report.html"))
-    fmt::print("  open in a browser: file://{}\n", (fs::absolute(out).lexically_normal() / "report.html").string());
+  const std::string& page_name = summary::FileName(summary::RunFile::kReport);
+  if (fs::exists(fs::path(out) / page_name))
+    fmt::print("  open in a browser: file://{}\n", (fs::absolute(out).lexically_normal() / page_name).string());
   if (log_figures) fmt::print("  LCM log: {}\n", log_figures->Describe());
   std::fflush(stdout);
   if (stop.load()) throw RunError(std::string(pipeline::StopReason()) + "; files so far are in " + out);

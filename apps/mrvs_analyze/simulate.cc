@@ -16,6 +16,7 @@
 #include "mrvs/pipeline/linear_counterpart.h"
 #include "mrvs/summary/compare_figures.h"
 #include "mrvs/summary/metrics.h"
+#include "mrvs/summary/run_folder.h"
 #include "subcommand.h"
 
 namespace mrvs::apps {
@@ -26,7 +27,7 @@ namespace {
 void DrawErrors(const std::string& dir, const scenario::Scenario& s, const pipeline::LinearCounterpart& lin,
                 const io::Json& sum) {
   const summary::ErrorSamples& e = lin.samples;
-  if (e.t_sec.empty()) throw RunError(dir + "/errors.csv: no samples to plot");
+  if (e.t_sec.empty()) throw RunError(summary::InRun(dir, summary::RunFile::kErrors) + ": no samples to plot");
   io::PlotFigure f;
   f.title = fmt::format("{}: {}, exact linear model", s.name, control::ControllerTypeName(s.controller.type));
   f.height_px = 720;
@@ -79,7 +80,7 @@ void DrawErrors(const std::string& dir, const scenario::Scenario& s, const pipel
   steady.legend_corner = io::PlotAxes::Corner::kBest;
   f.axes = {std::move(whole), std::move(steady)};
   f.share_x = false;  // the whole run above, its last base period below
-  io::WriteSvgFigure(dir + "/errors.svg", f);
+  io::WriteSvgFigure(summary::InRun(dir, summary::RunFile::kErrorsFigure), f);
 }
 
 int Run(const cli::Args& args) {
@@ -90,7 +91,7 @@ int Run(const cli::Args& args) {
   const pipeline::LinearCounterpart lin = pipeline::SimulateLinearCounterpart(s, design, dir);
   io::Json sum = lin.ToJson(s, design);
   sum["provenance"] = Provenance(args, s);
-  io::WriteJson(dir + "/summary.json", sum);
+  io::WriteJson(summary::InRun(dir, summary::RunFile::kSummary), sum);
 
   fmt::print("{}: {}, exact linear model, {:g} s\n", s.name, control::ControllerTypeName(s.controller.type),
              s.duration_sec);

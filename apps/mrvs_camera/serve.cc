@@ -20,6 +20,7 @@
 #include "mrvs/pipeline/signals.h"
 #include "mrvs/pipeline/threads.h"
 #include "mrvs/render/osmesa_library.h"
+#include "mrvs/summary/run_folder.h"
 #include "subcommand.h"
 
 namespace {
@@ -56,7 +57,8 @@ int RunServe(const mrvs::cli::Args& args) {
   messaging::Bus bus(url);
   std::unique_ptr<pipeline::CameraServer> server;
   try {
-    server = std::make_unique<pipeline::CameraServer>(s, s.output.video ? out + "/camera.mp4" : "");
+    server = std::make_unique<pipeline::CameraServer>(
+        s, s.output.video ? summary::InRun(out, summary::RunFile::kCameraVideo) : "");
   } catch (const RunError& e) {  // tell the controller at once rather than let it wait for READY
     pipeline::ReportCameraFailure(bus, run_id, e.what());
     throw;
@@ -72,7 +74,7 @@ int RunServe(const mrvs::cli::Args& args) {
       pipeline::ServeCamera(bus, *server, s, run_id, &stop, /*startup_allowance_sec=*/10.0);
   server.reset();
   try {
-    io::WriteJson(out + "/camera_summary.json", io::ParseJson(r.Json()));
+    io::WriteJson(summary::InRun(out, summary::RunFile::kCameraSummary), io::ParseJson(r.Json()));
   } catch (const RunError&) {
     if (r.ok) throw;  // otherwise the run's own failure is the one to report
   }

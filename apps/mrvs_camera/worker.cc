@@ -38,6 +38,7 @@
 #include "mrvs/render/osmesa_library.h"
 #include "mrvs/render/scene_renderer.h"
 #include "mrvs/scenario/loader.h"
+#include "mrvs/summary/run_folder.h"
 #include "subcommand.h"
 
 namespace {
@@ -90,8 +91,9 @@ int RunWorker(const mrvs::cli::Args& args) {
       std::unique_ptr<pipeline::CameraServer> server;
       const auto t_setup = std::chrono::steady_clock::now();
       try {
-        server =
-            std::make_unique<pipeline::CameraServer>(s, s.output.video ? out + "/camera.mp4" : "", std::move(renderer));
+        server = std::make_unique<pipeline::CameraServer>(
+            s, s.output.video ? mrvs::summary::InRun(out, mrvs::summary::RunFile::kCameraVideo) : "",
+            std::move(renderer));
         setup_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_setup).count();
       } catch (const RunError& e) {
         pipeline::ReportCameraFailure(bus, run_id, e.what());

@@ -26,6 +26,7 @@
 #include "mrvs/io/plot.h"
 #include "mrvs/summary/compare_figures.h"
 #include "mrvs/summary/metrics.h"
+#include "mrvs/summary/run_folder.h"
 #include "mrvs/summary/run_summary.h"
 
 namespace {
@@ -144,15 +145,19 @@ RunInfo ReadRun(const std::string& dir) {
   if (!fs::is_directory(dir, ec)) throw UserError(dir + " is not a run folder (no such folder)");
   r.abs_dir = fs::absolute(dir).lexically_normal().string();
   if (r.abs_dir.size() > 1 && r.abs_dir.back() == '/') r.abs_dir.pop_back();
-  for (const char* f : {"summary.json", "errors.csv"})
-    if (!fs::is_regular_file(fs::path(dir) / f, ec)) throw UserError(dir + " is not a run folder (no " + f + ")");
+  using mrvs::summary::InRun;
+  using mrvs::summary::RunFile;
+  const std::string summary_path = InRun(dir, RunFile::kSummary), errors_path = InRun(dir, RunFile::kErrors);
+  for (const RunFile f : {RunFile::kSummary, RunFile::kErrors})
+    if (!fs::is_regular_file(InRun(dir, f), ec))
+      throw UserError(dir + " is not a run folder (no " + mrvs::summary::FileName(f) + ")");
   Json summary;
   try {
-    summary = mrvs::io::ReadJson(dir + "/summary.json");
+    summary = mrvs::io::ReadJson(summary_path);
   } catch (const RunError& e) {
     throw UserError(e.what());
   }
-  if (!summary.is_object()) throw UserError(dir + "/summary.json: not a JSON object");
+  if (!summary.is_object()) throw UserError(summary_path + ": not a JSON object");
   try {
     r.summary = RunSummary::FromJson(summary);
   } catch (const RunError& e) {  // "summary.json: KEY: REASON"
@@ -160,30 +165,29 @@ RunInfo ReadRun(const std::string& dir) {
   }
   if (!r.summary.loop) {
     const std::string& why = r.summary.error;
-    throw UserError(dir + "/summary.json has no timing (the run did not finish" + (why.empty() ? "" : ": " + why) +
-                    ")");
+    throw UserError(summary_path + " has no timing (the run did not finish" + (why.empty() ? "" : ": " + why) + ")");
   }
   for (const TimingKey& k : kTimingKeys)
     if (!std::isfinite(r.timing().*k.value))
-      throw UserError(dir + "/summary.json: timing." + k.name + " is missing or not a number");
+      throw UserError(summary_path + ": timing." + k.name + " is missing or not a number");
   mrvs::io::CsvTable errors;
   try {
-    errors = mrvs::io::ReadCsv(dir + "/errors.csv");
+    errors = mrvs::io::ReadCsv(errors_path);
   } catch (const RunError& e) {
     throw UserError(e.what());
   }
   for (const char* c : {"t_sec", "e_x", "e_y"})
     if (std::find(errors.columns.begin(), errors.columns.end(), c) == errors.columns.end())
-      throw UserError(dir + "/errors.csv has no column " + c);
-  if (errors.rows.empty()) throw UserError(dir + "/errors.csv has no rows");
+      throw UserError(errors_path + " has no column " + c);
+  if (errors.rows.empty()) throw UserError(errors_path + " has no rows");
   const size_t it = errors.Index("t_sec");
   r.t_first = errors.rows.front()[it];
   r.t_last = errors.rows.back()[it];
   if (!std::isfinite(r.t_first) || !std::isfinite(r.t_last))
-    throw UserError(dir + "/errors.csv: t_sec is not a number in its first or last row");
+    throw UserError(errors_path + ": t_sec is not a number in its first or last row");
   // The duration the run was asked for (a run that stopped early has a shorter errors.csv).
   try {
-    const YAML::Node y = YAML::LoadFile(dir + "/scenario.yaml");
+    const YAML::Node y = YAML::LoadFile(InRun(dir, RunFile::kScenario));
     if (y.IsMap() && y["duration_sec"] && y["duration_sec"].IsScalar()) r.duration_sec = y["duration_sec"].as<double>();
   } catch (const YAML::Exception&) {
     // No scenario.yaml or no readable duration: errors.csv's span is compared alone.
@@ -438,7 +442,9 @@ int Main(int argc, char** argv) {
     try {
       std::vector<mrvs::summary::ComparedRun> compared;
       for (const auto& r : runs)
-        compared.push_back({r.label, r.summary, mrvs::summary::ReadErrorSamples(r.dir + "/errors.csv")});
+        compared.push_back(
+            {r.label, r.summary,
+             mrvs::summary::ReadErrorSamples(mrvs::summary::InRun(r.dir, mrvs::summary::RunFile::kErrors))});
       mrvs::summary::DrawCompareFigures(out, compared, name);
     } catch (const RunError& e) {
       plot_note = e.what();

@@ -40,6 +40,7 @@
 #include "mrvs/io/plot.h"
 #include "mrvs/messaging/channels.h"
 #include "mrvs/scenario/loader.h"
+#include "mrvs/summary/run_folder.h"
 #include "mrvs/summary/run_summary.h"
 
 namespace {
@@ -377,7 +378,8 @@ int Collect(const std::string& dir, bool quiet) {
       p.dir = pdir;
       try {
         p.scenario = mrvs::scenario::LoadScenario(pdir + "/point.yaml");
-        const auto m = mrvs::experiment::CollectPoint(spec, p, mrvs::summary::RunSummary::Read(pdir + "/summary.json"));
+        const auto m = mrvs::experiment::CollectPoint(
+            spec, p, mrvs::summary::RunSummary::Read(mrvs::summary::InRun(pdir, mrvs::summary::RunFile::kSummary)));
         std::map<std::string, double> byname(m.values.begin(), m.values.end());
         mrvs::experiment::SweepFigureRow fr;
         for (const auto& k : keys) fr.values[k] = Text(values, k);

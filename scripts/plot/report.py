@@ -320,31 +320,33 @@ def files_section(folder, names):
     return "<ul class=\"files\">" + "".join(items) + "</ul>"
 
 
-PLOT_CAPTIONS = {
-    "errors.svg": "the position error over the whole run, beside the exact linear model (paper Fig. 9a)",
-    "errors_steady.svg": "the last base period, markers at the rejection points (paper Fig. 9b)",
-    "errors.png": "the position error over the whole run, beside the exact linear model (paper Fig. 9a)",
-    "errors_steady.png": "the last base period, markers at the rejection points (paper Fig. 9b)",
-    "linear/errors.png": "the exact linear model alone (mrvs_analyze simulate)",
-}
+def load_run_folder_table():
+    """The table of a run folder's files (run_folder.json beside this script, which the C++ library embeds):
+    {key: name}, {name: what} and the names in their order, the earlier versions' names with them."""
+    with open(os.path.join(os.path.dirname(os.path.abspath(__file__)), "run_folder.json")) as f:
+        table = json.load(f)
+    names = {e["key"]: e["name"] for e in table["run"]}
+    notes = {e["name"]: e["what"] for e in table["run"] + table["earlier"]}
+    order = [e["name"] for e in table["run"] if not e.get("folder")]
+    return names, notes, order, [e["name"] for e in table["earlier"]]
 
-FILE_NOTES = {
-    "summary.json": "the run's figures",
-    "scenario.yaml": "the resolved scenario",
-    "camera_summary.json": "the camera process's counters",
-    "errors.csv": "true error and arm state at every arm period",
-    "frames.csv": "one row per frame: measurement, inputs, estimate",
-    "timing.csv": "per-frame stage times",
-    "camera.mp4": "camera video",
-    "world.mp4": "world video",
-    "linear/errors.csv": "the exact linear model's errors",
-    "linear/summary.json": "the exact linear model's figures",
-    "linear.log": "output of mrvs_analyze simulate",
+
+RUN_FILE, RUN_NOTES, RUN_ORDER, EARLIER_RUN_FILES = load_run_folder_table()
+LINEAR = RUN_FILE["linear"]
+
+PLOT_CAPTIONS = {n: RUN_NOTES[n] for n in (RUN_FILE["errors_figure"], RUN_FILE["errors_steady_figure"],
+                                           "errors.png", "errors_steady.png")}
+PLOT_CAPTIONS[LINEAR + "/errors.png"] = "the exact linear model alone (mrvs_analyze simulate)"
+
+FILE_NOTES = {n: w for n, w in RUN_NOTES.items() if n not in PLOT_CAPTIONS}
+FILE_NOTES.update({
+    LINEAR + "/" + RUN_FILE["errors"]: "the exact linear model's errors",
+    LINEAR + "/" + RUN_FILE["summary"]: "the exact linear model's figures",
     "sweep.csv": "one row per point",
     "sweep.json": "the sweep's points and status",
     "compare.csv": "the compared figures",
     "compare.json": "the compared runs",
-}
+})
 
 
 def images_section(folder, rels, missing_text):
@@ -363,9 +365,28 @@ def raw_json(title, data):
 
 
 # --- run -----------------------------------------------------------------------------------------------
+def import_yaml():
+    """PyYAML, or None. The apps start this script with -S, without the site module (its start is a good
+    part of the interpreter's), so the system's site folders, where Debian's python3-yaml is, are added here
+    first, as the site module would have added them."""
+    try:
+        import yaml
+        return yaml
+    except ImportError:
+        if not sys.flags.no_site:
+            return None
+    import site
+    site.main()
+    try:
+        import yaml
+        return yaml
+    except ImportError:
+        return None
+
+
 def load_scenario(run_dir):
     """(scenario dict or None, header comment lines, error text or None) from scenario.yaml."""
-    path = os.path.join(run_dir, "scenario.yaml")
+    path = os.path.join(run_dir, RUN_FILE["scenario"])
     if not os.path.isfile(path):
         return None, [], None
     try:
@@ -379,10 +400,9 @@ def load_scenario(run_dir):
             comments.append(line[1:].strip())
         elif line.strip():
             break
-    try:
-        import yaml
-    except ImportError:
-        return None, comments, "scenario.yaml not read: no yaml module (python3-yaml; run with /usr/bin/python3)"
+    yaml = import_yaml()
+    if yaml is None:
+        return None, comments, "scenario.yaml not read: no yaml module (python3-yaml)"
     try:
         data = yaml.load(text, Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))  # libyaml's when there
     except Exception as e:  # a broken file is stated on the page, not fatal
@@ -524,12 +544,12 @@ def bus_section(summary, cam):
 
 
 def run_page(run_dir):
-    summary = read_json(os.path.join(run_dir, "summary.json"))
+    summary = read_json(os.path.join(run_dir, RUN_FILE["summary"]))
     if summary is None:
         raise BadInput(f"no summary.json in {run_dir}")
     if not isinstance(summary, dict):
         raise BadInput(f"{os.path.join(run_dir, 'summary.json')} is not a JSON object")
-    linear_summary = read_json(os.path.join(run_dir, "linear", "summary.json"))
+    linear_summary = read_json(os.path.join(run_dir, LINEAR, RUN_FILE["summary"]))
     linear_summary = linear_summary if isinstance(linear_summary, dict) else {}
     sc, sc_comments, sc_error = load_scenario(run_dir)
 
@@ -618,7 +638,7 @@ def run_page(run_dir):
         parts.append(f'<p class="note">no linear model figures: {esc(why)}</p>')
     cam = summary.get("camera")
     if not isinstance(cam, dict):
-        cam = read_json(os.path.join(run_dir, "camera_summary.json"))
+        cam = read_json(os.path.join(run_dir, RUN_FILE["camera_summary"]))
     parts.append(bus_section(summary, cam if isinstance(cam, dict) else {}))
     parts.append("</div><div>")
 
@@ -660,14 +680,16 @@ def run_page(run_dir):
     output = section(sc, "output")
     parts.append("<h2>Videos</h2>")
     vids = []
-    for fname, caption in (("camera.mp4", "camera.mp4 — the camera's images, extracted centre marked"),
-                           ("world.mp4", "world.mp4 — the arm and the target")):
+    for fname, caption in ((RUN_FILE["camera_video"], "the camera's images, extracted centre marked"),
+                           (RUN_FILE["world_video"], "the arm and the target")):
+        caption = f"{fname} — {caption}"
         if os.path.isfile(os.path.join(run_dir, fname)):
             vids.append(f'<figure><video controls muted playsinline preload="auto" src="{href(fname)}"></video>'
                         f"<figcaption>{esc(caption)} · {link(fname, 'file')}</figcaption></figure>")
     if vids:
         parts.append('<div class="videos">' + "".join(vids) + "</div>")
-    missing = [f for f in ("camera.mp4", "world.mp4") if not os.path.isfile(os.path.join(run_dir, f))]
+    missing = [f for f in (RUN_FILE["camera_video"], RUN_FILE["world_video"])
+               if not os.path.isfile(os.path.join(run_dir, f))]
     if missing:
         if output.get("video") is False:
             why = "output.video is off"
@@ -681,7 +703,7 @@ def run_page(run_dir):
 
     # plots
     parts.append("<h2>Plots</h2>")
-    plots = pngs(run_dir) + pngs(os.path.join(run_dir, "linear"), "linear")
+    plots = pngs(run_dir) + pngs(os.path.join(run_dir, LINEAR), LINEAR)
     if output.get("plots") is False:
         why = "no plots: output.plots is off"
     elif sc is None and isinstance(written, list) and not any(str(f).endswith((".png", ".svg")) for f in written):
@@ -692,10 +714,11 @@ def run_page(run_dir):
 
     # files
     parts.append("<h2>Files</h2>")
-    known = ["summary.json", "scenario.yaml", "camera_summary.json", "errors.csv", "frames.csv", "timing.csv",
-             "camera.mp4", "world.mp4", "linear/errors.csv", "linear/summary.json", "linear.log"]
+    data = (".csv", ".json", ".yaml", ".log", ".txt", ".lcm", ".mp4")  # figures and the page are shown above
+    known = ([n for n in RUN_ORDER if n.endswith(data)] +
+             [LINEAR + "/" + RUN_FILE[k] for k in ("errors", "summary")] + [n for n in EARLIER_RUN_FILES if n.endswith(data)])
     others = []
-    for folder, prefix in ((run_dir, ""), (os.path.join(run_dir, "linear"), "linear")):
+    for folder, prefix in ((run_dir, ""), (os.path.join(run_dir, LINEAR), LINEAR)):
         try:
             for n in sorted(os.listdir(folder)):
                 rel = os.path.join(prefix, n) if prefix else n
@@ -707,8 +730,8 @@ def run_page(run_dir):
     parts.append(files_section(run_dir, known + others))
     parts.append(raw_json("summary.json, as written", summary))
 
-    write_atomic(os.path.join(run_dir, "report.html"), page(f"{name} — {controller}", "\n".join(parts)))
-    return os.path.join(run_dir, "report.html")
+    write_atomic(os.path.join(run_dir, RUN_FILE["report"]), page(f"{name} — {controller}", "\n".join(parts)))
+    return os.path.join(run_dir, RUN_FILE["report"])
 
 
 # --- sweep and compare ---------------------------------------------------------------------------------
@@ -720,10 +743,10 @@ def write_point_pages(sweep_dir):
     names = sorted(os.listdir(root)) if os.path.isdir(root) else []
     for name in names:
         d = os.path.join(root, name)
-        made = [os.path.join(d, f) for f in ("summary.json", "point.json") if os.path.isfile(os.path.join(d, f))]
+        made = [os.path.join(d, f) for f in (RUN_FILE["summary"], "point.json") if os.path.isfile(os.path.join(d, f))]
         if not made:
             continue
-        page_path = os.path.join(d, "report.html")
+        page_path = os.path.join(d, RUN_FILE["report"])
         if os.path.isfile(page_path) and os.path.getmtime(page_path) >= max(os.path.getmtime(f) for f in made):
             continue
         try:
@@ -755,7 +778,7 @@ def sweep_page(sweep_dir):
     def link_cell(r, c, text):
         if r < 0 or c != 0:
             return None
-        rel = os.path.join("points", text, "report.html")
+        rel = os.path.join("points", text, RUN_FILE["report"])
         return rel if text and os.path.isfile(os.path.join(sweep_dir, rel)) else None
 
     row_classes, status_cells = [], []
@@ -818,7 +841,7 @@ def compare_page(compare_dir):
             return None, d
         candidates = [d] if os.path.isabs(d) else [os.path.join(compare_dir, d), os.path.abspath(d)]
         for folder in candidates:
-            rep = os.path.join(folder, "report.html")
+            rep = os.path.join(folder, RUN_FILE["report"])
             if os.path.isfile(rep):
                 return os.path.relpath(rep, compare_dir), d
         return None, d
@@ -865,10 +888,7 @@ def main(argv):
         # Started before the folder is complete (mrvs_run starts it beside the run): the imports first,
         # then the page on "go"; on anything else, or the end of the input, nothing is written.
         argv = [a for a in argv if a != "--wait"]
-        try:
-            import yaml  # noqa: F401: imported now, used for scenario.yaml
-        except ImportError:
-            pass
+        import_yaml()  # imported now, used for scenario.yaml
         if sys.stdin.readline().strip() != "go":
             return 0
     if len(argv) != 3 or argv[1] not in kinds:

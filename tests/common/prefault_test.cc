@@ -12,6 +12,7 @@
 #include <string>
 
 #include "mrvs/common/process.h"
+#include "mrvs/test/test_util.h"
 
 namespace mrvs {
 namespace {
@@ -79,10 +80,7 @@ Seen InChild(const char* before) {
   const pid_t pid = ::fork();
   if (pid == 0) {
     ::close(fds[0]);
-    if (before)
-      ::setenv("LD_AUDIT", before, 1);
-    else
-      ::unsetenv("LD_AUDIT");
+    const test::ScopedEnv ld_audit("LD_AUDIT", before);  // the child's only: it ends with _Exit
     const std::string r = PrefaultLibrariesInChildren();
     std::string seen;
     RunCaptured("env", {"/bin/sh", "-c", "printf %s \"${LD_AUDIT-unset}\""}, &seen);

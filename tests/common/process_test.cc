@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "mrvs/common/error.h"
+#include "mrvs/test/test_util.h"
 
 namespace mrvs {
 namespace {
@@ -173,10 +174,7 @@ TEST(PreferHugePagesInChildren, SetsTheTunableUnlessOneIsSet) {
     std::string out;
     const pid_t pid = ::fork();
     if (pid == 0) {
-      if (before)
-        ::setenv("GLIBC_TUNABLES", before, 1);
-      else
-        ::unsetenv("GLIBC_TUNABLES");
+      const test::ScopedEnv tunables("GLIBC_TUNABLES", before);  // the child's only: it ends with _Exit
       PreferHugePagesInChildren();
       std::string seen;
       RunCaptured("env", {"/bin/sh", "-c", "printf %s \"$GLIBC_TUNABLES\""}, &seen);

@@ -8,9 +8,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <string>
 
 #include "mrvs/arm/kinematics.h"
@@ -32,25 +29,19 @@ struct Result {
   std::string output;  // stdout and stderr
 };
 
-// Runs the app; its output goes to a log named after the test (ctest may run the tests in parallel).
+// Runs the app; its output goes to a log in a scratch folder of the test's own (ctest may run the tests
+// in parallel).
 Result RunApp(const std::string& args) {
-  const std::string log = std::string(MRVS_BINARY_DIR) + "/tests/analyze_app_test." +
-                          ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".log";
+  const std::string log = test::FreshDir("_log") + "/output.log";
   const int status = std::system((kBin + " " + args + " > " + log + " 2>&1").c_str());
   Result r;
   r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream f(log);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  r.output = ss.str();
+  r.output = test::ReadFile(log);
   return r;
 }
 
-std::string OutDir(const std::string& name) {
-  const std::string d = std::string(MRVS_BINARY_DIR) + "/tests/analyze_out/" + name;
-  std::filesystem::remove_all(d);
-  return d;
-}
+// A folder for the app's files, not there yet (the app makes it), in a scratch folder of the test's own.
+std::string OutDir(const std::string& name) { return test::FreshDir("_" + name) + "/" + name; }
 
 // An SVG figure the app drew, and its axes' frames (black, unfilled rects).
 std::string Figure(const std::string& path) {
@@ -200,10 +191,7 @@ TEST(AnalyzeApp, ArmResponseFigure) {
   const Result r = RunApp("arm-response --config config/default.yaml --out " + out);
   ASSERT_EQ(r.rc, 0) << r.output;
   EXPECT_NE(r.output.find("arm_response.svg"), std::string::npos) << r.output;
-  std::ifstream in(out + "/arm_response.svg");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const std::string svg = ss.str();
+  const std::string svg = test::ReadFile(out + "/arm_response.svg");
   ASSERT_EQ(svg.rfind("<svg ", 0), 0u);
   size_t frames = 0;
   for (size_t at = svg.find("fill=\"none\" stroke=\"black\""); at != std::string::npos;

@@ -11,6 +11,7 @@ import json
 import math
 import filecmp
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -171,8 +172,16 @@ def fig9_feedforward(ctx):
     e = s["errors"]
     print(f"switch at {e['switch_instant_sec']} s: error before {e['error_at_switch_m']:.4f} m, "
           f"peak after {e['peak_after_switch_m']:.4f} m, settled {e['settle_after_switch_sec']:.3f} s after")
-    check(abs(e["switch_instant_sec"] - 0.52) < 1e-9 or abs(e["switch_instant_sec"] - 0.5) < 1e-9,
-          "switch instant not on the frame grid at or after t0 = 0.5 s")
+    # The switch closes at the first frame instant i Ty at or after t0 (Sec. 3.2): t0 = 0.5 s is not on the
+    # 40 ms grid, so 13 Ty = 0.52 s. (1e-9 s: the instant is i Ty in double arithmetic.)
+    import yaml
+    with open(s["scenario_file"]) as f:  # the scenario the run was given
+        t0 = yaml.safe_load(f)["controller"]["switch_time_sec"]
+    ty = s["timing"]["output_period_sec"]
+    expected = math.ceil(t0 / ty - 1e-9) * ty
+    check(abs(e["switch_instant_sec"] - expected) < 1e-9,
+          f"switch at {e['switch_instant_sec']} s, not at the first frame instant at or after t0 = {t0} s "
+          f"({expected:.2f} s)")
     check(e["settle_after_switch_sec"] <= 0.5, f"settles {e['settle_after_switch_sec']} s after the switch (> 0.5 s)")
     check(e["peak_after_switch_m"] <= e["error_at_switch_m"],
           f"bump after the switch {e['peak_after_switch_m']} m > error at the switch {e['error_at_switch_m']} m")
@@ -304,6 +313,13 @@ def report(ctx):
         check(text in html, f"the page does not show {text} mm")
     for f in ("scenario.yaml", "errors.csv", "frames.csv", "summary.json"):
         check(f'href="{f}"' in html, f"no link to {f}")
+    # The scenario shown is the resolved scenario.yaml of the folder (its keys, read with PyYAML), not the
+    # summary's fallback; the page names where it came from.
+    check("not read" not in html and "from summary.json" not in html,
+          "the page's scenario is not read from scenario.yaml: " +
+          (re.search(r'<p class="note">.*?</p>', html) or re.search("$", html)).group(0))
+    check(re.search(r'<p class="note">from <a [^>]*href="scenario.yaml"', html) is not None,
+          "the page does not say its scenario is from scenario.yaml")
     out_text = check_page(page)
     for v in ("camera.mp4", "world.mp4"):
         check(any(l.startswith(f"ok    video {v}: readyState 4") and " plays " in l for l in out_text.splitlines()),

@@ -15,25 +15,26 @@
 #include <sstream>
 #include <thread>
 
-#include "io_test_util.h"
 #include "mrvs/common/error.h"
+#include "mrvs/test/failure_util.h"
+#include "mrvs/test/test_util.h"
 
 namespace mrvs::io {
 namespace {
 
-using testing::ErrorOf;
-using testing::FreshDir;
-using testing::Slurp;
+using test::FreshDir;
+using test::ReadFile;
+using test::RunErrorOf;
 
 TEST(Csv, WritesShortestRoundTripNumbersAndReadsThemBack) {
-  const std::string path = (std::filesystem::temp_directory_path() / "mrvs_csv_test.csv").string();
+  const std::string path = FreshDir() + "/x.csv";
   {
     CsvWriter w(path, {"t_sec", "e_x"});
     w.Row({0.001, 0.1 + 0.2});
     w.Row({1e-20, -3.0});
     EXPECT_EQ(w.rows(), 2u);
   }
-  EXPECT_EQ(Slurp(path), "t_sec,e_x\n0.001,0.30000000000000004\n1e-20,-3\n");
+  EXPECT_EQ(ReadFile(path), "t_sec,e_x\n0.001,0.30000000000000004\n1e-20,-3\n");
   const CsvTable t = ReadCsv(path);
   ASSERT_EQ(t.rows.size(), 2u);
   EXPECT_EQ(t.Column("e_x")[0], 0.1 + 0.2);  // bit-exact round trip
@@ -44,7 +45,7 @@ TEST(Csv, WritesShortestRoundTripNumbersAndReadsThemBack) {
 TEST(Csv, BadFilesAreRunErrors) {
   EXPECT_THROW(CsvWriter("/nonexistent/dir/x.csv", {"a"}), RunError);
   EXPECT_THROW(ReadCsv("/nonexistent/x.csv"), RunError);
-  const std::string path = (std::filesystem::temp_directory_path() / "mrvs_csv_bad.csv").string();
+  const std::string path = FreshDir() + "/bad.csv";
   std::ofstream(path) << "a,b\n1,2\n3\n";
   EXPECT_THROW(ReadCsv(path), RunError);
 }
@@ -52,11 +53,11 @@ TEST(Csv, BadFilesAreRunErrors) {
 TEST(Csv, HeaderIsInTheFileAsSoonAsItIsOpen) {
   const std::string path = FreshDir() + "/x.csv";
   CsvWriter w(path, {"t_sec", "e_x"});
-  EXPECT_EQ(Slurp(path), "t_sec,e_x\n");
+  EXPECT_EQ(ReadFile(path), "t_sec,e_x\n");
   w.Row({1, 2});
-  EXPECT_EQ(Slurp(path), "t_sec,e_x\n");  // rows wait for Flush(), whole
+  EXPECT_EQ(ReadFile(path), "t_sec,e_x\n");  // rows wait for Flush(), whole
   w.Flush();
-  EXPECT_EQ(Slurp(path), "t_sec,e_x\n1,2\n");
+  EXPECT_EQ(ReadFile(path), "t_sec,e_x\n1,2\n");
 }
 
 TEST(Csv, TextCellsAreQuotedAsRfc4180SaysAndReadBack) {
@@ -68,7 +69,7 @@ TEST(Csv, TextCellsAreQuotedAsRfc4180SaysAndReadBack) {
     w.Row({1, 2, 3, 4, 5, 6, 7, 8});
     w.Close();
   }
-  EXPECT_EQ(Slurp(path),
+  EXPECT_EQ(ReadFile(path),
             "c1,c2,c3,c4,c5,c6,c7,c8\n"
             "plain,\"a,b\",\"say \"\"hi\"\"\",\"two\nlines\",\"cr\r\",,\"\"\"\",3.5\n"
             "1,2,3,4,5,6,7,8\n");
@@ -91,7 +92,7 @@ TEST(Csv, ReadsCrLfLinesAndRejectsAnOpenQuote) {
   ASSERT_EQ(t.rows.size(), 1u);
   EXPECT_EQ(t.rows[0][1], "x\r\ny");
   std::ofstream(path) << "a,b\n1,\"open\n";
-  EXPECT_EQ(ErrorOf([&] { ReadCsv(path); }), path + ":2: unterminated quoted cell");
+  EXPECT_EQ(RunErrorOf([&] { ReadCsv(path); }), path + ":2: unterminated quoted cell");
 }
 
 // ReadCsvColumns reads what ReadCsv reads, column by column: every case of the general reader, the quoted
@@ -139,15 +140,15 @@ TEST(Csv, ColumnsAreReadCsvsColumns) {
   EXPECT_EQ(ReadCsvColumns(dir + "/long_line.csv", {"e_x"})[0][1], 5.0);
   // The errors: the same as ReadCsv's, with the line of a row of the wrong size.
   std::ofstream(dir + "/short_row.csv") << "a,b\n1,2\n3\n";
-  EXPECT_EQ(ErrorOf([&] { ReadCsvColumns(dir + "/short_row.csv", {"a"}); }),
-            ErrorOf([&] { ReadCsv(dir + "/short_row.csv"); }));
-  EXPECT_EQ(ErrorOf([&] { ReadCsvColumns(dir + "/short_row.csv", {"a"}); }),
+  EXPECT_EQ(RunErrorOf([&] { ReadCsvColumns(dir + "/short_row.csv", {"a"}); }),
+            RunErrorOf([&] { ReadCsv(dir + "/short_row.csv"); }));
+  EXPECT_EQ(RunErrorOf([&] { ReadCsvColumns(dir + "/short_row.csv", {"a"}); }),
             dir + "/short_row.csv:3: 1 cells, header has 2");
-  EXPECT_EQ(ErrorOf([&] { ReadCsvColumns(dir + "/plain.csv", {"t_sec", "nope"}); }), "CSV has no column 'nope'");
-  EXPECT_EQ(ErrorOf([&] { ReadCsvColumns(dir + "/header_only.csv", {"nope"}); }), "CSV has no column 'nope'");
+  EXPECT_EQ(RunErrorOf([&] { ReadCsvColumns(dir + "/plain.csv", {"t_sec", "nope"}); }), "CSV has no column 'nope'");
+  EXPECT_EQ(RunErrorOf([&] { ReadCsvColumns(dir + "/header_only.csv", {"nope"}); }), "CSV has no column 'nope'");
   std::ofstream(dir + "/empty.csv") << "";
-  EXPECT_EQ(ErrorOf([&] { ReadCsvColumns(dir + "/empty.csv", {"a"}); }), dir + "/empty.csv: empty CSV file");
-  EXPECT_EQ(ErrorOf([&] { ReadCsvColumns(dir + "/none.csv", {"a"}); }),
+  EXPECT_EQ(RunErrorOf([&] { ReadCsvColumns(dir + "/empty.csv", {"a"}); }), dir + "/empty.csv: empty CSV file");
+  EXPECT_EQ(RunErrorOf([&] { ReadCsvColumns(dir + "/none.csv", {"a"}); }),
             "cannot read " + dir + "/none.csv: No such file or directory");
 }
 
@@ -191,7 +192,7 @@ TEST(Csv, RowsStayWholeWhenTheWriterIsKilled) {
     ::waitpid(pid, &status, 0);
     ASSERT_TRUE(WIFSIGNALED(status));
 
-    const std::string text = Slurp(path);
+    const std::string text = ReadFile(path);
     ASSERT_FALSE(text.empty());
     ASSERT_EQ(text.back(), '\n') << "the file ends inside a row (" << text.size() << " bytes)";
     std::istringstream in(text);
@@ -210,25 +211,26 @@ TEST(Csv, RowsStayWholeWhenTheWriterIsKilled) {
 
 TEST(Csv, FullDeviceIsNamedAtOpen) {
   // /dev/full answers every write with ENOSPC; the header is written at open.
-  EXPECT_EQ(ErrorOf([] { CsvWriter w("/dev/full", {"a", "b"}); }), "cannot write /dev/full: No space left on device");
+  const std::string error = RunErrorOf([] { CsvWriter w("/dev/full", {"a", "b"}); });
+  EXPECT_EQ(error, "cannot write /dev/full: No space left on device");
 }
 
 TEST(Csv, UncreatableFileIsNamedWithTheReason) {
   // A folder that is a regular file: refused to root too.
   const std::string file = FreshDir() + "/not_a_folder";
   std::ofstream(file) << "x";
-  EXPECT_EQ(ErrorOf([&] { CsvWriter w(file + "/errors.csv", {"a"}); }),
+  EXPECT_EQ(RunErrorOf([&] { CsvWriter w(file + "/errors.csv", {"a"}); }),
             "cannot create " + file + "/errors.csv: Not a directory");
-  EXPECT_EQ(ErrorOf([] { CsvWriter w("/nonexistent/dir/x.csv", {"a"}); }),
+  EXPECT_EQ(RunErrorOf([] { CsvWriter w("/nonexistent/dir/x.csv", {"a"}); }),
             "cannot create /nonexistent/dir/x.csv: No such file or directory");
   if (::geteuid() != 0) {  // permissions hold for other users only
     const std::string dir = FreshDir("_ro");
     std::filesystem::permissions(dir, std::filesystem::perms::owner_read | std::filesystem::perms::owner_exec);
-    EXPECT_EQ(ErrorOf([&] { CsvWriter w(dir + "/errors.csv", {"a"}); }),
+    EXPECT_EQ(RunErrorOf([&] { CsvWriter w(dir + "/errors.csv", {"a"}); }),
               "cannot create " + dir + "/errors.csv: Permission denied");
   }
-  const auto ro = testing::InOwnMount(testing::Mount::kReadOnly, 64, [](const std::string& dir) {
-    return ErrorOf([&] { CsvWriter w(dir + "/errors.csv", {"a"}); }) + "|" + dir;
+  const auto ro = test::InOwnMount(test::Mount::kReadOnly, 64, [](const std::string& dir) {
+    return RunErrorOf([&] { CsvWriter w(dir + "/errors.csv", {"a"}); }) + "|" + dir;
   });
   if (ro) {
     const std::string dir = ro->substr(ro->find('|') + 1);
@@ -240,15 +242,15 @@ TEST(Csv, UncreatableFileIsNamedWithTheReason) {
 // either) is named, and the file is cut back to its last whole row.
 TEST(Csv, PartialWriteIsNamedAndCutBackToWholeRows) {
   const std::string path = FreshDir() + "/errors.csv";
-  const std::string error = testing::WithFileSizeLimit(10'000, [&] {
+  const std::string error = test::WithFileSizeLimit(10'000, [&] {
     CsvWriter w(path, {"i", "x"});
-    return ErrorOf([&] {
+    return RunErrorOf([&] {
       for (long i = 0; i < 100'000; ++i) w.Row({static_cast<double>(i), 0.1 * static_cast<double>(i)});
       w.Close();
     });
   });
   EXPECT_EQ(error, "cannot write " + path + ": File too large");
-  const std::string text = Slurp(path);
+  const std::string text = ReadFile(path);
   ASSERT_GT(text.size(), 9'900u);  // the rows that fitted are kept
   ASSERT_LE(text.size(), 10'000u);
   EXPECT_EQ(text.back(), '\n');
@@ -258,18 +260,18 @@ TEST(Csv, PartialWriteIsNamedAndCutBackToWholeRows) {
 // A disk that fills up while rows are written: the error names the file and the reason, the file keeps
 // its header and ends with a whole row, and the writer stays failed.
 TEST(Csv, FullDiskIsNamedAndLeavesWholeRows) {
-  const auto result = testing::InOwnMount(testing::Mount::kSmall, 256, [](const std::string& dir) {
+  const auto result = test::InOwnMount(test::Mount::kSmall, 256, [](const std::string& dir) {
     const std::string path = dir + "/errors.csv";
     std::string first, again;
     {
       CsvWriter w(path, {"i", "x"});
-      first = ErrorOf([&] {
+      first = RunErrorOf([&] {
         for (long i = 0; i < 10'000'000; ++i) w.Row({static_cast<double>(i), 0.1 * static_cast<double>(i)});
       });
-      again = ErrorOf([&] { w.Flush(); });
+      again = RunErrorOf([&] { w.Flush(); });
       w.Close();  // an error already thrown is not thrown again
     }
-    const std::string text = Slurp(path);
+    const std::string text = ReadFile(path);
     size_t rows = 0, bad = 0;
     std::istringstream in(text);
     std::string line;

@@ -13,13 +13,16 @@
 #include <string>
 #include <vector>
 
-#include "io_test_util.h"
 #include "mrvs/common/error.h"
+#include "mrvs/test/failure_util.h"
+#include "mrvs/test/test_util.h"
 
 namespace mrvs::io {
 namespace {
 
-using testing::ErrorOf;
+using test::FreshDir;
+using test::ReadFile;
+using test::RunErrorOf;
 
 // What the files rely on: doubles read back to the same bits (17 significant digits where needed), counts
 // stay integers, and a non-finite number is written as null (JSON has no NaN), which reads back as null.
@@ -32,9 +35,9 @@ TEST(Json, NumbersReadBackExactly) {
   j["whole"] = 2.0;
   j["nan"] = std::nan("");
   j["inf"] = -HUGE_VAL;
-  const std::string dir = testing::FreshDir();
+  const std::string dir = FreshDir();
   WriteJson(dir + "/numbers.json", j);
-  const std::string text = testing::Slurp(dir + "/numbers.json");
+  const std::string text = ReadFile(dir + "/numbers.json");
   EXPECT_THAT(text, ::testing::HasSubstr("0.30000000000000004"));
   EXPECT_THAT(text, ::testing::HasSubstr("\"frames\": 250,"));
   EXPECT_THAT(text, ::testing::HasSubstr("\"whole\": 2.0,"));
@@ -62,25 +65,25 @@ TEST(Json, InvalidUtf8IsReplacedNotRefused) {
 // One line naming the byte offset (from 0), the line and the column where the parser found the problem;
 // ReadJson adds the file.
 TEST(Json, ParseErrorsNameTheOffset) {
-  EXPECT_EQ(ErrorOf([] { ParseJson("{\"a\": }"); }),
+  EXPECT_EQ(RunErrorOf([] { ParseJson("{\"a\": }"); }),
             "JSON parse error at offset 6 (line 1, column 7): syntax error while parsing value - unexpected '}'; "
             "expected '[', '{', or a literal");
-  EXPECT_EQ(ErrorOf([] { ParseJson("[1, 2"); }),
+  EXPECT_EQ(RunErrorOf([] { ParseJson("[1, 2"); }),
             "JSON parse error at offset 5 (line 1, column 6): syntax error while parsing array - unexpected end of "
             "input; expected ']'");
-  EXPECT_EQ(ErrorOf([] { ParseJson(""); }),
+  EXPECT_EQ(RunErrorOf([] { ParseJson(""); }),
             "JSON parse error at offset 0 (line 1, column 1): syntax error while parsing value - unexpected end of "
             "input; expected '[', '{', or a literal");
-  const std::string second_line = ErrorOf([] { ParseJson("{\n  \"a\": 1,\n  x\n}"); });
+  const std::string second_line = RunErrorOf([] { ParseJson("{\n  \"a\": 1,\n  x\n}"); });
   EXPECT_EQ(second_line.rfind("JSON parse error at offset 14 (line 3, column 3): ", 0), 0u) << second_line;
-  EXPECT_EQ(ErrorOf([] { ParseJson("{} x"); }).rfind("JSON parse error at offset 3 (line 1, column 4): ", 0), 0u);
-  EXPECT_EQ(ErrorOf([] { ParseJson("[1e999]"); }), "JSON parse error: number overflow parsing '1e999'");
-  const std::string dir = testing::FreshDir();
+  EXPECT_EQ(RunErrorOf([] { ParseJson("{} x"); }).rfind("JSON parse error at offset 3 (line 1, column 4): ", 0), 0u);
+  EXPECT_EQ(RunErrorOf([] { ParseJson("[1e999]"); }), "JSON parse error: number overflow parsing '1e999'");
+  const std::string dir = FreshDir();
   const std::string path = dir + "/summary.json";
   std::ofstream(path) << "{\"complete\": tru}";
-  EXPECT_EQ(ErrorOf([&] { ReadJson(path); }).rfind(path + ": JSON parse error at offset 16 (line 1, column 17): ", 0),
-            0u);
-  EXPECT_EQ(ErrorOf([&] { ReadJson(dir + "/none.json"); }),
+  EXPECT_EQ(
+      RunErrorOf([&] { ReadJson(path); }).rfind(path + ": JSON parse error at offset 16 (line 1, column 17): ", 0), 0u);
+  EXPECT_EQ(RunErrorOf([&] { ReadJson(dir + "/none.json"); }),
             "cannot read " + dir + "/none.json: No such file or directory");
 }
 
@@ -90,12 +93,14 @@ TEST(Json, GetNamesTheFileAndTheKey) {
   EXPECT_EQ(Get<std::string>(j, "name", "sweep.json"), "p0");
   EXPECT_EQ(Get<int>(j, "index", "sweep.json"), 3);
   EXPECT_EQ((Get<std::map<std::string, std::string>>(j, "values", "sweep.json").at("a")), "1");
-  EXPECT_EQ(ErrorOf([&] { Get<std::string>(j, "scenario_hash", "sweep.json"); }), "sweep.json: no key 'scenario_hash'");
-  EXPECT_EQ(ErrorOf([&] { Get<std::string>(j, "index", "sweep.json"); }),
+  EXPECT_EQ(RunErrorOf([&] { Get<std::string>(j, "scenario_hash", "sweep.json"); }),
+            "sweep.json: no key 'scenario_hash'");
+  EXPECT_EQ(RunErrorOf([&] { Get<std::string>(j, "index", "sweep.json"); }),
             "sweep.json: 'index': type must be string, but is number");
-  EXPECT_EQ(ErrorOf([&] { Get<std::vector<std::string>>(j, "keys", "sweep.json"); }),
+  EXPECT_EQ(RunErrorOf([&] { Get<std::vector<std::string>>(j, "keys", "sweep.json"); }),
             "sweep.json: 'keys': type must be string, but is number");
-  EXPECT_EQ(ErrorOf([&] { Get<bool>(Json::array(), "complete", "summary.json"); }), "summary.json: no key 'complete'");
+  EXPECT_EQ(RunErrorOf([&] { Get<bool>(Json::array(), "complete", "summary.json"); }),
+            "summary.json: no key 'complete'");
 }
 
 // The files of a folder, by name, so that a temporary file left behind shows.
@@ -109,27 +114,27 @@ std::string Listing(const std::string& dir) {
 }
 
 TEST(Json, WriteReplacesTheFileWhole) {
-  const std::string dir = testing::FreshDir();
+  const std::string dir = FreshDir();
   const std::string path = dir + "/summary.json";
   WriteJson(path, Json{{"run", 1}});
   WriteJson(path, Json{{"run", 2}});
-  EXPECT_EQ(testing::Slurp(path), "{\n  \"run\": 2\n}\n");
+  EXPECT_EQ(ReadFile(path), "{\n  \"run\": 2\n}\n");
   EXPECT_EQ(Listing(dir), "summary.json ");
 }
 
 TEST(Json, FailedWritesNameTheFileAndLeaveNoTemporaryFile) {
-  const std::string dir = testing::FreshDir();
+  const std::string dir = FreshDir();
   // Refused to root too: a folder that is a regular file; a target that is not a regular file.
   const std::string file = dir + "/not_a_folder";
   std::ofstream(file) << "x";
-  EXPECT_EQ(ErrorOf([&] { WriteJson(file + "/summary.json", Json()); }),
+  EXPECT_EQ(RunErrorOf([&] { WriteJson(file + "/summary.json", Json()); }),
             "cannot create " + file + "/summary.json: Not a directory");
   std::filesystem::create_directories(dir + "/taken/inside");
-  EXPECT_EQ(ErrorOf([&] {
+  EXPECT_EQ(RunErrorOf([&] {
               WriteJson(dir + "/taken", Json{{"a", 1}});
             }),
             "cannot write " + dir + "/taken: not a regular file");
-  EXPECT_EQ(ErrorOf([] { WriteJson("/dev/full", Json()); }), "cannot write /dev/full: not a regular file");
+  EXPECT_EQ(RunErrorOf([] { WriteJson("/dev/full", Json()); }), "cannot write /dev/full: not a regular file");
   EXPECT_TRUE(std::filesystem::is_character_file("/dev/full"));
   EXPECT_EQ(Listing(dir), "not_a_folder taken ");
 }
@@ -137,30 +142,30 @@ TEST(Json, FailedWritesNameTheFileAndLeaveNoTemporaryFile) {
 // A write that fails after the temporary file was made (here: files may not grow past 64 bytes, which
 // root cannot escape either): the previous file stays as it was and the temporary file is removed.
 TEST(Json, FailedWriteKeepsThePreviousFile) {
-  const std::string dir = testing::FreshDir();
+  const std::string dir = FreshDir();
   const std::string path = dir + "/summary.json";
   WriteJson(path, Json{{"run", 1}});
-  const std::string error = testing::WithFileSizeLimit(64, [&] {
+  const std::string error = test::WithFileSizeLimit(64, [&] {
     Json big = Json::object();
     for (int i = 0; i < 100; ++i) big["key_" + std::to_string(i)] = i;
-    return ErrorOf([&] { WriteJson(path, big); });
+    return RunErrorOf([&] { WriteJson(path, big); });
   });
   EXPECT_EQ(error, "cannot write " + path + ": File too large");
-  EXPECT_EQ(testing::Slurp(path), "{\n  \"run\": 1\n}\n");
+  EXPECT_EQ(ReadFile(path), "{\n  \"run\": 1\n}\n");
   EXPECT_EQ(Listing(dir), "summary.json ");
 }
 
 // summary.json on a disk that is full: the previous file stays as it was, complete, and the error says why.
 TEST(Json, FullDiskKeepsThePreviousFile) {
-  const auto result = testing::InOwnMount(testing::Mount::kSmall, 64, [](const std::string& dir) {
+  const auto result = test::InOwnMount(test::Mount::kSmall, 64, [](const std::string& dir) {
     const std::string path = dir + "/summary.json";
     WriteJson(path, Json{{"run", 1}});
-    testing::FillUp(dir);
+    test::FillUp(dir);
     Json big = Json::object();
     for (int i = 0; i < 2000; ++i) big["key_" + std::to_string(i)] = {1.5, 2.5, 3.5};
-    const std::string error = ErrorOf([&] { WriteJson(path, big); });
+    const std::string error = RunErrorOf([&] { WriteJson(path, big); });
     std::filesystem::remove(dir + "/filler");
-    return error + "\n" + path + "\n" + Listing(dir) + "\n" + testing::Slurp(path);
+    return error + "\n" + path + "\n" + Listing(dir) + "\n" + ReadFile(path);
   });
   if (!result) GTEST_SKIP() << "needs a mount namespace (root)";
   std::istringstream in(*result);

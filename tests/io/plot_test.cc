@@ -4,11 +4,9 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <stdlib.h>
 
 #include <filesystem>
-#include <fstream>
-#include <sstream>
+#include <optional>
 #include <string>
 
 #include "mrvs/common/error.h"
@@ -38,18 +36,16 @@ class Plot : public test::ScratchDirTest {
   void SetUp() override {
     ScratchDirTest::SetUp();
     Write("fake.py", kScript);
-    ::setenv("MRVS_PLOT_DIR", dir().c_str(), 1);
+    plot_dir_.emplace("MRVS_PLOT_DIR", dir().c_str());
   }
   void TearDown() override {
-    ::unsetenv("MRVS_PLOT_DIR");
+    plot_dir_.reset();
     ScratchDirTest::TearDown();
   }
-  std::string Output() const {
-    std::ifstream in(dir() / "out.txt");
-    std::stringstream s;
-    s << in.rdbuf();
-    return s.str();
-  }
+  std::string Output() const { return test::ReadFile((dir() / "out.txt").string()); }
+
+ private:
+  std::optional<test::ScopedEnv> plot_dir_;  // the scripts' folder while the test runs
 };
 
 TEST_F(Plot, RunsTheScriptWithItsArguments) {

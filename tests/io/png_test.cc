@@ -3,7 +3,6 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <string>
@@ -11,7 +10,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include "io_test_util.h"
+#include "mrvs/test/test_util.h"
 
 namespace mrvs::io {
 namespace {
@@ -19,18 +18,15 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
-std::string TempPath(const std::string& name) {
-  return (fs::temp_directory_path() / ("mrvs_png_test_" + std::to_string(::getpid()) + "_" + name)).string();
-}
-
 TEST(Png, GreyAndColourImagesReadBackExactly) {
+  const std::string dir = test::FreshDir();
   cv::RNG rng(7);
   for (int type : {CV_8UC1, CV_8UC3}) {
     for (const cv::Size size : {cv::Size(1, 1), cv::Size(640, 480), cv::Size(17, 3)}) {
       SCOPED_TRACE(std::to_string(type) + " " + std::to_string(size.width) + "x" + std::to_string(size.height));
       cv::Mat image(size, type);
       rng.fill(image, cv::RNG::UNIFORM, 0, 256);
-      const std::string path = TempPath("a.png");
+      const std::string path = dir + "/a.png";
       WritePng(path, image);
       const cv::Mat back = cv::imread(path, cv::IMREAD_UNCHANGED);
       ASSERT_FALSE(back.empty());
@@ -44,7 +40,7 @@ TEST(Png, GreyAndColourImagesReadBackExactly) {
 
 TEST(Png, AnUnwritablePathIsNamedWithTheReason) {
   const cv::Mat image(4, 4, CV_8UC1, cv::Scalar(9));
-  EXPECT_THAT(testing::ErrorOf([&] { WritePng("/nonexistent_dir/x.png", image); }),
+  EXPECT_THAT(test::RunErrorOf([&] { WritePng("/nonexistent_dir/x.png", image); }),
               HasSubstr("cannot create /nonexistent_dir/x.png: No such file or directory"));
 }
 

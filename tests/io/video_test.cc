@@ -8,7 +8,6 @@
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
-#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <sstream>
@@ -18,16 +17,18 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
-#include "io_test_util.h"
 #include "mrvs/common/error.h"
 #include "mrvs/common/format.h"
 #include "mrvs/common/process.h"
+#include "mrvs/test/failure_util.h"
+#include "mrvs/test/test_util.h"
 
 namespace mrvs::io {
 namespace {
 
-using testing::ErrorOf;
-using testing::Slurp;
+using test::FreshDir;
+using test::ReadFile;
+using test::RunErrorOf;
 
 // Frame i of a test clip: a disc moving across a grey field.
 cv::Mat ClipFrame(int i) {
@@ -36,8 +37,8 @@ cv::Mat ClipFrame(int i) {
   return m;
 }
 
-std::string WriteClip(const std::string& name, int frames) {
-  const std::string path = (std::filesystem::temp_directory_path() / name).string();
+// Writes the first `frames` frames of the test clip to `path`, which it returns.
+std::string WriteClip(const std::string& path, int frames) {
   VideoWriter w(path, 25.0, cv::Size(320, 240));
   for (int i = 0; i < frames; ++i) w.Write(ClipFrame(i));
   EXPECT_EQ(w.frames(), frames);
@@ -55,7 +56,7 @@ int FfprobeFrames(const std::string& path) {
 }
 
 TEST(Video, WritesPlayableH264WithEveryFrame) {
-  const std::string path = WriteClip("mrvs_video_test.mp4", 30);
+  const std::string path = WriteClip(FreshDir() + "/clip.mp4", 30);
   cv::VideoCapture cap(path, cv::CAP_FFMPEG);
   ASSERT_TRUE(cap.isOpened());
   int n = 0;
@@ -69,20 +70,22 @@ TEST(Video, WritesPlayableH264WithEveryFrame) {
 }
 
 TEST(Video, SameFramesGiveSameBytes) {
-  EXPECT_EQ(Slurp(WriteClip("mrvs_video_a.mp4", 12)), Slurp(WriteClip("mrvs_video_b.mp4", 12)));
+  const std::string dir = FreshDir();
+  EXPECT_EQ(ReadFile(WriteClip(dir + "/a.mp4", 12)), ReadFile(WriteClip(dir + "/b.mp4", 12)));
 }
 
 TEST(Video, OddSizeIsRefusedWithTheReason) {
-  EXPECT_EQ(ErrorOf([] { VideoWriter("/tmp/mrvs_odd.mp4", 25.0, cv::Size(64, 63)); }),
-            "cannot create /tmp/mrvs_odd.mp4: H.264 in 4:2:0 needs an even width and height, not 64 x 63");
+  const std::string path = FreshDir() + "/odd.mp4";
+  EXPECT_EQ(RunErrorOf([&] { VideoWriter(path, 25.0, cv::Size(64, 63)); }),
+            "cannot create " + path + ": H.264 in 4:2:0 needs an even width and height, not 64 x 63");
 }
 
 TEST(Video, UnwritablePathIsARunError) {
-  EXPECT_EQ(ErrorOf([] { VideoWriter("/nonexistent/dir/x.mp4", 25.0, cv::Size(64, 64)); }),
+  EXPECT_EQ(RunErrorOf([] { VideoWriter("/nonexistent/dir/x.mp4", 25.0, cv::Size(64, 64)); }),
             "cannot create /nonexistent/dir/x.mp4: No such file or directory");
-  const std::string file = testing::FreshDir() + "/not_a_folder";
+  const std::string file = FreshDir() + "/not_a_folder";
   std::ofstream(file) << "x";
-  EXPECT_EQ(ErrorOf([&] { VideoWriter(file + "/world.mp4", 25.0, cv::Size(64, 64)); }),
+  EXPECT_EQ(RunErrorOf([&] { VideoWriter(file + "/world.mp4", 25.0, cv::Size(64, 64)); }),
             "cannot create " + file + "/world.mp4: Not a directory");
 }
 
@@ -102,8 +105,8 @@ std::string FfprobeKeyFlags(const std::string& path) {
 }
 
 TEST(Video, IsFragmentedWithAFragmentPerFrameAndAKeyframeEverySecond) {
-  const std::string path = WriteClip("mrvs_video_fragments.mp4", 60);
-  const std::string bytes = Slurp(path);
+  const std::string path = WriteClip(FreshDir() + "/fragments.mp4", 60);
+  const std::string bytes = ReadFile(path);
   // An empty moov first, then one moof per frame.
   EXPECT_EQ(bytes.substr(4, 4), "ftyp");
   EXPECT_NE(bytes.find("moov"), std::string::npos);
@@ -134,7 +137,7 @@ double MeanPsnr(const std::string& path, const std::vector<cv::Mat>& frames) {
 // a coloured disc and a rectangle on a coloured field, where 4:2:0 itself loses most (about 32 dB). At
 // most 1 dB below ffmpeg's: a swapped or shifted chroma plane, or another colour matrix, costs several.
 TEST(Video, KeepsThePictureAsFfmpegDoes) {
-  const std::string dir = testing::FreshDir();
+  const std::string dir = FreshDir();
   std::vector<cv::Mat> frames;
   for (int i = 0; i < 30; ++i) {
     cv::Mat m(240, 320, CV_8UC3, cv::Scalar(40 + 3 * i, 120, 200 - 2 * i));
@@ -188,7 +191,7 @@ TEST(Video, KeepsThePictureAsFfmpegDoes) {
 // A frame prepared on the writer thread from a source image gives the bytes of the same frame made by the
 // caller and written whole; a Prepare that fails fails the writer with its reason.
 TEST(Video, PreparedFramesAreTheFramesTheyMake) {
-  const std::string dir = testing::FreshDir();
+  const std::string dir = FreshDir();
   const auto make = [](const cv::Mat& grey, cv::Mat& bgr) {
     cv::resize(grey, bgr, cv::Size(320, 240), 0, 0, cv::INTER_AREA);
     cv::cvtColor(bgr.clone(), bgr, cv::COLOR_GRAY2BGR);
@@ -209,24 +212,24 @@ TEST(Video, PreparedFramesAreTheFramesTheyMake) {
     }
   }
   EXPECT_EQ(FfprobeFrames(dir + "/prepared.mp4"), 30);
-  EXPECT_EQ(Slurp(dir + "/prepared.mp4"), Slurp(dir + "/whole.mp4"));
+  EXPECT_EQ(ReadFile(dir + "/prepared.mp4"), ReadFile(dir + "/whole.mp4"));
 
   VideoWriter w(dir + "/failed.mp4", 25.0, cv::Size(64, 48));
   const cv::Mat m(48, 64, CV_8UC1, cv::Scalar(100));
-  const std::string error = ErrorOf([&] {
+  const std::string error = RunErrorOf([&] {
     w.Write(m, [](const cv::Mat&, cv::Mat&) { throw RunError("no picture today"); });
     w.Drain();
     w.Write(m);
   });
   EXPECT_EQ(error, dir + "/failed.mp4: encoder failed: no picture today");
-  EXPECT_EQ(ErrorOf([&] { w.Close(); }), "no error") << "thrown once";
+  EXPECT_EQ(RunErrorOf([&] { w.Close(); }), "no error") << "thrown once";
 }
 
 // Killing the process that writes the video loses no frame already encoded: every frame is a whole
 // fragment in the file once it is encoded (after Drain(), all of them). Killed while it still encodes,
 // the file holds a whole prefix of the frames and plays.
 TEST(Video, KilledWriterLeavesEveryEncodedFrame) {
-  const std::string dir = testing::FreshDir();
+  const std::string dir = FreshDir();
   for (const bool drained : {true, false}) {
     const std::string path = dir + (drained ? "/drained.mp4" : "/encoding.mp4");
     int ready[2];
@@ -265,7 +268,7 @@ TEST(Video, KilledWriterLeavesEveryEncodedFrame) {
 // A file that cannot be written is named with the reason when it is created (its header is written
 // then): /dev/full answers every write with ENOSPC.
 TEST(Video, UnwritableFileIsNamedAtCreation) {
-  EXPECT_EQ(ErrorOf([] { VideoWriter("/dev/full", 25.0, cv::Size(64, 48)); }),
+  EXPECT_EQ(RunErrorOf([] { VideoWriter("/dev/full", 25.0, cv::Size(64, 48)); }),
             "cannot create /dev/full: No space left on device");
 }
 
@@ -273,12 +276,12 @@ TEST(Video, UnwritableFileIsNamedAtCreation) {
 // it once, and the file keeps its whole fragments. In a child with a file size limit (the write fails
 // with EFBIG), so that it needs no small disk.
 TEST(Video, FailedWriteSaysWhyAndKeepsTheWholeFragments) {
-  const std::string path = testing::FreshDir() + "/limited.mp4";
-  const std::string text = testing::WithFileSizeLimit(64 * 1024, [&] {
+  const std::string path = FreshDir() + "/limited.mp4";
+  const std::string text = test::WithFileSizeLimit(64 * 1024, [&] {
     VideoWriter w(path, 25.0, cv::Size(320, 240));
     cv::Mat noise(240, 320, CV_8UC3);
     cv::RNG rng(1);
-    const std::string error = ErrorOf([&] {
+    const std::string error = RunErrorOf([&] {
       for (int i = 0; i < 10; ++i) w.Write(ClipFrame(i));
       for (int i = 0; i < 200; ++i) {
         rng.fill(noise, cv::RNG::UNIFORM, 0, 256);
@@ -286,7 +289,7 @@ TEST(Video, FailedWriteSaysWhyAndKeepsTheWholeFragments) {
       }
       w.Close();
     });
-    return error + "\n" + ErrorOf([&] { w.Write(noise); }) + "\n" + ErrorOf([&] { w.Close(); }) + "\n";
+    return error + "\n" + RunErrorOf([&] { w.Write(noise); }) + "\n" + RunErrorOf([&] { w.Close(); }) + "\n";
   });
   std::istringstream in(text);
   std::string error, again, close;
@@ -298,7 +301,7 @@ TEST(Video, FailedWriteSaysWhyAndKeepsTheWholeFragments) {
   EXPECT_EQ(close, "no error") << "a failure is thrown once by Close()";
   // The ten frames of the clip are small (a few KB) and fit under the limit; the noise frames (tens of KB)
   // fill it within a few frames, and the one cut is cut away: the file ends where its last box ends.
-  const std::string bytes = Slurp(path);
+  const std::string bytes = ReadFile(path);
   EXPECT_LE(bytes.size(), 64u * 1024);
   size_t at = 0;
   while (at + 8 <= bytes.size()) {
@@ -316,14 +319,14 @@ TEST(Video, FailedWriteSaysWhyAndKeepsTheWholeFragments) {
 // file still plays up to its last complete fragment (the 50 frames of the first two seconds, which are
 // small; the noise frames after them fill the disk before their fragment is complete).
 TEST(Video, FullDiskKeepsTheCompleteFragments) {
-  const auto result = testing::InOwnMount(testing::Mount::kSmall, 1024, [](const std::string& dir) {
+  const auto result = test::InOwnMount(test::Mount::kSmall, 1024, [](const std::string& dir) {
     const std::string path = dir + "/world.mp4";
     std::string error;
     {
       VideoWriter w(path, 25.0, cv::Size(320, 240));
       cv::Mat noise(240, 320, CV_8UC3);
       cv::RNG rng(1);
-      error = ErrorOf([&] {
+      error = RunErrorOf([&] {
         for (int i = 0; i < 50; ++i) w.Write(ClipFrame(i));
         for (int i = 0; i < 1000; ++i) {
           rng.fill(noise, cv::RNG::UNIFORM, 0, 256);
@@ -345,7 +348,7 @@ TEST(Video, FullDiskKeepsTheCompleteFragments) {
 }
 
 TEST(Video, FileIsFinalisedWhenTheWriterIsDestroyedWithoutClose) {
-  const std::string path = (std::filesystem::temp_directory_path() / "mrvs_video_dtor.mp4").string();
+  const std::string path = FreshDir() + "/dtor.mp4";
   {
     VideoWriter w(path, 25.0, cv::Size(64, 48));
     cv::Mat m(48, 64, CV_8UC1, cv::Scalar(100));

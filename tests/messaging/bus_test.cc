@@ -9,7 +9,6 @@
 #include <unistd.h>
 
 #include <cerrno>
-#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -21,6 +20,7 @@
 #include "mrvs/messaging/channels.h"
 #include "mrvs/messaging/messages.h"
 #include "mrvs/test/private_network.h"
+#include "mrvs/test/test_util.h"
 
 namespace mrvs::messaging {
 namespace {
@@ -364,26 +364,20 @@ TEST(BusOwnSocket, AnIdleBusMissesNothingOfItsOwnWhileOtherRunsFloodTheUrl) {
 
 TEST(BusOwnSocket, TheEnvironmentChoosesTheReceiverAndABadValueIsAUserError) {
   ASSERT_EQ(EnterPrivateNetwork(), "");
-  const char* saved = std::getenv("MRVS_LCM_RECEIVE");
-  const std::string before = saved ? saved : "";
-  ::unsetenv("MRVS_LCM_RECEIVE");
+  test::ScopedEnv receive("MRVS_LCM_RECEIVE", nullptr);
   EXPECT_TRUE(Bus(kUdpm).receives_itself());
   EXPECT_FALSE(Bus("memq://").receives_itself());  // liblcm delivers within the instance
-  ::setenv("MRVS_LCM_RECEIVE", "liblcm", 1);
+  receive.Set("liblcm");
   EXPECT_FALSE(Bus(kUdpm).receives_itself());
-  ::setenv("MRVS_LCM_RECEIVE", "socket", 1);
+  receive.Set("socket");
   EXPECT_TRUE(Bus(kUdpm).receives_itself());
-  ::setenv("MRVS_LCM_RECEIVE", "thread", 1);
+  receive.Set("thread");
   try {
     Bus bus(kUdpm);
     FAIL() << "no error";
   } catch (const UserError& e) {
     EXPECT_STREQ(e.what(), "MRVS_LCM_RECEIVE=thread: use socket (the default) or liblcm");
   }
-  if (saved)
-    ::setenv("MRVS_LCM_RECEIVE", before.c_str(), 1);
-  else
-    ::unsetenv("MRVS_LCM_RECEIVE");
 }
 
 TEST(Bus, BadUrlIsARunError) { EXPECT_THROW(Bus("nonsense://x"), RunError); }

@@ -38,9 +38,9 @@ std::vector<Event> ReadLog(const std::string& path) {
   EXPECT_NE(log, nullptr) << path;
   if (!log) return events;
   while (lcm_eventlog_event_t* e = lcm_eventlog_read_next_event(log)) {
-    events.push_back({e->timestamp, std::string(e->channel, static_cast<size_t>(e->channellen)),
-                      std::vector<uint8_t>(static_cast<uint8_t*>(e->data),
-                                           static_cast<uint8_t*>(e->data) + e->datalen)});
+    events.push_back(
+        {e->timestamp, std::string(e->channel, static_cast<size_t>(e->channellen)),
+         std::vector<uint8_t>(static_cast<uint8_t*>(e->data), static_cast<uint8_t*>(e->data) + e->datalen)});
     lcm_eventlog_free_event(e);
   }
   lcm_eventlog_destroy(log);
@@ -114,8 +114,13 @@ TEST_F(LogRecorderTest, RecordsEveryMessageOfItsChannelsAsLcmLoggerWould) {
 TEST_F(LogRecorderTest, CountsTheGapsInEachSendersNumbering) {
   LogRecorder recorder(kUrl, "MRVS_abc_", LogPath());
   auto datagram = [](uint32_t seqno, const std::string& channel) {
-    std::vector<uint8_t> d = {0x4c, 0x43, 0x30, 0x32, static_cast<uint8_t>(seqno >> 24),
-                              static_cast<uint8_t>(seqno >> 16), static_cast<uint8_t>(seqno >> 8),
+    std::vector<uint8_t> d = {0x4c,
+                              0x43,
+                              0x30,
+                              0x32,
+                              static_cast<uint8_t>(seqno >> 24),
+                              static_cast<uint8_t>(seqno >> 16),
+                              static_cast<uint8_t>(seqno >> 8),
                               static_cast<uint8_t>(seqno)};
     d.insert(d.end(), channel.begin(), channel.end());
     d.push_back(0);

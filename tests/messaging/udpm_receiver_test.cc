@@ -5,11 +5,12 @@
 
 #include <algorithm>
 #include <cstdint>
-#include <cstdlib>
 #include <random>
 #include <set>
 #include <string>
 #include <vector>
+
+#include "mrvs/test/test_util.h"
 
 namespace mrvs::messaging {
 namespace {
@@ -377,16 +378,10 @@ TEST(ParseUdpmUrl, GroupPortAndReceiveBuffer) {
   a.port = 1;
   EXPECT_FALSE(ParseUdpmUrl("memq://", &a));
   EXPECT_EQ(a.port, 1);  // untouched
-  const char* saved = std::getenv("LCM_DEFAULT_URL");
-  const std::string before = saved ? saved : "";
-  ::setenv("LCM_DEFAULT_URL", "udpm://239.9.9.9:7001?ttl=0", 1);
+  const test::ScopedEnv url("LCM_DEFAULT_URL", "udpm://239.9.9.9:7001?ttl=0");
   ASSERT_TRUE(ParseUdpmUrl("", &a));
   EXPECT_EQ(a.group, "239.9.9.9");
   EXPECT_EQ(a.port, 7001);
-  if (saved)
-    ::setenv("LCM_DEFAULT_URL", before.c_str(), 1);
-  else
-    ::unsetenv("LCM_DEFAULT_URL");
 }
 
 }  // namespace

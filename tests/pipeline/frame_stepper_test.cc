@@ -21,6 +21,7 @@
 #include "mrvs/scenario/target.h"
 #include "mrvs/summary/metrics.h"
 #include "mrvs/summary/run_summary.h"
+#include "mrvs/test/test_util.h"
 
 namespace mrvs::pipeline {
 namespace {
@@ -221,8 +222,7 @@ SteadyRms ClosedLoop(const std::vector<std::string>& sets, const std::string& na
   for (int i = 0; i < run.timing.frames; ++i) run.stepper.Step(i, run.source, &trace);
   const summary::ErrorMetrics m =
       summary::ComputeErrorMetrics(trace.samples, run.s.controller.base_period_sec, run.timing.output_period_sec, -1);
-  const std::string dir = ::testing::TempDir() + "/frame_stepper_" + name;
-  std::filesystem::create_directories(dir);
+  const std::string dir = test::FreshDir("_" + name);
   return {m.steady_rms_m, SimulateLinearCounterpart(run.s, run.design, dir).steady_rms_m};
 }
 
@@ -257,9 +257,7 @@ TEST(ControllerNode, WaitsForItsFramesOnceItsFilesAreMadeAndRemovesThemWhenTheWa
   const std::vector<std::string> files = {"errors.csv", "frames.csv", "timing.csv", "world.mp4"};
   for (const bool camera_comes : {false, true}) {
     SCOPED_TRACE(camera_comes ? "the camera comes" : "the camera never comes");
-    const std::string dir = ::testing::TempDir() + "/controller_node_wait_" + std::to_string(camera_comes);
-    fs::remove_all(dir);
-    fs::create_directories(dir);
+    const std::string dir = test::FreshDir("_" + std::to_string(camera_comes));
     GeometricSource source(s);
     std::vector<std::string> events;
     ControllerOptions opt;

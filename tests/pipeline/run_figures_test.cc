@@ -20,13 +20,12 @@ namespace {
 
 using test::ReadFile;
 
-// A folder of the running test's own (ctest runs the tests of this file in parallel processes).
+// A folder of the running test's own (ctest runs the tests of this file in parallel processes), with the
+// linear counterpart's folder in it.
 std::string Dir() {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  const auto dir = std::filesystem::temp_directory_path() / (std::string("mrvs_run_figures_") + info->name());
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir / "linear");
-  return dir.string();
+  const std::string dir = test::FreshDir();
+  std::filesystem::create_directories(dir + "/linear");
+  return dir;
 }
 
 // 10 s at 1 ms: e = a sin(2 pi 3 t) + a decaying transient.

@@ -4,41 +4,18 @@
 #include <sched.h>
 #include <unistd.h>
 
-#include <cstdlib>
 #include <fstream>
 #include <string>
 #include <thread>
 
 #include "mrvs/common/error.h"
 #include "mrvs/pipeline/scheduling.h"
+#include "mrvs/test/test_util.h"
 
 namespace mrvs::pipeline {
 namespace {
 
-// The environment variable, set for one test and restored after it.
-class Env {
- public:
-  Env(const char* name, const char* value) : name_(name) {
-    const char* was = std::getenv(name);
-    had_ = was != nullptr;
-    if (had_) before_ = was;
-    if (value)
-      ::setenv(name, value, 1);
-    else
-      ::unsetenv(name);
-  }
-  ~Env() {
-    if (had_)
-      ::setenv(name_, before_.c_str(), 1);
-    else
-      ::unsetenv(name_);
-  }
-
- private:
-  const char* name_;
-  bool had_ = false;
-  std::string before_;
-};
+using test::ScopedEnv;
 
 struct Seen {
   std::string said;
@@ -75,7 +52,7 @@ bool HasCapSysNice() {
 // critical path's priority and what it starts runs as an ordinary thread (reset on fork); where it may
 // not, it stays an ordinary thread and says why.
 TEST(CriticalPathScheduling, FifoWhereAllowedWithItsChildrenOrdinary) {
-  Env env("MRVS_LOOP_PRIORITY", nullptr);
+  ScopedEnv env("MRVS_LOOP_PRIORITY", nullptr);
   const Seen seen = EnterOnAThread();
   const int reset = SCHED_RESET_ON_FORK;
   if (seen.said.rfind("SCHED_FIFO", 0) == 0) {
@@ -92,7 +69,7 @@ TEST(CriticalPathScheduling, FifoWhereAllowedWithItsChildrenOrdinary) {
 }
 
 TEST(CriticalPathScheduling, NormalInTheEnvironmentLeavesTheThreadAsItIs) {
-  Env env("MRVS_LOOP_PRIORITY", "normal");
+  ScopedEnv env("MRVS_LOOP_PRIORITY", "normal");
   const Seen seen = EnterOnAThread();
   EXPECT_EQ(seen.said, "SCHED_OTHER: MRVS_LOOP_PRIORITY=normal");
   EXPECT_EQ(seen.policy, SCHED_OTHER);
@@ -100,14 +77,14 @@ TEST(CriticalPathScheduling, NormalInTheEnvironmentLeavesTheThreadAsItIs) {
 }
 
 TEST(CriticalPathScheduling, AnyOtherValueIsAUserError) {
-  Env env("MRVS_LOOP_PRIORITY", "high");
+  ScopedEnv env("MRVS_LOOP_PRIORITY", "high");
   try {
     CheckLoopPriorityEnvironment();
     FAIL() << "no error";
   } catch (const UserError& e) {
     EXPECT_STREQ(e.what(), "MRVS_LOOP_PRIORITY=high: use fifo (the default) or normal");
   }
-  Env fifo("MRVS_LOOP_PRIORITY", "fifo");
+  env.Set("fifo");
   EXPECT_NO_THROW(CheckLoopPriorityEnvironment());
 }
 

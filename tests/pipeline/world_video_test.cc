@@ -3,25 +3,19 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <fstream>
-#include <iterator>
 #include <string>
 
-#include "../io/io_test_util.h"
 #include "mrvs/common/error.h"
 #include "mrvs/io/video.h"
 #include "mrvs/pipeline/run_logger.h"
 #include "mrvs/pipeline/world_view.h"
 #include "mrvs/scenario/loader.h"
 #include "mrvs/scenario/target.h"
+#include "mrvs/test/failure_util.h"
+#include "mrvs/test/test_util.h"
 
 namespace mrvs::pipeline {
 namespace {
-
-std::string Bytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
 
 // Frame i of a run: the camera lagging the target by a little, the error trace sampled every 1 ms.
 WorldFrame FrameAt(const scenario::TargetTrajectory& target, int i) {
@@ -39,7 +33,7 @@ WorldFrame FrameAt(const scenario::TargetTrajectory& target, int i) {
 TEST(WorldVideo, DrawsTheImagesOfTheViewDrawnInLine) {
   const scenario::Scenario s = scenario::LoadScenario("config/default.yaml");
   const scenario::TargetTrajectory target(s.target);
-  const std::string dir = ::testing::TempDir();
+  const std::string dir = test::FreshDir();
   const int frames = 60;
   {
     WorldView view(s);
@@ -58,7 +52,7 @@ TEST(WorldVideo, DrawsTheImagesOfTheViewDrawnInLine) {
     }
     EXPECT_EQ(video.Close(), "");
   }
-  const std::string a = Bytes(dir + "/inline.mp4"), b = Bytes(dir + "/threaded.mp4");
+  const std::string a = test::ReadFile(dir + "/inline.mp4"), b = test::ReadFile(dir + "/threaded.mp4");
   ASSERT_GT(a.size(), 1000u);
   EXPECT_TRUE(a == b) << "the threaded view's video differs (" << a.size() << " vs " << b.size() << " bytes)";
 }
@@ -69,8 +63,8 @@ TEST(WorldVideo, DrawsTheImagesOfTheViewDrawnInLine) {
 // so that a write past it fails with EFBIG after the file was created): the next Submit stops the loop
 // with the reason, and Close gives it once.
 TEST(WorldVideo, AFailedEncoderStopsTheLoopWithItsReason) {
-  const std::string path = io::testing::FreshDir() + "/world.mp4";
-  const std::string out = io::testing::WithFileSizeLimit(64 * 1024, [&] {
+  const std::string path = test::FreshDir() + "/world.mp4";
+  const std::string out = test::WithFileSizeLimit(64 * 1024, [&] {
     const scenario::Scenario s = scenario::LoadScenario("config/default.yaml");
     const scenario::TargetTrajectory target(s.target);
     WorldVideo video(s, path);

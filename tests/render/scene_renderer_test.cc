@@ -8,12 +8,12 @@
 
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <random>
 
 #include <opencv2/imgproc.hpp>
 
 #include "mrvs/common/error.h"
+#include "mrvs/test/test_util.h"
 #include "mrvs/vision/camera_model.h"
 
 namespace mrvs::render {
@@ -69,7 +69,7 @@ TEST(GlProjection, MapsCameraPointsToThePixelsOfEq27) {
 }
 
 TEST(SceneRenderer, RendersWithoutADisplay) {
-  unsetenv("DISPLAY");  // OSMesa must not need an X server
+  const test::ScopedEnv no_display("DISPLAY", nullptr);  // OSMesa must not need an X server
   vision::CameraParams cam;
   SceneRenderer r(cam, 0.02, 1);
   EXPECT_THAT(r.gl_renderer(), ::testing::HasSubstr("llvmpipe"));

@@ -10,12 +10,12 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 
 #include "mrvs/common/error.h"
 #include "mrvs/common/format.h"
 #include "mrvs/common/yaml_reader.h"
 #include "mrvs/test/scenario_util.h"
+#include "mrvs/test/test_util.h"
 
 namespace mrvs::scenario {
 namespace {
@@ -320,13 +320,7 @@ TEST(Loader, LimitsLeaveRoomAboveTheShippedScenarios) {
 class ScenarioFile : public test::ScratchDirTest {
  protected:
   ScenarioFile() : ScratchDirTest("loader_test") {}
-  static std::string Default() {
-    std::ifstream in(kDefault);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-  }
-  std::filesystem::path dir_;
+  static std::string Default() { return test::ReadFile(kDefault); }
 };
 
 TEST_F(ScenarioFile, DuplicateKeysAreRefusedWithBothLines) {
@@ -406,10 +400,10 @@ TEST(Loader, SingleRateAllowsAnyN) {
 }
 
 TEST(Loader, SyntaxErrorReportsFileLineColumn) {
-  const auto path = std::filesystem::temp_directory_path() / "mrvs_syntax_test.yaml";
+  const std::string path = test::FreshDir() + "/syntax.yaml";
   std::ofstream(path) << "name: x\nplant:\n  kp: [1, 2\n";
-  const std::string e = ErrorWith({}, path.string());
-  EXPECT_EQ(e.rfind(path.string() + ":4:1: YAML syntax error: ", 0), 0u) << e;
+  const std::string e = ErrorWith({}, path);
+  EXPECT_EQ(e.rfind(path + ":4:1: YAML syntax error: ", 0), 0u) << e;
   EXPECT_EQ(ErrorWith({}, "config/none.yaml"),
             "config/none.yaml: cannot open the scenario file: No such file or directory");
 }

@@ -182,8 +182,7 @@ TEST_F(Resolved, HoldsEveryKeyWithItsDefault) {
   const Scenario s = LoadScenario("config/default.yaml");
   // Keys that config/default.yaml does not set, with the defaults of the structs and of the loader.
   const std::string file = "config/default.yaml";
-  std::ifstream in(file);
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string text = test::ReadFile(file);
   ASSERT_THAT(text, Not(HasSubstr("blur_sigma_px")));
   ASSERT_THAT(text, Not(HasSubstr("arm_state_period_sec")));
   EXPECT_THAT(s.resolved_yaml,

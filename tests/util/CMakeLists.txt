@@ -1,5 +1,7 @@
-# What many tests share (mrvs/testing/test_util.h): the message of a thrown error, a scratch folder per
-# test, and a scenario's loader message. Header-only.
+# What many tests share, header-only, in mrvs/test/: test_util.h (the message of a thrown error, a scratch
+# folder per test, a file's content, an environment variable set for a scope), failure_util.h (real write
+# failures: a child process, a file size limit, a small or read-only mount, a full disk), scenario_util.h
+# (a scenario's loader message), svg_util.h and private_network.h.
 add_library(mrvs_test_util INTERFACE)
 target_include_directories(mrvs_test_util INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mrvs_test_util INTERFACE GTest::gtest mrvs::common)

@@ -6,9 +6,6 @@
 
 #include <cmath>
 #include <cstdlib>
-#include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <string>
 
 #include <opencv2/core.hpp>
@@ -17,6 +14,7 @@
 #include "mrvs/io/json.h"
 #include "mrvs/render/scene_renderer.h"
 #include "mrvs/scenario/loader.h"
+#include "mrvs/test/test_util.h"
 #include "mrvs/vision/camera_model.h"
 
 namespace mrvs {
@@ -24,40 +22,31 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 const std::string kApp = std::string(MRVS_BINARY_DIR) + "/bin/mrvs_camera";
-const std::filesystem::path kTmp = std::filesystem::path(MRVS_BINARY_DIR) / "tests" / "snapshot_test_tmp";
 
 struct AppRun {
   int exit_code = -1;
   std::string out, err;
 };
 
-std::string Slurp(const std::filesystem::path& p) {
-  std::ifstream f(p);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
-
-AppRun Snapshot(const std::string& args) {
-  std::filesystem::create_directories(kTmp);
-  // ctest runs the tests of this file in parallel processes: each keeps its own capture files.
-  const std::string test = testing::UnitTest::GetInstance()->current_test_info()->name();
-  const auto out = kTmp / (test + ".out.txt"), err = kTmp / (test + ".err.txt");
-  const std::string cmd =
-      kApp + " snapshot --config config/default.yaml " + args + " >" + out.string() + " 2>" + err.string();
+// Runs `mrvs_camera snapshot ARGS`, its stdout and stderr captured in files in `dir`, the running test's
+// own folder (ctest runs the tests of this file in parallel processes).
+AppRun Snapshot(const std::string& dir, const std::string& args) {
+  const std::string out = dir + "/out.txt", err = dir + "/err.txt";
+  const std::string cmd = kApp + " snapshot --config config/default.yaml " + args + " >" + out + " 2>" + err;
   const int status = std::system(cmd.c_str());
   AppRun r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = Slurp(out);
-  r.err = Slurp(err);
+  r.out = test::ReadFile(out);
+  r.err = test::ReadFile(err);
   return r;
 }
 
 TEST(Snapshot, PrintsTheFeatureAndWritesTheFrame) {
+  const std::string dir = test::FreshDir();
   for (const std::string backend : {"opencv", "visp_dot2"}) {
-    const std::string png = (kTmp / ("frame_" + backend + ".png")).string();
-    const AppRun r = Snapshot("--set feature.backend=" + backend +
-                              " --p_WC 0.2854,0.4022 --theta 0.3 --p_WO 0.3012,0.3871 --out " + png);
+    const std::string png = dir + "/frame_" + backend + ".png";
+    const AppRun r = Snapshot(dir, "--set feature.backend=" + backend +
+                                       " --p_WC 0.2854,0.4022 --theta 0.3 --p_WO 0.3012,0.3871 --out " + png);
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const io::Json j = io::ParseJson(r.out);
     const scenario::Scenario s = scenario::LoadScenario("config/default.yaml", {"feature.backend=" + backend});
@@ -83,7 +72,8 @@ TEST(Snapshot, PrintsTheFeatureAndWritesTheFrame) {
 }
 
 TEST(Snapshot, TargetOutOfViewIsInvalid) {
-  const AppRun r = Snapshot("--p_WC 0.2854,0.4022 --p_WO 0.9,0.4 --out " + (kTmp / "empty.png").string());
+  const std::string dir = test::FreshDir();
+  const AppRun r = Snapshot(dir, "--p_WC 0.2854,0.4022 --p_WO 0.9,0.4 --out " + dir + "/empty.png");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const io::Json j = io::ParseJson(r.out);
   EXPECT_FALSE(j.at("valid").get<bool>());
@@ -93,23 +83,24 @@ TEST(Snapshot, TargetOutOfViewIsInvalid) {
 }
 
 TEST(Snapshot, UsageErrorsAreOneLineAndExitCode2) {
-  const std::string out = " --out " + (kTmp / "x.png").string();
-  AppRun r = Snapshot("--p_WC 0.3,0.4" + out);
+  const std::string dir = test::FreshDir();
+  const std::string out = " --out " + dir + "/x.png";
+  AppRun r = Snapshot(dir, "--p_WC 0.3,0.4" + out);
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_EQ(r.err, "mrvs_camera: error: snapshot needs --p_WO X,Y (metres in the world plane)\n");
-  r = Snapshot("--p_WC 0.3 --p_WO 0.3,0.4" + out);
+  r = Snapshot(dir, "--p_WC 0.3 --p_WO 0.3,0.4" + out);
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_EQ(r.err, "mrvs_camera: error: --p_WC 0.3: expected two numbers X,Y\n");
-  r = Snapshot("--p_WC 0.3,0.4 --p_WO 0.3,0.4 --theta north" + out);
+  r = Snapshot(dir, "--p_WC 0.3,0.4 --p_WO 0.3,0.4 --theta north" + out);
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_EQ(r.err, "mrvs_camera: error: --theta north: expected a number\n");
-  r = Snapshot("--p_WC 0.3,0.4 --p_WO 0.3,0.4 --out frame.jpg");
+  r = Snapshot(dir, "--p_WC 0.3,0.4 --p_WO 0.3,0.4 --out frame.jpg");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_EQ(r.err, "mrvs_camera: error: --out frame.jpg: the frame is written as PNG, name a .png file\n");
-  r = Snapshot("--p_WC 0.3,0.4 --p_WO 0.3,0.4");
+  r = Snapshot(dir, "--p_WC 0.3,0.4 --p_WO 0.3,0.4");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_EQ(r.err, "mrvs_camera: error: snapshot needs --out FILE.png (the rendered frame)\n");
-  r = Snapshot("--p_WC 0.3,0.4 --p_WO 0.3,0.4 --out /proc/no/such/dir/x.png");
+  r = Snapshot(dir, "--p_WC 0.3,0.4 --p_WO 0.3,0.4 --out /proc/no/such/dir/x.png");
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_EQ(r.err.rfind("mrvs_camera: error: cannot create /proc/no/such/dir/x.png: No such file or directory", 0), 0u)
       << r.err;

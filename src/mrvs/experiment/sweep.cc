@@ -16,6 +16,7 @@
 #include "mrvs/control/design.h"
 #include "mrvs/io/csv.h"
 #include "mrvs/scenario/loader.h"
+#include "mrvs/summary/run_folder.h"
 
 namespace mrvs::experiment {
 
@@ -313,7 +314,8 @@ PointMetrics CollectPoint(const SweepSpec& spec, const SweepPoint& point, const 
     const double T0 = s.target.period_sec, t_s = s.analysis.settle_time_sec;
     double pipeline = std::nan("");
     try {
-      pipeline = RunErrorRatio(point.dir + "/errors.csv", s.target.center_m, t_s, t_s + k * T0);
+      pipeline =
+          RunErrorRatio(summary::InRun(point.dir, summary::RunFile::kErrors), s.target.center_m, t_s, t_s + k * T0);
     } catch (const RunError&) {
     }
     // The exact linear model of the same controller (eq (28), as mrvs_analyze error-ratio computes it).
@@ -331,7 +333,7 @@ PointMetrics CollectPoint(const SweepSpec& spec, const SweepPoint& point, const 
 }
 
 bool PointIsDone(const SweepPoint& point) {
-  const std::string path = point.dir + "/summary.json";
+  const std::string path = summary::InRun(point.dir, summary::RunFile::kSummary);
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) return false;
   try {

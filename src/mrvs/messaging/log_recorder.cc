@@ -158,8 +158,7 @@ void LogRecorder::Loop() {
       dirty = false;
       const int64_t now = NowNs();
       if (finishing_.load()) {
-        if (now - last_datagram_ns >= static_cast<int64_t>(idle_sec_.load() * 1e9) || now >= deadline_ns_.load())
-          break;
+        if (now - last_datagram_ns >= static_cast<int64_t>(idle_sec_.load() * 1e9) || now >= deadline_ns_.load()) break;
       }
       pollfd p{socket_->fd(), POLLIN, 0};
       (void)::poll(&p, 1, finishing_.load() ? 5 : 100);

@@ -34,13 +34,13 @@ namespace mrvs::messaging {
 
 /// What a recording took and what it lost.
 struct LogCounts {
-  int64_t messages = 0;                         // written to the log
-  std::map<std::string, int64_t> by_channel;    // written, per channel
-  int64_t missing = 0;                          // messages of the recorded senders that never arrived
-  int64_t kernel_drops = 0;                     // datagrams the socket had no room for (any channel)
-  int64_t receive_buffer_bytes = 0;             // the socket's buffer, as the kernel set it
-  int64_t malformed = 0;                        // datagrams that were not LCM's
-  std::string error;                            // why the recording stopped early ("" if it did not)
+  int64_t messages = 0;                       // written to the log
+  std::map<std::string, int64_t> by_channel;  // written, per channel
+  int64_t missing = 0;                        // messages of the recorded senders that never arrived
+  int64_t kernel_drops = 0;                   // datagrams the socket had no room for (any channel)
+  int64_t receive_buffer_bytes = 0;           // the socket's buffer, as the kernel set it
+  int64_t malformed = 0;                      // datagrams that were not LCM's
+  std::string error;                          // why the recording stopped early ("" if it did not)
   /// Whether the log holds every message: none missing, none dropped, no failure.
   bool complete() const { return missing == 0 && kernel_drops == 0 && error.empty(); }
 };

@@ -14,6 +14,7 @@
 #include "mrvs/pipeline/lcm_link_detail.h"
 #include "mrvs/pipeline/scheduling.h"
 #include "mrvs/pipeline/signals.h"
+#include "mrvs/summary/run_folder.h"
 
 namespace mrvs::pipeline {
 
@@ -222,7 +223,7 @@ CameraServeResult ServeCameras(messaging::Bus& bus, const scenario::Scenario& s,
       if (ec) throw RunError("cannot create the output folder " + dir + ": " + ec.message());
       log("run " + serving + " (" + accepted_from + "): writing " + dir + "/");
       const double cpu0 = ProcessCpuSec();
-      CameraServer server(s, s.output.video ? dir + "/camera.mp4" : "");
+      CameraServer server(s, s.output.video ? summary::InRun(dir, summary::RunFile::kCameraVideo) : "");
       last = ServeCamera(bus, server, s, serving, stop_requested, /*startup_allowance_sec=*/2.0, cpu0);
     } catch (const RunError& e) {  // this run's files cannot be made: the controller hears why
       ReportCameraFailure(bus, serving, e.what());
@@ -231,7 +232,7 @@ CameraServeResult ServeCameras(messaging::Bus& bus, const scenario::Scenario& s,
       last.error = e.what();
     }
     try {
-      io::WriteJson(dir + "/camera_summary.json", io::ParseJson(last.Json()));
+      io::WriteJson(summary::InRun(dir, summary::RunFile::kCameraSummary), io::ParseJson(last.Json()));
     } catch (const RunError& e) {
       log(std::string("run ") + serving + ": " + e.what());
     }

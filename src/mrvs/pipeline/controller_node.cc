@@ -27,6 +27,7 @@
 #include "mrvs/pipeline/signals.h"
 #include "mrvs/scenario/target.h"
 #include "mrvs/summary/metrics.h"
+#include "mrvs/summary/run_folder.h"
 #include "mrvs/summary/run_summary.h"
 
 namespace mrvs::pipeline {
@@ -366,7 +367,7 @@ RunResult ControllerNode::Run(FrameSource& frames) {
   l.arm_torque_saturated_steps = stepper.arm().saturated_steps();
   l.arm_near_singular_steps = stepper.arm().near_singular_steps();
   try {
-    io::WriteJson(opt_.out_dir + "/summary.json", sum.ToJson());
+    io::WriteJson(summary::InRun(opt_.out_dir, summary::RunFile::kSummary), sum.ToJson());
   } catch (const RunError& e) {  // the run's own failure, if any, stays the one reported first
     result.error += (result.error.empty() ? "" : "; ") + std::string(e.what());
     result.complete = false;

@@ -8,6 +8,7 @@
 #include "mrvs/common/error.h"
 #include "mrvs/io/svg_plot.h"
 #include "mrvs/summary/metrics.h"
+#include "mrvs/summary/run_folder.h"
 
 namespace mrvs::pipeline {
 
@@ -54,8 +55,9 @@ void DrawRunFigures(const std::string& run_dir, const std::string& linear_errors
 }
 
 void DrawRunFigures(const std::string& run_dir, const summary::ErrorSamples& lin, const summary::RunSummary& s) {
-  const summary::ErrorSamples run = summary::ReadErrorSamples(run_dir + "/errors.csv");
-  if (run.t_sec.empty()) throw RunError(run_dir + "/errors.csv: no samples to plot");
+  const std::string errors_csv = summary::InRun(run_dir, summary::RunFile::kErrors);
+  const summary::ErrorSamples run = summary::ReadErrorSamples(errors_csv);
+  if (run.t_sec.empty()) throw RunError(errors_csv + ": no samples to plot");
   const summary::LoopFigures loop = s.loop.value_or(summary::LoopFigures{});
   const summary::SummaryTiming& timing = loop.timing;
   const double Ty = timing.output_period_sec, T0 = timing.base_period_sec;
@@ -77,7 +79,7 @@ void DrawRunFigures(const std::string& run_dir, const summary::ErrorSamples& lin
     a.legend_corner = io::PlotAxes::Corner::kBest;
     whole.axes.push_back(std::move(a));
   }
-  io::WriteSvgFigure(run_dir + "/errors.svg", whole);
+  io::WriteSvgFigure(summary::InRun(run_dir, summary::RunFile::kErrorsFigure), whole);
 
   // Steady state: the last base period, with the design's rejection points.
   const double t_end = run.t_sec.back();
@@ -122,7 +124,7 @@ void DrawRunFigures(const std::string& run_dir, const summary::ErrorSamples& lin
     a.legend_corner = io::PlotAxes::Corner::kBest;
     last.axes.push_back(std::move(a));
   }
-  io::WriteSvgFigure(run_dir + "/errors_steady.svg", last);
+  io::WriteSvgFigure(summary::InRun(run_dir, summary::RunFile::kErrorsSteadyFigure), last);
 }
 
 }  // namespace mrvs::pipeline

@@ -9,6 +9,7 @@
 
 #include "mrvs/common/error.h"
 #include "mrvs/common/format.h"
+#include "mrvs/summary/run_folder.h"
 
 namespace mrvs::pipeline {
 
@@ -78,12 +79,12 @@ RunLogger::RunLogger(const scenario::Scenario& s, const std::string& out_dir, in
                      size_t arm_steps)
     : out_dir_(out_dir),
       num_inputs_(num_inputs),
-      errors_csv_(out_dir + "/errors.csv",
+      errors_csv_(summary::InRun(out_dir, summary::RunFile::kErrors),
                   {"t_sec", "p_WO_x", "p_WO_y", "p_WC_x", "p_WC_y", "e_x", "e_y", "x_ref_x", "x_ref_y", "q1_rad",
                    "q2_rad", "tau1_nm", "tau2_nm", "tau_dist_hat1_nm", "tau_dist_hat2_nm"}),
-      frames_csv_(out_dir + "/frames.csv", FrameColumns(num_inputs)),
-      timing_csv_(out_dir + "/timing.csv", TimingColumns()) {
-  if (video) world_video_ = std::make_unique<WorldVideo>(s, out_dir + "/world.mp4");
+      frames_csv_(summary::InRun(out_dir, summary::RunFile::kFrames), FrameColumns(num_inputs)),
+      timing_csv_(summary::InRun(out_dir, summary::RunFile::kTiming), TimingColumns()) {
+  if (video) world_video_ = std::make_unique<WorldVideo>(s, summary::InRun(out_dir, summary::RunFile::kWorldVideo));
   samples_.t_sec.reserve(arm_steps);
   samples_.e_x.reserve(arm_steps);
   samples_.e_y.reserve(arm_steps);
@@ -170,8 +171,9 @@ std::string RunLogger::Close() {
 void RunLogger::Discard() {
   Close();
   std::error_code ec;  // a file that cannot be removed stays
-  for (const char* f : {"errors.csv", "frames.csv", "timing.csv"}) std::filesystem::remove(out_dir_ + "/" + f, ec);
-  if (world_video_) std::filesystem::remove(out_dir_ + "/world.mp4", ec);
+  for (const summary::RunFile f : {summary::RunFile::kErrors, summary::RunFile::kFrames, summary::RunFile::kTiming})
+    std::filesystem::remove(summary::InRun(out_dir_, f), ec);
+  if (world_video_) std::filesystem::remove(summary::InRun(out_dir_, summary::RunFile::kWorldVideo), ec);
 }
 
 }  // namespace mrvs::pipeline

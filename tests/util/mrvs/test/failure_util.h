@@ -1,50 +1,29 @@
 #pragma once
-// Helpers for the io tests that need a real failure: a child process (to be killed, or to run with its
-// own mounts) and a small or read-only file system that root cannot write past either.
+// Real failures for the tests of what a writer does when the system refuses it: a forked child (to be
+// killed, or to run under its own limits or mounts), a file size limit, a small or read-only file
+// system, and a disk filled up, each of which root cannot write past either. Header-only.
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <sched.h>
 #include <signal.h>
 #include <sys/mount.h>
 #include <sys/resource.h>
-#include <sys/stat.h>
+#include <sys/types.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstddef>
 #include <cstdio>
 #include <exception>
 #include <filesystem>
-#include <fstream>
 #include <functional>
 #include <optional>
-#include <sstream>
 #include <string>
 #include <utility>
 
-#include "mrvs/common/error.h"
 #include "mrvs/test/test_util.h"
 
-namespace mrvs::io::testing {
-
-/// The message of the RunError that `fn` throws, or "no error".
-inline std::string ErrorOf(const std::function<void()>& fn) { return mrvs::test::ErrorOf<RunError>(fn, "no error"); }
-
-inline std::string Slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-/// A fresh, empty folder under the temporary directory, named after the running test.
-inline std::string FreshDir(const std::string& tag = "") {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  const auto dir = std::filesystem::temp_directory_path() /
-                   (std::string("mrvs_io_") + info->test_suite_name() + "_" + info->name() + tag);
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir.string();
-}
+namespace mrvs::test {
 
 /// Runs `fn` in a forked child and returns the text it returned (or "exception: WHAT"), passed back
 /// through a pipe, with the child's exit status. The child ends with _exit: no gtest teardown there.
@@ -126,4 +105,4 @@ inline void FillUp(const std::string& dir) {
   ::close(fd);
 }
 
-}  // namespace mrvs::io::testing
+}  // namespace mrvs::test

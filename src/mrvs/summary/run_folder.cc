@@ -1,0 +1,75 @@
+#include "mrvs/summary/run_folder.h"
+
+#include <array>
+#include <utility>
+
+#include "mrvs/common/error.h"
+#include "mrvs/io/json.h"
+
+namespace mrvs::summary {
+
+// The text of scripts/plot/run_folder.json (generated at configure time, run_folder_table.cc.in).
+extern const char* const kRunFolderTable;
+
+namespace {
+
+// The table's key of each RunFile.
+constexpr std::array<std::pair<RunFile, const char*>, 12> kKeys = {{
+    {RunFile::kReport, "report"},
+    {RunFile::kScenario, "scenario"},
+    {RunFile::kErrors, "errors"},
+    {RunFile::kFrames, "frames"},
+    {RunFile::kTiming, "timing"},
+    {RunFile::kSummary, "summary"},
+    {RunFile::kCameraVideo, "camera_video"},
+    {RunFile::kWorldVideo, "world_video"},
+    {RunFile::kErrorsFigure, "errors_figure"},
+    {RunFile::kErrorsSteadyFigure, "errors_steady_figure"},
+    {RunFile::kCameraSummary, "camera_summary"},
+    {RunFile::kLinear, "linear"},
+}};
+
+struct Table {
+  std::vector<RunFileSpec> files;
+  std::vector<std::string> earlier;
+  std::array<std::string, kKeys.size()> names;  // by RunFile
+};
+
+// The embedded table, parsed once. A table that does not name every RunFile exactly once is a build
+// that cannot run: an invariant, checked at the first use.
+const Table& TheTable() {
+  static const Table table = [] {
+    Table t;
+    const io::Json j = io::ParseJson(kRunFolderTable);
+    std::array<bool, kKeys.size()> seen{};
+    for (const io::Json& f : j.at("run")) {
+      const std::string key = f.at("key").get<std::string>();
+      size_t i = 0;
+      while (i < kKeys.size() && key != kKeys[i].second) ++i;
+      MRVS_CHECK(i < kKeys.size(), "run_folder.json: unknown key " + key);
+      MRVS_CHECK(!seen[i], "run_folder.json: key " + key + " twice");
+      seen[i] = true;
+      RunFileSpec spec{kKeys[i].first, key, f.at("name").get<std::string>(), f.at("what").get<std::string>(),
+                       f.value("folder", false)};
+      t.names[static_cast<size_t>(spec.file)] = spec.name;
+      t.files.push_back(std::move(spec));
+    }
+    for (size_t i = 0; i < kKeys.size(); ++i)
+      MRVS_CHECK(seen[i], std::string("run_folder.json: no entry for ") + kKeys[i].second);
+    for (const io::Json& f : j.at("earlier")) t.earlier.push_back(f.at("name").get<std::string>());
+    return t;
+  }();
+  return table;
+}
+
+}  // namespace
+
+const std::vector<RunFileSpec>& RunFiles() { return TheTable().files; }
+
+const std::vector<std::string>& EarlierRunFiles() { return TheTable().earlier; }
+
+const std::string& FileName(RunFile f) { return TheTable().names[static_cast<size_t>(f)]; }
+
+std::string InRun(const std::string& dir, RunFile f) { return dir + "/" + FileName(f); }
+
+}  // namespace mrvs::summary

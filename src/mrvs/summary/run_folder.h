@@ -1,0 +1,44 @@
+#pragma once
+// The files of a run folder (mrvs_run --out DIR): their names, what each holds, and the order in which
+// they are listed, from one table, scripts/plot/run_folder.json, which this library embeds at build time
+// and the page script (report.py) reads beside itself. Every process that writes or reads a run's file
+// names it through here: mrvs_run, mrvs_controller, mrvs_camera, the sweep, mrvs_compare.
+#include <string>
+#include <vector>
+
+namespace mrvs::summary {
+
+/// A file (or folder) of a run.
+enum class RunFile {
+  kReport,              // report.html
+  kScenario,            // scenario.yaml
+  kErrors,              // errors.csv
+  kFrames,              // frames.csv
+  kTiming,              // timing.csv
+  kSummary,             // summary.json
+  kCameraVideo,         // camera.mp4
+  kWorldVideo,          // world.mp4
+  kErrorsFigure,        // errors.svg
+  kErrorsSteadyFigure,  // errors_steady.svg
+  kCameraSummary,       // camera_summary.json
+  kLinear,              // linear/ (the exact linear counterpart, itself a run folder)
+};
+
+struct RunFileSpec {
+  RunFile file;
+  std::string key;   // the table's key ("errors")
+  std::string name;  // "errors.csv"
+  std::string what;  // what it holds, for a person
+  bool folder = false;
+};
+
+/// Every file of a run folder, in the table's order (the order the console and summary.json list them).
+const std::vector<RunFileSpec>& RunFiles();
+/// What earlier versions wrote into a run folder (removed before a run, never listed as its output).
+const std::vector<std::string>& EarlierRunFiles();
+/// The name of `f` in a run folder ("errors.csv").
+const std::string& FileName(RunFile f);
+/// DIR/NAME of `f`.
+std::string InRun(const std::string& dir, RunFile f);
+
+}  // namespace mrvs::summary
