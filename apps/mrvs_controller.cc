@@ -15,6 +15,7 @@
 
 #include "app_common.h"
 #include "mrvs/common/error.h"
+#include "mrvs/common/launcher.h"
 #include "mrvs/io/json.h"
 #include "mrvs/messaging/bus.h"
 #include "mrvs/messaging/channels.h"
@@ -131,7 +132,7 @@ int Run(const mrvs::cli::Args& args) {
     ::close(loop_fd);
     loop_fd = -1;
   }
-  source.Stop(!r.complete, r.error, r.frames_done * s.timing.output_period_sec, /*wait_sec=*/3.0);
+  source.Stop(!r.complete, r.error, r.frames_done * s.timing.output_period_sec, grace::kCameraDoneSec);
   if (camera_reports && !source.camera_report().empty()) {
     // The camera's own summary, as it reported it in DONE (a server's files stay on its host).
     io::Json cam = io::Json::object();

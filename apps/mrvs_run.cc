@@ -28,6 +28,7 @@
 
 #include "app_common.h"
 #include "mrvs/common/error.h"
+#include "mrvs/common/launcher.h"
 #include "mrvs/common/process.h"
 #include "mrvs/control/design.h"
 #include "mrvs/io/json.h"
@@ -66,16 +67,6 @@ long CompleteRows(const std::string& path) {
   std::fclose(f);
   return lines > 0 ? lines - 1 : 0;
 }
-
-// A descriptor closed when it goes.
-struct OwnedFd {
-  int fd = -1;
-  void Close() {
-    if (fd >= 0) ::close(fd);
-    fd = -1;
-  }
-  ~OwnedFd() { Close(); }
-};
 
 // The exact linear counterpart, computed by a thread beside the run. Joined before it is read, and
 // always before it goes (a thread still running at destruction would end the process).
@@ -126,12 +117,6 @@ void RemoveEarlier(const fs::path& path) {
 
 }  // namespace
 
-// CPU seconds (user + system) of a rusage.
-double CpuSec(const struct rusage& r) {
-  return static_cast<double>(r.ru_utime.tv_sec + r.ru_stime.tv_sec) +
-         1e-6 * static_cast<double>(r.ru_utime.tv_usec + r.ru_stime.tv_usec);
-}
-
 mrvs::summary::ProcessUsage Usage(double cpu_sec, long max_rss_kb) {
   return {cpu_sec, static_cast<double>(max_rss_kb) / 1024.0};
 }
@@ -141,12 +126,7 @@ int Run(const mrvs::cli::Args& args) {
   const auto t_start = Clock::now();
   PreferHugePagesInChildren();    // the camera's start touches thousands of fresh pages
   PrefaultLibrariesInChildren();  // and its libLLVM's relocations thousands more
-  // What this process and the children it waited for had used before it began: a shell that ran a build
-  // and then exec'd mrvs_run hands its children's CPU time on (getrusage keeps it across exec).
-  struct rusage self0 {
-  }, children0{};
-  ::getrusage(RUSAGE_SELF, &self0);
-  ::getrusage(RUSAGE_CHILDREN, &children0);
+  const CommandUsage usage;       // from here: what a shell that exec'd mrvs_run had used is not its
   const auto s = apps::LoadScenario(args);
   // The visual controller's design is part of the scenario's validity (a bad design: exit 2, now).
   const control::ControllerDesign design = pipeline::DesignVisualController(s);
@@ -209,28 +189,44 @@ int Run(const mrvs::cli::Args& args) {
   // waits for. Declared in this order: the thread ends (the socket's far end closed) before the page goes.
   std::optional<io::EarlyPlot> page;
   std::string page_error;  // why the page's process could not be made ready
-  OwnedFd loop_started;    // this end: the linear counterpart's thread's, then the figures' thread's
   LinearJob linear_job;
   linear_job.wanted = s.output.plots || s.output.linear;
   const bool figures_wanted = s.output.plots;  // (plots imply the linear counterpart)
   FiguresJob figures;                          // joined before the linear counterpart goes
-  OwnedFd loop_fd;                             // the controller's end, this process's copy
+
+  const auto t0 = Clock::now();
+  // Declared after the jobs, so that it goes first: its processes killed and the loop socket ended, the
+  // jobs' threads end before they are joined.
+  RunLauncher launcher(/*with_loop_socket=*/linear_job.wanted || s.output.report);
+  // Every message of the run's own channels (other runs on the same URL stay out of its log), received by a
+  // socket of this process's that is bound and joined before either process starts.
+  std::optional<messaging::LogRecorder> recorder;
+  if (!lcm_log.empty()) recorder.emplace(url, messaging::ChannelsFor(run_id).prefix, lcm_log);
+  std::vector<std::string> cam = {bin + "/mrvs_camera", "serve"};
+  cam.insert(cam.end(), common.begin(), common.end());
+  std::vector<std::string> ctl = {bin + "/mrvs_controller"};
+  ctl.insert(ctl.end(), common.begin(), common.end());
   if (linear_job.wanted || s.output.report) {
-    int sv[2];
-    if (::socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, sv) != 0)
-      throw RunError(std::string("socketpair: ") + std::strerror(errno));
-    loop_started.fd = sv[0];
-    loop_fd.fd = sv[1];
+    ctl.push_back("--loop-fd");
+    ctl.push_back(std::to_string(kPassedFd));
+  }
+  if (args.Has("realtime")) ctl.push_back("--realtime");
+  if (external || attached) {
+    ctl.push_back("--camera");
+    ctl.push_back(camera_mode);
+  }
+  if (!external && !attached) launcher.Start("mrvs_camera", cam);
+  const ChildProcess& controller =
+      launcher.Start("mrvs_controller", ctl, /*loop=*/linear_job.wanted || s.output.report);
+
+  if (linear_job.wanted || s.output.report) {
     linear_job.thread = std::thread([&] {
       struct Ended {  // however the thread ends
         LinearJob& job;
         ~Ended() { job.End(); }
       } ended{linear_job};
-      char byte = 0;
-      while (::recv(loop_started.fd, &byte, 1, 0) < 0 && errno == EINTR) {
-      }
-      if (!figures_wanted) loop_started.Close();  // else the figures' thread reads the controller's next word
-      try {  // nothing may leave this thread: the page then runs after the run, or says why it cannot
+      launcher.NextWord();  // 'L', or the controller's end before it
+      try {                 // nothing may leave this thread: the page then runs after the run, or says why it cannot
         if (s.output.report) page.emplace("report.py", std::vector<std::string>{"run", out});
       } catch (const std::exception& e) {
         page_error = e.what();
@@ -253,15 +249,12 @@ int Run(const mrvs::cli::Args& args) {
     });
     if (figures_wanted) {
       figures.thread = std::thread([&] {
-        linear_job.WaitForEnd();  // the controller's 'L' has been read by then, and the counterpart is made
-        char word = 0;
-        ssize_t n = 0;
-        while ((n = ::recv(loop_started.fd, &word, 1, 0)) < 0 && errno == EINTR) {
-        }
-        loop_started.Close();
+        linear_job.WaitForEnd();  // the controller's 'L' has been heard by then, and the counterpart is made
         // 'F': a complete run's files are written. Anything else (its end, a stop): drawn after the run if
         // it went well.
-        if (n != 1 || word != 'F' || stop.load() || !linear_job.error.empty() || !linear_job.result) return;
+        if (launcher.NextWord() != LoopWord::kFilesWritten || stop.load() || !linear_job.error.empty() ||
+            !linear_job.result)
+          return;
         try {
           const summary::RunSummary controller_summary =
               summary::RunSummary::Read(summary::InRun(out, summary::RunFile::kSummary));
@@ -273,32 +266,8 @@ int Run(const mrvs::cli::Args& args) {
       });
     }
   }
-
-  const auto t0 = Clock::now();
-  Supervisor procs;
-  // Every message of the run's own channels (other runs on the same URL stay out of its log), received by a
-  // socket of this process's that is bound and joined before either process starts.
-  std::optional<messaging::LogRecorder> recorder;
-  if (!lcm_log.empty()) recorder.emplace(url, messaging::ChannelsFor(run_id).prefix, lcm_log);
-  std::vector<std::string> cam = {bin + "/mrvs_camera", "serve"};
-  cam.insert(cam.end(), common.begin(), common.end());
-  std::vector<std::string> ctl = {bin + "/mrvs_controller"};
-  ctl.insert(ctl.end(), common.begin(), common.end());
-  if (loop_fd.fd >= 0) {
-    ctl.push_back("--loop-fd");
-    ctl.push_back(std::to_string(kPassedFd));
-  }
-  if (args.Has("realtime")) ctl.push_back("--realtime");
-  if (external || attached) {
-    ctl.push_back("--camera");
-    ctl.push_back(camera_mode);
-  }
-  std::vector<ChildProcess*> run;
-  if (!external && !attached) run.push_back(&procs.Start("mrvs_camera", cam));
-  run.push_back(&procs.Start("mrvs_controller", ctl, "", /*forward_stderr=*/true, /*stdin_pipe=*/false, loop_fd.fd));
-  loop_fd.Close();  // the controller's copy is the only one left: its end (or its word) reaches the thread
-  const ChildProcess& controller = *run.back();
-  procs.WaitAll(run, s.pipeline.peer_timeout_sec + 2.0, stop, &pipeline::StopSignal);
+  // A failed process leaves the others its peer timeout to notice, and then the time to finish their files.
+  launcher.Wait(s.pipeline.peer_timeout_sec + grace::kFinishAfterPeerSec, stop, &pipeline::StopSignal);
   std::optional<summary::LcmLogFigures> log_figures;
   if (recorder) {
     // What the processes sent before their end is on this host's socket within microseconds; 50 ms of
@@ -326,16 +295,8 @@ int Run(const mrvs::cli::Args& args) {
     if (fs::exists(summary_path)) written = summary::RunSummary::Read(summary_path);
   } catch (const RunError&) {
   }
-  bool ok = !stop.load();
-  std::string failure;  // "mrvs_controller killed by SIGKILL; mrvs_camera exit 1: ...", the first to end first
-  std::vector<ChildProcess*> by_end = run;
-  std::sort(by_end.begin(), by_end.end(), [](auto* a, auto* b) { return a->end_order < b->end_order; });
-  for (ChildProcess* c : by_end) {
-    ok = ok && c->ok();
-    if (c->ok()) continue;
-    if (!failure.empty()) failure += "; ";
-    failure += c->name + " " + c->HowEnded() + (c->last_line.empty() ? "" : ": " + c->last_line);
-  }
+  bool ok = !stop.load() && launcher.ok();
+  std::string failure = launcher.Failure();  // "mrvs_controller killed by SIGKILL; mrvs_camera exit 1: ..."
   summary::RunSummary summary;
   if (written) {
     summary = *written;
@@ -363,7 +324,8 @@ int Run(const mrvs::cli::Args& args) {
   summary.run_wall_sec = wall;
   summary.provenance = apps::Provenance(args, s);
   summary.exit_status.emplace();
-  for (ChildProcess* c : run) (*summary.exit_status)[c->name == "mrvs_camera" ? "camera" : "controller"] = c->status();
+  for (const ChildProcess* c : launcher.processes())
+    (*summary.exit_status)[c->name == "mrvs_camera" ? "camera" : "controller"] = c->status();
   summary.lcm_log = log_figures;
   std::string plot_note;
   linear_job.Join();  // the page's process, too, has started by now
@@ -392,16 +354,13 @@ int Run(const mrvs::cli::Args& args) {
   // page's included).
   std::optional<io::PlotUsage> plot_usage;  // the page's Python process, once it has run
   auto resources = [&] {
-    struct rusage self {
-    }, children{};
-    ::getrusage(RUSAGE_SELF, &self);
-    ::getrusage(RUSAGE_CHILDREN, &children);
     summary::Resources r;
-    for (ChildProcess* c : run) (c->name == "mrvs_camera" ? r.camera : r.controller) = Usage(c->cpu_sec, c->max_rss_kb);
+    for (const ChildProcess* c : launcher.processes())
+      (c->name == "mrvs_camera" ? r.camera : r.controller) = Usage(c->cpu_sec, c->max_rss_kb);
     if (plot_usage) r.report = Usage(plot_usage->cpu_sec, plot_usage->max_rss_kb);
     r.linear_wall_sec = linear_job.sec;
-    r.launcher = Usage(CpuSec(self) - CpuSec(self0), self.ru_maxrss);
-    r.total_cpu_sec = CpuSec(self) - CpuSec(self0) + CpuSec(children) - CpuSec(children0);
+    r.launcher = Usage(usage.SelfCpuSec(), usage.SelfMaxRssKb());
+    r.total_cpu_sec = usage.TotalCpuSec();
     if (attached && summary.camera) {  // not a child: the worker counted this run's share itself
       const io::Json& cam = summary.camera->json;
       if (cam.contains("cpu_sec") && cam["cpu_sec"].is_number() && cam.contains("peak_rss_mb")) {

@@ -32,6 +32,7 @@
 #include "mrvs/common/cli.h"
 #include "mrvs/common/error.h"
 #include "mrvs/common/format.h"
+#include "mrvs/common/launcher.h"
 #include "mrvs/common/process.h"
 #include "mrvs/experiment/sweep.h"
 #include "mrvs/experiment/sweep_figures.h"
@@ -308,9 +309,9 @@ int RunPoint(const std::vector<std::string>& argv) {
   char host[256] = "";
   ::gethostname(host, sizeof(host) - 1);
   const auto t0 = Clock::now();
-  mrvs::Supervisor procs;
-  mrvs::ChildProcess& c = procs.Start("mrvs_run", run);
-  procs.WaitAll({&c}, 60.0, g_stop, &StopSignal);
+  mrvs::RunLauncher launcher(/*with_loop_socket=*/false);
+  mrvs::ChildProcess& c = launcher.Start("mrvs_run", run);
+  launcher.Wait(mrvs::grace::kRunCommandSec, g_stop, &StopSignal);
   const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
   const bool ok = c.ok() && Done(plan, i);
   std::string error;

@@ -20,6 +20,7 @@
 #include <fmt/core.h>
 
 #include "mrvs/common/error.h"
+#include "mrvs/common/launcher.h"
 
 extern char** environ;
 
@@ -316,7 +317,7 @@ void Supervisor::WaitAll(const std::vector<ChildProcess*>& children, double grac
         for (ChildProcess* c : children) Signal(*c, SIGTERM);
         termed = true;
       }
-      if (since > grace_sec + 5.0)
+      if (since > grace_sec + grace::kTermToKillSec)
         for (ChildProcess* c : children) Signal(*c, SIGKILL);
     }
   }

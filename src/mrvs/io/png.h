@@ -1,7 +1,7 @@
 #pragma once
-// PNG files written without OpenCV's image codecs: those bring about 140 shared libraries (GDAL, GDCM,
-// ...) into every process that links them, and loading them costs each start of the camera process about
-// 0.15 s. A PNG is a signature, an IHDR, one zlib-compressed IDAT and an IEND (ISO/IEC 15948).
+// PNG files written without OpenCV's image codecs, which bring a long list of shared libraries (GDAL,
+// GDCM, ...) into every process that links them, each loaded at every start (docs/PERFORMANCE.md). A PNG
+// is a signature, an IHDR, one zlib-compressed IDAT and an IEND (ISO/IEC 15948).
 #include <string>
 
 #include <opencv2/core.hpp>

@@ -261,7 +261,7 @@ std::string SvgFigure(const PlotFigure& f) {
       "font-family=\"DejaVu Sans, Arial, sans-serif\" font-size=\"14\">\n"
       "<rect width=\"{0}\" height=\"{1}\" fill=\"white\"/>\n",
       f.width_px, f.height_px);
-  svg.reserve(256 * 1024);  // a run's errors.svg is about 125 KB: it grows without copies (pages touched as written)
+  svg.reserve(256 * 1024);  // room for a run's whole errors.svg: it grows without copies
   if (!f.title.empty())
     svg += fmt::format("<text x=\"{}\" y=\"25\" text-anchor=\"middle\" font-size=\"14\">{}</text>\n",
                        Px(left + (W - left - right) / 2), Escaped(f.title));

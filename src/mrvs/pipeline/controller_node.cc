@@ -61,10 +61,9 @@ void PaceTo(std::chrono::steady_clock::time_point origin, double t_sec) {
 // kernel's default 50 us timer slack. Says what it got.
 std::string EnterRealtimeScheduling() {
   prctl(PR_SET_TIMERSLACK, 1UL, 0UL, 0UL, 0UL);
-  constexpr int kPriority = 10;  // low among real-time priorities: above every ordinary thread
   sched_param p{};
-  p.sched_priority = kPriority;
-  if (sched_setscheduler(0, SCHED_FIFO, &p) == 0) return fmt::format("SCHED_FIFO priority {}", kPriority);
+  p.sched_priority = kRealtimePacingPriority;
+  if (sched_setscheduler(0, SCHED_FIFO, &p) == 0) return fmt::format("SCHED_FIFO priority {}", kRealtimePacingPriority);
   return fmt::format("SCHED_OTHER: SCHED_FIFO refused: {}", std::strerror(errno));
 }
 

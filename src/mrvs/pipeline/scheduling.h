@@ -14,6 +14,11 @@ namespace mrvs::pipeline {
 /// MRVS_LOOP_PRIORITY=normal in the environment leaves the thread as it is. Returns what the thread got,
 /// for the summaries: "SCHED_FIFO priority 5", or "SCHED_OTHER: " and why.
 inline constexpr int kCriticalPathPriority = 5;
+/// --realtime's pacing thread (ControllerNode): SCHED_FIFO above the frame's threads, so that an arm step
+/// starts at its deadline even while the controller's loop and the camera's serving thread compute; still
+/// low among real-time priorities (the kernel's own threads stay above it).
+inline constexpr int kRealtimePacingPriority = 10;
+static_assert(kRealtimePacingPriority > kCriticalPathPriority, "the pacing thread goes first");
 std::string EnterCriticalPathScheduling();
 
 /// UserError for an MRVS_LOOP_PRIORITY that is neither fifo (the default) nor normal; the apps check it
