@@ -61,7 +61,7 @@ TEST(RunLauncher, OneFailingInTheLoopEndsTheOtherAfterTheGrace) {
   const auto t0 = Clock::now();
   l.Wait(/*grace_sec=*/0.3, kNoStop, nullptr);
   const double waited = Seconds(t0);
-  EXPECT_GE(waited, 0.3);  // the camera had its grace
+  EXPECT_GE(waited, 0.3);                          // the camera had its grace
   EXPECT_LT(waited, 0.3 + grace::kTermToKillSec);  // and SIGTERM ended it: no SIGKILL needed
   EXPECT_EQ(l.Failure(), "mrvs_controller exit 1: no answer; mrvs_camera killed by SIGTERM");
 }
