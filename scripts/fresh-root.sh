@@ -22,6 +22,8 @@ top=$(git -C "$(dirname "$0")/.." rev-parse --show-toplevel) || { echo "fresh-ro
 W=${MRVS_FRESH_ROOT_DIR:-/var/tmp/mrvs-fresh-root}
 PRISTINE="$W/pristine" ROOT="$W/root" DEBS="$W/debs" LOGS="$W/logs"
 mkdir -p "$W" "$DEBS/partial" "$LOGS"
+exec 9>"$W/lock"  # one run at a time in $W (each one makes its root anew)
+flock -n 9 || { echo "fresh-root: another run holds $W/lock"; exit 2; }
 
 # The two commands, from README.md's first sh block (comments dropped).
 mapfile -t commands < <(awk '/^```sh$/ {on = 1; next} on && /^```/ {exit} on' "$top/README.md" | sed 's/[[:space:]]*#.*$//' | grep -v '^[[:space:]]*$')
@@ -44,8 +46,8 @@ if [ ! -f "$PRISTINE/.done" ]; then
   touch "$PRISTINE/.done"
 fi
 
-rm -rf "$ROOT"
-cp -a "$PRISTINE" "$ROOT"
+rm -rf "$ROOT" || { echo "fresh-root: cannot remove the last run's root $ROOT"; exit 2; }
+cp -a "$PRISTINE" "$ROOT" || { echo "fresh-root: cannot copy the pristine root"; exit 2; }
 # The apt sources of this machine (the update and security suites too, as a Debian 12 install has them).
 if ls /etc/apt/sources.list.d/*.sources >/dev/null 2>&1; then
   rm -f "$ROOT/etc/apt/sources.list"
@@ -61,12 +63,9 @@ echo "fresh-root: $(git -C "$ROOT/root/project" log -1 --format='%h %s' | cut -c
 # proc, sys and dev as a machine has them, the shared .deb folder as apt's archive.
 inner=$(cat <<'EOF'
 set -uo pipefail
-mount --make-rprivate /
-mount --bind "$ROOT" "$ROOT"
-mount -t proc proc "$ROOT/proc"
-mount --rbind /sys "$ROOT/sys"
-mount --rbind /dev "$ROOT/dev"
-mount --bind "$DEBS" "$ROOT/var/cache/apt/archives"
+{ mount --make-rprivate / && mount --bind "$ROOT" "$ROOT" && mount -t proc proc "$ROOT/proc" &&
+  mount --rbind /sys "$ROOT/sys" && mount --rbind /dev "$ROOT/dev" &&
+  mount --bind "$DEBS" "$ROOT/var/cache/apt/archives"; } || { echo "fresh-root: cannot mount the root's file systems"; exit 2; }
 chroot "$ROOT" bash -c 'apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq git ca-certificates' \
   >"$LOGS/git-install.log" 2>&1 || { echo "fresh-root: cannot install git in the root ($LOGS/git-install.log)"; exit 2; }
 rc=0
