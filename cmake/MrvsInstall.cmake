@@ -26,5 +26,5 @@ install(FILES ${PROJECT_BINARY_DIR}/mrvsConfig.cmake ${PROJECT_BINARY_DIR}/mrvsC
 
 # The apps find these relative to themselves (io/plot.h: <bin>/../share/mrvs/plot).
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/scripts/plot/ DESTINATION ${CMAKE_INSTALL_DATADIR}/mrvs/plot
-        FILES_MATCHING PATTERN "*.py")
+        FILES_MATCHING PATTERN "*.py" PATTERN "*.json")
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/config/ DESTINATION ${CMAKE_INSTALL_DATADIR}/mrvs/config)

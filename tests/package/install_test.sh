@@ -12,7 +12,7 @@ fail() { echo "install_test: FAIL: $*"; exit 1; }
 
 cmake --install "$build" --prefix "$tmp/prefix" > "$tmp/install.log" || { tail -5 "$tmp/install.log"; fail "cmake --install"; }
 for f in bin/mrvs_run bin/mrvs_sweep bin/mrvs_compare lib/cmake/mrvs/mrvsConfig.cmake include/mrvs/control/design.h \
-         include/mrvs/summary/run_summary.h include/mrvs/lcmt_mrvs_feature.hpp share/mrvs/plot/report.py \
+         include/mrvs/summary/run_summary.h include/mrvs/lcmt_mrvs_feature.hpp share/mrvs/plot/report.py share/mrvs/plot/run_folder.json \
          share/mrvs/config/default.yaml libexec/mrvs/mrvs_prefault.so; do
   [ -e "$tmp/prefix/$f" ] || fail "not installed: $f"
 done
