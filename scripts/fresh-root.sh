@@ -90,8 +90,13 @@ EOF
 export ROOT DEBS LOGS
 rc=0
 # A PID namespace too: whatever the commands leave running (a daemon of a test) ends with them.
-COMMANDS=$(printf '%s\n' "${commands[@]}") unshare --mount --pid --fork bash -c \
-  'mapfile -t commands <<<"$COMMANDS"; '"$inner" || rc=$?
+# (unshare and the namespace's first process ignore SIGTERM and SIGINT: a stop of this script kills them.)
+COMMANDS=$(printf '%s\n' "${commands[@]}") unshare --mount --pid --fork --kill-child bash -c \
+  'mapfile -t commands <<<"$COMMANDS"; '"$inner" &
+inner_pid=$!
+trap 'pkill -KILL -P $inner_pid; kill -KILL $inner_pid 2>/dev/null; exit 130' TERM INT
+wait $inner_pid || rc=$?
+trap - TERM INT
 if [ $keep -eq 0 ] && [ $rc -ne 2 ]; then
   rm -rf "$ROOT"
 fi
