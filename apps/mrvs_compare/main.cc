@@ -40,30 +40,33 @@ using mrvs::summary::LoopFigures;
 using mrvs::summary::RunSummary;
 using mrvs::summary::SummaryTiming;
 
-constexpr const char* kUsage =
-    "usage: mrvs_compare RUN_DIR RUN_DIR... --out DIR [--labels A,B,...] [--no-plots]\n"
-    "\n"
-    "Compares two or more finished run folders of mrvs_run (each holds summary.json and errors.csv). The runs\n"
-    "must share their time axis: the same Ty, Tu, arm period, Td and duration (else exit 2, naming the two\n"
-    "runs and the values).\n"
-    "\n"
-    "writes  DIR/compare.csv         one row per metric (SI units, as summary.json), one column per run\n"
-    "        DIR/compare.json        the runs (label, folder, scenario, controller, hash) and the metrics\n"
-    "        DIR/compare_errors.svg  e_x and e_y of every run over the whole run (paper Fig. 9)\n"
-    "        DIR/compare_steady.svg  the same over the last base period T0 (steady state)\n"
-    "        DIR/compare.html        the page: table, plots, links to each run's report.html\n"
-    "and prints the table (lengths in mm).\n"
-    "\n"
-    "options:\n"
-    "  --out DIR         output folder (required; created)\n"
-    "  --labels A,B,...  one non-empty, unique label per run, in order (default: each run's scenario name,\n"
-    "                    with its folder's name where two are equal)\n"
-    "  --no-plots        no overlays (the CSV, JSON and page only)\n"
-    "  --help            this text\n"
-    "  --version         print the version\n"
-    "\n"
-    "exit codes: 0 success, 2 bad usage or a folder that is not a run folder or runs of different timing,\n"
-    "1 failure while running (an unwritable output folder)\n";
+// The command's arguments, options and help, from one definition (common/cli.h).
+mrvs::cli::CommandSpec Command() {
+  mrvs::cli::CommandSpec c;
+  c.app = "mrvs_compare";
+  c.summary =
+      "Compares two or more finished run folders of mrvs_run (each holds summary.json and errors.csv). The runs\n"
+      "must share their time axis: the same Ty, Tu, arm period, Td and duration (else exit 2, naming the two\n"
+      "runs and the values).";
+  c.positionals = {{"RUN_DIR", "a finished run folder (at least two)", /*repeated=*/true}};
+  c.flags = {{"out", "DIR", "output folder (created)", /*required=*/true, /*non_empty=*/true},
+             {"labels", "A,B,...",
+              "one non-empty, unique label per run, in order (default: each run's scenario name, with its "
+              "folder's name where two are equal)",
+              false, /*non_empty=*/true},
+             {"no-plots", "", "no overlays (the CSV, JSON and page only)"}};
+  c.details =
+      "writes  DIR/compare.csv         one row per metric (SI units, as summary.json), one column per run\n"
+      "        DIR/compare.json        the runs (label, folder, scenario, controller, hash) and the metrics\n"
+      "        DIR/compare_errors.svg  e_x and e_y of every run over the whole run (paper Fig. 9)\n"
+      "        DIR/compare_steady.svg  the same over the last base period T0 (steady state)\n"
+      "        DIR/compare.html        the page: table, plots, links to each run's report.html\n"
+      "and prints the table (lengths in mm).\n"
+      "\n"
+      "exit codes: 0 success, 2 bad usage or a folder that is not a run folder or runs of different timing,\n"
+      "1 failure while running (an unwritable output folder)\n";
+  return c;
+}
 
 struct Options {
   std::vector<std::string> dirs;
@@ -74,43 +77,13 @@ struct Options {
 };
 
 Options ParseArgs(const std::vector<std::string>& argv) {
+  const mrvs::cli::CommandArgs a = mrvs::cli::ParseCommand(Command(), argv);
   Options o;
-  bool has_out = false, options_end = false;
-  for (size_t i = 0; i < argv.size(); ++i) {
-    std::string s = argv[i];
-    if (options_end || s.size() < 2 || s[0] != '-') {
-      o.dirs.push_back(s);
-      continue;
-    }
-    if (s == "--") {
-      options_end = true;
-      continue;
-    }
-    std::string value;
-    bool inline_value = false;
-    if (const size_t eq = s.find('='); s.rfind("--", 0) == 0 && eq != std::string::npos) {
-      value = s.substr(eq + 1);
-      s = s.substr(0, eq);
-      inline_value = true;
-    }
-    if (s == "--no-plots") {
-      if (inline_value) throw UserError("--no-plots takes no value");
-      o.no_plots = true;
-    } else if (s == "--out" || s == "--labels") {
-      if (!inline_value) {
-        if (i + 1 >= argv.size() || argv[i + 1].rfind("--", 0) == 0) throw UserError(s + " needs a value; see --help");
-        value = argv[++i];
-      }
-      bool& given = s == "--out" ? has_out : o.has_labels;
-      if (given) throw UserError(s + " is given more than once; see --help");
-      given = true;
-      if (value.empty()) throw UserError(s + " needs a non-empty value; see --help");
-      (s == "--out" ? o.out : o.labels) = value;
-    } else {
-      throw UserError("unknown option '" + s + "'; see --help");
-    }
-  }
-  if (!has_out) throw UserError("--out DIR is required; see --help");
+  o.dirs = a.positional;
+  o.out = a.Value("out");
+  o.has_labels = a.values.count("labels") > 0;
+  o.labels = a.Value("labels");
+  o.no_plots = a.switches.count("no-plots") > 0;
   if (o.dirs.size() < 2)
     throw UserError(fmt::format("at least two run folders are needed, {} given; see --help", o.dirs.size()));
   return o;
@@ -362,7 +335,7 @@ int Main(int argc, char** argv) {
     if (s == "--") break;
     if (s == "--help" || s == "-h") {
       fmt::print("mrvs_compare {} - compares finished run folders of the same timing\n\n{}", mrvs::cli::Version(),
-                 kUsage);
+                 mrvs::cli::CommandHelp(Command()));
       return 0;
     }
     if (s == "--version") {

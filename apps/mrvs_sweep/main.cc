@@ -52,26 +52,81 @@ using mrvs::RunError;
 using mrvs::UserError;
 using mrvs::io::Json;
 
-constexpr const char* kUsage =
-    "usage: mrvs_sweep run FILE --out DIR [--jobs N] [--force] [--lcm-url URL] [--camera-per-point]\n"
-    "                  [--backend local|slurm] [--partition P] [--max-parallel K] [--time MIN]\n"
-    "       mrvs_sweep run-point DIR INDEX [--force]\n"
-    "       mrvs_sweep collect DIR\n"
-    "       mrvs_sweep status DIR\n"
-    "\n"
-    "run        resolves and validates every point of the sweep FILE, then runs them: locally N at once\n"
-    "           (--jobs, default: the number of cores), or as one Slurm job array (--backend slurm, which\n"
-    "           submits DIR/slurm/array.sbatch with sbatch and returns). A point whose folder already holds\n"
-    "           a complete summary of the same resolved scenario is skipped (--force reruns it). Locally,\n"
-    "           ends with collect. Locally each of the N slots keeps one camera process up for all its\n"
-    "           points (mrvs_camera worker), which spares each point the camera's start; with\n"
-    "           --camera-per-point every point starts its own, as a single mrvs_run does.\n"
-    "run-point  runs point INDEX of a planned sweep DIR (each Slurm array task runs this).\n"
-    "collect    writes DIR/sweep.csv (one row per point: swept keys, then metrics), DIR/sweep.json, the\n"
-    "           plots (each metric against each numeric swept key) and DIR/sweep.html.\n"
-    "status     counts the points done, failed, running and pending (and asks squeue for a Slurm sweep).\n"
-    "\n"
-    "exit codes: 0 success, 2 bad usage or a bad sweep file or point, 1 a point failed or a run error\n";
+// The subcommands' arguments, options and help, each from one definition (common/cli.h).
+using mrvs::cli::CommandSpec;
+
+CommandSpec RunCommand() {
+  CommandSpec c;
+  c.app = "mrvs_sweep";
+  c.name = "run";
+  c.summary =
+      "Resolves and validates every point of the sweep FILE, then runs them: locally N at once (--jobs), or as\n"
+      "one Slurm job array (--backend slurm, which submits DIR/slurm/array.sbatch with sbatch and returns). A\n"
+      "point whose folder already holds a complete summary of the same resolved scenario is skipped (--force\n"
+      "reruns it). Locally, ends with collect. Locally each of the N slots keeps one camera process up for all\n"
+      "its points (mrvs_camera worker), which spares each point the camera's start; with --camera-per-point\n"
+      "every point starts its own, as a single mrvs_run does.";
+  c.positionals = {{"FILE", "the sweep file (YAML: a base scenario and the values to sweep; docs/SWEEP.md)"}};
+  c.flags = {{"out", "DIR", "the sweep's folder (points/, sweep.csv, sweep.html)", /*required=*/true,
+              /*non_empty=*/true},
+             {"jobs", "N", "points at once, locally (default: the number of cores)", false, true},
+             {"force", "", "rerun the points that are done"},
+             {"lcm-url", "URL", "the LCM URL of every point (default: LCM's default)", false, true},
+             {"camera-per-point", "", "every point starts its own camera process (locally)"},
+             {"backend", "local|slurm", "where the points run (default: local)", false, true},
+             {"partition", "P", "the Slurm partition (--backend slurm)", false, true},
+             {"max-parallel", "K", "at most K tasks of the job array at once (--backend slurm)", false, true},
+             {"time", "MIN", "each task's time limit in minutes (--backend slurm)", false, true}};
+  return c;
+}
+
+CommandSpec RunPointCommand() {
+  CommandSpec c;
+  c.app = "mrvs_sweep";
+  c.name = "run-point";
+  c.summary = "Runs point INDEX of a planned sweep DIR (each Slurm array task runs this).";
+  c.positionals = {{"DIR", "the sweep's folder (planned by run)"}, {"INDEX", "the point, from 0"}};
+  c.flags = {{"force", "", "run it even if it is done"},
+             {"camera-run-id", "ID", "the run id that the slot's camera worker serves (the local pool)", false, true}};
+  return c;
+}
+
+CommandSpec CollectCommand() {
+  CommandSpec c;
+  c.app = "mrvs_sweep";
+  c.name = "collect";
+  c.summary =
+      "Writes DIR/sweep.csv (one row per point: swept keys, then metrics), DIR/sweep.json, the plots (each\n"
+      "metric against each numeric swept key) and DIR/sweep.html.";
+  c.positionals = {{"DIR", "the sweep's folder"}};
+  return c;
+}
+
+CommandSpec StatusCommand() {
+  CommandSpec c;
+  c.app = "mrvs_sweep";
+  c.name = "status";
+  c.summary = "Counts the points done, failed, running and pending (and asks squeue for a Slurm sweep).";
+  c.positionals = {{"DIR", "the sweep's folder"}};
+  return c;
+}
+
+const std::vector<CommandSpec>& Commands() {
+  static const std::vector<CommandSpec> all = {RunCommand(), RunPointCommand(), CollectCommand(), StatusCommand()};
+  return all;
+}
+
+// mrvs_sweep --help: every subcommand's line and what it does; `mrvs_sweep SUBCOMMAND --help` has its options.
+std::string Usage() {
+  std::string text;
+  for (size_t i = 0; i < Commands().size(); ++i)
+    text += mrvs::cli::Wrapped(std::string(i == 0 ? "usage: " : "       ") + mrvs::cli::CommandLine(Commands()[i]),
+                               7 + Commands()[i].app.size() + 1 + Commands()[i].name.size() + 1);
+  for (const CommandSpec& c : Commands()) text += "\n" + c.name + ":\n" + c.summary + "\n";
+  text += "\n'mrvs_sweep SUBCOMMAND --help' describes its arguments and options.\n";
+  text += "\nexit codes: 0 success, 2 bad usage or a bad sweep file or point, 1 a point failed or a run error\n";
+  return text;
+}
 
 std::atomic<bool> g_stop{false};
 std::atomic<int> g_signal{0};
@@ -96,51 +151,6 @@ std::string SelfDir() {
   const fs::path p = fs::read_symlink("/proc/self/exe", ec);
   if (ec) throw RunError("cannot find the mrvs binaries (/proc/self/exe)");
   return p.parent_path().string();
-}
-
-// Arguments: positional ones in order, and --flag [value] pairs.
-struct Args {
-  std::vector<std::string> positional;
-  std::map<std::string, std::string> values;
-  std::set<std::string> switches;
-  std::string Value(const std::string& k, const std::string& fallback = "") const {
-    auto it = values.find(k);
-    return it == values.end() ? fallback : it->second;
-  }
-};
-
-Args Parse(const std::vector<std::string>& argv, const std::set<std::string>& with_value,
-           const std::set<std::string>& switches) {
-  Args a;
-  for (size_t i = 0; i < argv.size(); ++i) {
-    std::string s = argv[i];
-    if (s.rfind("--", 0) != 0) {
-      a.positional.push_back(s);
-      continue;
-    }
-    std::string name = s.substr(2), value;
-    bool inline_value = false;
-    if (const size_t eq = name.find('='); eq != std::string::npos) {
-      value = name.substr(eq + 1);
-      name = name.substr(0, eq);
-      inline_value = true;
-    }
-    if (switches.count(name)) {
-      if (inline_value) throw UserError("--" + name + " takes no value");
-      a.switches.insert(name);
-    } else if (with_value.count(name)) {
-      if (!inline_value) {
-        if (i + 1 >= argv.size() || argv[i + 1].rfind("--", 0) == 0) throw UserError("--" + name + " needs a value");
-        value = argv[++i];
-      }
-      if (a.values.count(name)) throw UserError("--" + name + " is given more than once");
-      if (value.empty()) throw UserError("--" + name + " needs a non-empty value");
-      a.values[name] = value;
-    } else {
-      throw UserError("unknown option '--" + name + "'; see --help");
-    }
-  }
-  return a;
 }
 
 int PositiveInt(const std::string& flag, const std::string& text, int max) {
@@ -269,8 +279,7 @@ bool Done(const Plan& plan, size_t i) {
 // ---- run-point ---------------------------------------------------------------------------------------
 
 int RunPoint(const std::vector<std::string>& argv) {
-  const Args a = Parse(argv, {"camera-run-id"}, {"force"});
-  if (a.positional.size() != 2) throw UserError("run-point needs DIR and INDEX; see --help");
+  const mrvs::cli::CommandArgs a = mrvs::cli::ParseCommand(RunPointCommand(), argv);
   const Plan plan = ReadPlan(a.positional[0]);
   size_t pos = 0;
   long index = -1;
@@ -492,7 +501,7 @@ std::string BashQuoted(const std::string& s) {
   return q + "'";
 }
 
-int SubmitSlurm(const Plan& plan, const Args& a, bool force) {
+int SubmitSlurm(const Plan& plan, const mrvs::cli::CommandArgs& a, bool force) {
   const std::string sbatch = FindOnPath("sbatch");
   if (sbatch.empty()) throw UserError("--backend slurm needs sbatch on the PATH (Debian package slurm-client)");
   const int max_parallel =
@@ -527,10 +536,7 @@ int SubmitSlurm(const Plan& plan, const Args& a, bool force) {
 }
 
 int RunSweep(const std::vector<std::string>& argv) {
-  const Args a = Parse(argv, {"out", "jobs", "lcm-url", "backend", "partition", "max-parallel", "time"},
-                       {"force", "camera-per-point"});
-  if (a.positional.size() != 1) throw UserError("run needs one sweep FILE; see --help");
-  if (!a.values.count("out")) throw UserError("run needs --out DIR; see --help");
+  const mrvs::cli::CommandArgs a = mrvs::cli::ParseCommand(RunCommand(), argv);
   const std::string backend = a.Value("backend", "local");
   if (backend != "local" && backend != "slurm") throw UserError("--backend " + backend + ": must be local or slurm");
   for (const char* f : {"partition", "max-parallel", "time"})
@@ -796,9 +802,14 @@ int Main(int argc, char** argv) {
   mrvs::PreferHugePagesInChildren();  // for the camera workers and the runs (each run's mrvs_run too)
   mrvs::PrefaultLibrariesInChildren();
   std::vector<std::string> args(argv + 1, argv + argc);
+  const CommandSpec* command = nullptr;
+  for (const CommandSpec& c : Commands())
+    if (!args.empty() && args[0] == c.name) command = &c;
   for (const auto& s : args) {
+    if (s == "--") break;
     if (s == "--help" || s == "-h") {
-      fmt::print("mrvs_sweep {} - parameter sweeps of mrvs runs\n\n{}", mrvs::cli::Version(), kUsage);
+      fmt::print("mrvs_sweep {} - parameter sweeps of mrvs runs\n\n{}", mrvs::cli::Version(),
+                 command ? mrvs::cli::CommandHelp(*command) : Usage());
       return 0;
     }
     if (s == "--version") {
@@ -807,16 +818,12 @@ int Main(int argc, char** argv) {
     }
   }
   if (args.empty()) throw UserError("a subcommand is required (one of: run, run-point, collect, status); see --help");
-  const std::string sub = args[0];
+  if (!command) throw UserError("unknown subcommand '" + args[0] + "'; see --help");
   const std::vector<std::string> rest(args.begin() + 1, args.end());
-  if (sub == "run") return RunSweep(rest);
-  if (sub == "run-point") return RunPoint(rest);
-  if (sub == "collect" || sub == "status") {
-    const Args a = Parse(rest, {}, {});
-    if (a.positional.size() != 1) throw UserError(sub + " needs one sweep folder DIR; see --help");
-    return sub == "collect" ? Collect(a.positional[0], false) : Status(a.positional[0]);
-  }
-  throw UserError("unknown subcommand '" + sub + "'; see --help");
+  if (command->name == "run") return RunSweep(rest);
+  if (command->name == "run-point") return RunPoint(rest);
+  const std::string dir = mrvs::cli::ParseCommand(*command, rest).positional[0];
+  return command->name == "collect" ? Collect(dir, false) : Status(dir);
 }
 
 }  // namespace

@@ -4,9 +4,12 @@
 #include <gtest/gtest.h>
 
 #include "mrvs/common/error.h"
+#include "mrvs/test/test_util.h"
 
 namespace mrvs::cli {
 namespace {
+
+using ::testing::HasSubstr;
 
 AppSpec Spec() {
   AppSpec s;
@@ -101,6 +104,68 @@ TEST(Cli, ParsesNumberPairs) {
   EXPECT_THROW(ParsePair("--p_WC", "0.1"), UserError);
   EXPECT_THROW(ParsePair("--p_WC", "a,b"), UserError);
   EXPECT_THROW(ParseNumber("--theta", "1x"), UserError);
+}
+
+// The commands that take folders and files (mrvs_sweep's subcommands, mrvs_compare), parsed by the same
+// code as the scenario apps.
+CommandSpec Sweepish() {
+  CommandSpec c;
+  c.app = "tool";
+  c.name = "run-point";
+  c.summary = "Runs one point.";
+  c.positionals = {{"DIR", "the folder"}, {"INDEX", "the point"}};
+  c.flags = {{"out", "DIR", "where", /*required=*/true, /*non_empty=*/true},
+             {"label", "L", "a label, any number of times", false, false, /*repeatable=*/true},
+             {"jobs", "N", "how many"},
+             {"force", "", "again"}};
+  return c;
+}
+
+std::string CommandError(const std::vector<std::string>& args) {
+  return test::ErrorOf([&] { ParseCommand(Sweepish(), args); });
+}
+
+TEST(Command, TakesPositionalsFlagsInlineValuesAndRepeatsInOrder) {
+  const CommandArgs a =
+      ParseCommand(Sweepish(), {"d", "--out=o", "--label", "x", "3", "--force", "--label=", "--jobs", "2"});
+  EXPECT_EQ(a.positional, (std::vector<std::string>{"d", "3"}));
+  EXPECT_EQ(a.Value("out"), "o");
+  EXPECT_EQ(a.Value("jobs"), "2");
+  EXPECT_EQ(a.lists.at("label"), (std::vector<std::string>{"x", ""}));
+  EXPECT_TRUE(a.Has("force"));
+  EXPECT_FALSE(a.Has("nothing"));
+  // After "--", everything is a positional.
+  EXPECT_EQ(ParseCommand(Sweepish(), {"--out", "o", "--", "--d", "-1"}).positional,
+            (std::vector<std::string>{"--d", "-1"}));
+}
+
+TEST(Command, RefusesBadUsageInOneLineEach) {
+  EXPECT_EQ(CommandError({"d", "1", "--bogus"}), "unknown option '--bogus'; see --help");
+  EXPECT_EQ(CommandError({"d", "1", "--out"}), "--out needs a value; see --help");
+  EXPECT_EQ(CommandError({"d", "1", "--out", "--force"}), "--out needs a value; see --help");
+  EXPECT_EQ(CommandError({"d", "1", "--out", "a", "--out", "b"}), "--out is given more than once; see --help");
+  EXPECT_EQ(CommandError({"d", "1", "--out="}), "--out needs a non-empty value; see --help");
+  EXPECT_EQ(CommandError({"d", "1", "--out", "o", "--force=yes"}), "--force takes no value");
+  EXPECT_EQ(CommandError({"d", "1"}), "--out DIR is required; see --help");
+  EXPECT_EQ(CommandError({"d", "--out", "o"}), "run-point needs DIR and INDEX; see --help");
+  EXPECT_EQ(CommandError({"d", "1", "2", "--out", "o"}), "unexpected argument '2'; see --help");
+}
+
+TEST(Command, HelpNamesEveryArgumentAndOptionWithinItsWidth) {
+  const std::string help = CommandHelp(Sweepish());
+  EXPECT_THAT(help, HasSubstr("usage: tool run-point DIR INDEX --out DIR [--label L]... [--jobs N] [--force]\n"));
+  for (const char* s : {"DIR ", "INDEX ", "--out DIR ", "--label L ", "--jobs N ", "--force ", "--help ", "(required)"})
+    EXPECT_THAT(help, HasSubstr(s));
+  CommandSpec wide = Sweepish();
+  wide.flags[0].help = std::string(300, 'x').replace(100, 1, " ").replace(200, 1, " ");
+  for (size_t at = 0, next = 0; at < CommandHelp(wide).size(); at = next + 1) {
+    const std::string text = CommandHelp(wide);
+    next = text.find('\n', at);
+    EXPECT_LE(next - at, 110u + 24u) << text.substr(at, next - at);  // a word longer than a line stays whole
+  }
+  EXPECT_EQ(Wrapped("usage: a [--b C] [--d E]", 9, 16), "usage: a [--b C]\n         [--d E]\n");
+  EXPECT_EQ(Wrapped("usage: a [--b C] [--d E]", 9, 15), "usage: a\n         [--b C]\n         [--d E]\n");
+  EXPECT_EQ(Wrapped("       b c", 7, 80), "       b c\n");  // its own leading spaces stay
 }
 
 }  // namespace

@@ -16,7 +16,52 @@ struct FlagSpec {
   std::string name;        // without the leading "--"
   std::string value_name;  // "" for a boolean switch
   std::string help;
+  bool required = false;    // "--NAME VALUE is required"
+  bool non_empty = false;   // a value of "" is refused
+  bool repeatable = false;  // given any number of times, each value kept in order (else at most once)
 };
+
+/// A positional argument of a command, for its parsing and its help.
+struct PositionalSpec {
+  std::string name;  // "DIR"
+  std::string help;
+  bool repeated = false;  // the last one only: one or more
+};
+
+/// One command: an app that takes folders or files (mrvs_compare), or one subcommand of one (mrvs_sweep
+/// run). Its arguments are parsed and its --help is written from this one definition, by the same code
+/// that parses the scenario apps' command line (Parse below).
+struct CommandSpec {
+  std::string app;      // "mrvs_sweep"
+  std::string name;     // "run"; "" for the app itself
+  std::string summary;  // one line: what it does
+  std::vector<PositionalSpec> positionals;
+  std::vector<FlagSpec> flags;
+  std::string details;  // paragraphs after the options (what it writes, how it decides)
+};
+
+struct CommandArgs {
+  std::vector<std::string> positional;
+  std::map<std::string, std::string> values;              // flags with a value, given once
+  std::map<std::string, std::vector<std::string>> lists;  // repeatable flags, their values in order
+  std::map<std::string, bool> switches;                   // switches given
+  bool Has(const std::string& flag) const { return values.count(flag) || lists.count(flag) || switches.count(flag); }
+  std::string Value(const std::string& flag, const std::string& fallback = "") const;
+};
+
+/// Parses a command's arguments (after the app's name and the subcommand): "--name VALUE", "--name=VALUE",
+/// switches, positionals (after "--", everything is one). UserError, each in one line with "; see --help":
+/// an unknown option, a missing value (the next argument is another option), a value for a switch, a flag
+/// given twice, an empty value where it must not be, a required flag missing, too few positionals ("run
+/// needs FILE; see --help") or one too many ("unexpected argument 'X'").
+CommandArgs ParseCommand(const CommandSpec& spec, const std::vector<std::string>& args);
+/// "mrvs_sweep run FILE --out DIR [--jobs N] [--force]": the command's arguments in one line.
+std::string CommandLine(const CommandSpec& spec);
+/// `text` broken at spaces into lines of at most `width` characters, each after the first indented by
+/// `indent` spaces; every line ends with '\n'.
+std::string Wrapped(const std::string& text, size_t indent, size_t width = 110);
+/// The command's --help: its line, what it does, its arguments and options, then `details`.
+std::string CommandHelp(const CommandSpec& spec);
 
 struct AppSpec {
   std::string name;                      // "mrvs_analyze"
