@@ -134,7 +134,7 @@ int Run(const cli::Args& args) {
     ff["harmonic_offset"] = f.harmonic_offset;
     ff["switch_time_sec"] = f.switch_time_sec;
     ff["switch_frame"] = f.switch_frame;
-    ff["switch_instant_sec"] = f.switch_frame * Ty;
+    ff["switch_instant_sec"] = f.switch_instant_sec;
     const bool kalman = f.estimator_kind == control::EstimatorKind::kKalman;
     ff["estimator_kind"] = kalman ? "kalman" : "gopinath";
     if (kalman) {
@@ -174,7 +174,7 @@ int Run(const cli::Args& args) {
         "feedforward: {} estimator, switch at frame {} (t = {:g} s), estimator residual {:.3g} (limit {:g}), "
         "noise gain {:.3g}\n",
         d.feedforward->estimator_kind == control::EstimatorKind::kKalman ? "least-squares (Kalman)" : "Gopinath",
-        d.feedforward->switch_frame, d.feedforward->switch_frame * Ty, d.feedforward->estimator_residual,
+        d.feedforward->switch_frame, d.feedforward->switch_instant_sec, d.feedforward->estimator_residual,
         control::FeedforwardDesign::kMaxEstimatorResidual, d.feedforward->estimator_noise_gain);
   if (s.output.plots) DrawPoles(dir, root);
   fmt::print("wrote {}/design.json{}\n", dir, s.output.plots ? ", design.svg" : "");

@@ -220,8 +220,7 @@ SteadyRms ClosedLoop(const std::vector<std::string>& sets, const std::string& na
   SteppedRun run(sets);
   ErrorTrace trace(run.s);
   for (int i = 0; i < run.timing.frames; ++i) run.stepper.Step(i, run.source, &trace);
-  const summary::ErrorMetrics m =
-      summary::ComputeErrorMetrics(trace.samples, run.s.controller.base_period_sec, run.timing.output_period_sec, -1);
+  const summary::ErrorMetrics m = summary::ComputeErrorMetrics(trace.samples, run.s.controller.base_period_sec, -1);
   const std::string dir = test::FreshDir("_" + name);
   return {m.steady_rms_m, SimulateLinearCounterpart(run.s, run.design, dir).steady_rms_m};
 }

@@ -9,8 +9,8 @@
 
 #include "mrvs/common/error.h"
 #include "mrvs/common/format.h"
-#include "mrvs/common/periods.h"
 #include "mrvs/control/linalg.h"
+#include "mrvs/control/run_timing.h"
 #include "mrvs/control/visual_axis.h"
 
 namespace mrvs::control {
@@ -355,7 +355,8 @@ FeedforwardDesign DesignFeedforward(const ContinuousSystem& plant, const Disturb
   f.estimator_poles_rad_per_sec = estimator_poles;
   f.estimator = ObserverFor(f.full_lifted, estimator_poles, Ty, "estimator_poles_rad_per_sec", "disturbance estimator");
   f.switch_time_sec = switch_time_sec;
-  f.switch_frame = PeriodsCovering(switch_time_sec, Ty);  // the first sampling instant at or after t0
+  f.switch_frame = SwitchFrame(switch_time_sec, Ty);
+  f.switch_instant_sec = SwitchInstantSec(switch_time_sec, Ty);
   f.estimator_kind = estimator_kind;
   if (estimator_kind == EstimatorKind::kKalman) {
     DesignKalman(&f);

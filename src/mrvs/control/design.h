@@ -143,8 +143,9 @@ struct FeedforwardDesign {
   /// kGopinath's observer; designed (and its poles checked) for either kind, used only by kGopinath.
   GopinathObserver estimator;
   std::vector<double> estimator_poles_rad_per_sec;
-  double switch_time_sec = 0.5;  // t0
-  int switch_frame = 0;          // i_s
+  double switch_time_sec = 0.5;   // t0
+  int switch_frame = 0;           // i_s
+  double switch_instant_sec = 0;  // i_s Ty
   /// The fraction of the estimator's initial error still present in the latched estimate; at most
   /// kMaxEstimatorResidual.
   ///  kKalman: ||D^-1 P_0|s D^-1|| / s0^2 = ||P0^{-1/2} P_0|s P0^{-1/2}||, P_0|s the posterior covariance of the

@@ -20,11 +20,19 @@ RunTiming RunTiming::Of(const TimingParams& timing, ControllerType type, double 
   r.delay_steps = PeriodsCovering(timing.measurement_delay_sec, timing.arm_period_sec);
   r.frames = WholePeriods(duration_sec, timing.output_period_sec);
   r.steps = WholePeriods(duration_sec, timing.arm_period_sec);
-  r.switch_frame = r.FirstFrameAtOrAfter(switch_time_sec);
-  r.switch_instant_sec = r.switch_frame * timing.output_period_sec;
+  r.switch_frame = SwitchFrame(switch_time_sec, timing.output_period_sec);
+  r.switch_instant_sec = SwitchInstantSec(switch_time_sec, timing.output_period_sec);
   return r;
 }
 
 int RunTiming::FirstFrameAtOrAfter(double t_sec) const { return PeriodsCovering(t_sec, output_period_sec); }
+
+int SwitchFrame(double switch_time_sec, double output_period_sec) {
+  return PeriodsCovering(switch_time_sec, output_period_sec);
+}
+
+double SwitchInstantSec(double switch_time_sec, double output_period_sec) {
+  return SwitchFrame(switch_time_sec, output_period_sec) * output_period_sec;
+}
 
 }  // namespace mrvs::control

@@ -33,4 +33,9 @@ struct RunTiming {
   int FirstFrameAtOrAfter(double t_sec) const;
 };
 
+/// The feedforward switch (Sec. 3.2: the switch closes at the first sampling instant at or after t0), the
+/// one place it is derived: RunTiming::Of and the feedforward design use these.
+int SwitchFrame(double switch_time_sec, double output_period_sec);
+double SwitchInstantSec(double switch_time_sec, double output_period_sec);
+
 }  // namespace mrvs::control

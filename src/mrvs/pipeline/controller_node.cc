@@ -340,11 +340,10 @@ RunResult ControllerNode::Run(FrameSource& frames) {
     l.design = summary::SummaryDesign{design.feedforward->estimator_noise_gain, design.feedforward->estimator_residual,
                                       design.feedforward->switch_frame};
   }
-  const double switch_time = s_.controller.type == control::ControllerType::kMultirateFeedforwardRepetitive
-                                 ? s_.controller.switch_time_sec
-                                 : -1;
+  const double switch_instant =
+      s_.controller.type == control::ControllerType::kMultirateFeedforwardRepetitive ? timing.switch_instant_sec : -1;
   if (!log.samples().t_sec.empty())
-    l.errors = summary::ComputeErrorMetrics(log.samples(), s_.controller.base_period_sec, Ty, switch_time);
+    l.errors = summary::ComputeErrorMetrics(log.samples(), s_.controller.base_period_sec, switch_instant);
   l.simulated_sec = result.frames_done * Ty;
   l.wall_sec = wall_sec;
   l.loop_start_monotonic_sec = MonotonicSec(wall_start);

@@ -73,14 +73,14 @@ LinearCounterpart SimulateLinearCounterpart(const scenario::Scenario& s, const c
       at_points = std::max(at_points, std::hypot(sims[0]->Error((i + nu) * Ty), sims[1]->Error((i + nu) * Ty)));
 
   LinearCounterpart r;
-  r.sampled = summary::ComputeErrorMetrics(samples, T0, Ty, /*switch_time_sec=*/-1.0);
+  r.sampled = summary::ComputeErrorMetrics(samples, T0, /*switch_instant_sec=*/-1.0);
   r.steady_window_sec = {t0, t1};
   r.steady_rms_m = std::sqrt((ix + iy) / (t1 - t0));
   r.steady_rms_x_m = std::sqrt(ix / (t1 - t0));
   r.steady_rms_y_m = std::sqrt(iy / (t1 - t0));
   r.steady_max_at_rejection_points_m = at_points;
   r.samples = std::move(samples);
-  if (design.feedforward) r.switch_instant_sec = design.feedforward->switch_frame * Ty;
+  if (design.feedforward) r.switch_instant_sec = timing.switch_instant_sec;
   r.initial_p_WC_m = {p_WC0.x(), p_WC0.y()};
   r.missing_frames.assign(missing.begin(), missing.end());
   return r;

@@ -3,12 +3,11 @@
 #include <algorithm>
 #include <cmath>
 
-#include "mrvs/common/periods.h"
 #include "mrvs/io/csv.h"
 
 namespace mrvs::summary {
 
-ErrorMetrics ComputeErrorMetrics(const ErrorSamples& e, double T0, double Ty, double switch_time_sec) {
+ErrorMetrics ComputeErrorMetrics(const ErrorSamples& e, double T0, double switch_instant_sec) {
   ErrorMetrics m;
   const size_t n = e.t_sec.size();
   if (n == 0) return m;
@@ -35,8 +34,8 @@ ErrorMetrics ComputeErrorMetrics(const ErrorSamples& e, double T0, double Ty, do
       m.settle_time_sec = e.t_sec[i];
       break;
     }
-  if (switch_time_sec >= 0) {
-    m.switch_instant_sec = PeriodsCovering(switch_time_sec, Ty) * Ty;
+  if (switch_instant_sec >= 0) {
+    m.switch_instant_sec = switch_instant_sec;
     for (size_t i = 0; i < n; ++i) {
       const double t = e.t_sec[i];
       if (t >= m.switch_instant_sec - T0 - 1e-9 && t <= m.switch_instant_sec + 1e-9)

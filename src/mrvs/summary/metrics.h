@@ -28,9 +28,9 @@ struct ErrorMetrics {
   double settle_after_switch_sec = 0;  // settle_time_sec - switch_instant (>= 0)
 };
 
-/// `switch_time_sec` < 0: no switch figures. `frame_period_sec` places the switch on the frame grid.
-ErrorMetrics ComputeErrorMetrics(const ErrorSamples& e, double base_period_sec, double frame_period_sec,
-                                 double switch_time_sec);
+/// The figures of a run's error samples over its last base period and around the feedforward switch at
+/// `switch_instant_sec` (control::RunTiming's, on the frame grid); < 0: no switch figures.
+ErrorMetrics ComputeErrorMetrics(const ErrorSamples& e, double base_period_sec, double switch_instant_sec);
 
 /// Reads t_sec, e_x, e_y from an errors.csv (pipeline or mrvs_analyze simulate). RunError if unreadable.
 ErrorSamples ReadErrorSamples(const std::string& errors_csv);
