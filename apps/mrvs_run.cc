@@ -121,161 +121,238 @@ mrvs::summary::ProcessUsage Usage(double cpu_sec, long max_rss_kb) {
   return {cpu_sec, static_cast<double>(max_rss_kb) / 1024.0};
 }
 
-int Run(const mrvs::cli::Args& args) {
-  using namespace mrvs;
-  const auto t_start = Clock::now();
-  PreferHugePagesInChildren();    // the camera's start touches thousands of fresh pages
-  PrefaultLibrariesInChildren();  // and its libLLVM's relocations thousands more
-  const CommandUsage usage;       // from here: what a shell that exec'd mrvs_run had used is not its
-  const auto s = apps::LoadScenario(args);
-  // The visual controller's design is part of the scenario's validity (a bad design: exit 2, now).
-  const control::ControllerDesign design = pipeline::DesignVisualController(s);
-  const std::string camera_mode = args.Value("camera", "local");
-  if (camera_mode != "local" && camera_mode != "external" && camera_mode != "attached")
-    throw UserError("--camera " + camera_mode + ": must be local, external or attached");
-  const bool external = camera_mode == "external";
-  // attached: the camera is a worker that is up already (mrvs_camera worker, told to serve --run-id).
-  const bool attached = camera_mode == "attached";
-  if (attached != args.Has("run-id"))
-    throw UserError(attached ? "--camera attached needs the run id its worker serves (--run-id)"
-                             : "--run-id goes with --camera attached (otherwise each run makes its own)");
-  if (attached) messaging::CheckRunId(args.Value("run-id"));
-  const std::string url = args.Value("lcm-url");
-  messaging::CheckUrl(url);
-  pipeline::CheckLoopPriorityEnvironment();
-  const std::string lcm_log = args.Value("lcm-log");
-  if (!lcm_log.empty()) {  // --check refuses a log that could not be written, too
-    const fs::path parent = fs::absolute(lcm_log).parent_path();
-    std::error_code ec;
-    if (!fs::is_directory(parent, ec))
-      throw UserError("--lcm-log " + lcm_log + ": cannot be written: no folder " + parent.string());
-    if (fs::is_directory(lcm_log, ec)) throw UserError("--lcm-log " + lcm_log + ": cannot be written: it is a folder");
-    if (::access(parent.c_str(), W_OK) != 0)
-      throw UserError("--lcm-log " + lcm_log + ": cannot be written: " + std::strerror(errno));
-  }
-  if (apps::ReportCheck(args, s)) return 0;
-  const std::string out = apps::OutputDir(args, s);
-  if (!lcm_log.empty()) {  // one line now, not a failure once the processes run
-    const int fd = ::open(lcm_log.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC, 0644);
-    if (fd < 0) throw UserError("--lcm-log " + lcm_log + ": cannot be written: " + std::strerror(errno));
-    ::close(fd);
-  }
-  messaging::CheckMulticastRoute(url);  // one line here, rather than one from each process
-  const auto& stop = pipeline::InstallStopSignals();
-  const std::string bin = SelfDir();
-  // Its own channels on the bus (messaging/channels.h).
-  const std::string run_id = attached ? args.Value("run-id") : messaging::NewRunId();
+// The command from its start to its exit, one method per phase: the plan (the scenario, the flags and the
+// folder), the run (its processes and, beside them, what its end needs), the summary that merges what
+// they wrote, the figures and the page, and the screen.
+class RunCommand {
+ public:
+  explicit RunCommand(const mrvs::cli::Args& args) : args_(args) {}
+  int Execute();
 
-  std::vector<std::string> common = {"--config", args.config, "--out", out, "--run-id", run_id, "--quiet"};
-  for (const auto& set : args.sets) {
-    common.push_back("--set");
-    common.push_back(set);
-  }
-  if (!url.empty()) {
-    common.push_back("--lcm-url");
-    common.push_back(url);
-  }
-  // Remove what a previous run left, so that no stale file passes for this run's output.
-  for (const summary::RunFileSpec& f : summary::RunFiles())
-    if (f.file != summary::RunFile::kScenario) RemoveEarlier(fs::path(out) / f.name);
-  for (const std::string& f : summary::EarlierRunFiles()) RemoveEarlier(fs::path(out) / f);
-  apps::WriteScenarioFile(out, args, s);
+ private:
+  bool Plan();  // false: --check or --print-scenario, answered
+  void PrepareFolder();
+  std::vector<std::string> ControllerArgv() const;
+  void StartEndJobs();
+  void RunProcesses();
+  void MergeSummary();
+  void ListFiles();
+  void Account();
+  void WriteSummary(bool report_failure);
+  void DrawFiguresAndPage();
+  void PrintScreen() const;
+  bool loop_words_wanted() const { return linear_job_.wanted || s_->output.report; }
 
+  const mrvs::cli::Args& args_;
+  const Clock::time_point t_start_ = Clock::now();
+  std::optional<mrvs::CommandUsage> usage_;
+  // The plan.
+  std::optional<mrvs::scenario::Scenario> s_;
+  std::optional<mrvs::control::ControllerDesign> design_;
+  std::string camera_mode_, url_, lcm_log_, out_, bin_, run_id_;
+  bool external_ = false, attached_ = false;
+  std::vector<std::string> common_;  // the processes' shared arguments
+  const std::atomic<bool>* stop_ = nullptr;
   // What the run's end needs but its start does not: the page's Python process (report.py --wait, which
   // imports while the run goes on and writes report.html when told "go" after it) and the exact linear
   // counterpart (only the scenario and the design: a thread of this process, into DIR/linear/). Both wait
   // for the controller's word that the frame loop has begun (its --loop-fd; the end of that socket if it
   // fails before), so that they do not share the cores with the camera's start, which the first frame
   // waits for. Declared in this order: the thread ends (the socket's far end closed) before the page goes.
-  std::optional<io::EarlyPlot> page;
-  std::string page_error;  // why the page's process could not be made ready
-  LinearJob linear_job;
-  linear_job.wanted = s.output.plots || s.output.linear;
-  const bool figures_wanted = s.output.plots;  // (plots imply the linear counterpart)
-  FiguresJob figures;                          // joined before the linear counterpart goes
-
-  const auto t0 = Clock::now();
+  std::optional<mrvs::io::EarlyPlot> page_;
+  std::string page_error_;  // why the page's process could not be made ready
+  LinearJob linear_job_;
+  FiguresJob figures_;  // joined before the linear counterpart goes
   // Declared after the jobs, so that it goes first: its processes killed and the loop socket ended, the
   // jobs' threads end before they are joined.
-  RunLauncher launcher(/*with_loop_socket=*/linear_job.wanted || s.output.report);
+  std::optional<mrvs::RunLauncher> launcher_;
+  std::optional<mrvs::messaging::LogRecorder> recorder_;
+  // The outcome.
+  double wall_ = 0;
+  std::optional<mrvs::summary::LcmLogFigures> log_figures_;
+  mrvs::summary::RunSummary summary_;
+  bool ok_ = false;
+  std::string failure_;  // "mrvs_controller killed by SIGKILL; mrvs_camera exit 1: ...", the first to end first
+  std::string plot_note_, report_note_;
+  std::optional<mrvs::io::PlotUsage> plot_usage_;  // the page's Python process, once it has run
+};
+
+int RunCommand::Execute() {
+  using namespace mrvs;
+  PreferHugePagesInChildren();    // the camera's start touches thousands of fresh pages
+  PrefaultLibrariesInChildren();  // and its libLLVM's relocations thousands more
+  usage_.emplace();               // from here: what a shell that exec'd mrvs_run had used is not its
+  if (!Plan()) return 0;
+  PrepareFolder();
+  RunProcesses();
+  MergeSummary();
+  WriteSummary(/*report_failure=*/true);
+  DrawFiguresAndPage();
+  WriteSummary(/*report_failure=*/false);  // once more: its files and the resources, the page's included
+  PrintScreen();
+  if (stop_->load()) throw RunError(std::string(pipeline::StopReason()) + "; files so far are in " + out_);
+  if (!ok_) throw RunError(failure_.empty() ? std::string("the run failed") : failure_);
+  // The run is whole, but not the record of its messages that was asked for.
+  if (log_figures_ && !log_figures_->complete) throw RunError("the LCM log is incomplete: " + log_figures_->Describe());
+  return 0;
+}
+
+bool RunCommand::Plan() {
+  using namespace mrvs;
+  const cli::Args& args = args_;
+  s_.emplace(apps::LoadScenario(args));
+  const scenario::Scenario& s = *s_;
+  // The visual controller's design is part of the scenario's validity (a bad design: exit 2, now).
+  design_.emplace(pipeline::DesignVisualController(s));
+  camera_mode_ = args.Value("camera", "local");
+  if (camera_mode_ != "local" && camera_mode_ != "external" && camera_mode_ != "attached")
+    throw UserError("--camera " + camera_mode_ + ": must be local, external or attached");
+  external_ = camera_mode_ == "external";
+  // attached: the camera is a worker that is up already (mrvs_camera worker, told to serve --run-id).
+  attached_ = camera_mode_ == "attached";
+  if (attached_ != args.Has("run-id"))
+    throw UserError(attached_ ? "--camera attached needs the run id its worker serves (--run-id)"
+                              : "--run-id goes with --camera attached (otherwise each run makes its own)");
+  if (attached_) messaging::CheckRunId(args.Value("run-id"));
+  url_ = args.Value("lcm-url");
+  messaging::CheckUrl(url_);
+  pipeline::CheckLoopPriorityEnvironment();
+  lcm_log_ = args.Value("lcm-log");
+  if (!lcm_log_.empty()) {  // --check refuses a log that could not be written, too
+    const fs::path parent = fs::absolute(lcm_log_).parent_path();
+    std::error_code ec;
+    if (!fs::is_directory(parent, ec))
+      throw UserError("--lcm-log " + lcm_log_ + ": cannot be written: no folder " + parent.string());
+    if (fs::is_directory(lcm_log_, ec))
+      throw UserError("--lcm-log " + lcm_log_ + ": cannot be written: it is a folder");
+    if (::access(parent.c_str(), W_OK) != 0)
+      throw UserError("--lcm-log " + lcm_log_ + ": cannot be written: " + std::strerror(errno));
+  }
+  if (apps::ReportCheck(args, s)) return false;
+  out_ = apps::OutputDir(args, s);
+  if (!lcm_log_.empty()) {  // one line now, not a failure once the processes run
+    const int fd = ::open(lcm_log_.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC, 0644);
+    if (fd < 0) throw UserError("--lcm-log " + lcm_log_ + ": cannot be written: " + std::strerror(errno));
+    ::close(fd);
+  }
+  messaging::CheckMulticastRoute(url_);  // one line here, rather than one from each process
+  stop_ = &pipeline::InstallStopSignals();
+  bin_ = SelfDir();
+  // Its own channels on the bus (messaging/channels.h).
+  run_id_ = attached_ ? args.Value("run-id") : messaging::NewRunId();
+  common_ = {"--config", args.config, "--out", out_, "--run-id", run_id_, "--quiet"};
+  for (const auto& set : args.sets) {
+    common_.push_back("--set");
+    common_.push_back(set);
+  }
+  if (!url_.empty()) {
+    common_.push_back("--lcm-url");
+    common_.push_back(url_);
+  }
+  linear_job_.wanted = s.output.plots || s.output.linear;
+  return true;
+}
+
+// Removes what a previous run left, so that no stale file passes for this run's output, and writes the
+// resolved scenario.
+void RunCommand::PrepareFolder() {
+  using namespace mrvs;
+  for (const summary::RunFileSpec& f : summary::RunFiles())
+    if (f.file != summary::RunFile::kScenario) RemoveEarlier(fs::path(out_) / f.name);
+  for (const std::string& f : summary::EarlierRunFiles()) RemoveEarlier(fs::path(out_) / f);
+  apps::WriteScenarioFile(out_, args_, *s_);
+}
+
+std::vector<std::string> RunCommand::ControllerArgv() const {
+  std::vector<std::string> ctl = {bin_ + "/mrvs_controller"};
+  ctl.insert(ctl.end(), common_.begin(), common_.end());
+  if (loop_words_wanted()) {
+    ctl.push_back("--loop-fd");
+    ctl.push_back(std::to_string(mrvs::kPassedFd));
+  }
+  if (args_.Has("realtime")) ctl.push_back("--realtime");
+  if (external_ || attached_) {
+    ctl.push_back("--camera");
+    ctl.push_back(camera_mode_);
+  }
+  return ctl;
+}
+
+// The page's process and the linear counterpart once the loop has begun; the figures once the
+// controller's files are written.
+void RunCommand::StartEndJobs() {
+  using namespace mrvs;
+  if (!loop_words_wanted()) return;
+  linear_job_.thread = std::thread([this] {
+    const scenario::Scenario& s = *s_;
+    struct Ended {  // however the thread ends
+      LinearJob& job;
+      ~Ended() { job.End(); }
+    } ended{linear_job_};
+    launcher_->NextWord();  // 'L', or the controller's end before it
+    try {                   // nothing may leave this thread: the page then runs after the run, or says why it cannot
+      if (s.output.report) page_.emplace("report.py", std::vector<std::string>{"run", out_});
+    } catch (const std::exception& e) {
+      page_error_ = e.what();
+    }
+    if (!linear_job_.wanted) return;
+    const auto t_linear = Clock::now();
+    const std::string linear = summary::InRun(out_, summary::RunFile::kLinear);
+    try {
+      fs::create_directories(linear);
+      apps::WriteScenarioFile(linear, args_, s);
+      pipeline::LinearCounterpart lin = pipeline::SimulateLinearCounterpart(s, *design_, linear);
+      io::Json lin_summary = lin.ToJson(s, *design_);
+      lin_summary["provenance"] = apps::Provenance(args_, s);
+      io::WriteJson(summary::InRun(linear, summary::RunFile::kSummary), lin_summary);
+      linear_job_.result = std::move(lin);
+    } catch (const std::exception& e) {
+      linear_job_.error = e.what();
+    }
+    linear_job_.sec = std::chrono::duration<double>(Clock::now() - t_linear).count();
+  });
+  if (!s_->output.plots) return;  // (plots imply the linear counterpart)
+  figures_.thread = std::thread([this] {
+    linear_job_.WaitForEnd();  // the controller's 'L' has been heard by then, and the counterpart is made
+    // 'F': a complete run's files are written. Anything else (its end, a stop): drawn after the run if
+    // it went well.
+    if (launcher_->NextWord() != LoopWord::kFilesWritten || stop_->load() || !linear_job_.error.empty() ||
+        !linear_job_.result)
+      return;
+    try {
+      const summary::RunSummary controller_summary =
+          summary::RunSummary::Read(summary::InRun(out_, summary::RunFile::kSummary));
+      pipeline::DrawRunFigures(out_, linear_job_.result->samples, controller_summary);
+      figures_.drawn = true;
+    } catch (const std::exception& e) {
+      figures_.error = e.what();
+    }
+  });
+}
+
+void RunCommand::RunProcesses() {
+  using namespace mrvs;
+  const auto t0 = Clock::now();
+  launcher_.emplace(/*with_loop_socket=*/loop_words_wanted());
   // Every message of the run's own channels (other runs on the same URL stay out of its log), received by a
   // socket of this process's that is bound and joined before either process starts.
-  std::optional<messaging::LogRecorder> recorder;
-  if (!lcm_log.empty()) recorder.emplace(url, messaging::ChannelsFor(run_id).prefix, lcm_log);
-  std::vector<std::string> cam = {bin + "/mrvs_camera", "serve"};
-  cam.insert(cam.end(), common.begin(), common.end());
-  std::vector<std::string> ctl = {bin + "/mrvs_controller"};
-  ctl.insert(ctl.end(), common.begin(), common.end());
-  if (linear_job.wanted || s.output.report) {
-    ctl.push_back("--loop-fd");
-    ctl.push_back(std::to_string(kPassedFd));
+  if (!lcm_log_.empty()) recorder_.emplace(url_, messaging::ChannelsFor(run_id_).prefix, lcm_log_);
+  if (!external_ && !attached_) {
+    std::vector<std::string> cam = {bin_ + "/mrvs_camera", "serve"};
+    cam.insert(cam.end(), common_.begin(), common_.end());
+    launcher_->Start("mrvs_camera", cam);
   }
-  if (args.Has("realtime")) ctl.push_back("--realtime");
-  if (external || attached) {
-    ctl.push_back("--camera");
-    ctl.push_back(camera_mode);
-  }
-  if (!external && !attached) launcher.Start("mrvs_camera", cam);
-  const ChildProcess& controller =
-      launcher.Start("mrvs_controller", ctl, /*loop=*/linear_job.wanted || s.output.report);
-
-  if (linear_job.wanted || s.output.report) {
-    linear_job.thread = std::thread([&] {
-      struct Ended {  // however the thread ends
-        LinearJob& job;
-        ~Ended() { job.End(); }
-      } ended{linear_job};
-      launcher.NextWord();  // 'L', or the controller's end before it
-      try {                 // nothing may leave this thread: the page then runs after the run, or says why it cannot
-        if (s.output.report) page.emplace("report.py", std::vector<std::string>{"run", out});
-      } catch (const std::exception& e) {
-        page_error = e.what();
-      }
-      if (!linear_job.wanted) return;
-      const auto t_linear = Clock::now();
-      const std::string linear = summary::InRun(out, summary::RunFile::kLinear);
-      try {
-        fs::create_directories(linear);
-        apps::WriteScenarioFile(linear, args, s);
-        pipeline::LinearCounterpart lin = pipeline::SimulateLinearCounterpart(s, design, linear);
-        io::Json lin_summary = lin.ToJson(s, design);
-        lin_summary["provenance"] = apps::Provenance(args, s);
-        io::WriteJson(summary::InRun(linear, summary::RunFile::kSummary), lin_summary);
-        linear_job.result = std::move(lin);
-      } catch (const std::exception& e) {
-        linear_job.error = e.what();
-      }
-      linear_job.sec = std::chrono::duration<double>(Clock::now() - t_linear).count();
-    });
-    if (figures_wanted) {
-      figures.thread = std::thread([&] {
-        linear_job.WaitForEnd();  // the controller's 'L' has been heard by then, and the counterpart is made
-        // 'F': a complete run's files are written. Anything else (its end, a stop): drawn after the run if
-        // it went well.
-        if (launcher.NextWord() != LoopWord::kFilesWritten || stop.load() || !linear_job.error.empty() ||
-            !linear_job.result)
-          return;
-        try {
-          const summary::RunSummary controller_summary =
-              summary::RunSummary::Read(summary::InRun(out, summary::RunFile::kSummary));
-          pipeline::DrawRunFigures(out, linear_job.result->samples, controller_summary);
-          figures.drawn = true;
-        } catch (const std::exception& e) {
-          figures.error = e.what();
-        }
-      });
-    }
-  }
+  launcher_->Start("mrvs_controller", ControllerArgv(), /*loop=*/loop_words_wanted());
+  StartEndJobs();
   // A failed process leaves the others its peer timeout to notice, and then the time to finish their files.
-  launcher.Wait(s.pipeline.peer_timeout_sec + grace::kFinishAfterPeerSec, stop, &pipeline::StopSignal);
-  std::optional<summary::LcmLogFigures> log_figures;
-  if (recorder) {
+  launcher_->Wait(s_->pipeline.peer_timeout_sec + grace::kFinishAfterPeerSec, *stop_, &pipeline::StopSignal);
+  if (recorder_) {
     // What the processes sent before their end is on this host's socket within microseconds; 50 ms of
     // quiet on the bus is ample for a loaded machine's softirq backlog to reach it.
-    const messaging::LogCounts c = recorder->Finish(0.05, 2.0);
-    recorder.reset();
+    const messaging::LogCounts c = recorder_->Finish(0.05, 2.0);
+    recorder_.reset();
     summary::LcmLogFigures f;
-    f.file = lcm_log;
+    f.file = lcm_log_;
     f.messages = c.messages;
     f.messages_by_channel = c.by_channel;
     f.missing = c.missing;
@@ -283,177 +360,185 @@ int Run(const mrvs::cli::Args& args) {
     f.receive_buffer_bytes = c.receive_buffer_bytes;
     f.error = c.error;
     f.complete = c.complete();
-    log_figures = f;
+    log_figures_ = f;
   }
-  const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
+  wall_ = std::chrono::duration<double>(Clock::now() - t0).count();
+}
 
-  // Merge what the camera reported into the summary, and compare with the exact linear counterpart. A
-  // controller that died wrote no summary: say here what is known, so that every run leaves one.
-  const std::string summary_path = summary::InRun(out, summary::RunFile::kSummary);
+// Merges what the camera reported into the summary, and compares with the exact linear counterpart. A
+// controller that died wrote no summary: says here what is known, so that every run leaves one.
+void RunCommand::MergeSummary() {
+  using namespace mrvs;
+  const scenario::Scenario& s = *s_;
+  const std::string summary_path = summary::InRun(out_, summary::RunFile::kSummary);
   std::optional<summary::RunSummary> written;
   try {
     if (fs::exists(summary_path)) written = summary::RunSummary::Read(summary_path);
   } catch (const RunError&) {
   }
-  bool ok = !stop.load() && launcher.ok();
-  std::string failure = launcher.Failure();  // "mrvs_controller killed by SIGKILL; mrvs_camera exit 1: ..."
-  summary::RunSummary summary;
+  ok_ = !stop_->load() && launcher_->ok();
+  failure_ = launcher_->Failure();
+  const ChildProcess& controller = *launcher_->processes().back();
   if (written) {
-    summary = *written;
+    summary_ = *written;
   } else {
-    summary.scenario = s.name;
-    summary.scenario_hash = s.resolved_hash;
-    summary.run_id = run_id;
-    summary.complete = false;
-    summary.error = controller.ok() ? "the controller wrote no summary"
-                                    : "mrvs_controller " + controller.HowEnded() +
-                                          (controller.last_line.empty() ? "" : ": " + controller.last_line);
-    summary.frames_done = static_cast<int>(CompleteRows(summary::InRun(out, summary::RunFile::kFrames)));
+    summary_.scenario = s.name;
+    summary_.scenario_hash = s.resolved_hash;
+    summary_.run_id = run_id_;
+    summary_.complete = false;
+    summary_.error = controller.ok() ? "the controller wrote no summary"
+                                     : "mrvs_controller " + controller.HowEnded() +
+                                           (controller.last_line.empty() ? "" : ": " + controller.last_line);
+    summary_.frames_done = static_cast<int>(CompleteRows(summary::InRun(out_, summary::RunFile::kFrames)));
   }
-  const std::string camera_summary_path = summary::InRun(out, summary::RunFile::kCameraSummary);
+  const std::string camera_summary_path = summary::InRun(out_, summary::RunFile::kCameraSummary);
   if (fs::exists(camera_summary_path)) {
     try {
-      summary.camera = summary::CameraReport::FromJson(io::ReadJson(camera_summary_path));
+      summary_.camera = summary::CameraReport::FromJson(io::ReadJson(camera_summary_path));
     } catch (const RunError& e) {
       summary::CameraReport unreadable;
       unreadable.error = "unreadable " + summary::FileName(summary::RunFile::kCameraSummary) + ": " + e.what();
       unreadable.json = io::Json{{"error", unreadable.error}};
-      summary.camera = unreadable;
+      summary_.camera = unreadable;
     }
   }
-  summary.run_wall_sec = wall;
-  summary.provenance = apps::Provenance(args, s);
-  summary.exit_status.emplace();
-  for (const ChildProcess* c : launcher.processes())
-    (*summary.exit_status)[c->name == "mrvs_camera" ? "camera" : "controller"] = c->status();
-  summary.lcm_log = log_figures;
-  std::string plot_note;
-  linear_job.Join();  // the page's process, too, has started by now
-  if (ok && linear_job.wanted) {
-    if (!linear_job.error.empty()) {
-      plot_note = "the exact linear counterpart failed: " + linear_job.error;
+  summary_.run_wall_sec = wall_;
+  summary_.provenance = apps::Provenance(args_, s);
+  summary_.exit_status.emplace();
+  for (const ChildProcess* c : launcher_->processes())
+    (*summary_.exit_status)[c->name == "mrvs_camera" ? "camera" : "controller"] = c->status();
+  summary_.lcm_log = log_figures_;
+  linear_job_.Join();  // the page's process, too, has started by now
+  if (ok_ && linear_job_.wanted) {
+    if (!linear_job_.error.empty()) {
+      plot_note_ = "the exact linear counterpart failed: " + linear_job_.error;
     } else {
       // Its samples' figures, computed as for the run's own (steady_rms_vs_linear compares like with like).
-      const pipeline::LinearCounterpart& lin = *linear_job.result;
-      summary.linear = summary::LinearFigures{
-          summary::InRun(summary::InRun(out, summary::RunFile::kLinear), summary::RunFile::kErrors),
+      const pipeline::LinearCounterpart& lin = *linear_job_.result;
+      summary_.linear = summary::LinearFigures{
+          summary::InRun(summary::InRun(out_, summary::RunFile::kLinear), summary::RunFile::kErrors),
           lin.sampled.steady_rms_m, lin.sampled.steady_max_m};
     }
-  } else if (linear_job.wanted) {
-    RemoveEarlier(summary::InRun(out, summary::RunFile::kLinear));  // a failed run has no counterpart to compare with
+  } else if (linear_job_.wanted) {
+    RemoveEarlier(summary::InRun(out_, summary::RunFile::kLinear));  // a failed run has no counterpart to compare with
   }
-  auto list_files = [&] {
-    summary.files.emplace();
-    for (const summary::RunFileSpec& f : summary::RunFiles())
-      if (!f.folder && (fs::exists(fs::path(out) / f.name) || f.file == summary::RunFile::kSummary))
-        summary.files->push_back(f.name);
-  };
-  list_files();
-  // What the whole command cost, start to exit: each process as it ended (wait4: with the processes it
-  // waited for), this one, and all together (this process and every child and grandchild it reaped: the
-  // page's included).
-  std::optional<io::PlotUsage> plot_usage;  // the page's Python process, once it has run
-  auto resources = [&] {
-    summary::Resources r;
-    for (const ChildProcess* c : launcher.processes())
-      (c->name == "mrvs_camera" ? r.camera : r.controller) = Usage(c->cpu_sec, c->max_rss_kb);
-    if (plot_usage) r.report = Usage(plot_usage->cpu_sec, plot_usage->max_rss_kb);
-    r.linear_wall_sec = linear_job.sec;
-    r.launcher = Usage(usage.SelfCpuSec(), usage.SelfMaxRssKb());
-    r.total_cpu_sec = usage.TotalCpuSec();
-    if (attached && summary.camera) {  // not a child: the worker counted this run's share itself
-      const io::Json& cam = summary.camera->json;
-      if (cam.contains("cpu_sec") && cam["cpu_sec"].is_number() && cam.contains("peak_rss_mb")) {
-        r.camera = summary::ProcessUsage{cam["cpu_sec"].get<double>(), cam["peak_rss_mb"].get<double>()};
-        r.total_cpu_sec += r.camera->cpu_sec;
-      }
+}
+
+void RunCommand::ListFiles() {
+  summary_.files.emplace();
+  for (const mrvs::summary::RunFileSpec& f : mrvs::summary::RunFiles())
+    if (!f.folder && (fs::exists(fs::path(out_) / f.name) || f.file == mrvs::summary::RunFile::kSummary))
+      summary_.files->push_back(f.name);
+}
+
+// What the whole command cost, start to exit: each process as it ended (wait4: with the processes it
+// waited for), this one, and all together (this process and every child and grandchild it reaped: the
+// page's included).
+void RunCommand::Account() {
+  using namespace mrvs;
+  summary::Resources r;
+  for (const ChildProcess* c : launcher_->processes())
+    (c->name == "mrvs_camera" ? r.camera : r.controller) = Usage(c->cpu_sec, c->max_rss_kb);
+  if (plot_usage_) r.report = Usage(plot_usage_->cpu_sec, plot_usage_->max_rss_kb);
+  r.linear_wall_sec = linear_job_.sec;
+  r.launcher = Usage(usage_->SelfCpuSec(), usage_->SelfMaxRssKb());
+  r.total_cpu_sec = usage_->TotalCpuSec();
+  if (attached_ && summary_.camera) {  // not a child: the worker counted this run's share itself
+    const io::Json& cam = summary_.camera->json;
+    if (cam.contains("cpu_sec") && cam["cpu_sec"].is_number() && cam.contains("peak_rss_mb")) {
+      r.camera = summary::ProcessUsage{cam["cpu_sec"].get<double>(), cam["peak_rss_mb"].get<double>()};
+      r.total_cpu_sec += r.camera->cpu_sec;
     }
-    summary.resources = r;
-    summary.command_wall_sec = std::chrono::duration<double>(Clock::now() - t_start).count();
-    // Before, during and after the loop, from the loop's ends on the machine's monotonic clock (which
-    // steady_clock is, in this process and the controller's).
-    const std::optional<summary::LoopFigures>& l = summary.loop;
-    if (l && l->loop_start_monotonic_sec && l->loop_end_monotonic_sec) {
-      summary::CommandPhases p;
-      p.before_loop_sec =
-          *l->loop_start_monotonic_sec - std::chrono::duration<double>(t_start.time_since_epoch()).count();
-      p.loop_sec = *l->loop_end_monotonic_sec - *l->loop_start_monotonic_sec;
-      p.after_loop_sec = *summary.command_wall_sec - p.before_loop_sec - p.loop_sec;
-      summary.command_phases = p;
-    }
-  };
-  resources();
+  }
+  summary_.resources = r;
+  summary_.command_wall_sec = std::chrono::duration<double>(Clock::now() - t_start_).count();
+  // Before, during and after the loop, from the loop's ends on the machine's monotonic clock (which
+  // steady_clock is, in this process and the controller's).
+  const std::optional<summary::LoopFigures>& l = summary_.loop;
+  if (l && l->loop_start_monotonic_sec && l->loop_end_monotonic_sec) {
+    summary::CommandPhases p;
+    p.before_loop_sec =
+        *l->loop_start_monotonic_sec - std::chrono::duration<double>(t_start_.time_since_epoch()).count();
+    p.loop_sec = *l->loop_end_monotonic_sec - *l->loop_start_monotonic_sec;
+    p.after_loop_sec = *summary_.command_wall_sec - p.before_loop_sec - p.loop_sec;
+    summary_.command_phases = p;
+  }
+}
+
+// summary.json with the files and the resources as they are now. The first time, a summary that cannot be
+// written fails the run; the second (after the page) only a summary that is there is rewritten.
+void RunCommand::WriteSummary(bool report_failure) {
+  using namespace mrvs;
+  const std::string summary_path = summary::InRun(out_, summary::RunFile::kSummary);
+  if (!plot_note_.empty()) summary_.plot_error = plot_note_;
+  ListFiles();
+  Account();
   try {
-    io::WriteJson(summary_path, summary.ToJson());
+    if (report_failure || fs::exists(summary_path)) io::WriteJson(summary_path, summary_.ToJson());
   } catch (const RunError& e) {
-    failure += std::string(failure.empty() ? "" : "; ") + e.what();
-    ok = false;
+    if (!report_failure) return;
+    failure_ += std::string(failure_.empty() ? "" : "; ") + e.what();
+    ok_ = false;
   }
-  // The plots, SVG from the run's errors.csv and the linear counterpart's (a few milliseconds: no plotting
-  // process; drawn above as the controller ended), then the page a person opens (every figure, plot and
-  // video of the folder; also for a failed run, whose page says what failed) by scripts/plot/report.py,
-  // which needs no plotting library. Then the summary once more: its files and the resources, the page's
-  // included.
-  std::string report_note;
-  figures.Join();
-  if (ok && s.output.plots && plot_note.empty() && summary.linear.has_value()) {
-    if (!figures.error.empty()) {
-      plot_note = figures.error;
-    } else if (!figures.drawn) {
+}
+
+// The plots, SVG from the run's errors.csv and the linear counterpart's (a few milliseconds: no plotting
+// process; drawn as the controller ended), then the page a person opens (every figure, plot and video of
+// the folder; also for a failed run, whose page says what failed) by scripts/plot/report.py.
+void RunCommand::DrawFiguresAndPage() {
+  using namespace mrvs;
+  figures_.Join();
+  if (ok_ && s_->output.plots && plot_note_.empty() && summary_.linear.has_value()) {
+    if (!figures_.error.empty()) {
+      plot_note_ = figures_.error;
+    } else if (!figures_.drawn) {
       try {
-        pipeline::DrawRunFigures(out, linear_job.result->samples, summary);
+        pipeline::DrawRunFigures(out_, linear_job_.result->samples, summary_);
       } catch (const std::exception& e) {
-        plot_note = e.what();
+        plot_note_ = e.what();
       }
     }
-  } else if (figures.drawn) {  // the run failed after the controller's end: it has no figures
+  } else if (figures_.drawn) {  // the run failed after the controller's end: it has no figures
     for (const summary::RunFile f : {summary::RunFile::kErrorsFigure, summary::RunFile::kErrorsSteadyFigure}) {
       std::error_code ec;
-      fs::remove(summary::InRun(out, f), ec);
+      fs::remove(summary::InRun(out_, f), ec);
     }
   }
   try {
-    if (page) plot_usage = page->Go();  // one that could not start early runs now, and says why it fails
+    if (page_) plot_usage_ = page_->Go();  // one that could not start early runs now, and says why it fails
   } catch (const RunError& e) {
-    report_note = e.what();
+    report_note_ = e.what();
   }
-  if (report_note.empty() && !page_error.empty())
-    report_note = summary::FileName(summary::RunFile::kReport) + ": " + page_error;
-  page.reset();
-  if (!plot_note.empty()) summary.plot_error = plot_note;
-  list_files();
-  resources();
-  try {
-    if (fs::exists(summary_path)) io::WriteJson(summary_path, summary.ToJson());
-  } catch (const RunError&) {
-  }
+  if (report_note_.empty() && !page_error_.empty())
+    report_note_ = summary::FileName(summary::RunFile::kReport) + ": " + page_error_;
+  page_.reset();
+}
 
-  // One screen.
-  fmt::print("mrvs_run: {} ({}), {}\n", s.name, control::ControllerTypeName(s.controller.type),
-             ok ? "complete" : "FAILED");
-  summary::RunSummary shown = summary;
-  if (ok) {  // a run that went well has nothing to say about errors
+// One screen.
+void RunCommand::PrintScreen() const {
+  using namespace mrvs;
+  fmt::print("mrvs_run: {} ({}), {}\n", s_->name, control::ControllerTypeName(s_->controller.type),
+             ok_ ? "complete" : "FAILED");
+  summary::RunSummary shown = summary_;
+  if (ok_) {  // a run that went well has nothing to say about errors
     shown.error.clear();
     if (shown.camera) shown.camera->error.clear();
   }
   std::fputs(shown.BriefReport().c_str(), stdout);
-  if (!plot_note.empty()) fmt::print("  plots: {}\n", plot_note);
-  if (!report_note.empty()) fmt::print("  report: {}\n", report_note);
+  if (!plot_note_.empty()) fmt::print("  plots: {}\n", plot_note_);
+  if (!report_note_.empty()) fmt::print("  report: {}\n", report_note_);
   std::string listed;
   for (const summary::RunFileSpec& f : summary::RunFiles())
-    if (!f.folder && fs::exists(fs::path(out) / f.name)) listed += " " + f.name;
-  fmt::print("  outputs in {}/:{}\n", fs::absolute(out).lexically_normal().string(), listed);
+    if (!f.folder && fs::exists(fs::path(out_) / f.name)) listed += " " + f.name;
+  fmt::print("  outputs in {}/:{}\n", fs::absolute(out_).lexically_normal().string(), listed);
   const std::string& page_name = summary::FileName(summary::RunFile::kReport);
-  if (fs::exists(fs::path(out) / page_name))
-    fmt::print("  open in a browser: file://{}\n", (fs::absolute(out).lexically_normal() / page_name).string());
-  if (log_figures) fmt::print("  LCM log: {}\n", log_figures->Describe());
+  if (fs::exists(fs::path(out_) / page_name))
+    fmt::print("  open in a browser: file://{}\n", (fs::absolute(out_).lexically_normal() / page_name).string());
+  if (log_figures_) fmt::print("  LCM log: {}\n", log_figures_->Describe());
   std::fflush(stdout);
-  if (stop.load()) throw RunError(std::string(pipeline::StopReason()) + "; files so far are in " + out);
-  if (!ok) throw RunError(failure.empty() ? std::string("the run failed") : failure);
-  // The run is whole, but not the record of its messages that was asked for.
-  if (log_figures && !log_figures->complete) throw RunError("the LCM log is incomplete: " + log_figures->Describe());
-  return 0;
 }
+
+int Run(const mrvs::cli::Args& args) { return RunCommand(args).Execute(); }
 
 int main(int argc, char** argv) {
   mrvs::cli::AppSpec spec;
