@@ -209,6 +209,101 @@ struct FrameStatistics {
 ControllerNode::ControllerNode(const scenario::Scenario& s, ControllerOptions options)
     : s_(s), opt_(std::move(options)) {}
 
+// The wall-clock cost of each stage of a frame (timing.csv, the summary's medians).
+summary::StageTimes StageTimesOf(const FrameRecord& r, double roundtrip_us, double log_us, double world_us) {
+  const mrvs::lcmt_mrvs_feature& f = r.feature;
+  summary::StageTimes us{};
+  us[static_cast<size_t>(summary::Stage::kRender)] = f.render_time_us;
+  us[static_cast<size_t>(summary::Stage::kExtract)] = f.extract_time_us;
+  us[static_cast<size_t>(summary::Stage::kEncode)] = f.encode_time_us;
+  us[static_cast<size_t>(summary::Stage::kControl)] = r.control_us;
+  us[static_cast<size_t>(summary::Stage::kArm)] = r.arm_us;
+  us[static_cast<size_t>(summary::Stage::kRoundtrip)] = roundtrip_us;
+  us[static_cast<size_t>(summary::Stage::kLog)] = log_us;
+  us[static_cast<size_t>(summary::Stage::kWorldVideo)] = world_us;
+  return us;
+}
+
+// The progress line on a terminal, rewritten in place.
+void PrintProgress(std::FILE* out, int frames_done, int frames_total, double Ty, double duration_sec, double e_m,
+                   double wall_sec) {
+  const double sim = frames_done * Ty;
+  fmt::print(out, "\r  t = {:.2f} / {:.2f} s, frame {} of {}, |e| = {:.3f} mm, {:.1f}x real time\033[K", sim,
+             duration_sec, frames_done, frames_total, 1e3 * e_m, wall_sec > 0 ? sim / wall_sec : 0.0);
+  std::fflush(out);
+}
+
+// What the frame loop measured, for the summary: the run's timing as designed, the frames, the error
+// figures, the speed and the stages, the bus's counts and the arm's.
+struct LoopOutcome {
+  const scenario::Scenario& s;
+  const control::RunTiming& timing;
+  const control::ControllerDesign& design;
+  FrameStepper& stepper;
+  const FrameStatistics& stats;
+  RunLogger& log;
+  StepActions& actions;
+  FrameSource& frames;
+  const RunResult& result;
+  bool realtime;
+  const std::string& scheduling;
+  Clock::time_point wall_start, wall_end;
+};
+
+summary::LoopFigures LoopFiguresOf(const LoopOutcome& in) {
+  const double Ty = in.timing.output_period_sec;
+  const int frames_total = in.timing.frames;
+  const double wall_sec = std::chrono::duration<double>(in.wall_end - in.wall_start).count();
+  summary::LoopFigures l;
+  l.scenario_file = in.s.file;
+  l.controller = control::ControllerTypeName(in.s.controller.type);
+  l.timing = {Ty,
+              in.s.timing.input_period_sec,
+              in.timing.arm_period_sec,
+              in.s.timing.measurement_delay_sec,
+              in.stepper.num_inputs(),
+              in.timing.M,
+              in.timing.nu,
+              in.s.controller.base_period_sec};
+  l.frames_total = frames_total;
+  l.frames_valid = in.stats.valid;
+  l.frames_dropped = in.stats.dropped;
+  l.frames_invalid = in.stats.invalid;
+  l.feature_error_rms_px = in.stats.valid ? std::sqrt(in.stats.feature_err_sum2 / in.stats.valid) : 0.0;
+  l.feature_error_max_px = in.stats.feature_err_max;
+  l.measurement_error_rms_m = in.stats.valid ? std::sqrt(in.stats.meas_err_sum2 / in.stats.valid) : 0.0;
+  if (in.design.feedforward) {
+    l.design = summary::SummaryDesign{in.design.feedforward->estimator_noise_gain,
+                                      in.design.feedforward->estimator_residual, in.design.feedforward->switch_frame};
+  }
+  const double switch_instant = in.s.controller.type == control::ControllerType::kMultirateFeedforwardRepetitive
+                                    ? in.timing.switch_instant_sec
+                                    : -1;
+  if (!in.log.samples().t_sec.empty())
+    l.errors = summary::ComputeErrorMetrics(in.log.samples(), in.s.controller.base_period_sec, switch_instant);
+  l.simulated_sec = in.result.frames_done * Ty;
+  l.wall_sec = wall_sec;
+  l.loop_start_monotonic_sec = MonotonicSec(in.wall_start);
+  l.loop_end_monotonic_sec = MonotonicSec(in.wall_end);
+  l.realtime_paced = in.realtime;
+  if (in.realtime && !in.actions.lateness_us().empty())
+    l.realtime_lateness_us = summary::Lateness::Of(in.actions.lateness_us());
+  if (in.realtime) l.realtime_scheduling = in.scheduling;
+  l.loop_scheduling = in.scheduling;
+  for (int k = 0; k < summary::kStageCount; ++k)
+    l.stage_median_us[static_cast<size_t>(k)] = summary::Median(in.stats.stage_us[static_cast<size_t>(k)]);
+  l.frame_wall_us = in.result.frames_done ? 1e6 * wall_sec / in.result.frames_done : 0.0;
+  l.frame_retries = in.frames.retries();
+  l.bad_messages = in.frames.bad_messages();
+  l.bad_messages_by_channel = in.frames.bad_messages_by_channel();
+  l.foreign_messages = in.frames.foreign_messages();
+  l.unsound_answers = in.frames.unsound_answers();
+  l.unsound_frames = in.frames.unsound_frames();
+  l.arm_torque_saturated_steps = in.stepper.arm().saturated_steps();
+  l.arm_near_singular_steps = in.stepper.arm().near_singular_steps();
+  return l;
+}
+
 RunResult ControllerNode::Run(FrameSource& frames) {
   const control::RunTiming timing =
       control::RunTiming::Of(s_.timing, s_.controller.type, s_.duration_sec, s_.controller.switch_time_sec);
@@ -260,26 +355,14 @@ RunResult ControllerNode::Run(FrameSource& frames) {
       log.FrameRow(r, e_true);
       const double log_us = actions.TakeLogUs() + MicrosSince(tl);
       const double world_us = log.DrawWorld(r, p_WO);
-      const mrvs::lcmt_mrvs_feature& f = r.feature;
-      summary::StageTimes us{};
-      us[static_cast<size_t>(summary::Stage::kRender)] = f.render_time_us;
-      us[static_cast<size_t>(summary::Stage::kExtract)] = f.extract_time_us;
-      us[static_cast<size_t>(summary::Stage::kEncode)] = f.encode_time_us;
-      us[static_cast<size_t>(summary::Stage::kControl)] = r.control_us;
-      us[static_cast<size_t>(summary::Stage::kArm)] = r.arm_us;
-      us[static_cast<size_t>(summary::Stage::kRoundtrip)] = frames.last_transport_us();
-      us[static_cast<size_t>(summary::Stage::kLog)] = log_us;
-      us[static_cast<size_t>(summary::Stage::kWorldVideo)] = world_us;
+      const summary::StageTimes us = StageTimesOf(r, frames.last_transport_us(), log_us, world_us);
       log.TimingRow(i, us);
       stats.Add(r, e_true, us);
       result.frames_done = i + 1;
       if (opt_.progress && (Clock::now() - last_progress > std::chrono::milliseconds(200) || i + 1 == frames_total)) {
         last_progress = Clock::now();
-        const double wall = std::chrono::duration<double>(last_progress - wall_start).count();
-        const double sim = (i + 1) * Ty;
-        fmt::print(opt_.progress, "\r  t = {:.2f} / {:.2f} s, frame {} of {}, |e| = {:.3f} mm, {:.1f}x real time\033[K",
-                   sim, s_.duration_sec, i + 1, frames_total, 1e3 * e_true.norm(), wall > 0 ? sim / wall : 0.0);
-        std::fflush(opt_.progress);
+        PrintProgress(opt_.progress, i + 1, frames_total, Ty, s_.duration_sec, e_true.norm(),
+                      std::chrono::duration<double>(last_progress - wall_start).count());
       }
       log.EndFrame(i);
       if (opt_.realtime) actions.PlayOut();
@@ -292,7 +375,6 @@ RunResult ControllerNode::Run(FrameSource& frames) {
     result.error = e.what();
   }
   const auto wall_end = Clock::now();
-  const double wall_sec = std::chrono::duration<double>(wall_end - wall_start).count();
   if (opt_.on_loop_end) {
     try {
       opt_.on_loop_end(result.complete, result.error, result.frames_done * Ty);
@@ -318,52 +400,8 @@ RunResult ControllerNode::Run(FrameSource& frames) {
   sum.complete = result.complete;
   sum.error = result.error;
   sum.frames_done = result.frames_done;
-  summary::LoopFigures& l = sum.loop.emplace();
-  l.scenario_file = s_.file;
-  l.controller = control::ControllerTypeName(s_.controller.type);
-  l.timing = {Ty,
-              s_.timing.input_period_sec,
-              timing.arm_period_sec,
-              s_.timing.measurement_delay_sec,
-              stepper.num_inputs(),
-              timing.M,
-              timing.nu,
-              s_.controller.base_period_sec};
-  l.frames_total = frames_total;
-  l.frames_valid = stats.valid;
-  l.frames_dropped = stats.dropped;
-  l.frames_invalid = stats.invalid;
-  l.feature_error_rms_px = stats.valid ? std::sqrt(stats.feature_err_sum2 / stats.valid) : 0.0;
-  l.feature_error_max_px = stats.feature_err_max;
-  l.measurement_error_rms_m = stats.valid ? std::sqrt(stats.meas_err_sum2 / stats.valid) : 0.0;
-  if (design.feedforward) {
-    l.design = summary::SummaryDesign{design.feedforward->estimator_noise_gain, design.feedforward->estimator_residual,
-                                      design.feedforward->switch_frame};
-  }
-  const double switch_instant =
-      s_.controller.type == control::ControllerType::kMultirateFeedforwardRepetitive ? timing.switch_instant_sec : -1;
-  if (!log.samples().t_sec.empty())
-    l.errors = summary::ComputeErrorMetrics(log.samples(), s_.controller.base_period_sec, switch_instant);
-  l.simulated_sec = result.frames_done * Ty;
-  l.wall_sec = wall_sec;
-  l.loop_start_monotonic_sec = MonotonicSec(wall_start);
-  l.loop_end_monotonic_sec = MonotonicSec(wall_end);
-  l.realtime_paced = opt_.realtime;
-  if (opt_.realtime && !actions.lateness_us().empty())
-    l.realtime_lateness_us = summary::Lateness::Of(actions.lateness_us());
-  if (opt_.realtime) l.realtime_scheduling = scheduling;
-  l.loop_scheduling = scheduling;
-  for (int k = 0; k < summary::kStageCount; ++k)
-    l.stage_median_us[static_cast<size_t>(k)] = summary::Median(stats.stage_us[static_cast<size_t>(k)]);
-  l.frame_wall_us = result.frames_done ? 1e6 * wall_sec / result.frames_done : 0.0;
-  l.frame_retries = frames.retries();
-  l.bad_messages = frames.bad_messages();
-  l.bad_messages_by_channel = frames.bad_messages_by_channel();
-  l.foreign_messages = frames.foreign_messages();
-  l.unsound_answers = frames.unsound_answers();
-  l.unsound_frames = frames.unsound_frames();
-  l.arm_torque_saturated_steps = stepper.arm().saturated_steps();
-  l.arm_near_singular_steps = stepper.arm().near_singular_steps();
+  sum.loop = LoopFiguresOf({s_, timing, design, stepper, stats, log, actions, frames, result, opt_.realtime, scheduling,
+                            wall_start, wall_end});
   try {
     io::WriteJson(summary::InRun(opt_.out_dir, summary::RunFile::kSummary), sum.ToJson());
   } catch (const RunError& e) {  // the run's own failure, if any, stays the one reported first
