@@ -56,7 +56,7 @@ elif [ -f /etc/apt/sources.list ]; then
   cp /etc/apt/sources.list "$ROOT/etc/apt/sources.list"
 fi
 cp /etc/resolv.conf "$ROOT/etc/resolv.conf" 2>/dev/null || true
-git clone -q "$top" "$ROOT/root/project" || { echo "fresh-root: git clone failed"; exit 2; }
+git -c advice.detachedHead=false clone -q "$top" "$ROOT/root/project" || { echo "fresh-root: git clone failed"; exit 2; }
 echo "fresh-root: $(git -C "$ROOT/root/project" log -1 --format='%h %s' | cut -c1-100)"
 
 # Inside a mount namespace of its own: the root is a mount point (unshare -m in the tests needs one),

@@ -535,26 +535,11 @@ int SubmitSlurm(const Plan& plan, const mrvs::cli::CommandArgs& a, bool force) {
   return 0;
 }
 
-int RunSweep(const std::vector<std::string>& argv) {
-  const mrvs::cli::CommandArgs a = mrvs::cli::ParseCommand(RunCommand(), argv);
-  const std::string backend = a.Value("backend", "local");
-  if (backend != "local" && backend != "slurm") throw UserError("--backend " + backend + ": must be local or slurm");
-  for (const char* f : {"partition", "max-parallel", "time"})
-    if (backend == "local" && a.values.count(f)) throw UserError(std::string("--") + f + " is for --backend slurm");
-  if (backend == "slurm" && a.values.count("jobs"))
-    throw UserError("--jobs is for --backend local (Slurm: --max-parallel)");
-  if (backend == "slurm" && a.switches.count("camera-per-point"))
-    throw UserError("--camera-per-point is for --backend local (each Slurm task starts its own camera)");
-  const long cores = std::max(1L, ::sysconf(_SC_NPROCESSORS_ONLN));
-  const int jobs = a.values.count("jobs") ? PositiveInt("jobs", a.Value("jobs"), 1024) : static_cast<int>(cores);
-  const bool force = a.switches.count("force") > 0;
-  const std::string dir = a.Value("out");
-  const std::string url = a.Value("lcm-url");
-
-  const auto spec = mrvs::experiment::LoadSweep(a.positional[0]);
-  const auto points = mrvs::experiment::PlanSweep(spec, dir);  // every point valid, or exit 2 now
-  if (backend == "slurm" && FindOnPath("sbatch").empty())
-    throw UserError("--backend slurm needs sbatch on the PATH (Debian package slurm-client)");
+// Every point's folder with its point.yaml (the resolved scenario, its swept values in the header), and
+// sweep.json, the plan that run-point, collect and status read. A folder planned for another sweep is
+// refused.
+void WritePlan(const mrvs::experiment::SweepSpec& spec, const std::vector<mrvs::experiment::SweepPoint>& points,
+               const std::string& dir, const std::string& url) {
   std::error_code ec;
   fs::create_directories(dir + "/points", ec);
   if (ec) throw RunError("cannot create " + dir + "/points: " + ec.message());
@@ -578,166 +563,248 @@ int RunSweep(const std::vector<std::string>& argv) {
                                                                " (base " + spec.base + "):\n" + values));
   }
   mrvs::io::WriteJson(dir + "/sweep.json", PlanJson(spec, points, url));
-  const Plan plan = ReadPlan(dir);
-  if (backend == "slurm") return SubmitSlurm(plan, a, force);
+}
 
-  InstallSignals();
-  std::vector<size_t> todo;
-  for (size_t i = 0; i < plan.size(); ++i)
-    if (force || !Done(plan, i)) todo.push_back(i);
-  const size_t skipped = plan.size() - todo.size();
-  const bool tty = ::isatty(STDOUT_FILENO);
-  fmt::print("mrvs_sweep: {} points in {}, {} at once{}\n", plan.size(), dir, jobs,
-             skipped ? fmt::format(", {} already done (--force reruns them)", skipped) : "");
-  std::fflush(stdout);
-  const auto t0 = Clock::now();
-  mrvs::Supervisor procs;
-  struct Running {
-    mrvs::ChildProcess* point;
-    size_t index;
-    int slot;
-  };
-  std::vector<Running> running;
-  size_t next = 0, finished = 0, failed = 0;
-  std::vector<std::string> failures;
-  auto progress = [&](bool final) {
-    if (!tty) return;
-    const double elapsed = std::chrono::duration<double>(Clock::now() - t0).count();
-    const double eta = finished > 0 ? elapsed / finished * (todo.size() - finished) : std::nan("");
-    fmt::print("\r\033[Kmrvs_sweep: {}/{} done, {} failed, {} running, {} elapsed, ETA {}", finished + skipped,
-               plan.size(), failed, running.size(), Duration(elapsed), Duration(eta));
-    if (final) fmt::print("\n");
-    std::fflush(stdout);
-  };
-  const std::string self = SelfDir() + "/mrvs_sweep";
-  // When the points at once fill the cores, the renderer's own threads (llvmpipe rasterises on one per
-  // core by default) only add hand-overs between threads: each camera renders in its own thread. The images
-  // are the same on any number of threads (llvmpipe rasterises each tile alike), and a user's own
-  // LP_NUM_THREADS is kept.
-  if (jobs >= cores && std::getenv("LP_NUM_THREADS") == nullptr) ::setenv("LP_NUM_THREADS", "0", 1);
-  // One camera worker per slot, up for all of the slot's points: each point's run is told its run id
-  // (mrvs_run --camera attached --run-id), the worker is told the same id with the point's scenario and
-  // folder on its standard input. A worker that ends is started again for the slot's next point (the
-  // point it served fails by its controller's timeout). Folders whose names a request line cannot carry
-  // (a tab or a newline) get a camera per point.
-  const bool warm = !a.switches.count("camera-per-point") && dir.find_first_of("\t\n") == std::string::npos;
-  const std::string camera_bin = SelfDir() + "/mrvs_camera";
-  std::vector<mrvs::ChildProcess*> workers(static_cast<size_t>(jobs), nullptr);
-  std::vector<bool> slot_busy(static_cast<size_t>(jobs), false);
-  std::vector<int> worker_starts(static_cast<size_t>(jobs), 0);
-  if (warm) {  // the workers' logs of this run of the pool (an earlier run's go)
-    fs::remove_all(dir + "/camera_workers", ec);
-    fs::create_directories(dir + "/camera_workers", ec);
+// The local pool's camera workers: one per slot, up for all of the slot's points. Each point's run is told
+// its run id (mrvs_run --camera attached --run-id), the worker is told the same id with the point's
+// scenario and folder on its standard input. A worker that ends is started again for the slot's next point
+// (the point it served fails by its controller's timeout).
+class CameraWorkers {
+ public:
+  CameraWorkers(mrvs::Supervisor& procs, std::string dir, std::string url, int slots)
+      : procs_(procs),
+        dir_(std::move(dir)),
+        url_(std::move(url)),
+        workers_(static_cast<size_t>(slots), nullptr),
+        starts_(static_cast<size_t>(slots), 0) {
+    std::error_code ec;  // the workers' logs of this run of the pool (an earlier run's go)
+    fs::remove_all(dir_ + "/camera_workers", ec);
+    fs::create_directories(dir_ + "/camera_workers", ec);
   }
-  auto worker_for = [&](int slot) -> mrvs::ChildProcess& {
-    mrvs::ChildProcess*& w = workers[static_cast<size_t>(slot)];
+
+  /// Tells the slot's worker (started now if it has none, or replaced if it has ended) to serve `run_id`.
+  void Serve(int slot, const std::string& run_id, const std::string& point_dir) {
+    const std::string request = "serve\t" + run_id + "\t" + point_dir + "/point.yaml\t" + point_dir + "\n";
+    if (procs_.WriteStdin(WorkerFor(slot), request)) return;
+    // Its pipe is closed: it has ended, or is ending, unreaped yet. Replaced now.
+    mrvs::ChildProcess*& w = workers_[static_cast<size_t>(slot)];
+    fmt::print(stderr, "mrvs_sweep: the camera worker of slot {} takes no request ({}); starting another\n", slot,
+               w->HowEnded());
+    std::fflush(stderr);
+    procs_.Signal(*w, SIGKILL);
+    w = nullptr;
+    if (!procs_.WriteStdin(WorkerFor(slot), request))
+      throw RunError(fmt::format("the camera worker of slot {} takes no request", slot));
+  }
+
+  void Signal(int sig) {
+    for (mrvs::ChildProcess* w : workers_)
+      if (w) procs_.Signal(*w, sig);
+  }
+
+  /// The workers read end of file and exit; one that does not within a second is stopped.
+  void End() {
+    for (mrvs::ChildProcess* w : workers_)
+      if (w) procs_.CloseStdin(*w);
+    for (int k = 0; k < 50 && std::any_of(workers_.begin(), workers_.end(), [](auto* w) { return w && !w->done; }); ++k)
+      procs_.Poll(20);
+    Signal(SIGTERM);
+  }
+
+ private:
+  mrvs::ChildProcess& WorkerFor(int slot) {
+    mrvs::ChildProcess*& w = workers_[static_cast<size_t>(slot)];
     if (w && !w->done) return *w;
     if (w) {
       fmt::print(stderr, "mrvs_sweep: the camera worker of slot {} {}{}; starting another\n", slot, w->HowEnded(),
                  w->last_line.empty() ? "" : ": " + w->last_line);
       std::fflush(stderr);
     }
-    std::vector<std::string> cmd = {camera_bin, "worker"};
-    if (!url.empty()) cmd.insert(cmd.end(), {"--lcm-url", url});
+    std::vector<std::string> cmd = {SelfDir() + "/mrvs_camera", "worker"};
+    if (!url_.empty()) cmd.insert(cmd.end(), {"--lcm-url", url_});
     // Its log: slotK.log, then slotK-2.log for the slot's second worker, ... (each keeps what it served).
-    const int n = ++worker_starts[static_cast<size_t>(slot)];
-    w = &procs.Start(fmt::format("camera worker {}", slot), cmd,
-                     n == 1 ? fmt::format("{}/camera_workers/slot{}.log", dir, slot)
-                            : fmt::format("{}/camera_workers/slot{}-{}.log", dir, slot, n),
-                     /*forward_stderr=*/false, /*stdin_pipe=*/true);
+    const int n = ++starts_[static_cast<size_t>(slot)];
+    w = &procs_.Start(fmt::format("camera worker {}", slot), cmd,
+                      n == 1 ? fmt::format("{}/camera_workers/slot{}.log", dir_, slot)
+                             : fmt::format("{}/camera_workers/slot{}-{}.log", dir_, slot, n),
+                      /*forward_stderr=*/false, /*stdin_pipe=*/true);
     return *w;
-  };
-  while ((next < todo.size() && !g_stop.load()) || !running.empty()) {
-    while (!g_stop.load() && next < todo.size() && running.size() < static_cast<size_t>(jobs)) {
-      const size_t i = todo[next++];
-      const int slot = static_cast<int>(std::find(slot_busy.begin(), slot_busy.end(), false) - slot_busy.begin());
-      std::vector<std::string> cmd = {self, "run-point", dir, std::to_string(i)};
-      if (force) cmd.push_back("--force");
-      if (warm) {
-        const std::string run_id = mrvs::messaging::NewRunId();
-        const std::string pdir = plan.PointDir(i);
-        const std::string request = "serve\t" + run_id + "\t" + pdir + "/point.yaml\t" + pdir + "\n";
-        if (!procs.WriteStdin(worker_for(slot), request)) {
-          // Its pipe is closed: it has ended, or is ending, unreaped yet. Replaced now.
-          mrvs::ChildProcess*& w = workers[static_cast<size_t>(slot)];
-          fmt::print(stderr, "mrvs_sweep: the camera worker of slot {} takes no request ({}); starting another\n", slot,
-                     w->HowEnded());
-          std::fflush(stderr);
-          procs.Signal(*w, SIGKILL);
-          w = nullptr;
-          if (!procs.WriteStdin(worker_for(slot), request))
-            throw mrvs::RunError(fmt::format("the camera worker of slot {} takes no request", slot));
-        }
-        cmd.insert(cmd.end(), {"--camera-run-id", run_id});
-      }
-      slot_busy[static_cast<size_t>(slot)] = true;
-      running.push_back({&procs.Start(plan.points[i].name, cmd, "", /*forward_stderr=*/false), i, slot});
-    }
-    progress(false);
-    procs.Poll(200);
-    if (g_stop.load()) {
-      for (auto& r : running) procs.Signal(*r.point, SIGINT);
-      for (mrvs::ChildProcess* w : workers)
-        if (w) procs.Signal(*w, SIGINT);
-    }
-    for (auto it = running.begin(); it != running.end();) {
-      mrvs::ChildProcess* c = it->point;
-      if (!c->done) {
-        ++it;
-        continue;
-      }
-      const size_t i = it->index;
-      slot_busy[static_cast<size_t>(it->slot)] = false;
-      const std::string name = plan.points[i].name;
-      const Json st = PointStatus(plan.PointDir(i));
-      const bool interrupted = Text(st, "status") == "interrupted";
-      if (!interrupted) {
-        ++finished;
-        std::string error;
-        if (!c->ok()) {
-          ++failed;
-          error = st.contains("error") ? Text(st, "error") : c->last_line;
-          if (error.empty()) error = "run-point " + c->HowEnded();
-          failures.push_back(name + ": " + error + " (" + plan.PointDir(i) + "/run.log)");
-        }
-        if (!tty) {
-          const double wall = st.contains("wall_sec") ? Number(st, "wall_sec") : 0.0;
-          fmt::print("mrvs_sweep: [{}/{}] {} {} in {:.1f} s{}\n", finished + skipped, plan.size(), name,
-                     c->ok() ? "done" : "FAILED", wall, error.empty() ? "" : ": " + error);
-          std::fflush(stdout);
-        }
-      }
-      it = running.erase(it);
-    }
   }
-  progress(true);
-  // The workers read end of file and exit; one that does not within a second is stopped.
-  for (mrvs::ChildProcess* w : workers)
-    if (w) procs.CloseStdin(*w);
-  for (int k = 0; k < 50 && std::any_of(workers.begin(), workers.end(), [](auto* w) { return w && !w->done; }); ++k)
-    procs.Poll(20);
-  for (mrvs::ChildProcess* w : workers)
-    if (w) procs.Signal(*w, SIGTERM);
-  const double elapsed = std::chrono::duration<double>(Clock::now() - t0).count();
+
+  mrvs::Supervisor& procs_;
+  std::string dir_, url_;
+  std::vector<mrvs::ChildProcess*> workers_;
+  std::vector<int> starts_;
+};
+
+// The points of a planned sweep run locally, `jobs` at once, each a run-point child.
+class LocalPool {
+ public:
+  LocalPool(const Plan& plan, int jobs, bool force, bool warm, std::string url)
+      : plan_(plan), jobs_(jobs), force_(force), url_(std::move(url)), tty_(::isatty(STDOUT_FILENO)) {
+    for (size_t i = 0; i < plan.size(); ++i)
+      if (force || !Done(plan, i)) todo_.push_back(i);
+    skipped_ = plan.size() - todo_.size();
+    slot_busy_.assign(static_cast<size_t>(jobs), false);
+    if (warm) workers_.emplace(procs_, plan.dir, url_, jobs);
+  }
+
+  /// Runs every point to do; returns the pool's exit code (130 when stopped), collect included.
+  int Run();
+
+ private:
+  struct Running {
+    mrvs::ChildProcess* point;
+    size_t index;
+    int slot;
+  };
+  void StartNext();
+  void Reap();
+  void Progress(bool final) const;
+
+  const Plan& plan_;
+  const int jobs_;
+  const bool force_;
+  const std::string url_;
+  const bool tty_;
+  std::vector<size_t> todo_;
+  size_t skipped_ = 0, next_ = 0, finished_ = 0, failed_ = 0;
+  std::vector<std::string> failures_;
+  std::vector<Running> running_;
+  std::vector<bool> slot_busy_;
+  Clock::time_point t0_ = Clock::now();
+  mrvs::Supervisor procs_;
+  std::optional<CameraWorkers> workers_;  // declared after procs_: goes first
+};
+
+void LocalPool::Progress(bool final) const {
+  if (!tty_) return;
+  const double elapsed = std::chrono::duration<double>(Clock::now() - t0_).count();
+  const double eta = finished_ > 0 ? elapsed / finished_ * (todo_.size() - finished_) : std::nan("");
+  fmt::print("\r\033[Kmrvs_sweep: {}/{} done, {} failed, {} running, {} elapsed, ETA {}", finished_ + skipped_,
+             plan_.size(), failed_, running_.size(), Duration(elapsed), Duration(eta));
+  if (final) fmt::print("\n");
+  std::fflush(stdout);
+}
+
+void LocalPool::StartNext() {
+  const size_t i = todo_[next_++];
+  const int slot = static_cast<int>(std::find(slot_busy_.begin(), slot_busy_.end(), false) - slot_busy_.begin());
+  std::vector<std::string> cmd = {SelfDir() + "/mrvs_sweep", "run-point", plan_.dir, std::to_string(i)};
+  if (force_) cmd.push_back("--force");
+  if (workers_) {
+    const std::string run_id = mrvs::messaging::NewRunId();
+    workers_->Serve(slot, run_id, plan_.PointDir(i));
+    cmd.insert(cmd.end(), {"--camera-run-id", run_id});
+  }
+  slot_busy_[static_cast<size_t>(slot)] = true;
+  running_.push_back({&procs_.Start(plan_.points[i].name, cmd, "", /*forward_stderr=*/false), i, slot});
+}
+
+// Each point that has ended: counted (an interrupted one is not: it runs again next time), reported.
+void LocalPool::Reap() {
+  for (auto it = running_.begin(); it != running_.end();) {
+    mrvs::ChildProcess* c = it->point;
+    if (!c->done) {
+      ++it;
+      continue;
+    }
+    const size_t i = it->index;
+    slot_busy_[static_cast<size_t>(it->slot)] = false;
+    const std::string name = plan_.points[i].name;
+    const Json st = PointStatus(plan_.PointDir(i));
+    if (Text(st, "status") != "interrupted") {
+      ++finished_;
+      std::string error;
+      if (!c->ok()) {
+        ++failed_;
+        error = st.contains("error") ? Text(st, "error") : c->last_line;
+        if (error.empty()) error = "run-point " + c->HowEnded();
+        failures_.push_back(name + ": " + error + " (" + plan_.PointDir(i) + "/run.log)");
+      }
+      if (!tty_) {
+        const double wall = st.contains("wall_sec") ? Number(st, "wall_sec") : 0.0;
+        fmt::print("mrvs_sweep: [{}/{}] {} {} in {:.1f} s{}\n", finished_ + skipped_, plan_.size(), name,
+                   c->ok() ? "done" : "FAILED", wall, error.empty() ? "" : ": " + error);
+        std::fflush(stdout);
+      }
+    }
+    it = running_.erase(it);
+  }
+}
+
+int LocalPool::Run() {
+  fmt::print("mrvs_sweep: {} points in {}, {} at once{}\n", plan_.size(), plan_.dir, jobs_,
+             skipped_ ? fmt::format(", {} already done (--force reruns them)", skipped_) : "");
+  std::fflush(stdout);
+  t0_ = Clock::now();
+  while ((next_ < todo_.size() && !g_stop.load()) || !running_.empty()) {
+    while (!g_stop.load() && next_ < todo_.size() && running_.size() < static_cast<size_t>(jobs_)) StartNext();
+    Progress(false);
+    procs_.Poll(200);
+    if (g_stop.load()) {
+      for (auto& r : running_) procs_.Signal(*r.point, SIGINT);
+      if (workers_) workers_->Signal(SIGINT);
+    }
+    Reap();
+  }
+  Progress(true);
+  if (workers_) workers_->End();
+  const double elapsed = std::chrono::duration<double>(Clock::now() - t0_).count();
   if (g_stop.load()) {
     fmt::print("mrvs_sweep: stopped ({}) after {}: {} of {} points done; run the same command to go on\n",
-               g_signal.load() == SIGTERM ? "SIGTERM" : "SIGINT", Duration(elapsed), finished + skipped - failed,
-               plan.size());
+               g_signal.load() == SIGTERM ? "SIGTERM" : "SIGINT", Duration(elapsed), finished_ + skipped_ - failed_,
+               plan_.size());
     std::fflush(stdout);
-    Collect(dir, /*quiet=*/true);
+    Collect(plan_.dir, /*quiet=*/true);
     return 130;
   }
-  fmt::print("mrvs_sweep: {} points run in {} ({} failed)\n", todo.size(), Duration(elapsed), failed);
+  fmt::print("mrvs_sweep: {} points run in {} ({} failed)\n", todo_.size(), Duration(elapsed), failed_);
   std::fflush(stdout);
   // The pool's own time (without the plan and collect), for bench/sweep.sh.
-  Json planned = plan.json;
-  planned["last_run"] = {{"jobs", jobs},
-                         {"points_run", static_cast<long>(todo.size())},
-                         {"failed", static_cast<long>(failed)},
+  Json planned = plan_.json;
+  planned["last_run"] = {{"jobs", jobs_},
+                         {"points_run", static_cast<long>(todo_.size())},
+                         {"failed", static_cast<long>(failed_)},
                          {"pool_wall_sec", elapsed}};
-  mrvs::io::WriteJson(dir + "/sweep.json", planned);
-  const int rc = Collect(dir, false);
-  return failed > 0 || rc != 0 ? 1 : 0;
+  mrvs::io::WriteJson(plan_.dir + "/sweep.json", planned);
+  const int rc = Collect(plan_.dir, false);
+  return failed_ > 0 || rc != 0 ? 1 : 0;
+}
+
+int RunSweep(const std::vector<std::string>& argv) {
+  const mrvs::cli::CommandArgs a = mrvs::cli::ParseCommand(RunCommand(), argv);
+  const std::string backend = a.Value("backend", "local");
+  if (backend != "local" && backend != "slurm") throw UserError("--backend " + backend + ": must be local or slurm");
+  for (const char* f : {"partition", "max-parallel", "time"})
+    if (backend == "local" && a.values.count(f)) throw UserError(std::string("--") + f + " is for --backend slurm");
+  if (backend == "slurm" && a.values.count("jobs"))
+    throw UserError("--jobs is for --backend local (Slurm: --max-parallel)");
+  if (backend == "slurm" && a.switches.count("camera-per-point"))
+    throw UserError("--camera-per-point is for --backend local (each Slurm task starts its own camera)");
+  const long cores = std::max(1L, ::sysconf(_SC_NPROCESSORS_ONLN));
+  const int jobs = a.values.count("jobs") ? PositiveInt("jobs", a.Value("jobs"), 1024) : static_cast<int>(cores);
+  const bool force = a.switches.count("force") > 0;
+  const std::string dir = a.Value("out");
+  const std::string url = a.Value("lcm-url");
+
+  const auto spec = mrvs::experiment::LoadSweep(a.positional[0]);
+  const auto points = mrvs::experiment::PlanSweep(spec, dir);  // every point valid, or exit 2 now
+  if (backend == "slurm" && FindOnPath("sbatch").empty())
+    throw UserError("--backend slurm needs sbatch on the PATH (Debian package slurm-client)");
+  WritePlan(spec, points, dir, url);
+  const Plan plan = ReadPlan(dir);
+  if (backend == "slurm") return SubmitSlurm(plan, a, force);
+
+  InstallSignals();
+  // When the points at once fill the cores, the renderer's own threads (llvmpipe rasterises on one per
+  // core by default) only add hand-overs between threads: each camera renders in its own thread. The images
+  // are the same on any number of threads (llvmpipe rasterises each tile alike), and a user's own
+  // LP_NUM_THREADS is kept.
+  if (jobs >= cores && std::getenv("LP_NUM_THREADS") == nullptr) ::setenv("LP_NUM_THREADS", "0", 1);
+  // Folders whose names a request line cannot carry (a tab or a newline) get a camera per point.
+  const bool warm = !a.switches.count("camera-per-point") && dir.find_first_of("\t\n") == std::string::npos;
+  return LocalPool(plan, jobs, force, warm, url).Run();
 }
 
 // ---- status ------------------------------------------------------------------------------------------
