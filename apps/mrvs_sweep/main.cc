@@ -341,6 +341,33 @@ int RunPoint(const std::vector<std::string>& argv) {
 
 std::string Cell(double v) { return std::isfinite(v) ? mrvs::FormatDouble(v) : ""; }
 
+// DIR/fig10_pipeline.csv from the done points' rows: E_R(k) of the pipeline beside the exact linear model,
+// per controller type; the same points, for the figure.
+std::vector<mrvs::experiment::Fig10Point> WriteFig10(const std::string& dir, const Json& rows) {
+  std::map<int, std::map<std::string, std::pair<double, double>>> by_k;  // k -> type -> (analysis, pipeline)
+  for (size_t i = 0; i < rows.size(); ++i) {
+    const Json& r = rows[i];
+    if (Text(r, "status") != "done") continue;
+    const int k = std::atoi(Text(r.at("values"), "target.order").c_str());
+    const std::string type = Text(r.at("values"), "controller.type");
+    by_k[k][type] = {Number(r.at("metrics"), "error_ratio_analysis"), Number(r.at("metrics"), "error_ratio_pipeline")};
+  }
+  std::vector<mrvs::experiment::Fig10Point> points;
+  mrvs::io::CsvWriter f(dir + "/fig10_pipeline.csv", {"k", "analysis_multirate", "pipeline_multirate",
+                                                      "analysis_single_rate", "pipeline_single_rate"});
+  for (const auto& [k, types] : by_k) {
+    auto get = [&](const std::string& t) {
+      auto it = types.find(t);
+      return it == types.end() ? std::make_pair(std::nan(""), std::nan("")) : it->second;
+    };
+    const auto mr = get("multirate_feedback_repetitive"), sr = get("single_rate");
+    f.Row({static_cast<double>(k), mr.first, mr.second, sr.first, sr.second});
+    points.push_back({static_cast<double>(k), mr.first, mr.second, sr.first, sr.second});
+  }
+  f.Close();
+  return points;
+}
+
 int Collect(const std::string& dir, bool quiet) {
   const Plan plan = ReadPlan(dir);
   mrvs::experiment::SweepSpec spec;
@@ -423,30 +450,8 @@ int Collect(const std::string& dir, bool quiet) {
   csv.Close();
   // fig10: E_R(k) through the pipeline beside the exact linear model, per controller type.
   const bool fig10 = std::find(spec.analysis.begin(), spec.analysis.end(), "fig10") != spec.analysis.end();
-  std::vector<mrvs::experiment::Fig10Point> fig10_points;
-  if (fig10) {
-    std::map<int, std::map<std::string, std::pair<double, double>>> by_k;  // k -> type -> (analysis, pipeline)
-    for (size_t i = 0; i < rows.size(); ++i) {
-      const Json& r = rows[i];
-      if (Text(r, "status") != "done") continue;
-      const int k = std::atoi(Text(r.at("values"), "target.order").c_str());
-      const std::string type = Text(r.at("values"), "controller.type");
-      by_k[k][type] = {Number(r.at("metrics"), "error_ratio_analysis"),
-                       Number(r.at("metrics"), "error_ratio_pipeline")};
-    }
-    mrvs::io::CsvWriter f(dir + "/fig10_pipeline.csv", {"k", "analysis_multirate", "pipeline_multirate",
-                                                        "analysis_single_rate", "pipeline_single_rate"});
-    for (const auto& [k, types] : by_k) {
-      auto get = [&](const std::string& t) {
-        auto it = types.find(t);
-        return it == types.end() ? std::make_pair(std::nan(""), std::nan("")) : it->second;
-      };
-      const auto mr = get("multirate_feedback_repetitive"), sr = get("single_rate");
-      f.Row({static_cast<double>(k), mr.first, mr.second, sr.first, sr.second});
-      fig10_points.push_back({static_cast<double>(k), mr.first, mr.second, sr.first, sr.second});
-    }
-    f.Close();
-  }
+  const std::vector<mrvs::experiment::Fig10Point> fig10_points =
+      fig10 ? WriteFig10(dir, rows) : std::vector<mrvs::experiment::Fig10Point>{};
   Json out = plan.json;
   Json metric_list = Json::array();
   for (const auto& m : metrics) metric_list.push_back(m);
