@@ -329,6 +329,87 @@ std::string Pad(const std::string& s, size_t width, bool right) {
   return right ? fill + s : s + fill;
 }
 
+// compare.csv (one row per metric, one column per run) into *csv_out, the comparison's name ("a vs b")
+// into *name_out, and compare.json.
+Json TablesOf(const std::vector<RunInfo>& runs, const std::vector<Metric>& metrics, std::string* csv_out,
+              std::string* name_out) {
+  std::string& csv = *csv_out;
+  csv = "metric";
+  for (const auto& r : runs) csv += "," + mrvs::io::CsvCell(r.label);
+  csv += "\n";
+  Json mj = Json::object();
+  for (const auto& m : metrics) {
+    csv += m.name;
+    Json per = Json::object();
+    for (const auto& r : runs) {
+      const double v = m.value(r);
+      csv += "," + (std::isfinite(v) ? mrvs::FormatDouble(v) : std::string());
+      // As summary.json has it: counts stay integers.
+      per[r.label] = !std::isfinite(v) ? Json(nullptr) : m.count ? Json(std::llround(v)) : Json(v);
+    }
+    csv += "\n";
+    mj[m.name] = per;
+  }
+  Json rj = Json::array();
+  std::string& name = *name_out;
+  double t0_max = 0;
+  for (const auto& r : runs) {
+    rj.push_back(Json{{"label", r.label},
+                      {"dir", r.abs_dir},
+                      {"scenario", r.summary.scenario},
+                      {"controller", r.loop().controller},
+                      {"scenario_hash", r.summary.scenario_hash},
+                      {"complete", r.summary.complete}});
+    name += (name.empty() ? "" : " vs ") + r.label;
+    const double t0 = r.timing().base_period_sec;
+    if (std::isfinite(t0)) t0_max = std::max(t0_max, t0);
+  }
+  const SummaryTiming& timing = runs.front().timing();
+  Json json = Json::object();
+  json["name"] = name;
+  json["runs"] = rj;
+  json["timing"] = {{"output_period_sec", timing.output_period_sec},
+                    {"input_period_sec", timing.input_period_sec},
+                    {"arm_period_sec", timing.arm_period_sec},
+                    {"measurement_delay_sec", timing.measurement_delay_sec},
+                    {"t_first_sec", runs.front().t_first},
+                    {"t_last_sec", runs.front().t_last},
+                    {"steady_window_sec", t0_max > 0 ? Json(t0_max) : Json(nullptr)}};
+  json["metrics"] = mj;
+  return json;
+}
+
+// The table on the screen (lengths in mm).
+void PrintTable(const std::vector<RunInfo>& runs, const std::vector<Metric>& metrics) {
+  const SummaryTiming& timing = runs.front().timing();
+  fmt::print("mrvs_compare: {} runs, Ty {} s, Tu {} s, arm {} s, Td {} s, t {} to {} s\n", runs.size(),
+             mrvs::FormatDouble(timing.output_period_sec), mrvs::FormatDouble(timing.input_period_sec),
+             mrvs::FormatDouble(timing.arm_period_sec), mrvs::FormatDouble(timing.measurement_delay_sec),
+             mrvs::FormatDouble(runs.front().t_first), mrvs::FormatDouble(runs.front().t_last));
+  for (const auto& r : runs) {
+    fmt::print("  {}: {} ({}), {}{}\n", r.label, r.summary.scenario, r.loop().controller, r.abs_dir,
+               r.summary.complete ? "" : "  [incomplete run]");
+  }
+  std::vector<std::vector<std::string>> table;
+  table.push_back({"metric"});
+  for (const auto& r : runs) table.back().push_back(r.label);
+  for (const auto& m : metrics) {
+    table.push_back({ShownName(m.name)});
+    for (const auto& r : runs) table.back().push_back(Shown(m.name, m.value(r)));
+  }
+  std::vector<size_t> width(runs.size() + 1, 0);
+  for (const auto& row : table)
+    for (size_t c = 0; c < row.size(); ++c) width[c] = std::max(width[c], Width(row[c]));
+  fmt::print("\n");
+  for (const auto& row : table) {
+    std::string line = " ";
+    for (size_t c = 0; c < row.size(); ++c)
+      line += " " + Pad(row[c], width[c], c > 0) + (c + 1 < row.size() ? " " : "");
+    fmt::print("{}\n", line);
+  }
+  fmt::print("\n");
+}
+
 int Main(int argc, char** argv) {
   const std::vector<std::string> args(argv + 1, argv + argc);
   for (const auto& s : args) {
@@ -365,48 +446,8 @@ int Main(int argc, char** argv) {
     fs::remove(fs::path(out) / f, ec);
 
   const std::vector<Metric> metrics = Metrics(runs);
-  std::string csv = "metric";
-  for (const auto& r : runs) csv += "," + mrvs::io::CsvCell(r.label);
-  csv += "\n";
-  Json mj = Json::object();
-  for (const auto& m : metrics) {
-    csv += m.name;
-    Json per = Json::object();
-    for (const auto& r : runs) {
-      const double v = m.value(r);
-      csv += "," + (std::isfinite(v) ? mrvs::FormatDouble(v) : std::string());
-      // As summary.json has it: counts stay integers.
-      per[r.label] = !std::isfinite(v) ? Json(nullptr) : m.count ? Json(std::llround(v)) : Json(v);
-    }
-    csv += "\n";
-    mj[m.name] = per;
-  }
-  Json rj = Json::array();
-  std::string name;
-  double t0_max = 0;
-  for (const auto& r : runs) {
-    rj.push_back(Json{{"label", r.label},
-                      {"dir", r.abs_dir},
-                      {"scenario", r.summary.scenario},
-                      {"controller", r.loop().controller},
-                      {"scenario_hash", r.summary.scenario_hash},
-                      {"complete", r.summary.complete}});
-    name += (name.empty() ? "" : " vs ") + r.label;
-    const double t0 = r.timing().base_period_sec;
-    if (std::isfinite(t0)) t0_max = std::max(t0_max, t0);
-  }
-  const SummaryTiming& timing = runs.front().timing();
-  Json json = Json::object();
-  json["name"] = name;
-  json["runs"] = rj;
-  json["timing"] = {{"output_period_sec", timing.output_period_sec},
-                    {"input_period_sec", timing.input_period_sec},
-                    {"arm_period_sec", timing.arm_period_sec},
-                    {"measurement_delay_sec", timing.measurement_delay_sec},
-                    {"t_first_sec", runs.front().t_first},
-                    {"t_last_sec", runs.front().t_last},
-                    {"steady_window_sec", t0_max > 0 ? Json(t0_max) : Json(nullptr)}};
-  json["metrics"] = mj;
+  std::string csv, name;
+  Json json = TablesOf(runs, metrics, &csv, &name);
   mrvs::io::WriteFileAtomic(out + "/compare.csv", csv);
   mrvs::io::WriteJson(out + "/compare.json", json);
 
@@ -431,33 +472,7 @@ int Main(int argc, char** argv) {
     report_note = e.what();
   }
 
-  // The table.
-  fmt::print("mrvs_compare: {} runs, Ty {} s, Tu {} s, arm {} s, Td {} s, t {} to {} s\n", runs.size(),
-             mrvs::FormatDouble(timing.output_period_sec), mrvs::FormatDouble(timing.input_period_sec),
-             mrvs::FormatDouble(timing.arm_period_sec), mrvs::FormatDouble(timing.measurement_delay_sec),
-             mrvs::FormatDouble(runs.front().t_first), mrvs::FormatDouble(runs.front().t_last));
-  for (const auto& r : runs) {
-    fmt::print("  {}: {} ({}), {}{}\n", r.label, r.summary.scenario, r.loop().controller, r.abs_dir,
-               r.summary.complete ? "" : "  [incomplete run]");
-  }
-  std::vector<std::vector<std::string>> table;
-  table.push_back({"metric"});
-  for (const auto& r : runs) table.back().push_back(r.label);
-  for (const auto& m : metrics) {
-    table.push_back({ShownName(m.name)});
-    for (const auto& r : runs) table.back().push_back(Shown(m.name, m.value(r)));
-  }
-  std::vector<size_t> width(runs.size() + 1, 0);
-  for (const auto& row : table)
-    for (size_t c = 0; c < row.size(); ++c) width[c] = std::max(width[c], Width(row[c]));
-  fmt::print("\n");
-  for (const auto& row : table) {
-    std::string line = " ";
-    for (size_t c = 0; c < row.size(); ++c)
-      line += " " + Pad(row[c], width[c], c > 0) + (c + 1 < row.size() ? " " : "");
-    fmt::print("{}\n", line);
-  }
-  fmt::print("\n");
+  PrintTable(runs, metrics);
   if (!plot_note.empty()) fmt::print("  plots: {}\n", plot_note);
   if (!report_note.empty()) fmt::print("  report: {}\n", report_note);
   std::string listed;
