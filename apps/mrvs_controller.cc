@@ -30,6 +30,30 @@
 
 namespace {
 
+// --loop-fd's descriptor, made close-on-exec (nothing this process starts inherits it).
+int LoopFd(const std::string& v) {
+  char* end = nullptr;
+  const long fd = std::strtol(v.c_str(), &end, 10);
+  if (v.empty() || *end != '\0' || fd < 3 || fd > 1023 || ::fcntl(static_cast<int>(fd), F_GETFD) < 0)
+    throw mrvs::UserError("--loop-fd " + v + ": not an open file descriptor above 2");
+  ::fcntl(static_cast<int>(fd), F_SETFD, FD_CLOEXEC);
+  return static_cast<int>(fd);
+}
+
+// The camera's own summary, as it reported it in DONE (a server's files stay on its host), with the
+// camera's id when it runs elsewhere.
+mrvs::io::Json CameraSummary(const std::string& report, const std::string& camera_id) {
+  mrvs::io::Json cam = mrvs::io::Json::object();
+  try {
+    cam = mrvs::io::ParseJson(report);
+    if (!cam.is_object()) cam = mrvs::io::Json{{"error", "camera report is not an object"}};
+  } catch (const mrvs::RunError& e) {
+    cam["error"] = std::string("unreadable camera report: ") + e.what();
+  }
+  if (!camera_id.empty()) cam["camera_id"] = camera_id;
+  return cam;
+}
+
 int Run(const mrvs::cli::Args& args) {
   using namespace mrvs;
   const auto s = apps::LoadScenario(args);
@@ -48,16 +72,7 @@ int Run(const mrvs::cli::Args& args) {
   // so that they do not share the cores with the camera's start), 'F' once a complete run's files and
   // summary.json are written (mrvs_run draws the figures then, while the camera finishes camera.mp4), then
   // closed.
-  int loop_fd = -1;
-  if (args.Has("loop-fd")) {
-    const std::string v = args.Value("loop-fd");
-    char* end = nullptr;
-    const long fd = std::strtol(v.c_str(), &end, 10);
-    if (v.empty() || *end != '\0' || fd < 3 || fd > 1023 || ::fcntl(static_cast<int>(fd), F_GETFD) < 0)
-      throw UserError("--loop-fd " + v + ": not an open file descriptor above 2");
-    loop_fd = static_cast<int>(fd);
-    ::fcntl(loop_fd, F_SETFD, FD_CLOEXEC);  // nothing this process starts inherits it
-  }
+  int loop_fd = args.Has("loop-fd") ? LoopFd(args.Value("loop-fd")) : -1;
   if (apps::ReportCheck(args, s)) return 0;
   const std::string out = apps::OutputDir(args, s);
   if (!args.Has("quiet")) apps::WriteScenarioFile(out, args, s);  // started by hand (mrvs_run writes its own)
@@ -134,17 +149,9 @@ int Run(const mrvs::cli::Args& args) {
   }
   source.Stop(!r.complete, r.error, r.frames_done * s.timing.output_period_sec, grace::kCameraDoneSec);
   if (camera_reports && !source.camera_report().empty()) {
-    // The camera's own summary, as it reported it in DONE (a server's files stay on its host).
-    io::Json cam = io::Json::object();
     try {
-      cam = io::ParseJson(source.camera_report());
-      if (!cam.is_object()) cam = io::Json{{"error", "camera report is not an object"}};
-    } catch (const RunError& e) {
-      cam["error"] = std::string("unreadable camera report: ") + e.what();
-    }
-    if (external) cam["camera_id"] = source.camera_id();
-    try {
-      io::WriteJson(summary::InRun(out, summary::RunFile::kCameraSummary), cam);
+      io::WriteJson(summary::InRun(out, summary::RunFile::kCameraSummary),
+                    CameraSummary(source.camera_report(), external ? source.camera_id() : ""));
     } catch (const RunError&) {
       if (r.complete) throw;  // otherwise the run's own failure is the one to report
     }

@@ -180,6 +180,33 @@ io::PlotFigure ResponseFigure(const scenario::Scenario& s, double h, const std::
   return f;
 }
 
+// Each case's rows, both axes. The cases' axes are independent simulations: measured on every core, then
+// put in their order.
+std::vector<std::vector<arm::ResponseRow>> MeasureCases(const scenario::Scenario& s,
+                                                        const std::vector<arm::ResponseCase>& all_cases,
+                                                        const arm::Multisine& signal,
+                                                        const arm::ResponseOptions& options) {
+  const double h = s.timing.arm_period_sec;
+  std::vector<std::vector<arm::ResponseRow>> per_axis(2 * all_cases.size());
+  std::atomic<size_t> next{0};
+  auto work = [&] {
+    for (size_t i; (i = next++) < per_axis.size();)
+      per_axis[i] = arm::MeasureResponseRows(all_cases[i / 2].params, h, s.plant.kp, s.plant.kd,
+                                             static_cast<int>(i % 2), signal, options);
+  };
+  const size_t n_threads = std::clamp<size_t>(std::thread::hardware_concurrency(), 1, per_axis.size());
+  std::vector<std::thread> pool;
+  for (size_t t = 1; t < n_threads; ++t) pool.emplace_back(work);
+  work();
+  for (auto& t : pool) t.join();
+  std::vector<std::vector<arm::ResponseRow>> measured(all_cases.size());
+  for (size_t i = 0; i < all_cases.size(); ++i) {
+    measured[i] = per_axis[2 * i];
+    measured[i].insert(measured[i].end(), per_axis[2 * i + 1].begin(), per_axis[2 * i + 1].end());
+  }
+  return measured;
+}
+
 int Run(const cli::Args& args) {
   const scenario::Scenario s = LoadScenario(args);
   const std::string dir = OutputDir(args, s);
@@ -200,27 +227,8 @@ int Run(const cli::Args& args) {
              FormatDouble(signal.freq_hz(signal.harmonics.size() - 1, h)));
   fmt::print("{:<28} {:>21} {:>21} {:>21}\n", "case", "vs eq (26) <= 10 Hz", "vs sampled <= 10 Hz",
              "vs sampled <= Nyq.");
-  // The cases' axes are independent simulations: measured on every core, then written in their order.
   const std::vector<arm::ResponseCase> all_cases = arm::RobustnessCases(s.arm);
-  std::vector<std::vector<arm::ResponseRow>> per_axis(2 * all_cases.size());
-  {
-    std::atomic<size_t> next{0};
-    auto work = [&] {
-      for (size_t i; (i = next++) < per_axis.size();)
-        per_axis[i] = arm::MeasureResponseRows(all_cases[i / 2].params, h, s.plant.kp, s.plant.kd,
-                                               static_cast<int>(i % 2), signal, options);
-    };
-    const size_t n_threads = std::clamp<size_t>(std::thread::hardware_concurrency(), 1, per_axis.size());
-    std::vector<std::thread> pool;
-    for (size_t t = 1; t < n_threads; ++t) pool.emplace_back(work);
-    work();
-    for (auto& t : pool) t.join();
-  }
-  std::vector<std::vector<arm::ResponseRow>> measured(all_cases.size());
-  for (size_t i = 0; i < all_cases.size(); ++i) {
-    measured[i] = per_axis[2 * i];
-    measured[i].insert(measured[i].end(), per_axis[2 * i + 1].begin(), per_axis[2 * i + 1].end());
-  }
+  const std::vector<std::vector<arm::ResponseRow>> measured = MeasureCases(s, all_cases, signal, options);
   for (size_t case_index = 0; case_index < all_cases.size(); ++case_index) {
     const arm::ResponseCase& c = all_cases[case_index];
     const std::vector<arm::ResponseRow>& rows = measured[case_index];
