@@ -100,4 +100,9 @@ trap - TERM INT
 if [ $keep -eq 0 ] && [ $rc -ne 2 ]; then
   rm -rf "$ROOT"
 fi
+case $rc in
+  0) echo "fresh-root: both of README.md's commands exit 0 on a fresh Debian 12 root" ;;
+  1) echo "fresh-root: FAILED: a command of README.md failed on a fresh Debian 12 root (logs in $LOGS)" ;;
+  *) echo "fresh-root: FAILED: no fresh root could be made or run (exit $rc)" ;;
+esac
 exit $rc
