@@ -63,12 +63,8 @@ BlobCensus::BlobCensus(const FeatureParams& feature, const CameraParams& camera)
   quarter_.create(height_ / 4, width_ / 4, CV_8UC1);
 }
 
-const CensusResult& BlobCensus::Run(const cv::Mat& gray) {
-  CheckImage(gray, width_, height_);
-  CensusResult& r = result_;
-  r = CensusResult{};
-
-  // 1. Threshold, from the histogram of 4 x 4 block averages (two exact 2 x 2 averagings).
+int BlobCensus::Threshold(const cv::Mat& gray, double* separation_out) {
+  // Two exact 2 x 2 averagings.
   cv::resize(gray, half_, half_.size(), 0, 0, cv::INTER_AREA);
   cv::resize(half_, quarter_, quarter_.size(), 0, 0, cv::INTER_AREA);
   std::array<double, 256> hist{};
@@ -106,13 +102,12 @@ const CensusResult& BlobCensus::Run(const cv::Mat& gray) {
       T = (median - lowest >= 2.0 * params_.min_contrast) ? (median + lowest) / 2 : -1;
     }
   }
-  r.levels.threshold = T;
-  if (separation(T) < params_.min_contrast) {
-    r.failure = "no target in view";
-    return r;
-  }
+  *separation_out = separation(T);
+  return T;
+}
 
-  // 2. Blobs of dark pixels.
+const std::vector<cv::Point>* BlobCensus::FindBlob(const cv::Mat& gray, int T) {
+  CensusResult& r = result_;
   cv::threshold(gray, mask_, T, 255, cv::THRESH_BINARY_INV);  // I <= T -> 255
   cv::findContours(mask_, contours_, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
   int blobs = 0;
@@ -126,31 +121,31 @@ const CensusResult& BlobCensus::Run(const cv::Mat& gray) {
       r.contour_area_px = area;
     }
   }
-  if (blobs == 0) {
-    r.failure = "no target in view";
-    return r;
-  }
-  if (blobs > 1) {
-    r.failure = fmt::format("{} dark blobs in view", blobs);
-    return r;
-  }
+  if (blobs == 0) r.failure = "no target in view";
+  if (blobs > 1) r.failure = fmt::format("{} dark blobs in view", blobs);
+  return blobs == 1 ? target : nullptr;
+}
 
-  // 3. Border.
-  r.bbox = cv::boundingRect(*target);
+bool BlobCensus::PlaceWindow(const std::vector<cv::Point>& target) {
+  CensusResult& r = result_;
+  r.bbox = cv::boundingRect(target);
   const double margin = std::max(params_.border_margin_px, static_cast<double>(kRingPx));
   const int clearance =
       std::min({r.bbox.x, r.bbox.y, width_ - (r.bbox.x + r.bbox.width), height_ - (r.bbox.y + r.bbox.height)});
   if (clearance < margin) {
     r.failure = "target touches the image border";
-    return r;
+    return false;
   }
   r.window = cv::Rect(r.bbox.x - kRingPx, r.bbox.y - kRingPx, r.bbox.width + 2 * kRingPx, r.bbox.height + 2 * kRingPx);
-  const cv::Moments m = cv::moments(*target);
+  const cv::Moments m = cv::moments(target);
   r.centroid = cv::Point2d(m.m10 / m.m00, m.m01 / m.m00);
   r.seed = cv::Point(static_cast<int>(std::lround(r.centroid.x)), static_cast<int>(std::lround(r.centroid.y)));
-  if (!r.bbox.contains(r.seed) || mask_.at<uint8_t>(r.seed) == 0) r.seed = target->front();
+  if (!r.bbox.contains(r.seed) || mask_.at<uint8_t>(r.seed) == 0) r.seed = target.front();
+  return true;
+}
 
-  // 4. Levels.
+void BlobCensus::FitLevels(const cv::Mat& gray, int T) {
+  CensusResult& r = result_;
   std::array<int, 256> disc{};
   int n_disc = 0;
   ring_.clear();
@@ -196,15 +191,28 @@ const CensusResult& BlobCensus::Run(const cv::Mat& gray) {
   for (const cv::Point3d& q : ring_) residuals_.push_back(q.z - L.Background(q.x, q.y));
   std::nth_element(residuals_.begin(), residuals_.begin() + residuals_.size() / 20, residuals_.end());
   L.floor_offset = std::min(0.0, residuals_[residuals_.size() / 20]);
+}
 
+const CensusResult& BlobCensus::Run(const cv::Mat& gray) {
+  CheckImage(gray, width_, height_);
+  CensusResult& r = result_;
+  r = CensusResult{};
+  double separation = 0;
+  const int T = Threshold(gray, &separation);
+  r.levels.threshold = T;
+  if (separation < params_.min_contrast) {
+    r.failure = "no target in view";
+    return r;
+  }
+  const std::vector<cv::Point>* target = FindBlob(gray, T);
+  if (!target || !PlaceWindow(*target)) return r;
+  FitLevels(gray, T);
+  const BlobLevels& L = r.levels;
   double lowest = L.Floor(r.window.x, r.window.y);
   for (const auto& corner : {cv::Point(r.window.br().x - 1, r.window.y), cv::Point(r.window.x, r.window.br().y - 1),
                              cv::Point(r.window.br().x - 1, r.window.br().y - 1)})
     lowest = std::min(lowest, L.Floor(corner.x, corner.y));
-  if (lowest - L.disc_level < params_.min_contrast) {
-    r.failure = "target contrast too low";
-    return r;
-  }
+  if (lowest - L.disc_level < params_.min_contrast) r.failure = "target contrast too low";
   return r;
 }
 

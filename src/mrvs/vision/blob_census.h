@@ -55,6 +55,16 @@ class BlobCensus {
   const cv::Mat& mask() const { return mask_; }
 
  private:
+  /// 1. The threshold from the histogram of 4 x 4 block averages, and the separation of the two classes
+  /// it makes (below the minimum contrast: no target).
+  int Threshold(const cv::Mat& gray, double* separation);
+  /// 2. The one blob of dark pixels large enough; null (and result_.failure) when there is none or more.
+  const std::vector<cv::Point>* FindBlob(const cv::Mat& gray, int threshold);
+  /// 3. Its box, window and seed; false (and result_.failure) when it is too near the border.
+  bool PlaceWindow(const std::vector<cv::Point>& target);
+  /// 4. The disc's level and the background ramp through the ring around the window.
+  void FitLevels(const cv::Mat& gray, int threshold);
+
   FeatureParams params_;
   int width_, height_;
   cv::Mat half_, quarter_;  // block averages for the threshold
