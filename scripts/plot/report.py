@@ -543,21 +543,13 @@ def bus_section(summary, cam):
     return "".join(parts)
 
 
-def run_page(run_dir):
-    summary = read_json(os.path.join(run_dir, RUN_FILE["summary"]))
-    if summary is None:
-        raise BadInput(f"no summary.json in {run_dir}")
-    if not isinstance(summary, dict):
-        raise BadInput(f"{os.path.join(run_dir, 'summary.json')} is not a JSON object")
-    linear_summary = read_json(os.path.join(run_dir, LINEAR, RUN_FILE["summary"]))
-    linear_summary = linear_summary if isinstance(linear_summary, dict) else {}
-    sc, sc_comments, sc_error = load_scenario(run_dir)
-
+def run_header(run_dir, summary, sc):
+    """The page's heading: the scenario and controller, complete or failed and why, which run."""
+    parts = []
     name = summary.get("scenario") or get(sc, "name") or os.path.basename(os.path.abspath(run_dir))
     controller = summary.get("controller") or get(sc, "controller", "type") or "?"
     complete = summary.get("complete") is True
     err = summary.get("error") or ""
-    parts = []
     badge = '<span class="badge ok">complete</span>' if complete else '<span class="badge failed">FAILED</span>'
     if "complete" not in summary:
         badge = '<span class="badge unknown">complete?</span>'
@@ -572,7 +564,12 @@ def run_page(run_dir):
             sub.append(f"{label} <code>{esc(summary[key])}</code>")
     sub.append(f"folder <code>{esc(os.path.abspath(run_dir))}</code>")
     parts.append('<p class="sub">' + " · ".join(sub) + "</p>")
+    return parts
 
+
+def run_scenario_section(summary, sc, sc_comments, sc_error):
+    """The resolved scenario, as read from scenario.yaml (else what summary.json says of it)."""
+    parts = []
     # scenario
     parts.append("<h2>Scenario</h2>")
     if sc is not None:
@@ -591,7 +588,12 @@ def run_page(run_dir):
                      + kv_table(sc_rows[half:], ("key", "value", "unit")) + "</div></div>")
     else:
         parts.append(kv_table(sc_rows, ("key", "value", "unit")))
+    return parts
 
+
+def run_results_section(run_dir, summary, linear_summary, sc):
+    """The run's figures beside the exact linear model's, the bus, the frames and the speed."""
+    parts = []
     # results
     e = section(summary, "errors")
     lin = dict(section(linear_summary, "errors"))
@@ -674,10 +676,16 @@ def run_page(run_dir):
         speed.append((f"  median {label.replace('_', ' ')}", [v], "µs"))
     parts.append(fig_table(speed, ("figure", "value", "unit")))
     parts.append("</div></div>")
+    return parts
 
+
+def run_videos_section(run_dir, summary, sc):
+    """Both videos, or why one is missing."""
+    parts = []
     # videos
     written = summary.get("files")             # what the run says it wrote
     output = section(sc, "output")
+    complete = summary.get("complete") is True
     parts.append("<h2>Videos</h2>")
     vids = []
     for fname, caption in ((RUN_FILE["camera_video"], "the camera's images, extracted centre marked"),
@@ -700,8 +708,15 @@ def run_page(run_dir):
         else:
             why = "not in this folder"
         parts.append(f'<p class="note">no video ({", ".join(missing)}): {esc(why)}</p>')
+    return parts
 
+
+def run_plots_section(run_dir, summary, sc):
+    """The figures of the folder (and of linear/), or why there are none."""
+    parts = []
     # plots
+    written = summary.get("files")
+    output = section(sc, "output")
     parts.append("<h2>Plots</h2>")
     plots = pngs(run_dir) + pngs(os.path.join(run_dir, LINEAR), LINEAR)
     if output.get("plots") is False:
@@ -711,7 +726,12 @@ def run_page(run_dir):
     else:
         why = "no plots in this folder"
     parts.append(images_section(run_dir, plots, why))
+    return parts
 
+
+def run_files_section(run_dir, summary):
+    """The folder's data files with what each holds, then summary.json as written."""
+    parts = []
     # files
     parts.append("<h2>Files</h2>")
     data = (".csv", ".json", ".yaml", ".log", ".txt", ".lcm", ".mp4")  # figures and the page are shown above
@@ -729,7 +749,23 @@ def run_page(run_dir):
             pass
     parts.append(files_section(run_dir, known + others))
     parts.append(raw_json("summary.json, as written", summary))
+    return parts
 
+
+def run_page(run_dir):
+    summary = read_json(os.path.join(run_dir, RUN_FILE["summary"]))
+    if summary is None:
+        raise BadInput(f"no summary.json in {run_dir}")
+    if not isinstance(summary, dict):
+        raise BadInput(f"{os.path.join(run_dir, 'summary.json')} is not a JSON object")
+    linear_summary = read_json(os.path.join(run_dir, LINEAR, RUN_FILE["summary"]))
+    linear_summary = linear_summary if isinstance(linear_summary, dict) else {}
+    sc, sc_comments, sc_error = load_scenario(run_dir)
+    name = summary.get("scenario") or get(sc, "name") or os.path.basename(os.path.abspath(run_dir))
+    controller = summary.get("controller") or get(sc, "controller", "type") or "?"
+    parts = (run_header(run_dir, summary, sc) + run_scenario_section(summary, sc, sc_comments, sc_error)
+             + run_results_section(run_dir, summary, linear_summary, sc) + run_videos_section(run_dir, summary, sc)
+             + run_plots_section(run_dir, summary, sc) + run_files_section(run_dir, summary))
     write_atomic(os.path.join(run_dir, RUN_FILE["report"]), page(f"{name} — {controller}", "\n".join(parts)))
     return os.path.join(run_dir, RUN_FILE["report"])
 
