@@ -21,10 +21,10 @@
 #include "mrvs/messaging/channels.h"
 #include "mrvs/pipeline/controller_node.h"
 #include "mrvs/pipeline/lcm_link.h"
-#include "mrvs/pipeline/plant_model.h"
 #include "mrvs/pipeline/scheduling.h"
 #include "mrvs/pipeline/signals.h"
 #include "mrvs/pipeline/threads.h"
+#include "mrvs/pipeline/visual_controller.h"
 #include "mrvs/summary/run_folder.h"
 #include "mrvs/summary/run_summary.h"
 

@@ -32,15 +32,15 @@
 #include "mrvs/common/process.h"
 #include "mrvs/control/design.h"
 #include "mrvs/io/json.h"
-#include "mrvs/io/plot.h"
+#include "mrvs/io/page_script.h"
 #include "mrvs/messaging/bus.h"
 #include "mrvs/messaging/channels.h"
 #include "mrvs/messaging/log_recorder.h"
 #include "mrvs/pipeline/linear_counterpart.h"
-#include "mrvs/pipeline/plant_model.h"
 #include "mrvs/pipeline/run_figures.h"
 #include "mrvs/pipeline/scheduling.h"
 #include "mrvs/pipeline/signals.h"
+#include "mrvs/pipeline/visual_controller.h"
 #include "mrvs/summary/run_folder.h"
 #include "mrvs/summary/run_summary.h"
 
@@ -159,7 +159,7 @@ class RunCommand {
   // for the controller's word that the frame loop has begun (its --loop-fd; the end of that socket if it
   // fails before), so that they do not share the cores with the camera's start, which the first frame
   // waits for. Declared in this order: the thread ends (the socket's far end closed) before the page goes.
-  std::optional<mrvs::io::EarlyPlot> page_;
+  std::optional<mrvs::io::EarlyPage> page_;
   std::string page_error_;  // why the page's process could not be made ready
   LinearJob linear_job_;
   FiguresJob figures_;  // joined before the linear counterpart goes
@@ -174,7 +174,7 @@ class RunCommand {
   bool ok_ = false;
   std::string failure_;  // "mrvs_controller killed by SIGKILL; mrvs_camera exit 1: ...", the first to end first
   std::string plot_note_, report_note_;
-  std::optional<mrvs::io::PlotUsage> plot_usage_;  // the page's Python process, once it has run
+  std::optional<mrvs::io::PageUsage> plot_usage_;  // the page's Python process, once it has run
 };
 
 int RunCommand::Execute() {

@@ -23,7 +23,7 @@
 #include "mrvs/common/format.h"
 #include "mrvs/io/csv.h"
 #include "mrvs/io/json.h"
-#include "mrvs/io/plot.h"
+#include "mrvs/io/page_script.h"
 #include "mrvs/summary/compare_figures.h"
 #include "mrvs/summary/metrics.h"
 #include "mrvs/summary/run_folder.h"
@@ -467,7 +467,7 @@ int Main(int argc, char** argv) {
     }
   }
   try {
-    mrvs::io::RunPlotScript("report.py", {"compare", out});
+    mrvs::io::RunPageScript("report.py", {"compare", out});
   } catch (const RunError& e) {
     report_note = e.what();
   }

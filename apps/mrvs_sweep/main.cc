@@ -38,7 +38,7 @@
 #include "mrvs/experiment/sweep_figures.h"
 #include "mrvs/io/csv.h"
 #include "mrvs/io/json.h"
-#include "mrvs/io/plot.h"
+#include "mrvs/io/page_script.h"
 #include "mrvs/messaging/channels.h"
 #include "mrvs/scenario/loader.h"
 #include "mrvs/summary/run_folder.h"
@@ -468,7 +468,7 @@ int Collect(const std::string& dir, bool quiet) {
     plot_error = e.what();
   }
   try {  // the pages, sweep.html and each point's report.html (report.py: Python's standard library only)
-    mrvs::io::RunPlotScript("report.py", {"sweep", dir});
+    mrvs::io::RunPageScript("report.py", {"sweep", dir});
   } catch (const RunError& e) {
     plot_error += (plot_error.empty() ? "" : "; ") + std::string(e.what());
   }

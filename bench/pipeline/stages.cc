@@ -23,7 +23,7 @@
 #include "mrvs/messaging/channels.h"
 #include "mrvs/messaging/messages.h"
 #include "mrvs/pipeline/camera_server.h"
-#include "mrvs/pipeline/plant_model.h"
+#include "mrvs/pipeline/visual_controller.h"
 #include "mrvs/pipeline/world_view.h"
 #include "mrvs/scenario/target.h"
 #include "mrvs/summary/metrics.h"

@@ -16,7 +16,7 @@
 #include "mrvs/common/error.h"
 #include "mrvs/pipeline/controller_node.h"
 #include "mrvs/pipeline/linear_counterpart.h"
-#include "mrvs/pipeline/plant_model.h"
+#include "mrvs/pipeline/visual_controller.h"
 #include "mrvs/scenario/loader.h"
 #include "mrvs/scenario/target.h"
 #include "mrvs/summary/metrics.h"

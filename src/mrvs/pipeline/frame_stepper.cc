@@ -3,7 +3,7 @@
 #include <chrono>
 #include <cmath>
 
-#include "mrvs/pipeline/plant_model.h"
+#include "mrvs/pipeline/visual_controller.h"
 
 namespace mrvs::pipeline {
 

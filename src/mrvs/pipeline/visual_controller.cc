@@ -1,4 +1,4 @@
-#include "mrvs/pipeline/plant_model.h"
+#include "mrvs/pipeline/visual_controller.h"
 
 #include "mrvs/arm/kinematics.h"
 #include "mrvs/common/error.h"

@@ -1,6 +1,6 @@
-// The plot scripts' runners (io/plot.h), with small scripts of the test's own in place of matplotlib's
+// The page script's runners (io/page_script.h), with small scripts of the test's own in place of matplotlib's
 // (MRVS_PLOT_DIR): what runs, with which arguments, and what a failure says.
-#include "mrvs/io/plot.h"
+#include "mrvs/io/page_script.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -49,28 +49,28 @@ class Plot : public test::ScratchDirTest {
 };
 
 TEST_F(Plot, RunsTheScriptWithItsArguments) {
-  RunPlotScript("fake.py", {"a", dir().string()});
+  RunPageScript("fake.py", {"a", dir().string()});
   EXPECT_EQ(Output(), "plotted a " + dir().string());
 }
 
 TEST_F(Plot, AnEarlyPlotDrawsOnlyWhenToldToGo) {
   {
-    EarlyPlot plot("fake.py", {"a", dir().string()});
+    EarlyPage plot("fake.py", {"a", dir().string()});
     // Started: it waits for its word, and has written nothing yet.
     EXPECT_FALSE(std::filesystem::exists(dir() / "out.txt"));
-    const PlotUsage usage = plot.Go();
+    const PageUsage usage = plot.Go();
     EXPECT_GT(usage.max_rss_kb, 0);
   }
   EXPECT_EQ(Output(), "plotted a " + dir().string());
 }
 
 TEST_F(Plot, AnEarlyPlotNeverToldToGoEndsWithoutDrawing) {
-  { EarlyPlot plot("fake.py", {"a", dir().string()}); }
+  { EarlyPage plot("fake.py", {"a", dir().string()}); }
   EXPECT_FALSE(std::filesystem::exists(dir() / "out.txt"));
 }
 
 TEST_F(Plot, AFailureSaysHowItEndedAndItsLastLine) {
-  EarlyPlot plot("fake.py", {"fail", dir().string()});
+  EarlyPage plot("fake.py", {"fail", dir().string()});
   try {
     plot.Go();
     FAIL() << "no error";
@@ -78,7 +78,7 @@ TEST_F(Plot, AFailureSaysHowItEndedAndItsLastLine) {
     EXPECT_EQ(std::string(e.what()), "plot fake.py failed (exit 3): the data cannot be read");
   }
   try {
-    RunPlotScript("fake.py", {"fail", dir().string()});
+    RunPageScript("fake.py", {"fail", dir().string()});
     FAIL() << "no error";
   } catch (const RunError& e) {
     EXPECT_EQ(std::string(e.what()), "plot fake.py failed (exit 3): the data cannot be read");
@@ -86,7 +86,7 @@ TEST_F(Plot, AFailureSaysHowItEndedAndItsLastLine) {
 }
 
 TEST_F(Plot, AMissingScriptIsNamed) {
-  EarlyPlot plot("missing.py", {dir().string()});
+  EarlyPage plot("missing.py", {dir().string()});
   try {
     plot.Go();
     FAIL() << "no error";

@@ -1,4 +1,4 @@
-#include "mrvs/io/plot.h"
+#include "mrvs/io/page_script.h"
 
 #include <atomic>
 #include <cstdlib>
@@ -13,7 +13,7 @@
 
 namespace mrvs::io {
 
-std::string PlotPython() {
+std::string PagePython() {
   const char* env = std::getenv("MRVS_PYTHON");
   return env && *env ? env : "/usr/bin/python3";
 }
@@ -24,14 +24,14 @@ namespace {
 // library alone does not need and whose start (the site folders and their .pth files) is about a third of
 // the interpreter's own (docs/PERFORMANCE.md "Before the first frame and after the last").
 std::vector<std::string> ScriptCommand(const std::string& path, const std::vector<std::string>& args) {
-  std::vector<std::string> argv = {PlotPython(), "-S", path};
+  std::vector<std::string> argv = {PagePython(), "-S", path};
   argv.insert(argv.end(), args.begin(), args.end());
   return argv;
 }
 
 }  // namespace
 
-std::string PlotScriptDir() {
+std::string PageScriptDir() {
   const char* env = std::getenv("MRVS_PLOT_DIR");
   if (env && *env) return env;
   // Installed (cmake --install): <prefix>/bin/<app> beside <prefix>/share/mrvs/plot.
@@ -44,22 +44,22 @@ std::string PlotScriptDir() {
   return std::string(MRVS_SOURCE_DIR) + "/scripts/plot";  // a build tree
 }
 
-PlotUsage RunPlotScript(const std::string& script, const std::vector<std::string>& args) {
-  const std::string path = PlotScriptDir() + "/" + script;
+PageUsage RunPageScript(const std::string& script, const std::vector<std::string>& args) {
+  const std::string path = PageScriptDir() + "/" + script;
   if (!std::filesystem::exists(path)) throw RunError("plot script not found: " + path);
   const ChildProcess c = RunCaptured("plot " + script, ScriptCommand(path, args));
   if (!c.ok()) throw RunError("plot " + script + " failed (" + c.HowEnded() + "): " + c.last_line);
   return {c.cpu_sec, c.max_rss_kb};
 }
 
-struct EarlyPlot::Running {
+struct EarlyPage::Running {
   Supervisor procs;
   ChildProcess* child = nullptr;
 };
 
-EarlyPlot::EarlyPlot(const std::string& script, std::vector<std::string> args)
+EarlyPage::EarlyPage(const std::string& script, std::vector<std::string> args)
     : script_(script), args_(std::move(args)) {
-  const std::string path = PlotScriptDir() + "/" + script_;
+  const std::string path = PageScriptDir() + "/" + script_;
   if (!std::filesystem::exists(path)) return;  // Go says so
   std::vector<std::string> argv = ScriptCommand(path, args_);
   argv.push_back("--wait");
@@ -72,7 +72,7 @@ EarlyPlot::EarlyPlot(const std::string& script, std::vector<std::string> args)
   running_ = std::move(r);
 }
 
-EarlyPlot::~EarlyPlot() {
+EarlyPage::~EarlyPage() {
   if (!running_) return;
   running_->procs.CloseStdin(*running_->child);  // it reads the end of its input and exits
   const std::atomic<bool> never{false};
@@ -82,8 +82,8 @@ EarlyPlot::~EarlyPlot() {
   }
 }
 
-PlotUsage EarlyPlot::Go() {
-  if (!running_) return RunPlotScript(script_, args_);
+PageUsage EarlyPage::Go() {
+  if (!running_) return RunPageScript(script_, args_);
   const std::unique_ptr<Running> r = std::move(running_);
   const bool told = r->procs.WriteStdin(*r->child, "go\n");
   r->procs.CloseStdin(*r->child);
