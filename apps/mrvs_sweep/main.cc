@@ -355,8 +355,9 @@ std::vector<mrvs::experiment::Fig10Point> WriteFig10(const std::string& dir, con
   std::vector<mrvs::experiment::Fig10Point> points;
   mrvs::io::CsvWriter f(dir + "/fig10_pipeline.csv", {"k", "analysis_multirate", "pipeline_multirate",
                                                       "analysis_single_rate", "pipeline_single_rate"});
-  for (const auto& [k, types] : by_k) {
-    auto get = [&](const std::string& t) {
+  for (const auto& [k, by_type] : by_k) {
+    const auto& types = by_type;  // a lambda captures no structured binding (C++17)
+    auto get = [&types](const std::string& t) {
       auto it = types.find(t);
       return it == types.end() ? std::make_pair(std::nan(""), std::nan("")) : it->second;
     };
