@@ -42,15 +42,16 @@ int LoopFd(const std::string& v) {
 
 // The camera's own summary, as it reported it in DONE (a server's files stay on its host), with the
 // camera's id when it runs elsewhere.
-mrvs::io::Json CameraSummary(const std::string& report, const std::string& camera_id) {
-  mrvs::io::Json cam = mrvs::io::Json::object();
+// camera_summary.json from the text of the camera's DONE (with the id of a camera found on the bus).
+mrvs::summary::CameraSummary CameraSummary(const std::string& report, const std::string& camera_id) {
+  mrvs::summary::CameraSummary cam;
   try {
-    cam = mrvs::io::ParseJson(report);
-    if (!cam.is_object()) cam = mrvs::io::Json{{"error", "camera report is not an object"}};
+    cam = mrvs::summary::CameraSummary::FromJson(mrvs::io::ParseJson(report));
   } catch (const mrvs::RunError& e) {
-    cam["error"] = std::string("unreadable camera report: ") + e.what();
+    cam = {};
+    cam.error = std::string("unreadable camera report: ") + e.what();
   }
-  if (!camera_id.empty()) cam["camera_id"] = camera_id;
+  if (!camera_id.empty()) cam.camera_id = camera_id;
   return cam;
 }
 
@@ -151,7 +152,7 @@ int Run(const mrvs::cli::Args& args) {
   if (camera_reports && !source.camera_report().empty()) {
     try {
       io::WriteJson(summary::InRun(out, summary::RunFile::kCameraSummary),
-                    CameraSummary(source.camera_report(), external ? source.camera_id() : ""));
+                    CameraSummary(source.camera_report(), external ? source.camera_id() : "").ToJson());
     } catch (const RunError&) {
       if (r.complete) throw;  // otherwise the run's own failure is the one to report
     }

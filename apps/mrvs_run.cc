@@ -302,9 +302,9 @@ void RunCommand::StartEndJobs() {
       fs::create_directories(linear);
       apps::WriteScenarioFile(linear, args_, s);
       pipeline::LinearCounterpart lin = pipeline::SimulateLinearCounterpart(s, *design_, linear);
-      io::Json lin_summary = lin.ToJson(s, *design_);
-      lin_summary["provenance"] = apps::Provenance(args_, s);
-      io::WriteJson(summary::InRun(linear, summary::RunFile::kSummary), lin_summary);
+      summary::LinearSummary lin_summary = lin.Summary(s, *design_);
+      lin_summary.provenance = apps::Provenance(args_, s);
+      io::WriteJson(summary::InRun(linear, summary::RunFile::kSummary), lin_summary.ToJson());
       linear_job_.result = std::move(lin);
     } catch (const std::exception& e) {
       linear_job_.error = e.what();
@@ -394,11 +394,10 @@ void RunCommand::MergeSummary() {
   const std::string camera_summary_path = summary::InRun(out_, summary::RunFile::kCameraSummary);
   if (fs::exists(camera_summary_path)) {
     try {
-      summary_.camera = summary::CameraReport::FromJson(io::ReadJson(camera_summary_path));
+      summary_.camera = summary::CameraSummary::FromJson(io::ReadJson(camera_summary_path));
     } catch (const RunError& e) {
-      summary::CameraReport unreadable;
+      summary::CameraSummary unreadable;
       unreadable.error = "unreadable " + summary::FileName(summary::RunFile::kCameraSummary) + ": " + e.what();
-      unreadable.json = io::Json{{"error", unreadable.error}};
       summary_.camera = unreadable;
     }
   }
@@ -444,11 +443,8 @@ void RunCommand::Account() {
   r.launcher = Usage(usage_->SelfCpuSec(), usage_->SelfMaxRssKb());
   r.total_cpu_sec = usage_->TotalCpuSec();
   if (attached_ && summary_.camera) {  // not a child: the worker counted this run's share itself
-    const io::Json& cam = summary_.camera->json;
-    if (cam.contains("cpu_sec") && cam["cpu_sec"].is_number() && cam.contains("peak_rss_mb")) {
-      r.camera = summary::ProcessUsage{cam["cpu_sec"].get<double>(), cam["peak_rss_mb"].get<double>()};
-      r.total_cpu_sec += r.camera->cpu_sec;
-    }
+    r.camera = summary::ProcessUsage{summary_.camera->cpu_sec, summary_.camera->peak_rss_mb};
+    r.total_cpu_sec += r.camera->cpu_sec;
   }
   summary_.resources = r;
   summary_.command_wall_sec = std::chrono::duration<double>(Clock::now() - t_start_).count();

@@ -25,7 +25,7 @@ namespace {
 // errors.svg: e_x and e_y over the whole run [mm] (the feedforward controller's switch dotted), and e_x over
 // the last base period [um] with its values at the rejection points.
 void DrawErrors(const std::string& dir, const scenario::Scenario& s, const pipeline::LinearCounterpart& lin,
-                const io::Json& sum) {
+                const summary::LinearSummary& sum) {
   const summary::ErrorSamples& e = lin.samples;
   if (e.t_sec.empty()) throw RunError(summary::InRun(dir, summary::RunFile::kErrors) + ": no samples to plot");
   io::PlotFigure f;
@@ -49,9 +49,7 @@ void DrawErrors(const std::string& dir, const scenario::Scenario& s, const pipel
   }
   whole.legend = true;
   whole.legend_corner = io::PlotAxes::Corner::kBest;
-  summary::SummaryTiming timing;
-  timing.output_period_sec = s.timing.output_period_sec;
-  timing.nu = sum.at("timing").at("nu").get<std::vector<double>>();
+  const summary::SummaryTiming& timing = sum.timing;
   const double t_end = e.t_sec.back(), from = t_end - s.controller.base_period_sec;
   io::PlotAxes steady;
   steady.ylabel = "Xo - Xc [um]";
@@ -89,9 +87,9 @@ int Run(const cli::Args& args) {
   const std::string dir = OutputDir(args, s);
   WriteScenarioFile(dir, args, s);
   const pipeline::LinearCounterpart lin = pipeline::SimulateLinearCounterpart(s, design, dir);
-  io::Json sum = lin.ToJson(s, design);
-  sum["provenance"] = Provenance(args, s);
-  io::WriteJson(summary::InRun(dir, summary::RunFile::kSummary), sum);
+  summary::LinearSummary sum = lin.Summary(s, design);
+  sum.provenance = Provenance(args, s);
+  io::WriteJson(summary::InRun(dir, summary::RunFile::kSummary), sum.ToJson());
 
   fmt::print("{}: {}, exact linear model, {:g} s\n", s.name, control::ControllerTypeName(s.controller.type),
              s.duration_sec);

@@ -74,7 +74,7 @@ int RunServe(const mrvs::cli::Args& args) {
       pipeline::ServeCamera(bus, *server, s, run_id, &stop, /*startup_allowance_sec=*/10.0);
   server.reset();
   try {
-    io::WriteJson(summary::InRun(out, summary::RunFile::kCameraSummary), io::ParseJson(r.Json()));
+    io::WriteJson(summary::InRun(out, summary::RunFile::kCameraSummary), r.ToJson());
   } catch (const RunError&) {
     if (r.ok) throw;  // otherwise the run's own failure is the one to report
   }

@@ -109,8 +109,8 @@ int RunWorker(const mrvs::cli::Args& args) {
     }
     bus.CountForeignExcept("");
     Answer("done " + run_id +
-           (r.ok ? fmt::format(" ok ({} frames, {:.3f} CPU s, the camera's set-up {:.1f} ms)", r.frames, r.cpu_sec,
-                               setup_ms)
+           (r.ok ? fmt::format(" ok ({} frames, {:.3f} CPU s, the camera's set-up {:.1f} ms)", r.frames_rendered,
+                               r.cpu_sec, setup_ms)
                  : " failed: " + r.error));
   }
   return 0;

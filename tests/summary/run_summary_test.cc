@@ -10,10 +10,12 @@
 #include <map>
 
 #include "mrvs/common/error.h"
+#include "mrvs/test/test_util.h"
 
 namespace mrvs::summary {
 namespace {
 
+using test::RunErrorOf;
 using ::testing::HasSubstr;
 using ::testing::Not;
 
@@ -66,8 +68,10 @@ RunSummary Full() {
   l.unsound_frames = 0;
   l.arm_torque_saturated_steps = 5;
   l.arm_near_singular_steps = 0;
-  s.camera =
-      CameraReport::FromJson(io::Json{{"ok", true}, {"error", ""}, {"bad_messages", 4}, {"foreign_messages", 6}});
+  s.camera.emplace();
+  s.camera->ok = true;
+  s.camera->bad_messages = 4;
+  s.camera->foreign_messages = 6;
   s.run_wall_sec = 1.5;
   s.provenance = io::Json{{"version", "1.0"}};
   s.exit_status = std::map<std::string, int>{{"camera", 0}, {"controller", 0}};
@@ -214,6 +218,94 @@ TEST(RunSummary, TheBriefReportLeavesOutWhatARunDidNotHave) {
   EXPECT_THAT(b, Not(HasSubstr("pacing:")));
   EXPECT_THAT(b, Not(HasSubstr("exact linear model")));
   EXPECT_THAT(b, HasSubstr("  error: the camera stopped answering\n"));
+}
+
+// A count that no int holds is refused, not wrapped (1e30 frames would read as -2147483648).
+TEST(RunSummary, ACountOutsideItsTypeIsNotAWholeNumber) {
+  for (const io::Json& v : {io::Json(1e30), io::Json(-1e30), io::Json(int64_t{1} << 40), io::Json(uint64_t{1} << 63)}) {
+    io::Json j = Full().ToJson();
+    j["frames_valid"] = v;
+    EXPECT_EQ(RunErrorOf([&] { RunSummary::FromJson(j); }), "summary.json: frames_valid: not a whole number")
+        << io::DumpJson(v);
+  }
+  io::Json j = Full().ToJson();
+  j["frame_retries"] = int64_t{1} << 40;  // an int64_t field holds it
+  EXPECT_EQ(RunSummary::FromJson(j).loop->frame_retries, int64_t{1} << 40);
+}
+
+CameraSummary ACamera() {
+  CameraSummary c;
+  c.ok = true;
+  c.run_id = "abc123";
+  c.frames_rendered = 250;
+  c.requests = 251;
+  c.repeated_requests = 1;
+  c.bad_messages = 2;
+  c.bad_messages_by_channel = {{"MRVS_abc123_CAPTURE", 2}};
+  c.foreign_messages = 3;
+  c.cpu_sec = 0.75;
+  c.peak_rss_mb = 80.5;
+  c.scheduling = "SCHED_OTHER";
+  return c;
+}
+
+TEST(CameraSummary, WritesItsKeysInOrderAndReadsThemBack) {
+  CameraSummary c = ACamera();
+  io::Json j = c.ToJson();
+  std::vector<std::string> keys;
+  for (const auto& item : j.items()) keys.push_back(item.key());
+  EXPECT_EQ(keys, (std::vector<std::string>{"ok", "error", "run_id", "frames_rendered", "requests", "repeated_requests",
+                                            "unsound_requests", "bad_messages", "bad_messages_by_channel",
+                                            "foreign_messages", "cpu_sec", "peak_rss_mb", "scheduling"}))
+      << "camera_id only for a camera found on the bus";
+  c.camera_id = "host:42";
+  const std::string text = io::DumpJson(c.ToJson());  // as the DONE message carries it
+  const CameraSummary back = CameraSummary::FromJson(io::ParseJson(text));
+  EXPECT_EQ(io::DumpJson(back.ToJson()), text);
+  EXPECT_EQ(back.camera_id, "host:42");
+  EXPECT_EQ(back.bad_messages_by_channel.at("MRVS_abc123_CAPTURE"), 2);
+  EXPECT_EQ(back.peak_rss_mb, 80.5);
+}
+
+TEST(CameraSummary, IsSummaryJsonsCameraAndAWrongKindNamesTheFile) {
+  RunSummary s = Full();
+  s.camera = ACamera();
+  const io::Json j = s.ToJson();
+  EXPECT_EQ(j.at("camera"), ACamera().ToJson());
+  EXPECT_EQ(RunSummary::FromJson(j).camera->frames_rendered, 250);
+  io::Json bad = ACamera().ToJson();
+  bad["requests"] = "many";
+  EXPECT_EQ(RunErrorOf([&] { CameraSummary::FromJson(bad); }), "camera_summary.json: requests: not a whole number");
+  EXPECT_EQ(RunErrorOf([&] { CameraSummary::FromJson(io::Json::array()); }),
+            "camera_summary.json: the document: not an object");
+}
+
+TEST(LinearSummary, WritesEveryFieldAndReadsItBack) {
+  LinearSummary l;
+  l.scenario = "default";
+  l.scenario_file = "config/default.yaml";
+  l.scenario_hash = "f0a1";
+  l.controller = "multirate_feedforward_repetitive";
+  l.timing = Full().loop->timing;
+  l.initial_p_WC_m = {0.285, 0.402};
+  l.missing_frames = {7, 9};
+  l.errors.steady_window_sec = {9.0, 10.0};
+  l.errors.steady_rms_m = 1.0e-5;
+  l.errors.steady_max_at_rejection_points_m = 4e-10;
+  l.errors.switch_instant_sec = 0.52;
+  l.provenance = io::Json{{"mrvs_version", "0.1.0"}};
+  const std::string text = io::DumpJson(l.ToJson(), 2);
+  const LinearSummary back = LinearSummary::FromJson(io::ParseJson(text));
+  EXPECT_EQ(io::DumpJson(back.ToJson(), 2), text);
+  EXPECT_EQ(back.missing_frames, (std::vector<int>{7, 9}));
+  EXPECT_EQ(back.errors.switch_instant_sec, 0.52);
+  EXPECT_EQ(back.timing.nu, l.timing.nu);
+  EXPECT_EQ(back.kind, "exact linear model (mrvs_analyze simulate)");
+  l.errors.switch_instant_sec.reset();  // not the feedforward controller: no key
+  EXPECT_FALSE(l.ToJson().at("errors").contains("switch_instant_sec"));
+  io::Json bad = l.ToJson();
+  bad["missing_frames"] = io::Json::array({1, "two"});
+  EXPECT_EQ(RunErrorOf([&] { LinearSummary::FromJson(bad); }), "summary.json: missing_frames[1]: not a whole number");
 }
 
 TEST(Lateness, NearestRankPercentiles) {

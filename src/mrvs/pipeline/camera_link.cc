@@ -24,24 +24,6 @@ using namespace link_detail;  // NOLINT(build/namespaces): the two sides' shared
 
 }  // namespace
 
-std::string CameraServeResult::Json() const {
-  io::Json bad = io::Json::object();
-  for (const auto& [channel, n] : bad_messages_by_channel) bad[channel] = n;
-  return io::DumpJson({{"ok", ok},
-                       {"error", error},
-                       {"run_id", run_id},
-                       {"frames_rendered", frames},
-                       {"requests", requests},
-                       {"repeated_requests", repeated_requests},
-                       {"unsound_requests", unsound_requests},
-                       {"bad_messages", bad_messages},
-                       {"bad_messages_by_channel", bad},
-                       {"foreign_messages", foreign_messages},
-                       {"cpu_sec", cpu_sec},
-                       {"peak_rss_mb", peak_rss_mb},
-                       {"scheduling", scheduling}});
-}
-
 double ProcessCpuSec() {
   struct rusage u {};
   ::getrusage(RUSAGE_SELF, &u);
@@ -93,7 +75,7 @@ CameraServeResult ServeCamera(messaging::Bus& bus, CameraServer& server, const s
     struct rusage u {};
     ::getrusage(RUSAGE_SELF, &u);
     r.peak_rss_mb = static_cast<double>(u.ru_maxrss) / 1024.0;
-    r.frames = server.frames_rendered();
+    r.frames_rendered = server.frames_rendered();
     r.unsound_requests = gate.unsound();
     r.bad_messages = bus.bad_messages() - bad0;
     r.foreign_messages = bus.foreign_messages() - foreign0;
@@ -137,7 +119,7 @@ CameraServeResult ServeCamera(messaging::Bus& bus, CameraServer& server, const s
     server.Finish();
     r.ok = true;
     finish();
-    send(Control::DONE, r.Json());
+    send(Control::DONE, io::DumpJson(r.ToJson()));
   } catch (const RunError& e) {
     r.error = e.what();
     try {
@@ -232,12 +214,12 @@ CameraServeResult ServeCameras(messaging::Bus& bus, const scenario::Scenario& s,
       last.error = e.what();
     }
     try {
-      io::WriteJson(summary::InRun(dir, summary::RunFile::kCameraSummary), io::ParseJson(last.Json()));
+      io::WriteJson(summary::InRun(dir, summary::RunFile::kCameraSummary), last.ToJson());
     } catch (const RunError& e) {
       log(std::string("run ") + serving + ": " + e.what());
     }
     log(fmt::format("run {}: {}, {} frames rendered", serving, last.ok ? "done" : "failed: " + last.error,
-                    last.frames));
+                    last.frames_rendered));
     serving.clear();
     bus.CountForeignExcept("");
     if (once) return last;

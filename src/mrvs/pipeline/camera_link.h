@@ -11,25 +11,12 @@
 #include "mrvs/pipeline/camera_server.h"
 #include "mrvs/pipeline/lcm_link.h"
 #include "mrvs/scenario/scenario.h"
+#include "mrvs/summary/run_summary.h"
 
 namespace mrvs::pipeline {
 
-struct CameraServeResult {
-  bool ok = false;
-  std::string error;
-  std::string run_id;
-  int frames = 0;
-  int64_t requests = 0, repeated_requests = 0, unsound_requests = 0;
-  int64_t bad_messages = 0, foreign_messages = 0;
-  std::map<std::string, int64_t> bad_messages_by_channel;
-  /// This run's CPU seconds in the camera's process (all its threads, from cpu_sec_before of ServeCamera)
-  /// and the process's peak resident memory [MB].
-  double cpu_sec = 0.0, peak_rss_mb = 0.0;
-  /// How the serving thread was scheduled (EnterCriticalPathScheduling).
-  std::string scheduling;
-  /// The camera's summary as camera_summary.json and the DONE text hold it.
-  std::string Json() const;
-};
+/// What a camera reports of a run it served: camera_summary.json, and the text of its DONE message.
+using CameraServeResult = summary::CameraSummary;
 
 /// The camera's side of one run (`run_id`): answers capture requests with `server` until STOP (or SIGINT
 /// via `stop_requested`, or the controller going silent for peer_timeout_sec). Finalises the video, always.

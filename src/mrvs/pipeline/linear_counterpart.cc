@@ -86,36 +86,36 @@ LinearCounterpart SimulateLinearCounterpart(const scenario::Scenario& s, const c
   return r;
 }
 
-io::Json LinearCounterpart::ToJson(const scenario::Scenario& s, const control::ControllerDesign& design) const {
+summary::LinearSummary LinearCounterpart::Summary(const scenario::Scenario& s,
+                                                  const control::ControllerDesign& design) const {
   const control::ObserverFeedbackDesign& fb = design.feedforward ? design.feedforward->c2 : *design.feedback;
-  io::Json sum = io::Json::object();
-  sum["scenario"] = s.name;
-  sum["scenario_file"] = s.file;
-  sum["scenario_hash"] = s.resolved_hash;
-  sum["kind"] = "exact linear model (mrvs_analyze simulate)";
-  sum["controller"] = control::ControllerTypeName(s.controller.type);
-  sum["timing"] = io::Json{{"output_period_sec", s.timing.output_period_sec},
-                           {"input_period_sec", s.timing.input_period_sec},
-                           {"arm_period_sec", s.timing.arm_period_sec},
-                           {"measurement_delay_sec", s.timing.measurement_delay_sec},
-                           {"N", fb.N()},
-                           {"M", fb.timing.M()},
-                           {"nu", io::Json(fb.timing.nu)},
-                           {"base_period_sec", s.controller.base_period_sec}};
-  sum["initial_p_WC_m"] = io::Json::array({initial_p_WC_m[0], initial_p_WC_m[1]});
-  sum["missing_frames"] = io::Json(missing_frames);
-  io::Json err = io::Json::object();
-  err["steady_window_sec"] = io::Json::array({steady_window_sec[0], steady_window_sec[1]});
-  err["steady_rms_m"] = steady_rms_m;
-  err["steady_rms_x_m"] = steady_rms_x_m;
-  err["steady_rms_y_m"] = steady_rms_y_m;
-  err["steady_rms_sampled_m"] = sampled.steady_rms_m;
-  err["steady_max_m"] = sampled.steady_max_m;
-  err["steady_max_at_rejection_points_m"] = steady_max_at_rejection_points_m;
-  err["initial_error_m"] = sampled.initial_error_m;
-  err["peak_error_m"] = sampled.peak_error_m;
-  if (switch_instant_sec) err["switch_instant_sec"] = *switch_instant_sec;
-  sum["errors"] = err;
+  summary::LinearSummary sum;
+  sum.scenario = s.name;
+  sum.scenario_file = s.file;
+  sum.scenario_hash = s.resolved_hash;
+  sum.controller = control::ControllerTypeName(s.controller.type);
+  summary::SummaryTiming& t = sum.timing;
+  t.output_period_sec = s.timing.output_period_sec;
+  t.input_period_sec = s.timing.input_period_sec;
+  t.arm_period_sec = s.timing.arm_period_sec;
+  t.measurement_delay_sec = s.timing.measurement_delay_sec;
+  t.N = fb.N();
+  t.M = fb.timing.M();
+  t.nu = fb.timing.nu;
+  t.base_period_sec = s.controller.base_period_sec;
+  sum.initial_p_WC_m.assign(initial_p_WC_m.begin(), initial_p_WC_m.end());
+  sum.missing_frames = missing_frames;
+  summary::LinearErrors& e = sum.errors;
+  e.steady_window_sec.assign(steady_window_sec.begin(), steady_window_sec.end());
+  e.steady_rms_m = steady_rms_m;
+  e.steady_rms_x_m = steady_rms_x_m;
+  e.steady_rms_y_m = steady_rms_y_m;
+  e.steady_rms_sampled_m = sampled.steady_rms_m;
+  e.steady_max_m = sampled.steady_max_m;
+  e.steady_max_at_rejection_points_m = steady_max_at_rejection_points_m;
+  e.initial_error_m = sampled.initial_error_m;
+  e.peak_error_m = sampled.peak_error_m;
+  e.switch_instant_sec = switch_instant_sec;
   return sum;
 }
 

@@ -14,6 +14,7 @@
 #include "mrvs/io/json.h"
 #include "mrvs/scenario/scenario.h"
 #include "mrvs/summary/metrics.h"
+#include "mrvs/summary/run_summary.h"
 
 namespace mrvs::pipeline {
 
@@ -31,8 +32,8 @@ struct LinearCounterpart {
   std::array<double, 2> initial_p_WC_m = {0, 0};
   std::vector<int> missing_frames;  // the frames the scenario drops
 
-  /// Its summary.json (with the scenario's name, hash and timing).
-  io::Json ToJson(const scenario::Scenario& s, const control::ControllerDesign& design) const;
+  /// Its summary.json (with the scenario's name, hash and timing; no provenance).
+  summary::LinearSummary Summary(const scenario::Scenario& s, const control::ControllerDesign& design) const;
 };
 
 /// Simulates the counterpart and writes DIR/errors.csv (t_sec, p_WO_x, p_WO_y, p_WC_x, p_WC_y, e_x, e_y at

@@ -10,173 +10,20 @@
 #include <fmt/core.h>
 
 #include "mrvs/common/error.h"
+#include "mrvs/io/json_fields.h"
+#include "mrvs/summary/run_folder.h"
 
 namespace mrvs::summary {
 
 const std::array<const char*, kStageCount> kStageNames = {"render_us", "extract_us",   "encode_us", "control_us",
                                                           "arm_us",    "roundtrip_us", "log_us",    "world_video_us"};
 
-namespace {
+// summary.json's parts, each field named once for writing and reading (io/json_fields.h). In this
+// namespace, not an unnamed one, so that the archives find them by argument-dependent lookup.
 
-// One list of summary.json's keys for writing and for reading: each part's Visit names its keys in order,
-// and an archive either writes the fields (Writer) or reads them (Reader), as Drake's Serialize names each
-// field once with its value.
-
-class Writer;
-class Reader;
-
-// The parts of the document (defined below); an archive visits a part's fields with a Visit of its own.
-template <class A>
-void Visit(A& a, SummaryTiming& t);
-template <class A>
-void Visit(A& a, SummaryDesign& d);
-template <class A>
-void Visit(A& a, Lateness& l);
-template <class A>
-void Visit(A& a, ErrorMetrics& m);
-template <class A>
-void Visit(A& a, LoopFigures& l);
-template <class A>
-void Visit(A& a, ProcessUsage& u);
-template <class A>
-void Visit(A& a, LinearFigures& l);
-template <class A>
-void Visit(A& a, Resources& r);
-template <class A>
-void Visit(A& a, LcmLogFigures& l);
-template <class A>
-void Visit(A& a, RunSummary& s);
-
-// Writes each visited field into a JSON object; an absent optional writes nothing.
-class Writer {
- public:
-  static constexpr bool kReading = false;
-  explicit Writer(io::Json* j) : j_(j) {}
-  template <class T>
-  void operator()(const char* k, const T& v) {
-    Put(k, v);
-  }
-  /// A figure computed from the fields: written, not read back.
-  void Derived(const char* k, double v) { (*j_)[k] = v; }
-  /// A part whose fields stand at this level of the document (present when it has a value).
-  template <class T>
-  void Inline(const char* /*marker*/, const std::optional<T>& v) {
-    if (v) Visit(*this, const_cast<T&>(*v));
-  }
-
- private:
-  template <class T>
-  void Put(const char* k, const T& v) {
-    if constexpr (std::is_arithmetic_v<T> || std::is_same_v<T, std::string> || std::is_same_v<T, io::Json> ||
-                  std::is_same_v<T, std::vector<double>> || std::is_same_v<T, std::vector<std::string>> ||
-                  std::is_same_v<T, std::map<std::string, int>> || std::is_same_v<T, std::map<std::string, int64_t>>) {
-      (*j_)[k] = v;
-    } else {
-      io::Json sub = io::Json::object();
-      Writer w(&sub);
-      Visit(w, const_cast<T&>(v));
-      (*j_)[k] = std::move(sub);
-    }
-  }
-  template <class T>
-  void Put(const char* k, const std::optional<T>& v) {
-    if (v) Put(k, *v);
-  }
-  void Put(const char* k, const StageTimes& v) {
-    io::Json sub = io::Json::object();
-    for (int i = 0; i < kStageCount; ++i) sub[kStageNames[static_cast<size_t>(i)]] = v[static_cast<size_t>(i)];
-    (*j_)[k] = std::move(sub);
-  }
-  void Put(const char* k, const CameraReport& v) { (*j_)[k] = v.json; }
-
-  io::Json* j_;
-};
-
-// Reads each visited field from a JSON object: a missing key leaves the field as it is, a value of the
-// wrong kind is a RunError naming its path in the document ("errors.steady_rms_m").
-class Reader {
- public:
-  static constexpr bool kReading = true;
-  Reader(const io::Json& j, std::string path) : j_(j), path_(std::move(path)) {
-    if (!j_.is_object()) Fail(path_.empty() ? "the document" : path_, "not an object");
-  }
-  template <class T>
-  void operator()(const char* k, T& v) const {
-    const auto it = j_.find(k);
-    if (it != j_.end()) Get(*it, Path(k), v);
-  }
-  void Derived(const char* /*k*/, double /*v*/) const {}
-  template <class T>
-  void Inline(const char* marker, std::optional<T>& v) const {
-    if (!j_.contains(marker)) return;
-    Visit(*this, v.emplace());
-  }
-
- private:
-  [[noreturn]] static void Fail(const std::string& path, const std::string& why) {
-    throw RunError("summary.json: " + path + ": " + why);
-  }
-  // null reads as NaN: JSON has no NaN, and the writer writes a non-finite number as null.
-  static void Get(const io::Json& x, const std::string& path, double& v) {
-    if (x.is_null())
-      v = std::nan("");
-    else if (x.is_number())
-      v = x.get<double>();
-    else
-      Fail(path, "not a number");
-  }
-  template <class Int, std::enable_if_t<std::is_integral_v<Int> && !std::is_same_v<Int, bool>, int> = 0>
-  static void Get(const io::Json& x, const std::string& path, Int& v) {
-    if (x.is_number_integer()) {
-      v = x.get<Int>();
-    } else if (x.is_number_float() && x.get<double>() == std::floor(x.get<double>())) {
-      v = static_cast<Int>(x.get<double>());
-    } else {
-      Fail(path, "not a whole number");
-    }
-  }
-  static void Get(const io::Json& x, const std::string& path, bool& v) {
-    if (!x.is_boolean()) Fail(path, "not true or false");
-    v = x.get<bool>();
-  }
-  static void Get(const io::Json& x, const std::string& path, std::string& v) {
-    if (!x.is_string()) Fail(path, "not a string");
-    v = x.get<std::string>();
-  }
-  static void Get(const io::Json& x, const std::string& /*path*/, io::Json& v) { v = x; }
-  template <class T>
-  static void Get(const io::Json& x, const std::string& path, std::vector<T>& v) {
-    if (!x.is_array()) Fail(path, "not a list");
-    v.assign(x.size(), T{});
-    for (size_t i = 0; i < x.size(); ++i) Get(x[i], fmt::format("{}[{}]", path, i), v[i]);
-  }
-  template <class Int>
-  static void Get(const io::Json& x, const std::string& path, std::map<std::string, Int>& v) {
-    if (!x.is_object()) Fail(path, "not an object");
-    v.clear();
-    for (const auto& [name, value] : x.items()) Get(value, path + "." + name, v[name]);
-  }
-  template <class T>
-  static void Get(const io::Json& x, const std::string& path, std::optional<T>& v) {
-    Get(x, path, v.emplace());
-  }
-  static void Get(const io::Json& x, const std::string& path, StageTimes& v) {
-    const Reader r(x, path);
-    for (int i = 0; i < kStageCount; ++i) r(kStageNames[static_cast<size_t>(i)], v[static_cast<size_t>(i)]);
-  }
-  static void Get(const io::Json& x, const std::string& path, CameraReport& v) {
-    if (!x.is_object()) Fail(path, "not an object");
-    v = CameraReport::FromJson(x);
-  }
-  template <class T, class = decltype(Visit(std::declval<Reader&>(), std::declval<T&>()))>
-  static void Get(const io::Json& x, const std::string& path, T& v) {
-    const Reader r(x, path);
-    Visit(r, v);
-  }
-
-  std::string Path(const std::string& k) const { return path_.empty() ? k : path_ + "." + k; }
-  const io::Json& j_;
-  std::string path_;
+// The stages' medians, by their names in the order of Stage.
+constexpr auto kVisitStages = [](auto& a, StageTimes& t) {
+  for (int i = 0; i < kStageCount; ++i) a(kStageNames[static_cast<size_t>(i)], t[static_cast<size_t>(i)]);
 };
 
 template <class A>
@@ -247,7 +94,7 @@ void Visit(A& a, LoopFigures& l) {
   a("realtime_lateness_us", l.realtime_lateness_us);
   a("realtime_scheduling", l.realtime_scheduling);
   a("loop_scheduling", l.loop_scheduling);
-  a("stage_median_us", l.stage_median_us);
+  a("stage_median_us", l.stage_median_us, kVisitStages);
   a("frame_wall_us", l.frame_wall_us);
   a.Derived("stage_sum_median_us", l.stage_sum_median_us());
   a("frame_retries", l.frame_retries);
@@ -303,6 +150,52 @@ void Visit(A& a, LcmLogFigures& l) {
 }
 
 template <class A>
+void Visit(A& a, CameraSummary& c) {
+  a("ok", c.ok);
+  a("error", c.error);
+  a("run_id", c.run_id);
+  a("frames_rendered", c.frames_rendered);
+  a("requests", c.requests);
+  a("repeated_requests", c.repeated_requests);
+  a("unsound_requests", c.unsound_requests);
+  a("bad_messages", c.bad_messages);
+  a("bad_messages_by_channel", c.bad_messages_by_channel);
+  a("foreign_messages", c.foreign_messages);
+  a("cpu_sec", c.cpu_sec);
+  a("peak_rss_mb", c.peak_rss_mb);
+  a("scheduling", c.scheduling);
+  a("camera_id", c.camera_id);
+}
+
+template <class A>
+void Visit(A& a, LinearErrors& e) {
+  a("steady_window_sec", e.steady_window_sec);
+  a("steady_rms_m", e.steady_rms_m);
+  a("steady_rms_x_m", e.steady_rms_x_m);
+  a("steady_rms_y_m", e.steady_rms_y_m);
+  a("steady_rms_sampled_m", e.steady_rms_sampled_m);
+  a("steady_max_m", e.steady_max_m);
+  a("steady_max_at_rejection_points_m", e.steady_max_at_rejection_points_m);
+  a("initial_error_m", e.initial_error_m);
+  a("peak_error_m", e.peak_error_m);
+  a("switch_instant_sec", e.switch_instant_sec);
+}
+
+template <class A>
+void Visit(A& a, LinearSummary& l) {
+  a("scenario", l.scenario);
+  a("scenario_file", l.scenario_file);
+  a("scenario_hash", l.scenario_hash);
+  a("kind", l.kind);
+  a("controller", l.controller);
+  a("timing", l.timing);
+  a("initial_p_WC_m", l.initial_p_WC_m);
+  a("missing_frames", l.missing_frames);
+  a("errors", l.errors);
+  a("provenance", l.provenance);
+}
+
+template <class A>
 void Visit(A& a, RunSummary& s) {
   a("scenario", s.scenario);
   a("scenario_hash", s.scenario_hash);
@@ -325,8 +218,6 @@ void Visit(A& a, RunSummary& s) {
   a("lcm_log", s.lcm_log);
 }
 
-}  // namespace
-
 Lateness Lateness::Of(std::vector<float> l) {
   std::sort(l.begin(), l.end());
   auto rank = [&](double p) {
@@ -339,23 +230,16 @@ double LoopFigures::stage_sum_median_us() const {
   return std::accumulate(stage_median_us.begin(), stage_median_us.end(), 0.0);
 }
 
-CameraReport CameraReport::FromJson(const io::Json& j) {
-  CameraReport c;
-  c.json = j;
-  // The camera's document has its own keys; these are the ones the console report shows.
-  auto text = [&](const char* k, std::string* v) {
-    const auto it = j.find(k);
-    if (it != j.end() && it->is_string()) *v = it->get<std::string>();
-  };
-  auto count = [&](const char* k, int64_t* v) {
-    const auto it = j.find(k);
-    if (it != j.end() && it->is_number()) *v = it->get<int64_t>();
-  };
-  text("error", &c.error);
-  text("camera_id", &c.camera_id);
-  count("bad_messages", &c.bad_messages);
-  count("foreign_messages", &c.foreign_messages);
-  return c;
+io::Json CameraSummary::ToJson() const { return io::FieldWriter::Document(*this); }
+
+CameraSummary CameraSummary::FromJson(const io::Json& j) {
+  return io::FieldReader::Document<CameraSummary>(j, FileName(RunFile::kCameraSummary));
+}
+
+io::Json LinearSummary::ToJson() const { return io::FieldWriter::Document(*this); }
+
+LinearSummary LinearSummary::FromJson(const io::Json& j) {
+  return io::FieldReader::Document<LinearSummary>(j, FileName(RunFile::kSummary));
 }
 
 std::string LcmLogFigures::Describe() const {
@@ -375,18 +259,10 @@ double RunSummary::steady_rms_vs_linear() const {
   return loop->errors->steady_rms_m / linear->steady_rms_m;
 }
 
-io::Json RunSummary::ToJson() const {
-  io::Json j = io::Json::object();
-  Writer w(&j);
-  Visit(w, const_cast<RunSummary&>(*this));
-  return j;
-}
+io::Json RunSummary::ToJson() const { return io::FieldWriter::Document(*this); }
 
 RunSummary RunSummary::FromJson(const io::Json& j) {
-  RunSummary s;
-  const Reader r(j, "");
-  Visit(r, s);
-  return s;
+  return io::FieldReader::Document<RunSummary>(j, FileName(RunFile::kSummary));
 }
 
 RunSummary RunSummary::Read(const std::string& path) {
@@ -442,8 +318,8 @@ std::string RunSummary::BriefReport() const {
                    run_id, loop ? loop->frame_retries : 0, loop ? loop->bad_messages : 0,
                    camera ? camera->bad_messages : 0, loop ? loop->foreign_messages : 0,
                    camera ? camera->foreign_messages : 0);
-    if (camera && !camera->camera_id.empty())
-      fmt::format_to(to, "  camera: {} (its camera.mp4 stays on its host)\n", camera->camera_id);
+    if (camera && camera->camera_id && !camera->camera_id->empty())
+      fmt::format_to(to, "  camera: {} (its camera.mp4 stays on its host)\n", *camera->camera_id);
   }
   if (!error.empty()) fmt::format_to(to, "  error: {}\n", error);
   if (camera && !camera->error.empty()) fmt::format_to(to, "  camera: {}\n", camera->error);

@@ -83,13 +83,28 @@ struct LoopFigures {
   double stage_sum_median_us() const;
 };
 
-/// camera_summary.json as the camera wrote it (or mrvs_controller, for a camera on another host): kept
-/// whole, with the figures the console report shows.
-struct CameraReport {
-  io::Json json;
-  std::string error, camera_id;
-  int64_t bad_messages = 0, foreign_messages = 0;
-  static CameraReport FromJson(const io::Json& j);
+/// camera_summary.json: what the camera process reports of its run. The camera writes the file, or sends
+/// the same document in its DONE message to the controller, which writes it (a camera that serves other
+/// runs too: a camera server, a pool's worker). summary.json holds it as its "camera".
+struct CameraSummary {
+  bool ok = false;
+  std::string error, run_id;
+  int frames_rendered = 0;
+  int64_t requests = 0, repeated_requests = 0, unsound_requests = 0;
+  int64_t bad_messages = 0;
+  std::map<std::string, int64_t> bad_messages_by_channel;
+  int64_t foreign_messages = 0;
+  /// This run's CPU seconds in the camera's process (all its threads) and the process's peak resident
+  /// memory [MB].
+  double cpu_sec = 0, peak_rss_mb = 0;
+  std::string scheduling;  // how the serving thread was scheduled (pipeline::EnterCriticalPathScheduling)
+  /// host:pid of a camera that serves other runs too, whose camera.mp4 stays on its host (added by the
+  /// controller that found it).
+  std::optional<std::string> camera_id;
+
+  io::Json ToJson() const;
+  /// RunError "camera_summary.json: KEY: REASON" for a value of the wrong kind.
+  static CameraSummary FromJson(const io::Json& j);
 };
 
 /// CPU seconds (user + system) and peak resident memory of a process.
@@ -101,6 +116,33 @@ struct ProcessUsage {
 struct LinearFigures {
   std::string errors_csv;
   double steady_rms_m = 0, steady_max_m = 0;
+};
+
+/// The exact linear counterpart's error figures (its summary.json's "errors"): exact from the plant's
+/// solution over the steady window [t_end - T0, t_end], and from its samples at the arm period.
+struct LinearErrors {
+  std::vector<double> steady_window_sec;  // [from, to]
+  double steady_rms_m = 0, steady_rms_x_m = 0, steady_rms_y_m = 0;
+  double steady_rms_sampled_m = 0, steady_max_m = 0;
+  double steady_max_at_rejection_points_m = 0;  // max |e| at the design's rejection points (i + nu) Ty
+  double initial_error_m = 0, peak_error_m = 0;
+  std::optional<double> switch_instant_sec;  // the feedforward controller's switch
+};
+
+/// The exact linear counterpart's summary.json (mrvs_run's linear/, mrvs_analyze simulate).
+struct LinearSummary {
+  std::string scenario, scenario_file, scenario_hash;
+  std::string kind = "exact linear model (mrvs_analyze simulate)";
+  std::string controller;  // control::ControllerTypeName
+  SummaryTiming timing;
+  std::vector<double> initial_p_WC_m;  // the camera's start, the same as the run's
+  std::vector<int> missing_frames;     // the frames the scenario drops
+  LinearErrors errors;
+  std::optional<io::Json> provenance;
+
+  io::Json ToJson() const;
+  /// RunError "summary.json: KEY: REASON" for a value of the wrong kind.
+  static LinearSummary FromJson(const io::Json& j);
 };
 
 /// Where the whole command's time went (mrvs_run): before the frame loop (the processes' start, the
@@ -142,7 +184,7 @@ struct RunSummary {
   std::optional<LoopFigures> loop;
 
   // Added by mrvs_run.
-  std::optional<CameraReport> camera;
+  std::optional<CameraSummary> camera;
   std::optional<double> run_wall_sec;
   std::optional<io::Json> provenance;
   std::optional<std::map<std::string, int>> exit_status;  // "camera", "controller"
