@@ -25,6 +25,7 @@
 #include "mrvs/io/json.h"
 #include "mrvs/io/page_script.h"
 #include "mrvs/summary/compare_figures.h"
+#include "mrvs/summary/compare_summary.h"
 #include "mrvs/summary/metrics.h"
 #include "mrvs/summary/run_folder.h"
 #include "mrvs/summary/run_summary.h"
@@ -329,15 +330,14 @@ std::string Pad(const std::string& s, size_t width, bool right) {
   return right ? fill + s : s + fill;
 }
 
-// compare.csv (one row per metric, one column per run) into *csv_out, the comparison's name ("a vs b")
-// into *name_out, and compare.json.
-Json TablesOf(const std::vector<RunInfo>& runs, const std::vector<Metric>& metrics, std::string* csv_out,
-              std::string* name_out) {
+// compare.csv (one row per metric, one column per run) into *csv_out, and compare.json.
+mrvs::summary::CompareSummary TablesOf(const std::vector<RunInfo>& runs, const std::vector<Metric>& metrics,
+                                       std::string* csv_out) {
   std::string& csv = *csv_out;
   csv = "metric";
   for (const auto& r : runs) csv += "," + mrvs::io::CsvCell(r.label);
   csv += "\n";
-  Json mj = Json::object();
+  mrvs::summary::CompareSummary c;
   for (const auto& m : metrics) {
     csv += m.name;
     Json per = Json::object();
@@ -348,35 +348,21 @@ Json TablesOf(const std::vector<RunInfo>& runs, const std::vector<Metric>& metri
       per[r.label] = !std::isfinite(v) ? Json(nullptr) : m.count ? Json(std::llround(v)) : Json(v);
     }
     csv += "\n";
-    mj[m.name] = per;
+    c.metrics[m.name] = per;
   }
-  Json rj = Json::array();
-  std::string& name = *name_out;
   double t0_max = 0;
   for (const auto& r : runs) {
-    rj.push_back(Json{{"label", r.label},
-                      {"dir", r.abs_dir},
-                      {"scenario", r.summary.scenario},
-                      {"controller", r.loop().controller},
-                      {"scenario_hash", r.summary.scenario_hash},
-                      {"complete", r.summary.complete}});
-    name += (name.empty() ? "" : " vs ") + r.label;
+    c.runs.push_back(
+        {r.label, r.abs_dir, r.summary.scenario, r.loop().controller, r.summary.scenario_hash, r.summary.complete});
+    c.name += (c.name.empty() ? "" : " vs ") + r.label;
     const double t0 = r.timing().base_period_sec;
     if (std::isfinite(t0)) t0_max = std::max(t0_max, t0);
   }
   const SummaryTiming& timing = runs.front().timing();
-  Json json = Json::object();
-  json["name"] = name;
-  json["runs"] = rj;
-  json["timing"] = {{"output_period_sec", timing.output_period_sec},
-                    {"input_period_sec", timing.input_period_sec},
-                    {"arm_period_sec", timing.arm_period_sec},
-                    {"measurement_delay_sec", timing.measurement_delay_sec},
-                    {"t_first_sec", runs.front().t_first},
-                    {"t_last_sec", runs.front().t_last},
-                    {"steady_window_sec", t0_max > 0 ? Json(t0_max) : Json(nullptr)}};
-  json["metrics"] = mj;
-  return json;
+  c.timing = {timing.output_period_sec,          timing.input_period_sec, timing.arm_period_sec,
+              timing.measurement_delay_sec,      runs.front().t_first,    runs.front().t_last,
+              t0_max > 0 ? t0_max : std::nan("")};
+  return c;
 }
 
 // The table on the screen (lengths in mm).
@@ -446,10 +432,10 @@ int Main(int argc, char** argv) {
     fs::remove(fs::path(out) / f, ec);
 
   const std::vector<Metric> metrics = Metrics(runs);
-  std::string csv, name;
-  Json json = TablesOf(runs, metrics, &csv, &name);
+  std::string csv;
+  mrvs::summary::CompareSummary compare = TablesOf(runs, metrics, &csv);
   mrvs::io::WriteFileAtomic(out + "/compare.csv", csv);
-  mrvs::io::WriteJson(out + "/compare.json", json);
+  mrvs::io::WriteJson(out + "/compare.json", compare.ToJson());
 
   std::string plot_note, report_note;
   if (!o.no_plots) {
@@ -459,11 +445,11 @@ int Main(int argc, char** argv) {
         compared.push_back(
             {r.label, r.summary,
              mrvs::summary::ReadErrorSamples(mrvs::summary::InRun(r.dir, mrvs::summary::RunFile::kErrors))});
-      mrvs::summary::DrawCompareFigures(out, compared, name);
+      mrvs::summary::DrawCompareFigures(out, compared, compare.name);
     } catch (const RunError& e) {
       plot_note = e.what();
-      json["plot_error"] = plot_note;
-      mrvs::io::WriteJson(out + "/compare.json", json);
+      compare.plot_error = plot_note;
+      mrvs::io::WriteJson(out + "/compare.json", compare.ToJson());
     }
   }
   try {

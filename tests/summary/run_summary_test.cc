@@ -10,6 +10,7 @@
 #include <map>
 
 #include "mrvs/common/error.h"
+#include "mrvs/summary/compare_summary.h"
 #include "mrvs/test/test_util.h"
 
 namespace mrvs::summary {
@@ -306,6 +307,28 @@ TEST(LinearSummary, WritesEveryFieldAndReadsItBack) {
   io::Json bad = l.ToJson();
   bad["missing_frames"] = io::Json::array({1, "two"});
   EXPECT_EQ(RunErrorOf([&] { LinearSummary::FromJson(bad); }), "summary.json: missing_frames[1]: not a whole number");
+}
+
+TEST(CompareSummary, WritesTheRunsTimingAndMetricsAndReadsThemBack) {
+  CompareSummary c;
+  c.name = "a vs b";
+  c.runs = {{"a", "/runs/a", "default", "single_rate", "h1", true},
+            {"b", "/runs/b", "default", "multirate", "h2", false}};
+  c.timing = {0.04, 0.01, 0.001, 0.0, 0.0, 10.0, std::nan("")};
+  c.metrics["steady_rms_m"] = io::Json{{"a", 2.5e-4}, {"b", nullptr}};
+  c.metrics["frames_valid"] = io::Json{{"a", 250}, {"b", 249}};
+  const io::Json j = io::ParseJson(io::DumpJson(c.ToJson()));
+  EXPECT_TRUE(j.at("timing").at("steady_window_sec").is_null()) << "no base period: null, not 0";
+  EXPECT_EQ(std::next(j.at("metrics").begin(), 1).key(), "frames_valid") << "the metrics keep their order";
+  EXPECT_FALSE(j.contains("plot_error"));
+  const CompareSummary back = CompareSummary::FromJson(j);
+  EXPECT_EQ(back.runs.at(1).controller, "multirate");
+  EXPECT_FALSE(back.runs.at(1).complete);
+  EXPECT_TRUE(std::isnan(back.timing.steady_window_sec));
+  EXPECT_EQ(back.metrics, c.metrics);
+  io::Json bad = j;
+  bad["runs"][1]["complete"] = "yes";
+  EXPECT_EQ(RunErrorOf([&] { CompareSummary::FromJson(bad); }), "compare.json: runs[1].complete: not true or false");
 }
 
 TEST(Lateness, NearestRankPercentiles) {

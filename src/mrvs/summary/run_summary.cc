@@ -11,6 +11,7 @@
 
 #include "mrvs/common/error.h"
 #include "mrvs/io/json_fields.h"
+#include "mrvs/summary/compare_summary.h"
 #include "mrvs/summary/run_folder.h"
 
 namespace mrvs::summary {
@@ -196,6 +197,36 @@ void Visit(A& a, LinearSummary& l) {
 }
 
 template <class A>
+void Visit(A& a, ComparedRunInfo& r) {
+  a("label", r.label);
+  a("dir", r.dir);
+  a("scenario", r.scenario);
+  a("controller", r.controller);
+  a("scenario_hash", r.scenario_hash);
+  a("complete", r.complete);
+}
+
+template <class A>
+void Visit(A& a, CompareTiming& t) {
+  a("output_period_sec", t.output_period_sec);
+  a("input_period_sec", t.input_period_sec);
+  a("arm_period_sec", t.arm_period_sec);
+  a("measurement_delay_sec", t.measurement_delay_sec);
+  a("t_first_sec", t.t_first_sec);
+  a("t_last_sec", t.t_last_sec);
+  a("steady_window_sec", t.steady_window_sec);
+}
+
+template <class A>
+void Visit(A& a, CompareSummary& c) {
+  a("name", c.name);
+  a("runs", c.runs);
+  a("timing", c.timing);
+  a("metrics", c.metrics);
+  a("plot_error", c.plot_error);
+}
+
+template <class A>
 void Visit(A& a, RunSummary& s) {
   a("scenario", s.scenario);
   a("scenario_hash", s.scenario_hash);
@@ -257,6 +288,12 @@ std::string LcmLogFigures::Describe() const {
 double RunSummary::steady_rms_vs_linear() const {
   if (!linear || !loop || !loop->errors) return std::nan("");
   return loop->errors->steady_rms_m / linear->steady_rms_m;
+}
+
+io::Json CompareSummary::ToJson() const { return io::FieldWriter::Document(*this); }
+
+CompareSummary CompareSummary::FromJson(const io::Json& j) {
+  return io::FieldReader::Document<CompareSummary>(j, "compare.json");
 }
 
 io::Json RunSummary::ToJson() const { return io::FieldWriter::Document(*this); }
