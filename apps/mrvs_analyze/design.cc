@@ -73,7 +73,8 @@ void DrawPoles(const std::string& dir, const io::Json& d) {
       modes.y.push_back(sign * std::sin(k.get<double>() * w0 * ty));
     }
   a.series.push_back(std::move(modes));
-  if (d.contains("feedforward") && d["feedforward"].value("estimator_kind", "gopinath") == "gopinath")
+  if (d.contains("feedforward") &&
+      d["feedforward"].value("estimator_kind", "") == control::EstimatorKindName(control::EstimatorKind::kGopinath))
     a.series.push_back(
         on_real_axis(marks("requested estimator poles (open loop)", io::PlotSeries::Style::kDiamonds, "#9467bd"),
                      d["feedforward"].at("estimator").at("requested_poles_z")));
@@ -136,7 +137,7 @@ int Run(const cli::Args& args) {
     ff["switch_frame"] = f.switch_frame;
     ff["switch_instant_sec"] = f.switch_instant_sec;
     const bool kalman = f.estimator_kind == control::EstimatorKind::kKalman;
-    ff["estimator_kind"] = kalman ? "kalman" : "gopinath";
+    ff["estimator_kind"] = control::EstimatorKindName(f.estimator_kind);
     if (kalman) {
       // The estimator in use: the minimum-variance (least-squares) filter of the full state.
       io::Json k = io::Json::object();

@@ -13,6 +13,7 @@
 #include "mrvs/io/png.h"
 #include "mrvs/render/osmesa_library.h"
 #include "mrvs/render/scene_renderer.h"
+#include "mrvs/scenario/keys.h"
 #include "mrvs/vision/camera_model.h"
 #include "mrvs/vision/feature.h"
 #include "subcommand.h"
@@ -53,7 +54,7 @@ int Snapshot(const cli::Args& args) {
   j["u_true_px"] = uv_true.x();
   j["v_true_px"] = uv_true.y();
   j["reason"] = f.reason;
-  j["backend"] = s.feature.backend == vision::FeatureBackend::kOpenCv ? "opencv" : "visp_dot2";
+  j["backend"] = scenario::NameOf(scenario::FeatureBackendNames(), s.feature.backend);
   j["render_time_us"] = renderer.last_render_time_us();
   j["extract_time_us"] = f.extract_time_us;
   j["png"] = png;

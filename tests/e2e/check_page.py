@@ -286,7 +286,8 @@ def run_checks(b, page, width, screenshot):
         raise Deadline()
     report(True, f"load: {url}")
 
-    # images: wait (within the deadline) until every one has finished, loaded or not
+    # images: wait (within the deadline) until every one has finished, loaded or not; the last second of
+    # the deadline is left to the checks after this one (a page's images, inline, take milliseconds)
     while True:
         images = b.evaluate(IMAGES_JS)
         if all(i["complete"] for i in images) or b.left() < 1:
@@ -299,7 +300,8 @@ def run_checks(b, page, width, screenshot):
         report(True, f"images: {len(images)} loaded" +
                (" (" + ", ".join(f"{i['w']}x{i['h']}" for i in images) + ")" if images else ""))
 
-    # videos: readyState 4, then play() and currentTime moves
+    # videos: readyState 4, then play() and currentTime moves. The wait for readyState stops 2 s before the
+    # deadline: the play test after it needs PLAY_WAIT_SEC and its evaluations.
     videos = b.evaluate(VIDEOS_JS)
     while videos and not all(v["readyState"] >= 4 or v["error"] for v in videos) and b.left() > 2:
         b.pump(0.1)
@@ -333,7 +335,7 @@ def run_checks(b, page, width, screenshot):
             elif v1["w"] <= 0 or v1["h"] <= 0:
                 report(False, f"video {name}: readyState 4 but no picture (videoWidth x videoHeight "
                               f"{v1['w']} x {v1['h']})")
-            elif v1["decoded"] >= 0 and v1["decoded"] <= v0["decoded"]:
+            elif v1["decoded"] >= 0 and v1["decoded"] <= v0["decoded"]:  # -1: the browser does not count them
                 report(False, f"video {name}: currentTime {v0['t']:.2f} s -> {v1['t']:.2f} s but no frame "
                               f"decoded after play() ({v1['decoded']} frames in all)")
             elif v1["t"] > v0["t"]:

@@ -95,6 +95,16 @@ class Ctx:
         return r, wall
 
 
+def fifo_allowed(priority, reset_on_fork):
+    """Whether a process started here may take SCHED_FIFO at `priority` (root, CAP_SYS_NICE or an RLIMIT_RTPRIO
+    limit, and a cgroup that allows real-time tasks), asked of a child with the same rights as the run's
+    processes: the one answer their scheduling line may give on this machine."""
+    flags = "os.SCHED_FIFO | os.SCHED_RESET_ON_FORK" if reset_on_fork else "os.SCHED_FIFO"
+    r = subprocess.run([sys.executable, "-c", f"import os; os.sched_setscheduler(0, {flags}, os.sched_param({priority}))"],
+                       capture_output=True, text=True)
+    return r.returncode == 0
+
+
 def pids_of(pattern):
     r = subprocess.run(["pgrep", "-f", pattern], capture_output=True, text=True)
     return [int(p) for p in r.stdout.split()]
@@ -130,20 +140,26 @@ def fig9(ctx, name, ratio_max):
     ctx.run(f"config/{name}.yaml", out)
     s = summary(out)
     check(s["complete"], "run incomplete")
+    # 250 frames: duration_sec = 10 s of config/paper_fig9_*.yaml at Ty = 40 ms, every one done and, with no
+    # image noise and no faults, every one valid.
     check(s["frames_total"] == 250 and s["frames_done"] == 250, f"frames {s['frames_done']}/{s['frames_total']}")
     check(s["frames_valid"] == 250, f"valid frames {s['frames_valid']} of 250 (the target must stay in view)")
     rms, lin = s["errors"]["steady_rms_m"], s["linear"]["steady_rms_m"]
     print(f"{name}: steady RMS {rms * 1e3:.4f} mm, linear {lin * 1e3:.4f} mm, ratio {rms / lin:.3f} "
           f"(measurement noise {s['measurement_error_rms_m'] * 1e6:.1f} um)")
     check(rms <= ratio_max * lin, f"steady RMS {rms:.3e} m is more than {ratio_max}x the linear {lin:.3e} m")
-    # Independent recomputation of the steady-state RMS from errors.csv (last base period).
+    # Independent recomputation of the steady-state RMS from errors.csv over the last base period T0 (the
+    # samples from t_end - T0 on, with the 1e-9 s of summary/metrics.cc for t = k h in double arithmetic).
+    # The same samples summed in another order: equal to round-off, 1e-9 relative (1e-12 m absolute for an
+    # RMS near zero).
     t = column(os.path.join(out, "errors.csv"), "t_sec")
     ex = column(os.path.join(out, "errors.csv"), "e_x")
     ey = column(os.path.join(out, "errors.csv"), "e_y")
-    sel = [i for i in range(len(t)) if t[i] >= t[-1] - 1.0 - 1e-9]
+    t0 = s["timing"]["base_period_sec"]
+    sel = [i for i in range(len(t)) if t[i] >= t[-1] - t0 - 1e-9]
     rms2 = math.sqrt(sum(ex[i] ** 2 + ey[i] ** 2 for i in sel) / len(sel))
     check(abs(rms2 - rms) <= 1e-12 + 1e-9 * rms, f"summary RMS {rms} differs from errors.csv's {rms2}")
-    # Outputs: videos with one frame per Ty, plots.
+    # Outputs: videos with one frame per Ty (the 250 frames above), plots.
     for v in ("camera.mp4", "world.mp4"):
         codec, n = video_frames(os.path.join(out, v))
         check(codec == "h264" and n == 250, f"{v}: {codec}, {n} frames (expected h264, 250)")
@@ -162,13 +178,16 @@ def svg_figure(path):
         check(False, f"{path} is not well-formed XML: {e}")
     ns = "{http://www.w3.org/2000/svg}"
     check(root.tag == ns + "svg" and float(root.get("width")) > 0, f"{path} is not an SVG document")
+    # The data lines: pipeline/run_figures.cc draws two axes (e_x, e_y), each with the pipeline's line and the
+    # linear model's, so exactly four lines of more than 10 points (a second copy of one, or a missing one,
+    # fails); markers are circles, and nothing else of the figure is a polyline that long.
     lines = [p for p in root.iter(ns + "polyline") if len(p.get("points", "").split()) > 10]
-    check(len(lines) >= 4, f"{path}: {len(lines)} lines drawn (expected 2 per axis)")
+    check(len(lines) == 4, f"{path}: {len(lines)} lines drawn (expected 2 per axis)")
 
 
 @case
 def fig9_feedforward(ctx):
-    s = fig9(ctx, "paper_fig9_feedforward", 3.0)
+    s = fig9(ctx, "paper_fig9_feedforward", FIG9_MULTIRATE_RATIO_MAX)
     e = s["errors"]
     print(f"switch at {e['switch_instant_sec']} s: error before {e['error_at_switch_m']:.4f} m, "
           f"peak after {e['peak_after_switch_m']:.4f} m, settled {e['settle_after_switch_sec']:.3f} s after")
@@ -182,26 +201,50 @@ def fig9_feedforward(ctx):
     check(abs(e["switch_instant_sec"] - expected) < 1e-9,
           f"switch at {e['switch_instant_sec']} s, not at the first frame instant at or after t0 = {t0} s "
           f"({expected:.2f} s)")
+    # Paper Fig. 9(a): the feedforward controller's error converges quickly after the switch. The exact linear
+    # model (linear/errors.csv, the same rule: the last time |e| leaves the band max(2 steady max, 1 mm)) settles
+    # 0.431 s after the switch, set by C2's poles (-15 and -20 rad/s); the pipeline measured the same 0.431 s.
+    # 0.5 s leaves 69 ms, under two frames, for the real loop's departures from it.
     check(e["settle_after_switch_sec"] <= 0.5, f"settles {e['settle_after_switch_sec']} s after the switch (> 0.5 s)")
+    # The switch adds no bump: C2's state is set from the estimate at the switch (docs/CONTROL.md, section 6),
+    # so after it |e| only decays from where it was (the linear model: 0.0802 m at most after the switch, 0.0807 m
+    # in the base period before it). No margin: the order itself is the property.
     check(e["peak_after_switch_m"] <= e["error_at_switch_m"],
           f"bump after the switch {e['peak_after_switch_m']} m > error at the switch {e['error_at_switch_m']} m")
 
 
+# The multirate controllers' steady-state RMS against the exact linear model's (0.010 mm, zero at the rejection
+# points): what the pipeline adds is the image's measurement noise (about 3.3 um RMS on the target plane at
+# f = 1600 px), passed by the loop and, for the feedforward controller, kept in its latched estimate
+# (design.estimator_noise_gain). Measured: 1.46x (feedback) and 1.84x (feedforward; README.md, "What to
+# expect"). The bound 3.0x leaves 1.6x margin on the larger, for a renderer or extractor that moves the feature
+# error by tens of percent, and still fails a loop that stops rejecting between the frames (the single-rate
+# controller's error is 25x the multirate's linear value).
+FIG9_MULTIRATE_RATIO_MAX = 3.0
+# The single-rate controller's error (0.254 mm) is its intersample error, which the exact linear model computes
+# itself; the measurement noise adds to it in quadrature, under 0.1 %. Measured ratio 1.000. +-25 % (both ways,
+# fig9_single_rate) is the margin for the nonlinear arm against the linear model's plant.
+FIG9_SINGLE_RATE_RATIO_MAX = 1.25
+
+
 @case
 def fig9_feedback(ctx):
-    fig9(ctx, "paper_fig9_feedback", 3.0)
+    fig9(ctx, "paper_fig9_feedback", FIG9_MULTIRATE_RATIO_MAX)
 
 
 @case
 def fig9_single_rate(ctx):
-    s = fig9(ctx, "paper_fig9_single_rate", 1.25)
+    s = fig9(ctx, "paper_fig9_single_rate", FIG9_SINGLE_RATE_RATIO_MAX)
     rms, lin = s["errors"]["steady_rms_m"], s["linear"]["steady_rms_m"]
-    check(rms >= lin / 1.25, f"single-rate RMS {rms} more than 25 % below its linear value {lin}")
+    check(rms >= lin / FIG9_SINGLE_RATE_RATIO_MAX, f"single-rate RMS {rms} more than 25 % below its linear value {lin}")
 
 
 @case
 def fig9_compare(ctx):
-    # The multirate controllers at least 20 dB below the single-rate one.
+    # The multirate controllers at least 20 dB below the single-rate one (paper Fig. 9(b): the intersample
+    # error is much smaller than the single-rate controller's). The exact linear model gives 28 dB (0.0099 mm
+    # against 0.246 mm, docs/CONTROL.md section 10); the pipeline measured 24.7 dB (feedback) and 22.6 dB
+    # (feedforward), the image noise taking the rest. 20 dB (a factor 10) leaves 2.6 dB of margin.
     sr = summary(os.path.join(ctx.work, "paper_fig9_single_rate"))["errors"]["steady_rms_m"]
     for name in ("paper_fig9_feedforward", "paper_fig9_feedback"):
         mr = summary(os.path.join(ctx.work, name))["errors"]["steady_rms_m"]
@@ -228,10 +271,13 @@ def repeatable(ctx):
     first, second = summary(outs[0]), summary(outs[1])
     for s in (first, second):
         print(f"loop: {s['loop_scheduling']}, camera: {s['camera']['scheduling']}")
-    # As root (CI) the default is SCHED_FIFO; elsewhere a refusal that says so.
+    # By default SCHED_FIFO at pipeline/scheduling.h's kCriticalPathPriority (5) where a process may take it
+    # (root, as in CI), else a refusal that says so: which one this machine gives is asked of a child first,
+    # so that a run that should have got SCHED_FIFO and did not fails.
+    fifo = fifo_allowed(5, reset_on_fork=True)
     for got in (first["loop_scheduling"], first["camera"]["scheduling"]):
-        check(got == "SCHED_FIFO priority 5" or got.startswith("SCHED_OTHER: SCHED_FIFO refused: "),
-              f"scheduling: {got!r}")
+        check(got == "SCHED_FIFO priority 5" if fifo else got.startswith("SCHED_OTHER: SCHED_FIFO refused: "),
+              f"scheduling: {got!r} (SCHED_FIFO priority 5 {'allowed' if fifo else 'refused'} here)")
     check(second["loop_scheduling"] == second["camera"]["scheduling"] == "SCHED_OTHER: MRVS_LOOP_PRIORITY=normal",
           f"with MRVS_LOOP_PRIORITY=normal: {second['loop_scheduling']!r}, {second['camera']['scheduling']!r}")
     bad = ctx.out("repeat_bad")
@@ -303,13 +349,19 @@ def report(ctx):
     for bad in ("http://", "https://", "//cdn"):
         check(bad not in html, f"report.html refers to the network ({bad})")
     check('<video' in html and 'src="camera.mp4"' in html and 'src="world.mp4"' in html, "the videos are not on the page")
-    check(html.count("data:image/svg+xml;base64,") >= 2, "the plots are not inline")
+    # The run's two figures, each inline as its own bytes (report.py embeds the file as a data: URI).
+    import base64
+    for fig in ("errors.svg", "errors_steady.svg"):
+        with open(os.path.join(out, fig), "rb") as f:
+            inline = "data:image/svg+xml;base64," + base64.b64encode(f.read()).decode("ascii")
+        check(inline in html, f"{fig} is not inline on the page")
     s = summary(out)
+    # Any CPU time at all: the page's process ran and was accounted (a missing entry reads as 0).
     check(s["resources"].get("report", {}).get("cpu_sec", 0) > 0, "the page's process is not in the resources")
     rms_mm = 1e3 * s["errors"]["steady_rms_m"]
     lin_mm = 1e3 * s["linear"]["steady_rms_m"]
     for v in (rms_mm, lin_mm):
-        text = f"{v:.4g}"
+        text = f"{v:.4g}"  # the page's tables give 4 significant digits (report.py fmt_num)
         check(text in html, f"the page does not show {text} mm")
     for f in ("scenario.yaml", "errors.csv", "frames.csv", "summary.json"):
         check(f'href="{f}"' in html, f"no link to {f}")
@@ -360,15 +412,20 @@ def report(ctx):
     s = summary(bare)
     res = s["resources"]
     # The whole command's time before, during and after the loop: from the loop's ends on the monotonic
-    # clock, the loop's own wall time, and adding up to the whole command's.
+    # clock, the loop's own wall time, and adding up to the whole command's. The phases are differences of
+    # the same clock readings (mrvs_run Account), so they agree to round-off of times of the order of the
+    # machine's uptime: 1e-9 s.
     ph = s["command_phases"]
     check(abs(ph["loop_sec"] - s["wall_sec"]) < 1e-9 and ph["before_loop_sec"] > 0 and ph["after_loop_sec"] > 0
           and abs(ph["before_loop_sec"] + ph["loop_sec"] + ph["after_loop_sec"] - s["command_wall_sec"]) < 1e-9,
           f"command_phases {ph} against wall_sec {s['wall_sec']} and command_wall_sec {s['command_wall_sec']}")
     check(f"{ph['before_loop_sec']:.2f} s before the loop, {ph['after_loop_sec']:.2f} s after it" in r.stdout,
           f"the speed line does not give the phases: {r.stdout}")
+    # The parts are all the processes of this run (the linear counterpart is a thread of the launcher's), so
+    # they add up to the total to getrusage's microseconds (a few us measured). 0.1 s is far below the busy
+    # child's second of CPU, which a total that counted it would carry.
     parts = sum(res[k]["cpu_sec"] for k in ("camera", "controller", "launcher"))
-    check(abs(res["total_cpu_sec"] - parts) < 0.1,  # the parts are all the processes of this run
+    check(abs(res["total_cpu_sec"] - parts) < 0.1,
           f"total_cpu_sec {res['total_cpu_sec']:.2f} for processes of {parts:.2f} CPU s in all")
 
 
@@ -414,7 +471,7 @@ def by_hand(ctx):
             break
         words.append(b)
         if b == b"F":
-            s = summary(out)
+            s = summary(out)  # 25 frames: duration_sec = 1.0 at config/default.yaml's Ty = 40 ms
             check(s["complete"] and s["frames_total"] == 25, f"'F' before the complete summary: {s.get('complete')}")
     os.close(rd)
     ctl.communicate(timeout=60)
@@ -483,6 +540,7 @@ def sweep(ctx):
                        timeout=600)
     print(r.stdout, r.stderr)
     check(r.returncode == 0, f"mrvs_sweep run: exit {r.returncode}")
+    # SWEEP_SMALL: a 2 x 2 grid (noise 0, 3; two controllers) times 2 seeds, 8 points, each run once.
     check("8 points: 8 done, 0 failed" in r.stdout, "no final count")
     check(len([l for l in r.stdout.splitlines() if " done in " in l]) == 8, "not one line per finished point")
     plan = json.load(open(os.path.join(out, "sweep.json")))
@@ -520,6 +578,7 @@ def sweep(ctx):
     import xml.etree.ElementTree as ET
     root = ET.parse(os.path.join(out, "steady_rms_m_vs_camera_noise_stddev.svg")).getroot()
     ns = "{http://www.w3.org/2000/svg}"
+    # Two controller types: two lines; two noise levels: two points each; two seeds: a band per line.
     lines = [p.get("points").split() for p in root.iter(ns + "polyline")]
     bands = list(root.iter(ns + "polygon"))
     check(len(lines) == 2 and all(len(l) == 2 for l in lines) and len(bands) == 2,
@@ -574,6 +633,8 @@ exec "$(dirname "$0")/mrvs_camera_real" "$@"
     check(st.returncode == 1 and "7 done, 1 failed" in st.stdout, f"status: {st.returncode} {st.stdout}")
 
     # Bad points are refused before anything runs: exit 2, one line naming the point, key, value and rule.
+    # The grid [0, 3, 99] x 2 controllers x 2 seeds varies the first key slowest, so points 0-7 are the good
+    # ones and p008 is the first with 99; [0, 64] is the loader's range for camera.noise_stddev.
     bad = write_sweep(ctx, "sweep_bad", SWEEP_SMALL.format(base=base).replace("[0, 3]", "[0, 3, 99]"))
     bad_out = ctx.out("sweep_bad")
     r = subprocess.run(sweep_cmd(ctx, "run", bad, "--out", bad_out), capture_output=True, text=True, timeout=60)
@@ -643,6 +704,9 @@ grid:
         s = summary(a)
         check(s["run_id"] in {l[1] for l in served}, f"{p['name']}: run {s['run_id']} was not a worker's")
         check(s["camera"]["frames_rendered"] == s["frames_total"], f"{p['name']}: camera report {s['camera']}")
+        # The worker's share of this run: some CPU, less than the run's total (which includes it), and the
+        # worker's peak resident memory, about 100 MB for a process with the renderer's libraries mapped
+        # (a run of config/default.yaml); 10 MB fails a figure that is missing (0) or in another unit (GB).
         cam = s["resources"]["camera"]
         check(0 < cam["cpu_sec"] < s["resources"]["total_cpu_sec"] and cam["peak_rss_mb"] > 10,
               f"{p['name']}: camera resources {cam}")
@@ -662,12 +726,14 @@ grid:
     os.kill(workers[0], signal.SIGKILL)
     stdout, stderr = p.communicate(timeout=300)
     print(first + stdout, stderr)
-    check(p.returncode in (0, 1), f"exit {p.returncode}")
     check("mrvs_sweep: the camera worker of slot 0 killed by SIGKILL; starting another" in stderr,
           f"no line on the restarted worker: {stderr}")
     rows = sweep_rows(os.path.join(out, "sweep.csv"))
     failed = [r for r in rows if r["status"] != "done"]
+    # The kill lands while the worker serves point 1 (that point fails) or between two points (none fails):
+    # at most one failed point, and the exit code says which (1 with a failed point, else 0).
     check(len(failed) <= 1, f"{len(failed)} points failed: {failed}")
+    check(p.returncode == (1 if failed else 0), f"exit {p.returncode} with {len(failed)} failed points")
     for r in failed:
         check(r["point"] == rows[1]["point"] and "camera" in r["error"], f"failed {r['point']}: {r['error']}")
     check(rows[0]["status"] == rows[2]["status"] == rows[3]["status"] == "done", "the restarted worker served nothing")
@@ -688,12 +754,18 @@ def sweep_interrupted(ctx):
     t0 = time.monotonic()
     stdout, stderr = p.communicate(timeout=60)
     print(first + stdout, stderr)
+    # A running point's processes stop at their next frame; the longest the launcher lets one take is the
+    # peer timeout (3 s by default) + grace::kFinishAfterPeerSec (2 s) before SIGTERM and grace::kTermToKillSec
+    # (5 s) more before SIGKILL: 10 s. 20 s is twice that, and fails a pool that waits out run-point's
+    # grace::kRunCommandSec (60 s).
     check(time.monotonic() - t0 < 20, "the pool took long to stop")
-    check(p.returncode == 130, f"exit {p.returncode} after SIGINT")
+    check(p.returncode == 130, f"exit {p.returncode} after SIGINT")  # 128 + SIGINT, LocalPool::Run
     check("stopped (SIGINT)" in stdout and "run the same command to go on" in stdout, "no clear stop line")
     plan = json.load(open(os.path.join(out, "sweep.json")))
     done = [q["name"] for q in plan["points"] if os.path.exists(os.path.join(out, "points", q["name"], "summary.json"))
             and summary(os.path.join(out, "points", q["name"])).get("complete")]
+    # At least the point whose "done in" line start_sweep waited for; not all 8: the SIGINT came as the first
+    # one finished, with most points not started.
     check(1 <= len(done) < 8, f"{len(done)} points complete after the stop")
     for q in plan["points"]:
         pdir = os.path.join(out, "points", q["name"])
@@ -747,6 +819,7 @@ grid:
         check(r.returncode == 0 and "submitted 6 points as Slurm job" in r.stdout, f"submit: exit {r.returncode}")
         job = open(os.path.join(out, "slurm", "job_id")).read().strip()
         script = open(os.path.join(out, "slurm", "array.sbatch")).read()
+        # 6 points (3 controllers x 2 noise levels): tasks 0-5, at most --max-parallel 2 at once, --time 10.
         check("#SBATCH --array=0-5%2" in script and "#SBATCH --time=10" in script, f"array.sbatch:\n{script}")
         deadline = time.monotonic() + 400
         while True:
@@ -767,7 +840,7 @@ grid:
         subprocess.run(["bash", cluster, "stop", state], capture_output=True, text=True, timeout=120)
         shutil.rmtree(state, ignore_errors=True)
     a, b = sweep_rows(os.path.join(local, "sweep.csv")), sweep_rows(os.path.join(out, "sweep.csv"))
-    check(len(a) == len(b) == 6, f"{len(a)} and {len(b)} rows")
+    check(len(a) == len(b) == 6, f"{len(a)} and {len(b)} rows")  # one per point
     plan = json.load(open(os.path.join(out, "sweep.json")))
     speed = {"realtime_factor", "wall_sec"}
     compared = 0
@@ -797,15 +870,22 @@ def camera_killed(ctx):
     stopped_after = time.monotonic() - t_kill
     print(stdout)
     print(stderr, file=sys.stderr)
-    check(p.returncode != 0, "mrvs_run exited 0 after the camera was killed")
+    # A failure while running is a RunError: exit 1 (not 2, a usage error; nor a signal's death).
+    check(p.returncode == 1, f"mrvs_run exit {p.returncode} after the camera was killed, expected 1")
+    # The controller gives up pipeline.peer_timeout_sec (2.0 s, set above) after its last request, then
+    # waits grace::kCameraDoneSec (3 s) for the dead camera's DONE: 5.0 s; 2.0 s more for mrvs_run's end
+    # after it (the merged summary, the page). Measured: 5.1 s.
     check(stopped_after <= 5.0 + 2.0, f"stopped {stopped_after:.1f} s after the kill")
     s = summary(out)
     print(f"controller stopped {stopped_after:.2f} s after the kill: {s['error']}")
     check(not s["complete"], "summary not marked incomplete")
     check("camera did not answer frame" in s["error"], f"unclear error: {s['error']}")
     check("mrvs_controller: error: the camera did not answer frame" in stderr, f"no clear error line: {stderr}")
+    # wait_for_frames saw more than 2000 bytes of frames.csv (about 5 of its rows; it is flushed at every
+    # 25th frame, RunLogger::EndFrame): frames were logged before the kill, and 10 asks only for that.
     err_rows, frame_rows = assert_logs_parse(out, frames_min=10)
-    # Logs complete up to the last frame: one errors.csv row per arm step of every logged frame.
+    # Logs complete up to the last frame: one errors.csv row per arm step of every logged frame (40 arm steps
+    # of h = 1 ms per Ty = 40 ms in config/default.yaml), and exactly the frames the summary counts.
     check(len(err_rows) == 40 * s["frames_done"], f"{len(err_rows)} error rows for {s['frames_done']} frames")
     check(len(frame_rows) == s["frames_done"], f"{len(frame_rows)} frame rows, summary says {s['frames_done']}")
     codec, n = video_frames(os.path.join(out, "world.mp4"))
@@ -847,6 +927,7 @@ def rogue_peer(ctx):
     p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     run_id = run_id_of(out)
     time.sleep(0.3)
+    # 2 s of 300 messages a second, within the paced 3 s run.
     rogue = subprocess.run([os.path.join(ctx.tools, "rogue_peer"), LCM_URL, run_id, "2.0", "300"],
                            capture_output=True, text=True, timeout=30)
     check(rogue.returncode == 0, f"rogue_peer failed: {rogue.stderr}")
@@ -908,13 +989,15 @@ def isolation(ctx):
               f"{s['foreign_messages']}, camera {s['camera']['foreign_messages']}, frames rendered "
               f"{s['camera']['frames_rendered']} for {s['frames_total']}")
         check(s["complete"], f"{out} incomplete")
+        # No request asked twice (ISOLATION_SETS' 2 s re-request interval): so exactly one request and one
+        # render per frame, as alone.
         check(s["frame_retries"] == 0, f"{out}: {s['frame_retries']} re-requests")
         check(s["camera"]["frames_rendered"] == s["frames_total"] == s["camera"]["requests"],
               f"{out}: {s['camera']['frames_rendered']} frames rendered for {s['camera']['requests']} requests")
         check(s["foreign_messages"] > 0 and s["camera"]["foreign_messages"] > 0,
               f"{out}: the other runs' traffic was not seen (were they concurrent?)")
         same_files(alone[c], out, ("errors.csv", "frames.csv", "camera.mp4"))
-    check(len({summary(out)["run_id"] for _, out, _ in procs}) == 4, "two runs share a run id")
+    check(len({summary(out)["run_id"] for _, out, _ in procs}) == 4, "two runs share a run id")  # one per run
 
 
 @case
@@ -934,6 +1017,8 @@ def replay_other_run(ctx):
     # plays the first at once, the rest at their offsets).
     src = summary(logged)
     log_span = src["command_phases"]["before_loop_sec"] + src["wall_sec"]  # at most: the log starts later
+    # (lcm-logplayer -s: the speed factor, playback = span / speed.) The floor 0.05 keeps the factor positive
+    # for a very short log, which it still plays within 1.2 s (a span under 0.06 s).
     speed = f"{max(log_span / 1.2, 0.05):.3f}"
     run = subprocess.Popen(ctx.run_cmd("config/paper_fig9_single_rate.yaml", out, sets=ISOLATION_SETS,
                                        extra=["--lcm-url", LCM_URL, "--realtime"]),
@@ -1080,6 +1165,7 @@ def two_hosts(ctx):
             stats = {l.split(":")[0].strip(): l.split(":")[1].split() for l in net.sh(h, "cat /proc/net/dev").splitlines()
                      if ":" in l}
             rx = int(stats[dev][1])
+            # Over the veth each host gets at least a datagram per frame: A every capture request, B every answer.
             check(rx >= s["frames_total"], f"host {h} received {rx} packets over {dev}")
             print(f"host {h}: {rx} packets received over {dev}")
     finally:
@@ -1102,6 +1188,7 @@ def external_camera(ctx):
                        extra=["--camera", "external", "--lcm-url", LCM_URL], expect_rc=1)
         line = [l for l in r.stderr.splitlines() if "mrvs_controller: error:" in l]
         check(len(line) == 1, f"expected one error line from the controller: {r.stderr}")
+        # 800: config/default.yaml's focal_px, which the server was given; 900: this run's override.
         check("serves another scenario" in line[0] and "camera.focal_px = 800 (camera) vs 900 (here)" in line[0],
               f"unclear mismatch line: {line[0]}")
         check(line[0].count("camera hash") == 1 and " vs " in line[0], line[0])
@@ -1128,6 +1215,10 @@ def external_camera(ctx):
     waited = time.monotonic() - t0
     check("mrvs_controller: error: no camera answered on " + LCM_URL + " within 1.0 s" in r.stderr,
           f"unclear error: {r.stderr}")
+    # The controller gives up after peer_timeout_sec = 1.0 s, with no start-up allowance for a camera that
+    # runs elsewhere (mrvs_controller.cc: FindCamera(0.0)); the rest is the command's start and end. 10 s
+    # leaves a loaded machine room and fails a controller that waits for the 10 s allowance of a camera of
+    # its own (WaitForCamera) instead.
     check(waited < 10, f"gave up only after {waited:.1f} s")
 
 
@@ -1141,16 +1232,26 @@ def sigint(ctx):
     stdout, stderr = p.communicate(timeout=30)
     print(stdout)
     print(stderr, file=sys.stderr)
-    check(p.returncode != 0, "mrvs_run exited 0 after SIGINT")
+    # Interrupted is a RunError of mrvs_run's own (it handles SIGINT and says so): exit 1.
+    check(p.returncode == 1, f"mrvs_run exit {p.returncode} after SIGINT, expected 1")
     check("interrupted" in stderr, f"no clear message: {stderr}")
     time.sleep(0.2)
     check(not process_of("mrvs_camera serve|mrvs_controller", out), "child processes still running after SIGINT")
     s = summary(out)
     check(not s["complete"], "summary not marked incomplete")
-    assert_logs_parse(out, frames_min=10)
-    for v in ("camera.mp4", "world.mp4"):
+    assert_logs_parse(out, frames_min=10)  # some frames logged before the signal (as in camera_killed)
+    check_stopped_videos(out, s)
+
+
+def check_stopped_videos(out, s):
+    """The videos of a run stopped by a signal, finalised: world.mp4 holds exactly the frames done (the
+    controller draws each frame before counting it, and closing the video encodes every queued one);
+    camera.mp4 those frames and possibly one more, the frame the camera answered as the controller stopped
+    waiting for it (the camera encodes every frame it answers, lcm_link.h's lockstep asks for one at a time)."""
+    done = s["frames_done"]
+    for v, lo, hi in (("world.mp4", done, done), ("camera.mp4", done, done + 1)):
         codec, n = video_frames(os.path.join(out, v))
-        check(codec == "h264" and n >= s["frames_done"] - 1, f"{v}: {n} frames for {s['frames_done']} done")
+        check(codec == "h264" and lo <= n <= hi, f"{v}: {codec}, {n} frames for {done} done (expected {lo} to {hi})")
 
 
 def assert_whole_rows(path):
@@ -1208,8 +1309,10 @@ def controller_killed(ctx):
     check("frames.csv" in s["files"] and "world.mp4" in s["files"], f"files: {s['files']}")
     _, n = video_frames(os.path.join(out, "world.mp4"))
     print(f"world.mp4: {n} frames readable of {len(frame_rows)} logged")
-    # The CSVs are flushed every 25 frames, the video keeps every complete 1 s (25-frame) fragment: either
-    # may be ahead of the other, by less than a second.
+    # Either may be ahead of the other. frames.csv is flushed at every 25th frame (RunLogger::EndFrame), so a
+    # kill loses the rows of up to the 24 frames since; world.mp4 loses only the frames still in its queues,
+    # at most 22 (pipeline/run_logger.h), each frame's fragment being written whole once encoded
+    # (io/video.h). 25 + 1 (the frame in progress at the kill) covers both.
     check(abs(n - len(frame_rows)) <= 25 + 1, f"world.mp4 has {n} readable frames for {len(frame_rows)} logged")
     _, n = video_frames(os.path.join(out, "camera.mp4"))
     check(n == s["camera"]["frames_rendered"], f"camera.mp4 has {n} frames, the camera rendered {s['camera']['frames_rendered']}")
@@ -1233,9 +1336,7 @@ def sigterm(ctx):
     check(not s["complete"] and "SIGTERM" in s["error"], f"summary error: {s['error']}")
     for f in ("errors.csv", "frames.csv"):
         assert_whole_rows(os.path.join(out, f))
-    for v in ("camera.mp4", "world.mp4"):
-        _, n = video_frames(os.path.join(out, v))
-        check(n >= s["frames_done"] - 1, f"{v}: {n} frames for {s['frames_done']} done")
+    check_stopped_videos(out, s)
 
 
 @case
@@ -1313,6 +1414,8 @@ def unwritable_folder(ctx):
                                                                  "pipeline.peer_timeout_sec=20"],
                            extra=["--camera", "external", "--lcm-url", LCM_URL], expect_rc=1)
             took = time.monotonic() - t0
+            # The camera tells its controller at once (ReportCameraFailure), so the run ends well before the
+            # controller's own 20 s timeout: 15 s fails a controller that only timed out.
             last = r.stderr.strip().splitlines()[-1]
             check("the camera failed: cannot create the output folder " + cam_out + "/" in last and
                   "Permission denied" in last, f"the controller did not hear why: {last}")
@@ -1331,7 +1434,8 @@ def frame_drops(ctx):
     out = ctx.out("frame_drops")
     ctx.run("config/default.yaml", out, sets=["faults.drop_every=5", "faults.drop_frames=[101, 102, 103]"])
     s = summary(out)
-    # Frames 5, 10, ..., 245 (49) and 101-103 (3, none a multiple of 5): 52 of 250.
+    # Frames 5, 10, ..., 245 (49) and 101-103 (3, none a multiple of 5): 52 of the 250 (duration_sec = 10 s
+    # of config/default.yaml at Ty = 40 ms). Every other frame is valid: the target stays in view.
     expected = len({i for i in range(1, 250) if i % 5 == 0} | {101, 102, 103})
     check(s["complete"], "run incomplete")
     check(s["frames_dropped"] == expected, f"{s['frames_dropped']} frames dropped, expected {expected}")
@@ -1340,11 +1444,16 @@ def frame_drops(ctx):
     header = read_csv(os.path.join(out, "frames.csv"))[0]
     dropped = [int(float(r[0])) for r in rows if r[header.index("valid")] == "0"]
     check(sorted(dropped) == sorted({i for i in range(1, 250) if i % 5 == 0} | {101, 102, 103}), "wrong frames dropped")
-    # Recovers: the steady state still rejects the motion (within 3x of the linear model without drops).
+    # Recovers: the steady state still rejects the motion. The bound is the Fig. 9 cases' 3x of the exact
+    # linear model (FIG9_MULTIRATE_RATIO_MAX: what the loop adds) plus the image noise that the feedforward's
+    # latched estimate keeps from fewer frames (noise_allowance, a lower bound of it), which at this camera's
+    # f = 800 px (twice the Fig. 9 scenarios' metres per pixel) is the larger part. Measured: 0.041 mm
+    # against a bound of 0.104 mm (linear 0.0102 mm, allowance 0.074 mm).
     rms, lin = s["errors"]["steady_rms_m"], s["linear"]["steady_rms_m"]
     noise = noise_allowance(s)
     print(f"with drops: steady RMS {rms * 1e3:.4f} mm, linear {lin * 1e3:.4f} mm, noise allowance {noise * 1e3:.4f} mm")
-    check(rms <= 3.0 * lin + noise, f"steady RMS {rms} with drops > 3x linear {lin} + noise allowance {noise}")
+    check(rms <= FIG9_MULTIRATE_RATIO_MAX * lin + noise,
+          f"steady RMS {rms} with drops > {FIG9_MULTIRATE_RATIO_MAX}x linear {lin} + noise allowance {noise}")
 
 
 @case
@@ -1380,17 +1489,26 @@ def realtime(ctx):
     s = summary(out)
     print(f"realtime: {s['simulated_sec']} s simulated in {s['wall_sec']:.3f} s")
     check(s["realtime_paced"] and s["complete"], "run not paced or incomplete")
-    check(s["wall_sec"] >= s["simulated_sec"] - s["timing"]["output_period_sec"],
+    # The pacing rule: arm step k starts no earlier than k h after the first one (an absolute deadline,
+    # clock_nanosleep), and the loop's wall time holds them all, so it is at least the last step's deadline,
+    # simulated_sec - h (1 us for the deadline's rounding to the clock's nanoseconds). A run that skipped the
+    # pacing of its last frame would be a frame short.
+    h = s["timing"]["arm_period_sec"]
+    check(s["wall_sec"] >= s["simulated_sec"] - h - 1e-6,
           f"paced run took {s['wall_sec']} s for {s['simulated_sec']} s simulated")
-    # Every arm step is paced and its lateness recorded (figures, not bounds: a shared machine decides them).
+    # Every arm step is paced and its lateness recorded (figures, not bounds: a shared machine decides them;
+    # 0 is the first step's, the clock's origin, and no step starts before its deadline).
     late = s["realtime_lateness_us"]
     steps = round(s["simulated_sec"] / s["timing"]["arm_period_sec"])
     print(f"lateness of {late['steps']} arm steps: p50 {late['p50']:.0f} us, p99 {late['p99']:.0f} us, max {late['max']:.0f} us")
     check(late["steps"] == steps, f"{late['steps']} steps paced of {steps}")
     check(0 <= late["p50"] <= late["p99"] <= late["max"], f"percentiles out of order: {late}")
-    # How the paced thread was scheduled: SCHED_FIFO where the process may, else the default and why.
-    check(s.get("realtime_scheduling", "").startswith(("SCHED_FIFO", "SCHED_OTHER")),
-          f"realtime_scheduling: {s.get('realtime_scheduling')!r}")
+    # How the paced thread was scheduled: SCHED_FIFO at pipeline/scheduling.h's kRealtimePacingPriority (10)
+    # where the process may (asked of a child here first), else the default and why.
+    got = s.get("realtime_scheduling", "")
+    fifo = fifo_allowed(10, reset_on_fork=False)
+    check(got == "SCHED_FIFO priority 10" if fifo else got.startswith("SCHED_OTHER: SCHED_FIFO refused: "),
+          f"realtime_scheduling: {got!r} (SCHED_FIFO priority 10 {'allowed' if fifo else 'refused'} here)")
     lockstep = ctx.out("realtime_lockstep")
     r, _ = ctx.run("config/default.yaml", lockstep, sets=["duration_sec=1.0", "output.plots=false"])
     check("realtime_lateness_us" not in summary(lockstep), "a lockstep run reports pacing")
@@ -1412,7 +1530,11 @@ def progress(ctx):
     updates = text.count("\r  t = ")
     print(f"{updates} progress updates on the terminal; last: {text.split(chr(13))[-2] if updates else ''!r}")
     check(rc == 0, f"exit {rc}")
+    # The node rewrites the line at the first frame's end 200 ms after the last time (controller_node.cc) and
+    # at the last frame. Paced, the loop lasts at least 1 s, so 4 times (200 ms plus at most a 40 ms frame
+    # apart) and the last: about 5. 3 leaves room below that, and still fails a line written once or twice.
     check(updates >= 3, f"{updates} progress updates in a 1 s paced run (expected about 5)")
+    # 25 frames: duration_sec = 1.0 at Ty = 40 ms.
     check("frame 25 of 25" in text and "x real time" in text, "the last update does not show the whole run")
     check("\r\033[Kmrvs_run: default" in text, "the progress line is not erased before the summary")
     r, _ = ctx.run("config/default.yaml", ctx.out("progress_pipe"),
@@ -1437,7 +1559,7 @@ def lcm_log(ctx):
     while pos < len(data):
         sync, num, ts, clen, dlen = struct.unpack_from(">IqqII", data, pos)
         check(sync == 0xEDA1DA01, f"bad sync word at byte {pos}")
-        pos += 28
+        pos += 28  # the event header above: 4 + 8 + 8 + 4 + 4 bytes
         ch = data[pos:pos + clen].decode()
         pos += clen + dlen
         counts[ch] = counts.get(ch, 0) + 1
@@ -1446,11 +1568,13 @@ def lcm_log(ctx):
     frames, run = s["frames_total"], f"MRVS_{s['run_id']}_"
     check(set(counts) == {run + c for c in ("CAPTURE", "FEATURE", "ARM_STATE", "INPUT", "CONTROL")},
           f"channels are not the run's own ({run}...): {sorted(counts)}")
+    # A request and an answer per frame, more for a frame asked again (retry_interval_sec).
     check(counts[run + "CAPTURE"] >= frames and counts[run + "FEATURE"] >= frames, f"log misses frames: {counts}")
     # The intersample signals: N = Ty / Tu inputs per frame, and the arm every Tu (the default period).
     n_inputs = round(s["timing"]["output_period_sec"] / s["timing"]["input_period_sec"])
     check(counts[run + "INPUT"] == frames * n_inputs, f"{counts[run + 'INPUT']} input messages for {frames} frames x N = {n_inputs}")
     check(counts[run + "ARM_STATE"] == frames * n_inputs, f"{counts[run + 'ARM_STATE']} arm states, one per Tu expected")
+    # At least the camera's READY and the end (STOP, DONE); READY repeats every kReadyIntervalSec, STOP until DONE.
     check(counts[run + "CONTROL"] >= 2, "no READY/STOP/DONE in the log")
     # The summary's account of the log is the log's: every event counted, none lost.
     got = s.get("lcm_log", {})
@@ -1484,6 +1608,7 @@ def lcm_log(ctx):
     s = summary(lossy)
     got = s.get("lcm_log", {})
     check(s["complete"] and s["frames_done"] == s["frames_total"], "the run's own results were not kept")
+    # seqnos 0 and 3 of one sender: 1 and 2 never came; the two notes themselves are in the log.
     check(got.get("complete") is False and got.get("missing") == 2, f"the summary's account of the log: {got}")
     check(got["messages_by_channel"].get(note.decode()) == 2, f"the two notes are not in the log: {got}")
 
@@ -1735,8 +1860,10 @@ def compare(ctx):
         for label, s in zip(labels, sums):
             check(cj["metrics"][metric][label] == at(s, path), f"compare.json {metric} ({label})")
     # The plots and the page.
-    # The overlays: each run's line on both axes; over the steady window, each run's rejection points
-    # t = i Ty + nu_k Ty marked on both axes (counted here from summary.json's timing), and two legend marks.
+    # The overlays: each run's line on both axes (2 runs x 2 axes = 4 lines, each of more than 100 points:
+    # a 2 s run's 2001 samples, reduced per pixel column, not a stub); over the steady window, each run's
+    # rejection points t = i Ty + nu_k Ty marked on both axes (counted here from summary.json's timing), and
+    # two legend marks.
     lines, _ = svg_parts(os.path.join(out, "compare_errors.svg"))
     check(len(lines) == 4 and all(len(l_) > 100 for l_ in lines), f"compare_errors.svg: {[len(l_) for l_ in lines]} points")
     lines, circles = svg_parts(os.path.join(out, "compare_steady.svg"))
@@ -1760,6 +1887,8 @@ def compare(ctx):
     rms_line = [line.split() for line in lines if line.split()[:2] == ["steady_rms", "[mm]"]]
     check(len(rms_line) == 1 and len(rms_line[0]) == 4, f"no steady_rms [mm] row: {r.stdout}")
     for shown, s in zip(rms_line[0][2:], sums):
+        # Printed with 4 significant digits (mrvs_compare's {:.4g}): within half a unit of the 4th, at most
+        # 5e-4 relative; 1e-3 allows that with room.
         mm = 1e3 * s["errors"]["steady_rms_m"]
         check(abs(float(shown) - mm) <= 1e-3 * mm, f"steady RMS printed {shown} mm, summary.json {mm} mm")
 
@@ -1799,7 +1928,7 @@ def compare(ctx):
     with open(os.path.join(cut, "errors.csv")) as f:
         text = f.read().splitlines(keepends=True)
     with open(os.path.join(cut, "errors.csv"), "w") as f:
-        f.writelines(text[:1002])
+        f.writelines(text[:1002])  # the header and the 1001 samples of t = 0 to 1 s at h = 1 ms
     refused([fb, cut], ["--labels", "a,b"], "runs differ in timing: errors.csv t_sec = 0 to 2 s (a) vs 0 to 1 s (b)")
 
 

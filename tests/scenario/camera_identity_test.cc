@@ -11,6 +11,7 @@ namespace mrvs::scenario {
 namespace {
 
 using ::testing::Contains;
+using ::testing::Not;
 
 CameraIdentity Of(const std::vector<std::string>& sets, const std::string& file = "config/default.yaml") {
   return CameraIdentityOf(LoadScenario(file, sets));
@@ -45,6 +46,33 @@ TEST(CameraIdentity, ChangesWithWhatTheCameraDoesAndNothingElse) {
     EXPECT_EQ(Of(other).hash, base) << other.front();
   // An explicit default is the same scenario as an omitted one.
   EXPECT_EQ(Of({"camera.supersampling=4"}).hash, base);
+}
+
+// The keys come from the resolved scenario (keys.h's Visit): a list of maps by index, a long list whole.
+TEST(CameraIdentity, TakesEveryCameraKeyOfTheResolvedScenario) {
+  std::string drops = "faults.drop_frames=[";
+  for (int i = 0; i < 120; ++i) drops += (i ? ", " : "") + std::to_string(2 * i + 1);  // frames < 250
+  const CameraIdentity id =
+      Of({"target={type: harmonics, center_m: [0.18, 0.4], period_sec: 1, terms: [{k: 1, amplitude_m: [0.05, 0.02]}, "
+          "{k: 3, amplitude_m: [0.01, 0.0], phase_rad: [0.5, 0.0]}]}",
+          drops + "]"});
+  EXPECT_THAT(id.keys, Contains("target.terms[1].k=3"));
+  EXPECT_THAT(id.keys, Contains("target.terms[1].phase_rad=[0.5, 0]"));
+  EXPECT_THAT(id.keys, Contains("target.type=harmonics"));
+  EXPECT_THAT(id.keys, Contains(drops + "]")) << "never shortened";
+  EXPECT_THAT(id.keys, Not(Contains(::testing::StartsWith("target.radius_m")))) << "the circle's keys are unused";
+  for (const std::string& k : id.keys)
+    EXPECT_TRUE(k.rfind("camera.", 0) == 0 || k.rfind("feature.", 0) == 0 || k.rfind("target.", 0) == 0 ||
+                k.rfind("seed=", 0) == 0 || k.rfind("timing.output_period_sec=", 0) == 0 ||
+                k.rfind("arm.link_lengths_m=", 0) == 0 || k.rfind("faults.", 0) == 0 || k.rfind("output.", 0) == 0)
+        << k;
+  // Every key of the camera's sections is there, as the resolved scenario has it.
+  const Scenario s = LoadScenario("config/default.yaml");
+  for (const auto& [key, value] : ResolvedKeys(s)) {
+    if (key.rfind("camera.", 0) == 0 || key.rfind("feature.", 0) == 0) {
+      EXPECT_THAT(Of({}).keys, Contains(key + "=" + value));
+    }
+  }
 }
 
 TEST(CameraIdentity, NamesEachDifferingKey) {

@@ -362,6 +362,32 @@ std::string ResolvedNode::FlowText() const {
   return out.size() + 1 > kFlowTextChars ? out + ", ..." : out + "]";
 }
 
+std::vector<std::pair<std::string, std::string>> ResolvedNode::Leaves() const {
+  std::vector<std::pair<std::string, std::string>> out;
+  std::vector<std::pair<std::string, const ResolvedNode*>> todo;  // in order: a stack, last first
+  const auto push = [&](const std::string& path, const ResolvedNode& n) { todo.emplace_back(path, &n); };
+  push("", *this);
+  while (!todo.empty()) {
+    const auto [path, n] = todo.back();
+    todo.pop_back();
+    const auto join = [&path](const std::string& key) { return path.empty() ? key : path + "." + key; };
+    if (n->kind_ == Kind::kMap) {
+      for (auto it = n->entries_.rbegin(); it != n->entries_.rend(); ++it) push(join(it->first), *it->second);
+    } else if (n->kind_ == Kind::kList && std::any_of(n->items_.begin(), n->items_.end(), [](const auto& i) {
+                 return i->kind_ == Kind::kMap || i->kind_ == Kind::kList;
+               })) {
+      for (size_t i = n->items_.size(); i-- > 0;) push(path + "[" + std::to_string(i) + "]", *n->items_[i]);
+    } else if (n->kind_ == Kind::kList) {
+      std::string text = "[";
+      for (size_t i = 0; i < n->items_.size(); ++i) text += (i ? ", " : "") + n->items_[i]->text_;
+      out.emplace_back(path, text + "]");
+    } else {
+      out.emplace_back(path, n->text_);
+    }
+  }
+  return out;
+}
+
 std::string YamlSource::Text(const std::string& path) const {
   auto it = texts_.find(path);
   return it == texts_.end() ? "?" : ShortText(it->second);

@@ -43,6 +43,10 @@ class ResolvedNode {
   std::string Yaml() const;
   /// A scalar's or text's own text; a list of them in flow style, "[0.4, 0.3]" (for messages).
   std::string FlowText() const;
+  /// Every value of the tree as (dotted path, text), in the tree's order: a map's entries "a.b", the
+  /// elements of a list of maps "a[0].b", a list of scalars whole in flow style ("[0.4, 0.3]", never
+  /// shortened).
+  std::vector<std::pair<std::string, std::string>> Leaves() const;
 
  private:
   ResolvedNode(Kind kind, std::string text) : kind_(kind), text_(std::move(text)) {}

@@ -230,7 +230,8 @@ ObserverFeedbackDesign DesignMultirate(const ContinuousSystem& plant, const Dist
   const double Ty = timing.output_period_sec;
   CheckInputs(disturbance, options, Ty);
   ObserverFeedbackDesign d;
-  d.name = disturbance.harmonics.empty() ? "multirate" : "multirate_feedback_repetitive";
+  d.name = ControllerTypeName(disturbance.harmonics.empty() ? ControllerType::kMultirate
+                                                            : ControllerType::kMultirateFeedbackRepetitive);
   d.plant = plant;
   d.disturbance = disturbance;
   d.augmented = Augment(plant, disturbance);
@@ -270,7 +271,7 @@ ObserverFeedbackDesign DesignSingleRate(const ContinuousSystem& plant, const Dis
   const MultirateTiming timing = MultirateTiming::SingleRate(Ty);
   CheckInputs(disturbance, options, Ty);
   ObserverFeedbackDesign d;
-  d.name = "single_rate";
+  d.name = ControllerTypeName(ControllerType::kSingleRate);
   d.single_rate = true;
   d.plant = plant;
   d.disturbance = disturbance;
@@ -420,5 +421,7 @@ ControllerDesign DesignController(const PlantParams& plant_params, const TimingP
   }
   return d;
 }
+
+const char* EstimatorKindName(EstimatorKind kind) { return kind == EstimatorKind::kKalman ? "kalman" : "gopinath"; }
 
 }  // namespace mrvs::control

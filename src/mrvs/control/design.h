@@ -100,6 +100,8 @@ struct ObserverFeedbackDesign {
 ///  kGopinath: the reduced-order observer (15)-(16) of the full model with its own poles
 ///    (estimator_poles_rad_per_sec), which must have converged by the switch.
 enum class EstimatorKind { kKalman, kGopinath };
+/// "kalman", "gopinath" (design.json's estimator_kind).
+const char* EstimatorKindName(EstimatorKind kind);
 
 /// The Kalman estimator's data. Prior x^[0|-1] = 0 with covariance P0 = (s0 D)^2, D = diag of the state
 /// scales: 1 for every position-like state (e, the constant, each harmonic's d_k), the block's natural

@@ -1,30 +1,31 @@
 #include "mrvs/scenario/camera_identity.h"
 
 #include <algorithm>
+#include <iterator>
 #include <map>
+#include <string>
 
-#include "mrvs/common/format.h"
 #include "mrvs/scenario/loader.h"
 
 namespace mrvs::scenario {
 
 namespace {
 
-template <class Array>
-std::string List(const Array& a) {
-  return FormatList(std::vector<double>(a.begin(), a.end()));
-}
+// What changes what the camera does, of the resolved scenario's keys (keys.h): whole sections, and the
+// keys of others that the camera uses (Ty, the seed of the image noise, the arm's reach that bounds the
+// requested poses, the frame drops, camera.mp4's settings). A section's keys are those of its type in use
+// (keys.h's Visit), so that an unused default never causes a mismatch.
+constexpr const char* kCameraSections[] = {"camera", "feature", "target"};
+constexpr const char* kCameraKeys[] = {
+    "seed",         "timing.output_period_sec",    "arm.link_lengths_m", "faults.drop_frames", "faults.drop_every",
+    "output.video", "output.camera_video_width_px"};
 
-const char* TargetTypeName(TargetType t) {
-  switch (t) {
-    case TargetType::kCircle:
-      return "circle";
-    case TargetType::kSine:
-      return "sine";
-    case TargetType::kHarmonics:
-      return "harmonics";
+bool ConcernsTheCamera(const std::string& key) {
+  for (const char* section : kCameraSections) {
+    const size_t n = std::char_traits<char>::length(section);
+    if (key.compare(0, n, section) == 0 && key.size() > n && key[n] == '.') return true;
   }
-  return "?";
+  return std::find(std::begin(kCameraKeys), std::end(kCameraKeys), key) != std::end(kCameraKeys);
 }
 
 std::map<std::string, std::string> Split(const std::vector<std::string>& lines) {
@@ -40,54 +41,8 @@ std::map<std::string, std::string> Split(const std::vector<std::string>& lines) 
 
 CameraIdentity CameraIdentityOf(const Scenario& s) {
   std::map<std::string, std::string> v;
-  const auto D = [](double x) { return FormatDouble(x); };
-  v["seed"] = std::to_string(s.seed);
-  v["timing.output_period_sec"] = D(s.timing.output_period_sec);
-  v["arm.link_lengths_m"] = List(s.arm.link_lengths_m);
-  const auto& c = s.camera;
-  v["camera.width_px"] = std::to_string(c.width_px);
-  v["camera.height_px"] = std::to_string(c.height_px);
-  v["camera.focal_px"] = D(c.focal_px);
-  v["camera.principal_point_px"] = List(c.principal_point_px);
-  v["camera.depth_m"] = D(c.depth_m);
-  v["camera.noise_stddev"] = D(c.noise_stddev);
-  v["camera.blur_sigma_px"] = D(c.blur_sigma_px);
-  v["camera.light_gain"] = D(c.light_gain);
-  v["camera.supersampling"] = std::to_string(c.supersampling);
-  const auto& f = s.feature;
-  v["feature.backend"] = f.backend == vision::FeatureBackend::kOpenCv ? "opencv" : "visp_dot2";
-  v["feature.threshold"] = std::to_string(f.threshold);
-  v["feature.min_area_px"] = D(f.min_area_px);
-  v["feature.border_margin_px"] = D(f.border_margin_px);
-  v["feature.min_contrast"] = D(f.min_contrast);
-  const auto& t = s.target;
-  v["target.type"] = TargetTypeName(t.type);
-  v["target.center_m"] = List(t.center_m);
-  v["target.period_sec"] = D(t.period_sec);
-  v["target.disc_radius_m"] = D(t.disc_radius_m);
-  switch (t.type) {  // only the keys of the type in use, so that unused defaults never cause a mismatch
-    case TargetType::kCircle:
-      v["target.radius_m"] = D(t.radius_m);
-      v["target.phase_rad"] = D(t.phase_rad);
-      break;
-    case TargetType::kSine:
-      v["target.order"] = std::to_string(t.order);
-      v["target.amplitude_m"] = List(t.amplitude_m);
-      v["target.phase_rad"] = List(t.sine_phase_rad);
-      break;
-    case TargetType::kHarmonics:
-      for (size_t i = 0; i < t.terms.size(); ++i) {
-        const std::string k = "target.terms[" + std::to_string(i) + "]";
-        v[k + ".k"] = std::to_string(t.terms[i].k);
-        v[k + ".amplitude_m"] = List(t.terms[i].amplitude_m);
-        v[k + ".phase_rad"] = List(t.terms[i].phase_rad);
-      }
-      break;
-  }
-  v["faults.drop_frames"] = FormatList(std::vector<double>(s.faults.drop_frames.begin(), s.faults.drop_frames.end()));
-  v["faults.drop_every"] = std::to_string(s.faults.drop_every);
-  v["output.video"] = s.output.video ? "true" : "false";
-  v["output.camera_video_width_px"] = std::to_string(s.output.camera_video_width_px);
+  for (auto& [key, value] : ResolvedKeys(s))
+    if (ConcernsTheCamera(key)) v[key] = std::move(value);
 
   CameraIdentity id;
   std::string text;

@@ -108,13 +108,24 @@ std::string Name(const std::string& name);
 
 }  // namespace rules
 
+/// The name of `value` in `names` ("?" if it has none).
+template <class E>
+const char* NameOf(const Names<E>& names, E value) {
+  for (const auto& [name, v] : names)
+    if (v == value) return name;
+  return "?";
+}
+
 inline const Names<control::ControllerType>& ControllerTypeNames() {
   using control::ControllerType;
-  static const Names<ControllerType> names = {
-      {"single_rate", ControllerType::kSingleRate},
-      {"multirate", ControllerType::kMultirate},
-      {"multirate_feedback_repetitive", ControllerType::kMultirateFeedbackRepetitive},
-      {"multirate_feedforward_repetitive", ControllerType::kMultirateFeedforwardRepetitive}};
+  static const Names<ControllerType> names = [] {
+    Names<ControllerType> n;
+    for (const ControllerType t :
+         {ControllerType::kSingleRate, ControllerType::kMultirate, ControllerType::kMultirateFeedbackRepetitive,
+          ControllerType::kMultirateFeedforwardRepetitive})
+      n.emplace_back(control::ControllerTypeName(t), t);  // the spelling is control's
+    return n;
+  }();
   return names;
 }
 

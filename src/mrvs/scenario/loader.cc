@@ -227,6 +227,8 @@ std::string OutputDirRule(const std::string& dir) {
   return "";
 }
 
+std::vector<std::pair<std::string, std::string>> ResolvedKeys(const Scenario& s) { return Resolved(s).Leaves(); }
+
 std::string HashText(const std::string& text) {
   uint64_t h = 14695981039346656037ULL;  // FNV-1a 64 offset basis
   for (unsigned char c : text) {

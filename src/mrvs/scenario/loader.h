@@ -5,6 +5,7 @@
 // Values whose consequence (memory, time, an int count, a file name) grows with them are bounded
 // (docs/SCENARIO.md, "Limits").
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <yaml-cpp/yaml.h>
@@ -27,6 +28,10 @@ std::string OutputDirRule(const std::string& dir);
 /// e.g. --out): the text of scenario.yaml in a run folder, after `header` (comment lines, each starting
 /// with "# "). `--config` on it loads the same values, and so the same run.
 std::string ResolvedYaml(const Scenario& s, const std::string& output_dir, const std::string& header = "");
+
+/// Every key of the resolved scenario with its value's text, in keys.h's order: "camera.focal_px" ->
+/// "800", "target.terms[0].k" -> "3", lists whole in flow style.
+std::vector<std::pair<std::string, std::string>> ResolvedKeys(const Scenario& s);
 
 /// FNV-1a 64-bit hash of a text, as 16 hex digits.
 std::string HashText(const std::string& text);
