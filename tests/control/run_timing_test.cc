@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "mrvs/common/periods.h"
+#include "mrvs/control/lifting.h"
 
 namespace mrvs::control {
 namespace {
@@ -28,6 +29,7 @@ TEST(RunTiming, CountsOfTheDefaultTiming) {
   EXPECT_EQ(r.N, 4);
   EXPECT_EQ(r.M, 2);  // N / n with the plant order n = 2
   EXPECT_EQ(r.nu, (std::vector<double>{0.5, 1.0}));
+  EXPECT_EQ(r.mu, (std::vector<double>{0.0, 0.25, 0.5, 0.75, 1.0}));
   EXPECT_EQ(r.steps_per_frame, 40);
   EXPECT_EQ(r.steps_per_input, 10);
   EXPECT_EQ(r.delay_steps, 0);
@@ -65,6 +67,24 @@ TEST(RunTiming, GivenStatePointsDelayAndPeriods) {
   EXPECT_EQ(r.switch_frame, 9);  // 0.5 / 0.06 = 8.33 frames
   EXPECT_EQ(r.FirstFrameAtOrAfter(0.54), 9);
   EXPECT_EQ(r.FirstFrameAtOrAfter(0.5401), 10);
+}
+
+// The design's grid is RunTiming's: the same mu and nu, for any plant order.
+TEST(RunTiming, IsTheGridOfTheDesign) {
+  TimingParams t;
+  t.output_period_sec = 0.06;
+  t.input_period_sec = 0.01;
+  t.mu = {0.1, 0.2, 0.5, 0.7, 0.9};
+  const RunTiming r = RunTiming::Frame(t, ControllerType::kMultirate, 3);
+  EXPECT_EQ(r.M, 2);  // N / n = 6 / 3
+  EXPECT_EQ(r.mu, (std::vector<double>{0.0, 0.1, 0.2, 0.5, 0.7, 0.9, 1.0}));
+  const MultirateTiming g = MultirateTiming::FromParams(t, 3);
+  EXPECT_EQ(g.mu, r.mu);
+  EXPECT_EQ(g.nu, r.nu);
+  EXPECT_EQ(g.N(), r.N);
+  EXPECT_EQ(g.M(), r.M);
+  EXPECT_EQ(RunTiming::Frame(t, ControllerType::kSingleRate).M, 1);
+  EXPECT_EQ(RunTiming::Frame(t, ControllerType::kSingleRate).frames, 0) << "one frame: no run length";
 }
 
 }  // namespace

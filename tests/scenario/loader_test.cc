@@ -14,6 +14,7 @@
 #include "mrvs/common/error.h"
 #include "mrvs/common/format.h"
 #include "mrvs/common/yaml_reader.h"
+#include "mrvs/control/run_timing.h"
 #include "mrvs/test/scenario_util.h"
 #include "mrvs/test/test_util.h"
 
@@ -51,7 +52,7 @@ TEST(Loader, ArmStatesOnTheBusEveryInputPeriodByDefault) {
 TEST(Loader, DefaultScenarioValues) {
   const Scenario s = LoadScenario(kDefault);
   EXPECT_EQ(s.name, "default");
-  EXPECT_EQ(s.timing.N(), 4);
+  EXPECT_EQ(control::RunTiming::Frame(s.timing, s.controller.type).N, 4);
   EXPECT_EQ(s.controller.type, control::ControllerType::kMultirateFeedforwardRepetitive);
   EXPECT_EQ(s.controller.harmonics, (std::vector<int>{1, 3, 5}));
   EXPECT_EQ(s.output.dir, "out/default");

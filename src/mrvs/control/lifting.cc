@@ -7,6 +7,7 @@
 #include "mrvs/common/error.h"
 #include "mrvs/common/format.h"
 #include "mrvs/control/linalg.h"
+#include "mrvs/control/run_timing.h"
 
 namespace mrvs::control {
 
@@ -19,18 +20,11 @@ MultirateTiming MultirateTiming::Uniform(double output_period_sec, int N, int M)
 }
 
 MultirateTiming MultirateTiming::FromParams(const TimingParams& params, int plant_order) {
-  const int N = params.N();
-  const int M = N / plant_order;
-  MultirateTiming t = Uniform(params.output_period_sec, N, std::max(M, 1));
-  if (!params.mu.empty()) {
-    t.mu = {0.0};
-    t.mu.insert(t.mu.end(), params.mu.begin(), params.mu.end());
-    t.mu.push_back(1.0);
-  }
-  if (!params.nu.empty()) {
-    t.nu = params.nu;
-    t.nu.push_back(1.0);
-  }
+  const RunTiming r = RunTiming::Frame(params, ControllerType::kMultirate, plant_order);
+  MultirateTiming t;
+  t.output_period_sec = r.output_period_sec;
+  t.mu = r.mu;
+  t.nu = r.nu;
   t.Validate();
   return t;
 }

@@ -38,7 +38,7 @@ struct MultirateTiming {
 
   /// mu_j = j / N, nu_k = k / M.
   static MultirateTiming Uniform(double output_period_sec, int N, int M);
-  /// From the timing parameters: N = Ty / Tu, M = N / plant_order, their mu / nu when given.
+  /// The grid of a multirate controller for a plant of order `plant_order`: RunTiming::Frame's mu and nu.
   static MultirateTiming FromParams(const TimingParams& params, int plant_order);
   /// Single rate: N = M = 1 (the input is held for the whole Ty).
   static MultirateTiming SingleRate(double output_period_sec);

@@ -40,10 +40,6 @@ bool PlantParams::IsValid(ParamError* error) const {
   return CheckPositive(error, "inner_loop_period_sec", inner_loop_period_sec);
 }
 
-int TimingParams::N() const { return WholePeriods(output_period_sec, input_period_sec); }
-
-int TimingParams::M(ControllerType type) const { return type == ControllerType::kSingleRate ? 1 : N() / kPlantOrder; }
-
 bool TimingParams::IsValid(ParamError* error) const {
   if (!CheckPositive(error, "output_period_sec", output_period_sec) ||
       !CheckPositive(error, "input_period_sec", input_period_sec) ||

@@ -31,6 +31,8 @@ constexpr double kDefaultOutputPeriodSec = 0.04;
 
 enum class ControllerType { kSingleRate, kMultirate, kMultirateFeedbackRepetitive, kMultirateFeedforwardRepetitive };
 
+/// The periods as a scenario gives them; what follows from them (N, M, the instants, the arm steps) is
+/// RunTiming's (run_timing.h).
 struct TimingParams {
   double output_period_sec = kDefaultOutputPeriodSec;  // Ty: one camera frame
   double input_period_sec = 0.01;                      // Tu: the position command changes every Tu (N = Ty / Tu)
@@ -40,9 +42,6 @@ struct TimingParams {
   /// nu_1 .. nu_{M-1} (state evaluation points); empty means uniform (mu_j = j/N, nu_k = k/M).
   std::vector<double> mu;
   std::vector<double> nu;
-
-  int N() const;                     // input multiplicity, Ty / Tu
-  int M(ControllerType type) const;  // rejection points per frame: N / kPlantOrder, 1 for single rate
 
   /// The periods positive, Tu dividing Ty and the arm period dividing Tu, 0 <= Td <= Ty, and mu / nu empty
   /// or N - 1 / N / kPlantOrder - 1 fractions strictly increasing inside (0, 1). Safe for any values (N is

@@ -1,7 +1,8 @@
 #pragma once
-// The counts and instants that follow from a run's periods (Fig. 2), derived once from the scenario's
-// timing and controller: the scenario's rules check them, and the controller process, the linear
-// counterpart and the summary use them instead of dividing periods again.
+// The counts and instants that follow from a run's periods (Fig. 2), derived in one place from the
+// scenario's timing (TimingParams, the periods as given) and controller: the design's grid
+// (MultirateTiming::FromParams), the controller process, the linear counterpart and the summary use them
+// instead of dividing periods again.
 #include <vector>
 
 #include "mrvs/control/params.h"
@@ -14,8 +15,12 @@ struct RunTiming {
   double arm_period_sec = 0.0;     // h
   double delay_sec = 0.0;          // Td
   int N = 0;                       // inputs per frame: Ty / Tu
-  int M = 0;                       // rejection points per frame: N / kPlantOrder, 1 for the single-rate controller
-  /// The rejection points as fractions of Ty, nu_1 .. nu_M (nu_M = 1): timing.nu, or k / M when uniform.
+  int M = 0;                       // rejection points per frame: N / n (the plant's order), 1 for single rate
+  /// The input instants as fractions of Ty, mu_0 .. mu_N (0 and 1 included, eq (1)): timing.mu, or j / N
+  /// when uniform.
+  std::vector<double> mu;
+  /// The rejection points as fractions of Ty, nu_1 .. nu_M (nu_M = 1, eq (2)): timing.nu, or k / M when
+  /// uniform.
   std::vector<double> nu;
   int steps_per_frame = 0;          // arm steps per frame: Ty / h
   int steps_per_input = 0;          // arm steps per input slot: Tu / h
@@ -25,8 +30,12 @@ struct RunTiming {
   int switch_frame = 0;             // the first frame at or after the feedforward switch time t0
   double switch_instant_sec = 0.0;  // switch_frame Ty
 
-  /// From a scenario's timing (periods already checked: each divides the next, the duration is a whole
-  /// number of frames), its controller type, duration and switch time.
+  /// One frame's counts and instants (N, M, mu, nu, the arm steps per frame and input, the delay's): from
+  /// a timing whose periods are checked (each divides the next, TimingParams::IsValid), for a plant of
+  /// order `plant_order`; the run's length and switch are left at 0.
+  static RunTiming Frame(const TimingParams& timing, ControllerType type, int plant_order = kPlantOrder);
+  /// A whole run: Frame, and the frames and arm steps of `duration_sec` (a whole number of frames) and the
+  /// feedforward switch of `switch_time_sec`.
   static RunTiming Of(const TimingParams& timing, ControllerType type, double duration_sec, double switch_time_sec);
 
   /// The first frame whose instant i Ty is at or after `t_sec`.
