@@ -150,11 +150,12 @@ RunInfo ReadRun(const std::string& dir) {
   } catch (const RunError& e) {
     throw UserError(e.what());
   }
-  for (const char* c : {"t_sec", "e_x", "e_y"})
+  namespace column = mrvs::summary::column;
+  for (const char* c : {column::kTime, column::kErrorX, column::kErrorY})
     if (std::find(errors.columns.begin(), errors.columns.end(), c) == errors.columns.end())
       throw UserError(errors_path + " has no column " + c);
   if (errors.rows.empty()) throw UserError(errors_path + " has no rows");
-  const size_t it = errors.Index("t_sec");
+  const size_t it = errors.Index(column::kTime);
   r.t_first = errors.rows.front()[it];
   r.t_last = errors.rows.back()[it];
   if (!std::isfinite(r.t_first) || !std::isfinite(r.t_last))

@@ -2,10 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <set>
 #include <string>
 
 #include "mrvs/io/json.h"
+#include "mrvs/summary/run_summary.h"
 #include "mrvs/test/test_util.h"
 
 namespace mrvs::summary {
@@ -45,6 +47,31 @@ TEST(RunFolder, TheNamesUsersKnow) {
   EXPECT_EQ(FileName(RunFile::kWorldVideo), "world.mp4");
   EXPECT_EQ(InRun("out/run", RunFile::kScenario), "out/run/scenario.yaml");
   EXPECT_EQ(InRun(InRun("d", RunFile::kLinear), RunFile::kErrors), "d/linear/errors.csv");
+}
+
+// The CSV headers come from the table; the readers' column names are among them.
+TEST(RunFolder, TheCsvFilesColumnsComeFromTheTable) {
+  const std::vector<std::string> errors = Columns(RunFile::kErrors);
+  ASSERT_EQ(errors.size(), 15u);
+  EXPECT_EQ(errors.front(), "t_sec");
+  for (const char* c : {column::kTime, column::kTargetX, column::kTargetY, column::kErrorX, column::kErrorY})
+    EXPECT_NE(std::find(errors.begin(), errors.end(), c), errors.end()) << c;
+  EXPECT_EQ(LinearErrorColumns(),
+            (std::vector<std::string>{"t_sec", "p_WO_x", "p_WO_y", "p_WC_x", "p_WC_y", "e_x", "e_y"}));
+  // frames.csv: N inputs per axis where the table says u_x_{j}, u_y_{j}.
+  const std::vector<std::string> frames = Columns(RunFile::kFrames, 3);
+  ASSERT_EQ(frames.size(), 16u + 2 * 3);
+  EXPECT_EQ(std::vector<std::string>(frames.begin() + 12, frames.begin() + 18),
+            (std::vector<std::string>{"u_x_1", "u_x_2", "u_x_3", "u_y_1", "u_y_2", "u_y_3"}));
+  EXPECT_EQ(frames.back(), "reason");
+  EXPECT_EQ(Columns(RunFile::kFrames, 4).size(), 16u + 2 * 4);
+  // timing.csv: the frame, then the stages summary.json gives medians of, in their order.
+  std::vector<std::string> timing = {"frame"};
+  timing.insert(timing.end(), kStageNames.begin(), kStageNames.end());
+  EXPECT_EQ(Columns(RunFile::kTiming), timing);
+  for (const RunFileSpec& f : RunFiles())
+    for (const ColumnSpec& c : f.columns) EXPECT_FALSE(c.what.empty()) << f.name << ": " << c.name;
+  EXPECT_DEATH(Columns(RunFile::kSummary), "run_folder.json: summary.json has no columns");
 }
 
 }  // namespace

@@ -257,11 +257,12 @@ bool IsDeterministicMetric(const std::string& name) { return name != "realtime_f
 
 double RunErrorRatio(const std::string& errors_csv, const std::array<double, 2>& center_m, double t0, double t1) {
   const io::CsvTable t = io::ReadCsv(errors_csv);
-  const auto& time = t.Column("t_sec");
-  const auto& ex = t.Column("e_x");
-  const auto& ey = t.Column("e_y");
-  const auto& px = t.Column("p_WO_x");
-  const auto& py = t.Column("p_WO_y");
+  namespace column = summary::column;
+  const auto& time = t.Column(column::kTime);
+  const auto& ex = t.Column(column::kErrorX);
+  const auto& ey = t.Column(column::kErrorY);
+  const auto& px = t.Column(column::kTargetX);
+  const auto& py = t.Column(column::kTargetY);
   if (time.empty() || time.back() < t1 - 1e-9)
     throw RunError(fmt::format("{}: the run ends at {} s, before the end of the E_R window {:f} s", errors_csv,
                                time.empty() ? "0" : fmt::format("{:f}", time.back()), t1));

@@ -45,8 +45,7 @@ LinearCounterpart SimulateLinearCounterpart(const scenario::Scenario& s, const c
 
   // Samples at the arm period, the pipeline's errors.csv columns.
   const int steps = timing.steps;
-  io::CsvWriter csv(summary::InRun(dir, summary::RunFile::kErrors),
-                    {"t_sec", "p_WO_x", "p_WO_y", "p_WC_x", "p_WC_y", "e_x", "e_y"});
+  io::CsvWriter csv(summary::InRun(dir, summary::RunFile::kErrors), summary::LinearErrorColumns());
   summary::ErrorSamples samples;  // for the figures sampled at the arm period, computed as for a pipeline run
   samples.t_sec.reserve(static_cast<size_t>(steps) + 1);
   samples.e_x.reserve(samples.t_sec.capacity());

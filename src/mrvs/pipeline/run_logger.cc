@@ -17,21 +17,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-std::vector<std::string> FrameColumns(int N) {
-  std::vector<std::string> cols = {"frame",     "t_capture_sec", "valid",    "u_px",     "v_px",     "u_true_px",
-                                   "v_true_px", "area_px",       "e_meas_x", "e_meas_y", "e_true_x", "e_true_y"};
-  for (const char* a : {"x", "y"})
-    for (int j = 1; j <= N; ++j) cols.push_back(fmt::format("u_{}_{}", a, j));
-  for (const char* c : {"d_hat_x", "d_hat_y", "switched", "reason"}) cols.push_back(c);
-  return cols;
-}
-
-std::vector<std::string> TimingColumns() {
-  std::vector<std::string> cols = {"frame"};
-  cols.insert(cols.end(), summary::kStageNames.begin(), summary::kStageNames.end());
-  return cols;
-}
-
 }  // namespace
 
 WorldVideo::WorldVideo(const scenario::Scenario& s, const std::string& path)
@@ -79,11 +64,10 @@ RunLogger::RunLogger(const scenario::Scenario& s, const std::string& out_dir, in
                      size_t arm_steps)
     : out_dir_(out_dir),
       num_inputs_(num_inputs),
-      errors_csv_(summary::InRun(out_dir, summary::RunFile::kErrors),
-                  {"t_sec", "p_WO_x", "p_WO_y", "p_WC_x", "p_WC_y", "e_x", "e_y", "x_ref_x", "x_ref_y", "q1_rad",
-                   "q2_rad", "tau1_nm", "tau2_nm", "tau_dist_hat1_nm", "tau_dist_hat2_nm"}),
-      frames_csv_(summary::InRun(out_dir, summary::RunFile::kFrames), FrameColumns(num_inputs)),
-      timing_csv_(summary::InRun(out_dir, summary::RunFile::kTiming), TimingColumns()) {
+      errors_csv_(summary::InRun(out_dir, summary::RunFile::kErrors), summary::Columns(summary::RunFile::kErrors)),
+      frames_csv_(summary::InRun(out_dir, summary::RunFile::kFrames),
+                  summary::Columns(summary::RunFile::kFrames, num_inputs)),
+      timing_csv_(summary::InRun(out_dir, summary::RunFile::kTiming), summary::Columns(summary::RunFile::kTiming)) {
   if (video) world_video_ = std::make_unique<WorldVideo>(s, summary::InRun(out_dir, summary::RunFile::kWorldVideo));
   samples_.t_sec.reserve(arm_steps);
   samples_.e_x.reserve(arm_steps);

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "mrvs/io/csv.h"
+#include "mrvs/summary/run_folder.h"
 
 namespace mrvs::summary {
 
@@ -48,7 +49,8 @@ ErrorMetrics ComputeErrorMetrics(const ErrorSamples& e, double T0, double switch
 }
 
 ErrorSamples ReadErrorSamples(const std::string& errors_csv) {
-  std::vector<std::vector<double>> c = io::ReadCsvColumns(errors_csv, {"t_sec", "e_x", "e_y"});
+  std::vector<std::vector<double>> c =
+      io::ReadCsvColumns(errors_csv, {column::kTime, column::kErrorX, column::kErrorY});
   return {std::move(c[0]), std::move(c[1]), std::move(c[2])};
 }
 

@@ -24,12 +24,20 @@ enum class RunFile {
   kLinear,              // linear/ (the exact linear counterpart, itself a run folder)
 };
 
+/// A column of a CSV file of the run.
+struct ColumnSpec {
+  std::string name;  // "e_x"; "u_x_{j}" stands for u_x_1 .. u_x_N (Columns)
+  std::string unit;  // "m", "" for an index, a flag or a text
+  std::string what;  // what it holds, for a person
+};
+
 struct RunFileSpec {
   RunFile file;
   std::string key;   // the table's key ("errors")
   std::string name;  // "errors.csv"
   std::string what;  // what it holds, for a person
   bool folder = false;
+  std::vector<ColumnSpec> columns;  // a CSV file's, in order
 };
 
 /// Every file of a run folder, in the table's order (the order the console and summary.json list them).
@@ -40,5 +48,22 @@ const std::vector<std::string>& EarlierRunFiles();
 const std::string& FileName(RunFile f);
 /// DIR/NAME of `f`.
 std::string InRun(const std::string& dir, RunFile f);
+
+/// The header of the CSV file `f` (errors.csv, frames.csv, timing.csv), from the table, its "{j}"
+/// columns repeated for j = 1 .. inputs_per_frame (frames.csv's N inputs per axis).
+std::vector<std::string> Columns(RunFile f, int inputs_per_frame = 0);
+/// The exact linear counterpart's errors.csv (linear/, mrvs_analyze simulate): errors.csv's columns up
+/// to e_y (it has no arm and no command).
+std::vector<std::string> LinearErrorColumns();
+
+/// The columns of errors.csv that its readers use (the time, the target, the error): names of the table,
+/// which a test checks.
+namespace column {
+inline constexpr const char* kTime = "t_sec";
+inline constexpr const char* kTargetX = "p_WO_x";
+inline constexpr const char* kTargetY = "p_WO_y";
+inline constexpr const char* kErrorX = "e_x";
+inline constexpr const char* kErrorY = "e_y";
+}  // namespace column
 
 }  // namespace mrvs::summary
