@@ -100,8 +100,6 @@ io::Json AxisModelJson(const arm::AxisModel& m) {
 // 10 Hz).
 io::PlotFigure ResponseFigure(const scenario::Scenario& s, double h, const std::vector<arm::ResponseCase>& cases,
                               const std::vector<std::vector<arm::ResponseRow>>& measured) {
-  static const char* const kTab10[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd",
-                                       "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
   io::PlotFigure f;
   f.width_px = 1430;
   f.height_px = 880;
@@ -149,7 +147,7 @@ io::PlotFigure ResponseFigure(const scenario::Scenario& s, double h, const std::
       }
       const char* xy = axis == 0 ? "X" : "Y";
       if (cases[i].name == "as_configured") {
-        const char* color = kTab10[axis];
+        const char* color = io::palette::Cycle(static_cast<size_t>(axis));
         const char* sampled_color = axis == 0 ? "#808080" : "black";
         gain.series.push_back(series(fr, g, fmt::format("{}: measured (simulated arm)", xy), color, Style::kDots));
         gain.series.push_back(series(fr, mg, fmt::format("{}: eq (26)", xy), color, Style::kLine));
@@ -161,7 +159,7 @@ io::PlotFigure ResponseFigure(const scenario::Scenario& s, double h, const std::
       const bool no_dob =
           cases[i].name.size() >= 7 && cases[i].name.compare(cases[i].name.size() - 7, 7, "_no_dob") == 0;
       const Style style = no_dob ? Style::kDashed : Style::kLine;
-      const char* color = kTab10[(i / 2) % 10];
+      const char* color = io::palette::Cycle(i / 2);
       io::PlotSeries e = series(fr, ge, axis == 0 ? cases[i].name : "", color, style);
       e.dots = axis == 1;
       gain_error.series.push_back(e);

@@ -43,7 +43,7 @@ void DrawPoles(const std::string& dir, const io::Json& d) {
     m.color = colour;
     return m;
   };
-  io::PlotSeries cl = marks("closed loop (one axis)", io::PlotSeries::Style::kCrosses, "#1f77b4");
+  io::PlotSeries cl = marks("closed loop (one axis)", io::PlotSeries::Style::kCrosses, io::palette::Cycle(0));
   for (const io::Json& p : d.at("closed_loop_poles")) {
     cl.x.push_back(p.at("re").get<double>());
     cl.y.push_back(p.at("im").get<double>());
@@ -56,13 +56,16 @@ void DrawPoles(const std::string& dir, const io::Json& d) {
     return m;
   };
   a.series.push_back(std::move(cl));
-  a.series.push_back(on_real_axis(marks("requested regulator poles", io::PlotSeries::Style::kCircles, "#ff7f0e"),
-                                  design.at("regulator_requested_poles_z")));
-  a.series.push_back(on_real_axis(marks("requested observer poles", io::PlotSeries::Style::kSquares, "#2ca02c"),
-                                  design.at("observer").at("requested_poles_z")));
+  a.series.push_back(
+      on_real_axis(marks("requested regulator poles", io::PlotSeries::Style::kCircles, io::palette::Cycle(1)),
+                   design.at("regulator_requested_poles_z")));
+  a.series.push_back(
+      on_real_axis(marks("requested observer poles", io::PlotSeries::Style::kSquares, io::palette::Cycle(2)),
+                   design.at("observer").at("requested_poles_z")));
   const io::Json& model = design.at("disturbance_model");
   const double w0 = 2 * M_PI / model.at("base_period_sec").get<double>();
-  io::PlotSeries modes = marks("disturbance modes (internal model)", io::PlotSeries::Style::kPluses, "#d62728");
+  io::PlotSeries modes =
+      marks("disturbance modes (internal model)", io::PlotSeries::Style::kPluses, io::palette::Cycle(3));
   if (model.at("constant").get<bool>()) {
     modes.x.push_back(1.0);
     modes.y.push_back(0.0);
@@ -75,9 +78,9 @@ void DrawPoles(const std::string& dir, const io::Json& d) {
   a.series.push_back(std::move(modes));
   if (d.contains("feedforward") &&
       d["feedforward"].value("estimator_kind", "") == control::EstimatorKindName(control::EstimatorKind::kGopinath))
-    a.series.push_back(
-        on_real_axis(marks("requested estimator poles (open loop)", io::PlotSeries::Style::kDiamonds, "#9467bd"),
-                     d["feedforward"].at("estimator").at("requested_poles_z")));
+    a.series.push_back(on_real_axis(
+        marks("requested estimator poles (open loop)", io::PlotSeries::Style::kDiamonds, io::palette::Cycle(4)),
+        d["feedforward"].at("estimator").at("requested_poles_z")));
   a.zero_line = true;
   a.vlines = {0.0};
   a.vline_color = "#999999";

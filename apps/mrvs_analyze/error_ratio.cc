@@ -42,8 +42,8 @@ void DrawErrorRatio(const std::string& dir, const scenario::Scenario& s, const s
   m.label = "multirate (feedback repetitive, N = " +
             std::to_string(static_cast<int>(std::lround(s.timing.output_period_sec / s.timing.input_period_sec))) + ")";
   r.label = "single rate";
-  m.color = "#1f77b4";
-  r.color = "#ff7f0e";
+  m.color = io::palette::kPipeline;  // the multirate controller
+  r.color = io::palette::kLinear;    // the single-rate one
   m.dots = r.dots = true;
   m.width = r.width = 1.3;
   r.style = io::PlotSeries::Style::kDashed;

@@ -57,7 +57,7 @@ void DrawFrequencyResponse(const std::string& dir, const scenario::Scenario& s, 
       l.x = grid;
       for (const auto& row : rows) l.y.push_back(std::max(row[1 + 2 * c + (sens ? 0 : 1)], -80.0));
       l.label = sens ? "S" : "T";
-      l.color = sens ? "#1f77b4" : "#ff7f0e";
+      l.color = io::palette::Cycle(sens ? 0 : 1);
       l.style = sens ? io::PlotSeries::Style::kLine : io::PlotSeries::Style::kDashed;
       l.width = 1.2;
       a.series.push_back(std::move(l));

@@ -39,7 +39,7 @@ void DrawErrors(const std::string& dir, const scenario::Scenario& s, const pipel
     line.x = e.t_sec;
     for (const double v : x ? e.e_x : e.e_y) line.y.push_back(1e3 * v);
     line.label = x ? "Xo - Xc" : "Yo - Yc";
-    line.color = x ? "#1f77b4" : "#ff7f0e";
+    line.color = x ? io::palette::kPipeline : io::palette::kLinear;
     line.width = 0.9;
     whole.series.push_back(std::move(line));
   }
@@ -62,7 +62,7 @@ void DrawErrors(const std::string& dir, const scenario::Scenario& s, const pipel
       last.y.push_back(1e6 * e.e_x[i]);
     }
   last.label = "Xo - Xc";
-  last.color = "#1f77b4";
+  last.color = io::palette::kPipeline;
   steady.series.push_back(std::move(last));
   io::PlotSeries marks;
   for (const double tk : summary::RejectionPoints(timing, from, t_end)) {
@@ -70,7 +70,7 @@ void DrawErrors(const std::string& dir, const scenario::Scenario& s, const pipel
     marks.y.push_back(1e6 * summary::InterpolateAt(e.t_sec, e.e_x, tk));
   }
   marks.style = io::PlotSeries::Style::kCircles;
-  marks.color = "#d62728";
+  marks.color = io::palette::kMarks;
   marks.label = fmt::format("rejection points t = i Ty + nu_k Ty (M = {})", timing.nu.size());
   if (!marks.x.empty()) steady.series.push_back(std::move(marks));
   steady.zero_line = true;

@@ -20,8 +20,6 @@ namespace {
 namespace fs = std::filesystem;
 
 // Colours of successive lines (the common tab10 cycle).
-const char* const kColours[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd",
-                                "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
 
 // A value of a swept key as a number; false when it is not one (a categorical key such as controller.type).
 bool Number(const std::string& text, double* v) {
@@ -68,7 +66,7 @@ std::string DrawMetric(const std::string& dir, const SweepFigureInput& in, const
   for (const auto& [name, points] : lines) {
     io::PlotSeries s;
     s.label = name.empty() ? metric : name;
-    s.color = kColours[colour++ % (sizeof(kColours) / sizeof(kColours[0]))];
+    s.color = io::palette::Cycle(colour++);
     s.width = 1.2;
     s.dots = true;
     bool band = false;
@@ -119,11 +117,13 @@ std::string DrawFig10(const std::string& dir, const SweepFigureInput& in, const 
     const char* label;
   };
   const Column columns[] = {
-      {&Fig10Point::analysis_multirate, io::PlotSeries::Style::kLine, kColours[0], "multirate, exact linear model"},
-      {&Fig10Point::pipeline_multirate, io::PlotSeries::Style::kCircles, kColours[0], "multirate, pipeline"},
-      {&Fig10Point::analysis_single_rate, io::PlotSeries::Style::kDashed, kColours[1],
+      {&Fig10Point::analysis_multirate, io::PlotSeries::Style::kLine, io::palette::kPipeline,
+       "multirate, exact linear model"},
+      {&Fig10Point::pipeline_multirate, io::PlotSeries::Style::kCircles, io::palette::kPipeline, "multirate, pipeline"},
+      {&Fig10Point::analysis_single_rate, io::PlotSeries::Style::kDashed, io::palette::kLinear,
        "single rate, exact linear model"},
-      {&Fig10Point::pipeline_single_rate, io::PlotSeries::Style::kCircles, kColours[1], "single rate, pipeline"}};
+      {&Fig10Point::pipeline_single_rate, io::PlotSeries::Style::kCircles, io::palette::kLinear,
+       "single rate, pipeline"}};
   for (const Column& c : columns) {
     io::PlotSeries s;
     for (const Fig10Point& p : fig10) {

@@ -9,11 +9,26 @@
 // Long lines are reduced, per pixel column of the plot, to the samples that set what that column shows:
 // the first, the lowest, the highest and the last (in their order), so that a 10 000-sample line drawn
 // 900 pixels wide keeps its envelope and every extreme exactly.
+#include <array>
+#include <cstddef>
 #include <limits>
 #include <string>
 #include <vector>
 
 namespace mrvs::io {
+
+/// The colours of every figure: a cycle that runs, cases and series take in turn (matplotlib's "tab10",
+/// familiar from the plots of the field); greys and black stay named where they are used.
+namespace palette {
+inline constexpr std::array<const char*, 10> kCycle = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd",
+                                                       "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
+/// The i-th colour of the cycle (it repeats after ten).
+constexpr const char* Cycle(size_t i) { return kCycle[i % kCycle.size()]; }
+// The roles the figures share.
+inline constexpr const char* kPipeline = kCycle[0];  // a pipeline run; the multirate controller; e_x
+inline constexpr const char* kLinear = kCycle[1];    // the exact linear model; the single-rate controller; e_y
+inline constexpr const char* kMarks = kCycle[3];     // values at the rejection points
+}  // namespace palette
 
 struct PlotSeries {
   /// Lines (kLine, kDashed, kDotted) or markers at the samples (the others, hollow but for kDots).
@@ -23,7 +38,7 @@ struct PlotSeries {
   /// series' colour, light, under its line.
   std::vector<double> band_low, band_high;
   std::string label;  // in the legend; empty: not listed
-  std::string color = "#1f77b4";
+  std::string color = palette::kCycle[0];
   Style style = Style::kLine;
   double width = 1.0;  // of a line, in pixels
   bool dots = false;   // a line: also a dot at each sample

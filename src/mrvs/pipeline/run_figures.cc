@@ -14,9 +14,9 @@ namespace mrvs::pipeline {
 
 namespace {
 
-constexpr const char* kPipelineColor = "#1f77b4";
-constexpr const char* kLinearColor = "#ff7f0e";
-constexpr const char* kPointColor = "#d62728";
+constexpr const char* kPipelineColor = io::palette::kPipeline;
+constexpr const char* kLinearColor = io::palette::kLinear;
+constexpr const char* kPointColor = io::palette::kMarks;
 
 std::vector<double> Millimetres(const std::vector<double>& m) {
   std::vector<double> mm(m.size());

@@ -14,10 +14,7 @@ namespace mrvs::summary {
 
 namespace {
 
-const char* const kColours[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd",
-                                "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
-
-const char* Colour(size_t i) { return kColours[i % (sizeof(kColours) / sizeof(kColours[0]))]; }
+const char* Colour(size_t i) { return io::palette::Cycle(i); }
 
 io::PlotSeries Line(const ErrorSamples& e, bool x, double from, double to, const std::string& label, size_t colour,
                     double width) {
