@@ -17,6 +17,7 @@
 #include "mrvs/io/csv.h"
 #include "mrvs/scenario/loader.h"
 #include "mrvs/summary/run_folder.h"
+#include "mrvs/summary/sweep_folder.h"
 
 namespace mrvs::experiment {
 
@@ -117,7 +118,7 @@ SweepSpec LoadSweep(const std::string& file) {
       if (kv.first.Scalar() != "seeds" && kv.first.Scalar() != "count")
         Fail(file, "repeats." + ShortText(kv.first.Scalar()) + " is not a known key (known: count, seeds)");
     if (rep["seeds"] && rep["count"]) Fail(file, "repeats takes seeds or count, not both");
-    claim("repeats", "seed");
+    claim("repeats", kSeedKey);
     if (const YAML::Node seeds = rep["seeds"]) {
       if (!seeds.IsSequence() || seeds.size() == 0) Fail(file, "repeats.seeds must be a non-empty list of seeds");
       for (const auto& s : seeds) {
@@ -143,21 +144,19 @@ SweepSpec LoadSweep(const std::string& file) {
     }
   }
   if (const YAML::Node an = root["analysis"]; an && !an.IsNull()) {
-    if (!an.IsSequence()) Fail(file, "analysis must be a list (known: error_ratio, fig10)");
+    const std::string known = fmt::format("(known: {}, {})", kErrorRatioAnalysis, kFig10Analysis);
+    if (!an.IsSequence()) Fail(file, "analysis must be a list " + known);
     for (const auto& a : an) {
       const std::string name = a.IsScalar() ? a.Scalar() : NodeText(a);
-      if (name != "error_ratio" && name != "fig10")
-        Fail(file, "analysis = " + ShortText(NodeText(an)) + ": unknown analysis " + ShortText(name) +
-                       " (known: error_ratio, fig10)");
-      if (std::find(spec.analysis.begin(), spec.analysis.end(), name) == spec.analysis.end())
-        spec.analysis.push_back(name);
+      if (name != kErrorRatioAnalysis && name != kFig10Analysis)
+        Fail(file, "analysis = " + ShortText(NodeText(an)) + ": unknown analysis " + ShortText(name) + " " + known);
+      if (!HasAnalysis(spec, name)) spec.analysis.push_back(name);
     }
-    const bool fig10 = std::find(spec.analysis.begin(), spec.analysis.end(), "fig10") != spec.analysis.end();
-    if (fig10) {
-      if (std::find(spec.analysis.begin(), spec.analysis.end(), "error_ratio") == spec.analysis.end())
-        spec.analysis.insert(spec.analysis.begin(), "error_ratio");
-      if (!swept.count("target.order") || !swept.count("controller.type"))
-        Fail(file, "analysis fig10 needs target.order and controller.type among the swept keys");
+    if (HasAnalysis(spec, kFig10Analysis)) {
+      if (!HasAnalysis(spec, kErrorRatioAnalysis)) spec.analysis.insert(spec.analysis.begin(), kErrorRatioAnalysis);
+      if (!swept.count(kOrderKey) || !swept.count(kControllerTypeKey))
+        Fail(file, fmt::format("analysis {} needs {} and {} among the swept keys", kFig10Analysis, kOrderKey,
+                               kControllerTypeKey));
     }
   }
   // The number of points, bounded before any is made.
@@ -171,11 +170,15 @@ SweepSpec LoadSweep(const std::string& file) {
   return spec;
 }
 
+bool HasAnalysis(const SweepSpec& spec, const std::string& name) {
+  return std::find(spec.analysis.begin(), spec.analysis.end(), name) != spec.analysis.end();
+}
+
 std::vector<std::string> SweptKeys(const SweepSpec& spec) {
   std::vector<std::string> keys;
   for (const auto& k : spec.grid) keys.push_back(k.key);
   for (const auto& k : spec.zip) keys.push_back(k.key);
-  if (!spec.seeds.empty()) keys.push_back("seed");
+  if (!spec.seeds.empty()) keys.push_back(kSeedKey);
   return keys;
 }
 
@@ -205,7 +208,7 @@ std::vector<SweepPoint> PlanSweep(const SweepSpec& spec, const std::string& out_
   }
   if (!spec.seeds.empty()) {
     std::vector<std::vector<std::pair<std::string, std::string>>> choices;
-    for (int s : spec.seeds) choices.push_back({{"seed", std::to_string(s)}});
+    for (int s : spec.seeds) choices.push_back({{kSeedKey, std::to_string(s)}});
     expand(choices);
   }
   std::vector<SweepPoint> points;
@@ -225,7 +228,7 @@ std::vector<SweepPoint> PlanSweep(const SweepSpec& spec, const std::string& out_
       what += (what.empty() ? "" : "\n") + k + "=" + v;
     }
     p.name = "p" + PadIndex(p.index, combos.size()) + "-" + scenario::HashText(what).substr(0, 8);
-    p.dir = (fs::path(out_dir) / "points" / p.name).string();
+    p.dir = (fs::path(out_dir) / summary::FileName(summary::SweepFile::kPoints) / p.name).string();
     std::vector<std::string> sets = p.overrides;
     sets.push_back("output.dir=" + p.dir);
     try {
@@ -245,7 +248,7 @@ std::vector<SweepPoint> PlanSweep(const SweepSpec& spec, const std::string& out_
 
 std::vector<std::string> MetricNames(const SweepSpec& spec) {
   std::vector<std::string> names = BaseMetrics();
-  if (std::find(spec.analysis.begin(), spec.analysis.end(), "error_ratio") != spec.analysis.end()) {
+  if (HasAnalysis(spec, kErrorRatioAnalysis)) {
     names.push_back("error_ratio_pipeline");
     names.push_back("error_ratio_analysis");
     names.push_back("error_ratio_floor");
@@ -254,6 +257,8 @@ std::vector<std::string> MetricNames(const SweepSpec& spec) {
 }
 
 bool IsDeterministicMetric(const std::string& name) { return name != "realtime_factor" && name != "wall_sec"; }
+
+bool IsCountMetric(const std::string& name) { return name.rfind("frames_", 0) == 0; }
 
 double RunErrorRatio(const std::string& errors_csv, const std::array<double, 2>& center_m, double t0, double t1) {
   const io::CsvTable t = io::ReadCsv(errors_csv);
@@ -305,11 +310,11 @@ PointMetrics CollectPoint(const SweepSpec& spec, const SweepPoint& point, const 
   put("steady_rms_vs_linear", sum.steady_rms_vs_linear());  // NaN without the linear counterpart
   put("realtime_factor", loop ? loop->realtime_factor() : none);
   put("wall_sec", sum.run_wall_sec.value_or(none));
-  if (std::find(spec.analysis.begin(), spec.analysis.end(), "error_ratio") != spec.analysis.end()) {
+  if (HasAnalysis(spec, kErrorRatioAnalysis)) {
     const scenario::Scenario& s = point.scenario;
     if (s.target.type != scenario::TargetType::kSine)
-      throw UserError(spec.file + ": analysis error_ratio needs a sine target (target.type: sine); point " +
-                      point.name + " has another");
+      throw UserError(spec.file + ": analysis " + kErrorRatioAnalysis +
+                      " needs a sine target (target.type: sine); point " + point.name + " has another");
     const int k = s.target.order;
     const double T0 = s.target.period_sec, t_s = s.analysis.settle_time_sec;
     double pipeline = std::nan("");

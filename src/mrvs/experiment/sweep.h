@@ -28,6 +28,15 @@ struct SweepSpec {
   std::vector<std::string> analysis;  // derived metrics: "error_ratio", "fig10"
 };
 
+/// The analyses a sweep file may name (its `analysis` list).
+inline constexpr const char* kErrorRatioAnalysis = "error_ratio";
+inline constexpr const char* kFig10Analysis = "fig10";
+/// The swept key of the repeats: the scenario's seed.
+inline constexpr const char* kSeedKey = "seed";
+/// The swept keys of a Fig. 10 sweep: the order k of the sine target and the controller's type.
+inline constexpr const char* kOrderKey = "target.order";
+inline constexpr const char* kControllerTypeKey = "controller.type";
+
 /// The largest sweep: 10000 points.
 inline constexpr size_t kMaxPoints = 10000;
 
@@ -44,6 +53,9 @@ struct SweepPoint {
   scenario::Scenario scenario;                              // resolved, output.dir = its folder
   std::string dir;                                          // DIR/points/NAME
 };
+
+/// Whether the sweep asks for the analysis `name` (kErrorRatioAnalysis, kFig10Analysis).
+bool HasAnalysis(const SweepSpec& spec, const std::string& name);
 
 /// Names of the swept keys in column order: grid keys, zip keys, then "seed" when repeated.
 std::vector<std::string> SweptKeys(const SweepSpec& spec);
@@ -63,6 +75,8 @@ struct PointMetrics {
 std::vector<std::string> MetricNames(const SweepSpec& spec);
 /// Metrics that are the same on every machine and every rerun (all but the speed figures).
 bool IsDeterministicMetric(const std::string& name);
+/// Metrics that count (frames_*): integers in sweep.json, as summary.json has them.
+bool IsCountMetric(const std::string& name);
 PointMetrics CollectPoint(const SweepSpec& spec, const SweepPoint& point, const summary::RunSummary& sum);
 
 /// E_R of eq (28) from a run's errors.csv: sqrt(int |e|^2 dt / int |p_WO - c|^2 dt) over [t0, t1], c the

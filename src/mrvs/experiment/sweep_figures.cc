@@ -11,7 +11,9 @@
 #include <fmt/core.h>
 
 #include "mrvs/common/error.h"
+#include "mrvs/experiment/sweep.h"
 #include "mrvs/io/svg_plot.h"
+#include "mrvs/summary/sweep_folder.h"
 
 namespace mrvs::experiment {
 
@@ -100,7 +102,8 @@ std::string DrawMetric(const std::string& dir, const SweepFigureInput& in, const
   f.width_px = 880;
   f.height_px = 500;
   f.axes.push_back(std::move(axes));
-  const std::string path = dir + "/" + SafeName(metric) + "_vs_" + SafeName(key) + ".svg";
+  const std::string path =
+      summary::InSweep(dir, summary::SweepFile::kMetricFigure, {{"metric", SafeName(metric)}, {"key", SafeName(key)}});
   io::WriteSvgFigure(path, f);
   return path;
 }
@@ -144,7 +147,7 @@ std::string DrawFig10(const std::string& dir, const SweepFigureInput& in, const 
   for (const SweepFigureRow& r : in.rows) {
     double k;
     const double f = MetricOf(r, "error_ratio_floor");
-    if (Number(ValueOf(r, "target.order"), &k) && std::isfinite(f) && f > 0) floor[k].push_back(f);
+    if (Number(ValueOf(r, kOrderKey), &k) && std::isfinite(f) && f > 0) floor[k].push_back(f);
   }
   if (!floor.empty()) {
     io::PlotSeries s;
@@ -167,7 +170,7 @@ std::string DrawFig10(const std::string& dir, const SweepFigureInput& in, const 
   f.width_px = 880;
   f.height_px = 500;
   f.axes.push_back(std::move(axes));
-  const std::string path = dir + "/fig10_pipeline.svg";
+  const std::string path = summary::InSweep(dir, summary::SweepFile::kFig10Figure);
   io::WriteSvgFigure(path, f);
   return path;
 }
@@ -205,12 +208,13 @@ std::string SafeName(const std::string& name) {
 std::vector<std::string> DrawSweepFigures(const std::string& dir, const SweepFigureInput& in,
                                           const std::vector<Fig10Point>& fig10) {
   // What an earlier collect drew (SVG now, PNG in earlier versions) goes first: no stale figure stays.
+  std::vector<std::string> drawn = summary::EarlierSweepFiles();
+  for (const summary::SweepFile f : {summary::SweepFile::kMetricFigure, summary::SweepFile::kFig10Figure})
+    drawn.push_back(summary::FileName(f));
   std::error_code ec;
   for (const auto& e : fs::directory_iterator(dir, ec)) {
     const std::string name = e.path().filename().string();
-    const std::string ext = e.path().extension().string();
-    if ((ext == ".svg" || ext == ".png") &&
-        (name.find("_vs_") != std::string::npos || name == "fig10_pipeline.svg" || name == "fig10_pipeline.png")) {
+    if (std::any_of(drawn.begin(), drawn.end(), [&](const std::string& p) { return summary::Matches(p, name); })) {
       std::error_code rm;
       fs::remove(e.path(), rm);
       if (rm) throw RunError("cannot remove " + e.path().string() + " of an earlier collect: " + rm.message());
@@ -218,7 +222,7 @@ std::vector<std::string> DrawSweepFigures(const std::string& dir, const SweepFig
   }
   std::vector<std::string> keys;
   for (const std::string& k : in.swept_keys)
-    if (k != "seed") keys.push_back(k);
+    if (k != kSeedKey) keys.push_back(k);
   // Numeric keys: every point's value a number, and more than one value.
   std::vector<std::string> numeric;
   for (const std::string& k : keys) {
