@@ -18,7 +18,9 @@ mrvs_add_app(mrvs_controller SOURCES mrvs_controller.cc
 mrvs_add_app(mrvs_run SOURCES mrvs_run.cc
   DEPS mrvs_app_common mrvs::pipeline mrvs::summary mrvs::io fmt::fmt)
 
-mrvs_add_app(mrvs_sweep SOURCES mrvs_sweep/main.cc
+# mrvs_sweep's subcommands register themselves too (mrvs_sweep/sweep_common.h): one .cc each.
+file(GLOB MRVS_SWEEP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mrvs_sweep/*.cc)
+mrvs_add_app(mrvs_sweep SOURCES ${MRVS_SWEEP_SOURCES}
   DEPS mrvs::experiment mrvs::summary mrvs::io mrvs::messaging mrvs::common fmt::fmt)
 
 mrvs_add_app(mrvs_compare SOURCES mrvs_compare/main.cc

@@ -1,6 +1,7 @@
 #pragma once
 // Apps with subcommands (mrvs_analyze, mrvs_camera) keep one .cc per subcommand; each registers itself
-// with MRVS_SUBCOMMAND, so adding one touches no shared file.
+// with MRVS_SUBCOMMAND, so adding one touches no shared file. (mrvs_sweep's subcommands, which read no
+// scenario and are parsed from cli::CommandSpec, register the same way: mrvs_sweep/sweep_common.h.)
 #include <functional>
 #include <string>
 #include <vector>
