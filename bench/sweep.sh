@@ -45,6 +45,11 @@ tests/e2e/netns.sh bash -c '
 /usr/bin/python3 - "$out" <<'PY'
 import glob, json, os, statistics, sys
 out = sys.argv[1]
+# The files' names, from the table of the run and sweep folders (summary/run_folder.h, sweep_folder.h).
+table = json.load(open("scripts/plot/run_folder.json"))
+RUN = {e["key"]: e["name"] for e in table["run"]}
+SWEEP = {e["key"]: e["name"] for e in table["sweep"]["folder"]}
+POINT = {e["key"]: e["name"] for e in table["sweep"]["point"]}
 med = statistics.median
 wall = {}
 for line in open(os.path.join(out, "times")):
@@ -55,12 +60,12 @@ print(f"sweep of 8 points ({os.environ.get('MRVS_SWEEP_BENCH_SEC', '2.0')} s eac
 pool = {}
 for mode, title in (("warm", "a camera worker per slot (the default)"), ("cold", "a camera per point (--camera-per-point)")):
     for d in glob.glob(os.path.join(out, f"{mode}_j*_*")):
-        j = json.load(open(os.path.join(d, "sweep.json")))
+        j = json.load(open(os.path.join(d, SWEEP["plan"])))
         pool.setdefault((mode, j["last_run"]["jobs"]), []).append(j["last_run"]["pool_wall_sec"])
     overhead, point_wall, loop, cores_used, cpu = [], [], [], [], []
-    for d in glob.glob(os.path.join(out, f"{mode}_j1_*", "points", "*")):
-        p = json.load(open(os.path.join(d, "point.json")))
-        s = json.load(open(os.path.join(d, "summary.json")))
+    for d in glob.glob(os.path.join(out, f"{mode}_j1_*", SWEEP["points"], "*")):
+        p = json.load(open(os.path.join(d, POINT["status"])))
+        s = json.load(open(os.path.join(d, RUN["summary"])))
         point_wall.append(p["wall_sec"])
         loop.append(s["wall_sec"])
         overhead.append(p["wall_sec"] - s["wall_sec"])

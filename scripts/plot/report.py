@@ -320,18 +320,31 @@ def files_section(folder, names):
     return "<ul class=\"files\">" + "".join(items) + "</ul>"
 
 
+def read_run_folder_json():
+    with open(os.path.join(os.path.dirname(os.path.abspath(__file__)), "run_folder.json")) as f:
+        return json.load(f)
+
+
 def load_run_folder_table():
     """The table of a run folder's files (run_folder.json beside this script, which the C++ library embeds):
     {key: name}, {name: what} and the names in their order, the earlier versions' names with them."""
-    with open(os.path.join(os.path.dirname(os.path.abspath(__file__)), "run_folder.json")) as f:
-        table = json.load(f)
+    table = read_run_folder_json()
     names = {e["key"]: e["name"] for e in table["run"]}
     notes = {e["name"]: e["what"] for e in table["run"] + table["earlier"]}
     order = [e["name"] for e in table["run"] if not e.get("folder")]
     return names, notes, order, [e["name"] for e in table["earlier"]]
 
 
+def load_sweep_folder_table():
+    """The table's "sweep" section (summary/sweep_folder.h): {key: name} of a sweep folder's files and of
+    what a point's folder holds beside its run's, and {name: what} of the sweep folder's files."""
+    table = read_run_folder_json()["sweep"]
+    notes = {e["name"]: e["what"] for e in table["folder"] if not e.get("folder") and "{" not in e["name"]}
+    return ({e["key"]: e["name"] for e in table["folder"]}, {e["key"]: e["name"] for e in table["point"]}, notes)
+
+
 RUN_FILE, RUN_NOTES, RUN_ORDER, EARLIER_RUN_FILES = load_run_folder_table()
+SWEEP_FILE, POINT_FILE, SWEEP_NOTES = load_sweep_folder_table()
 LINEAR = RUN_FILE["linear"]
 
 PLOT_CAPTIONS = {n: RUN_NOTES[n] for n in (RUN_FILE["errors_figure"], RUN_FILE["errors_steady_figure"],
@@ -342,8 +355,7 @@ FILE_NOTES = {n: w for n, w in RUN_NOTES.items() if n not in PLOT_CAPTIONS}
 FILE_NOTES.update({
     LINEAR + "/" + RUN_FILE["errors"]: "the exact linear model's errors",
     LINEAR + "/" + RUN_FILE["summary"]: "the exact linear model's figures",
-    "sweep.csv": "one row per point",
-    "sweep.json": "the sweep's points and status",
+    **SWEEP_NOTES,
     "compare.csv": "the compared figures",
     "compare.json": "the compared runs",
 })
@@ -775,11 +787,12 @@ def write_point_pages(sweep_dir):
     """Each point's report.html, where it is missing or older than the point's run (its summary.json, or
     point.json for a run that left none): the points of a sweep run without their pages, which are made
     here, all in this one process."""
-    root = os.path.join(sweep_dir, "points")
+    root = os.path.join(sweep_dir, SWEEP_FILE["points"])
     names = sorted(os.listdir(root)) if os.path.isdir(root) else []
     for name in names:
         d = os.path.join(root, name)
-        made = [os.path.join(d, f) for f in (RUN_FILE["summary"], "point.json") if os.path.isfile(os.path.join(d, f))]
+        made = [os.path.join(d, f) for f in (RUN_FILE["summary"], POINT_FILE["status"])
+                if os.path.isfile(os.path.join(d, f))]
         if not made:
             continue
         page_path = os.path.join(d, RUN_FILE["report"])
@@ -792,10 +805,10 @@ def write_point_pages(sweep_dir):
 
 
 def sweep_page(sweep_dir):
-    csv_path = os.path.join(sweep_dir, "sweep.csv")
-    meta = read_json(os.path.join(sweep_dir, "sweep.json"))
+    csv_path = os.path.join(sweep_dir, SWEEP_FILE["table"])
+    meta = read_json(os.path.join(sweep_dir, SWEEP_FILE["plan"]))
     if not os.path.isfile(csv_path) and meta is None:
-        raise BadInput(f"no sweep.csv or sweep.json in {sweep_dir}")
+        raise BadInput(f"no {SWEEP_FILE['table']} or {SWEEP_FILE['plan']} in {sweep_dir}")
     header, rows = read_csv(csv_path) if os.path.isfile(csv_path) else (["point"], [])
     points = (meta or {}).get("points") if isinstance(meta, dict) else None
     points = [p for p in (points or []) if isinstance(p, dict)]
@@ -814,7 +827,7 @@ def sweep_page(sweep_dir):
     def link_cell(r, c, text):
         if r < 0 or c != 0:
             return None
-        rel = os.path.join("points", text, RUN_FILE["report"])
+        rel = os.path.join(SWEEP_FILE["points"], text, RUN_FILE["report"])
         return rel if text and os.path.isfile(os.path.join(sweep_dir, rel)) else None
 
     row_classes, status_cells = [], []
@@ -850,15 +863,15 @@ def sweep_page(sweep_dir):
     else:
         parts.append('<p class="note">no points</p>')
     if not os.path.isfile(csv_path):
-        parts.append('<p class="note">no sweep.csv: the table is built from sweep.json</p>')
+        parts.append(f'<p class="note">no {SWEEP_FILE["table"]}: the table is built from {SWEEP_FILE["plan"]}</p>')
     parts.append("<h2>Plots</h2>")
     parts.append(images_section(sweep_dir, pngs(sweep_dir), "no plots in this folder"))
     parts.append("<h2>Files</h2>")
-    parts.append(files_section(sweep_dir, ["sweep.csv", "sweep.json"]))
+    parts.append(files_section(sweep_dir, [SWEEP_FILE["table"], SWEEP_FILE["plan"]]))
     if meta is not None:
-        parts.append(raw_json("sweep.json, as written", meta))
-    write_atomic(os.path.join(sweep_dir, "sweep.html"), page(f"Sweep: {title}", "\n".join(parts)))
-    return os.path.join(sweep_dir, "sweep.html")
+        parts.append(raw_json(f"{SWEEP_FILE['plan']}, as written", meta))
+    write_atomic(os.path.join(sweep_dir, SWEEP_FILE["page"]), page(f"Sweep: {title}", "\n".join(parts)))
+    return os.path.join(sweep_dir, SWEEP_FILE["page"])
 
 
 def compare_page(compare_dir):

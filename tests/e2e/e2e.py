@@ -471,6 +471,31 @@ def sweep_rows(path):
         return list(csv.DictReader(f))
 
 
+def check_sweep_files(out):
+    """Every file in the sweep folder `out` is named by the table of scripts/plot/run_folder.json: a file of
+    the sweep folder ("sweep" section, "{part}" standing for any text), or in a point's folder what it holds
+    beside its run's files, or a run's file (the points' folders are run folders)."""
+    table = json.load(open("scripts/plot/run_folder.json"))
+
+    def pattern(name):
+        return re.compile(re.sub(r"\\\{[a-z_]+\\\}", ".*", re.escape(name)) + "$")
+    folder = [pattern(e["name"]) for e in table["sweep"]["folder"]]
+    points = next(e["name"] for e in table["sweep"]["folder"] if e["key"] == "points")
+    run = {e["name"] for e in table["run"]}
+    in_point = run | {e["name"] for e in table["sweep"]["point"]}
+    linear = next(e["name"] for e in table["run"] if e["key"] == "linear")  # itself a run folder
+    for d, dirs, files in os.walk(out):
+        for n in dirs + files:
+            rel = os.path.relpath(os.path.join(d, n), out).split(os.sep)
+            if rel[0] == points and len(rel) > 2:
+                inner = rel[2:]
+                named = (len(inner) == 1 and inner[0] in in_point) or (len(inner) == 2 and inner[0] == linear
+                                                                       and inner[1] in run)
+            else:
+                named = rel[0] == points or any(p.match("/".join(rel)) for p in folder)
+            check(named, f"{out}: {'/'.join(rel)} is not in the sweep folder's table (scripts/plot/run_folder.json)")
+
+
 @case
 def sweep(ctx):
     # mrvs_sweep run on one machine: 8 points (a 2 x 2 grid x 2 seeds) two at a time; sweep.csv against
@@ -592,6 +617,7 @@ exec "$(dirname "$0")/mrvs_camera_real" "$@"
               f"{needle}: exit {r.returncode}: {r.stderr}")
     r = subprocess.run(sweep_cmd(ctx, "collect", ctx.work), capture_output=True, text=True, timeout=60)
     check(r.returncode == 2 and "not a sweep folder" in r.stderr, f"collect of a non-sweep: {r.stderr}")
+    check_sweep_files(out)
 
 
 def start_sweep(ctx, spec, out, jobs):
@@ -674,6 +700,8 @@ grid:
     logs = sorted(os.listdir(os.path.join(out, "camera_workers")))
     check(logs == ["slot0-2.log", "slot0.log"], f"worker logs {logs}: each worker keeps its own")
     check(" ok " in open(os.path.join(out, "camera_workers", "slot0-2.log")).read(), "the second worker's log")
+    for folder in (warm, cold, out):
+        check_sweep_files(folder)
 
 
 @case
@@ -778,6 +806,7 @@ grid:
             check(ra[col] == rb[col], f"{ra['point']}: {col} is {ra[col]} locally, {rb[col]} under Slurm")
             compared += 1
     check(all(r["status"] == "done" for r in b), "not every point done under Slurm")
+    check_sweep_files(out)
     print(f"{compared} cells equal; speed columns {sorted(speed)} aside; metrics {plan['metrics']}")
 
 
