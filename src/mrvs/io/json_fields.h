@@ -5,11 +5,16 @@
 // argument-dependent lookup: declare it in the namespace of the struct, as a template over the archive.
 //
 // What a field may be: bool, an integer, double (non-finite written as null, null read as NaN), a
-// std::string, a Json kept as it is, a struct with a Visit, and std::vector / std::optional /
-// std::map<std::string, T> of those. An absent optional writes no key; a missing key leaves the field as it
-// was. A value of the wrong kind is a RunError "DOCUMENT: PATH: REASON", PATH the dotted key
-// ("errors.steady_rms_m", "runs[1].label").
+// std::string, a Json kept as it is, a struct with a Visit, an enum E written as its name (declare
+// `const std::vector<std::pair<const char*, E>>& FieldNames(E)` beside it), and std::vector /
+// std::optional / std::map<std::string, T> / std::vector<std::pair<std::string, T>> (an object whose keys
+// keep their order) of those. An absent optional writes no key. Reading, a missing key leaves the field as
+// it was (`a(key, field)`, `a.Optional(key, field)`) or is an error (`a.Required(key, field)`). A value of
+// the wrong kind is a RunError "DOCUMENT: PATH: REASON", PATH the dotted key ("errors.steady_rms_m",
+// "runs[1].label").
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <map>
 #include <optional>
 #include <string>
@@ -35,6 +40,14 @@ class FieldWriter {
     } else {
       (*j_)[k] = Value(v);
     }
+  }
+  template <class T>
+  void Required(const char* k, const T& v) {
+    (*this)(k, v);
+  }
+  template <class T>
+  void Optional(const char* k, const T& v) {
+    (*this)(k, v);
   }
   /// A part whose fields `visit(archive, value)` names (for a type without a Visit of its own).
   template <class T, class F>
@@ -72,9 +85,20 @@ class FieldWriter {
   static Json Value(const T& v) {
     if constexpr (std::is_arithmetic_v<T> || std::is_same_v<T, std::string> || std::is_same_v<T, Json>) {
       return Json(v);
+    } else if constexpr (std::is_enum_v<T>) {
+      for (const auto& [name, e] : FieldNames(v))
+        if (e == v) return Json(name);
+      MRVS_CHECK(false, "FieldNames: a value without a name");
+      return Json();
     } else {
       return Document(v);
     }
+  }
+  template <class T>
+  static Json Value(const std::vector<std::pair<std::string, T>>& v) {
+    Json o = Json::object();
+    for (const auto& [name, x] : v) o[name] = Value(x);
+    return o;
   }
   template <class T>
   static Json Value(const std::vector<T>& v) {
@@ -106,6 +130,22 @@ class FieldReader {
   void operator()(const char* k, T& v) const {
     const auto it = j_.find(k);
     if (it != j_.end()) Get(*it, Path(k), v);
+  }
+  template <class T>
+  void Optional(const char* k, T& v) const {
+    (*this)(k, v);
+  }
+  template <class T>
+  void Required(const char* k, T& v) const {
+    const auto it = j_.find(k);
+    if (it == j_.end()) Fail(Path(k), "missing");
+    Get(*it, Path(k), v);
+  }
+  /// The keys of this object, in order (for a part whose keys are data: `a.Keys()` then `a(key, value)`).
+  std::vector<std::string> Keys() const {
+    std::vector<std::string> keys;
+    for (const auto& item : j_.items()) keys.push_back(item.key());
+    return keys;
   }
   template <class T, class F>
   void operator()(const char* k, T& v, F visit) const {
@@ -179,6 +219,28 @@ class FieldReader {
     if (!x.is_object()) Fail(path, "not an object");
     v.clear();
     for (const auto& [name, value] : x.items()) Get(value, path + "." + name, v[name]);
+  }
+  template <class T>
+  void Get(const Json& x, const std::string& path, std::vector<std::pair<std::string, T>>& v) const {
+    if (!x.is_object()) Fail(path, "not an object");
+    v.clear();
+    for (const auto& [name, value] : x.items()) {
+      v.emplace_back(name, T{});
+      Get(value, path + "." + name, v.back().second);
+    }
+  }
+  template <class E, std::enable_if_t<std::is_enum_v<E>, int> = 0>
+  void Get(const Json& x, const std::string& path, E& v) const {
+    std::string name, known;
+    Get(x, path, name);
+    for (const auto& [n, e] : FieldNames(v)) {
+      if (name == n) {
+        v = e;
+        return;
+      }
+      known += (known.empty() ? "" : ", ") + std::string(n);
+    }
+    Fail(path, "'" + name + "' is not one of " + known);
   }
   template <class T>
   void Get(const Json& x, const std::string& path, std::optional<T>& v) const {
