@@ -29,6 +29,7 @@
 #include "mrvs/summary/metrics.h"
 #include "mrvs/summary/run_folder.h"
 #include "mrvs/summary/run_summary.h"
+#include "mrvs/summary/sweep_folder.h"
 
 namespace {
 
@@ -428,15 +429,16 @@ int Main(int argc, char** argv) {
   if (ec || !fs::is_directory(out))
     throw RunError("cannot create the output folder " + out + ": " + (ec ? ec.message() : "not a directory"));
   // What an earlier comparison left: no stale plot passes for this one.
-  for (const char* f : {"compare.csv", "compare.json", "compare_errors.svg", "compare_steady.svg", "compare.html",
-                        "compare_errors.png", "compare_steady.png"})  // the PNGs: what earlier versions drew
-    fs::remove(fs::path(out) / f, ec);
+  for (const mrvs::summary::SweepFileSpec& f : mrvs::summary::CompareFiles()) fs::remove(fs::path(out) / f.name, ec);
+  for (const std::string& f : mrvs::summary::EarlierCompareFiles()) fs::remove(fs::path(out) / f, ec);
 
   const std::vector<Metric> metrics = Metrics(runs);
   std::string csv;
   mrvs::summary::CompareSummary compare = TablesOf(runs, metrics, &csv);
-  mrvs::io::WriteFileAtomic(out + "/compare.csv", csv);
-  mrvs::io::WriteJson(out + "/compare.json", compare.ToJson());
+  using mrvs::summary::CompareFile;
+  using mrvs::summary::InCompare;
+  mrvs::io::WriteFileAtomic(InCompare(out, CompareFile::kTable), csv);
+  mrvs::io::WriteJson(InCompare(out, CompareFile::kSummary), compare.ToJson());
 
   std::string plot_note, report_note;
   if (!o.no_plots) {
@@ -450,7 +452,7 @@ int Main(int argc, char** argv) {
     } catch (const RunError& e) {
       plot_note = e.what();
       compare.plot_error = plot_note;
-      mrvs::io::WriteJson(out + "/compare.json", compare.ToJson());
+      mrvs::io::WriteJson(InCompare(out, CompareFile::kSummary), compare.ToJson());
     }
   }
   try {
@@ -463,8 +465,8 @@ int Main(int argc, char** argv) {
   if (!plot_note.empty()) fmt::print("  plots: {}\n", plot_note);
   if (!report_note.empty()) fmt::print("  report: {}\n", report_note);
   std::string listed;
-  for (const char* f : {"compare.html", "compare.csv", "compare.json", "compare_errors.svg", "compare_steady.svg"})
-    if (fs::exists(fs::path(out) / f)) listed += std::string(" ") + f;
+  for (const mrvs::summary::SweepFileSpec& f : mrvs::summary::CompareFiles())
+    if (fs::exists(fs::path(out) / f.name)) listed += " " + f.name;
   fmt::print("  outputs in {}/:{}\n", fs::absolute(out).lexically_normal().string(), listed);
   std::fflush(stdout);
   return 0;

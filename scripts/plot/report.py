@@ -343,8 +343,14 @@ def load_sweep_folder_table():
     return ({e["key"]: e["name"] for e in table["folder"]}, {e["key"]: e["name"] for e in table["point"]}, notes)
 
 
+def load_compare_folder_table():
+    """The table's "compare" section (summary/sweep_folder.h): {key: name} of a comparison's files."""
+    return {e["key"]: e["name"] for e in read_run_folder_json()["compare"]["folder"]}
+
+
 RUN_FILE, RUN_NOTES, RUN_ORDER, EARLIER_RUN_FILES = load_run_folder_table()
 SWEEP_FILE, POINT_FILE, SWEEP_NOTES = load_sweep_folder_table()
+COMPARE_FILE = load_compare_folder_table()
 LINEAR = RUN_FILE["linear"]
 
 PLOT_CAPTIONS = {n: RUN_NOTES[n] for n in (RUN_FILE["errors_figure"], RUN_FILE["errors_steady_figure"],
@@ -356,8 +362,8 @@ FILE_NOTES.update({
     LINEAR + "/" + RUN_FILE["errors"]: "the exact linear model's errors",
     LINEAR + "/" + RUN_FILE["summary"]: "the exact linear model's figures",
     **SWEEP_NOTES,
-    "compare.csv": "the compared figures",
-    "compare.json": "the compared runs",
+    COMPARE_FILE["table"]: "the compared figures",
+    COMPARE_FILE["summary"]: "the compared runs",
 })
 
 
@@ -875,10 +881,10 @@ def sweep_page(sweep_dir):
 
 
 def compare_page(compare_dir):
-    csv_path = os.path.join(compare_dir, "compare.csv")
-    meta = read_json(os.path.join(compare_dir, "compare.json"))
+    csv_path = os.path.join(compare_dir, COMPARE_FILE["table"])
+    meta = read_json(os.path.join(compare_dir, COMPARE_FILE["summary"]))
     if not os.path.isfile(csv_path) and meta is None:
-        raise BadInput(f"no compare.csv or compare.json in {compare_dir}")
+        raise BadInput(f"no {COMPARE_FILE['table']} or {COMPARE_FILE['summary']} in {compare_dir}")
     header, rows = read_csv(csv_path) if os.path.isfile(csv_path) else ([], [])
     runs = (meta or {}).get("runs") if isinstance(meta, dict) else None
     runs = [r for r in (runs or []) if isinstance(r, dict)]
@@ -911,7 +917,7 @@ def compare_page(compare_dir):
     if header or rows:
         parts.append(data_table(header, rows, link_cell))
     else:
-        parts.append('<p class="note">no compare.csv</p>')
+        parts.append(f'<p class="note">no {COMPARE_FILE["table"]}</p>')
     if runs:
         parts.append("<h2>Runs</h2>")
         body = []
@@ -924,11 +930,11 @@ def compare_page(compare_dir):
     parts.append("<h2>Plots</h2>")
     parts.append(images_section(compare_dir, pngs(compare_dir), "no plots in this folder"))
     parts.append("<h2>Files</h2>")
-    parts.append(files_section(compare_dir, ["compare.csv", "compare.json"]))
+    parts.append(files_section(compare_dir, [COMPARE_FILE["table"], COMPARE_FILE["summary"]]))
     if meta is not None:
-        parts.append(raw_json("compare.json, as written", meta))
-    write_atomic(os.path.join(compare_dir, "compare.html"), page(f"Compare: {title}", "\n".join(parts)))
-    return os.path.join(compare_dir, "compare.html")
+        parts.append(raw_json(f"{COMPARE_FILE['summary']}, as written", meta))
+    write_atomic(os.path.join(compare_dir, COMPARE_FILE["page"]), page(f"Compare: {title}", "\n".join(parts)))
+    return os.path.join(compare_dir, COMPARE_FILE["page"])
 
 
 def main(argv):

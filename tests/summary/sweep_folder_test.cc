@@ -72,5 +72,21 @@ TEST(SweepFolder, ANameMatchesItsPattern) {
   EXPECT_TRUE(Matches("{a}{b}", ""));
 }
 
+// A comparison's files: the names users and report.py know, each once, none an earlier one.
+TEST(CompareFolder, NamesFromTheTable) {
+  EXPECT_EQ(FileName(CompareFile::kTable), "compare.csv");
+  EXPECT_EQ(FileName(CompareFile::kSummary), "compare.json");
+  EXPECT_EQ(FileName(CompareFile::kPage), "compare.html");
+  EXPECT_EQ(InCompare("out/cmp", CompareFile::kErrorsFigure), "out/cmp/compare_errors.svg");
+  EXPECT_EQ(InCompare("out/cmp", CompareFile::kSteadyFigure), "out/cmp/compare_steady.svg");
+  std::set<std::string> names;
+  for (const SweepFileSpec& f : CompareFiles()) {
+    EXPECT_FALSE(f.what.empty()) << f.name;
+    EXPECT_TRUE(names.insert(f.name).second) << f.name;
+  }
+  EXPECT_EQ(names.size(), 5u);
+  for (const std::string& e : EarlierCompareFiles()) EXPECT_EQ(names.count(e), 0u) << e;
+}
+
 }  // namespace
 }  // namespace mrvs::summary

@@ -109,7 +109,28 @@ struct VideoWriter::Encoder {
     timescale = static_cast<uint32_t>(std::max(1L, std::lround(fps * sample_duration)));
     fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
     if (fd < 0) return std::strerror(errno);
+    if (std::string why = OpenX264(fps); !why.empty()) return why;
+    x264_nal_t* nals = nullptr;
+    int n = 0;
+    if (x264_encoder_headers(x264, &nals, &n) < 0) return "libx264 gave no stream headers";
+    std::string sps, pps;
+    for (int i = 0; i < n; ++i) {
+      if (nals[i].i_type == NAL_SPS) sps = Unprefixed(nals[i]);
+      if (nals[i].i_type == NAL_PPS) pps = Unprefixed(nals[i]);
+      if (nals[i].i_type == NAL_SEI)
+        sei.assign(reinterpret_cast<const char*>(nals[i].p_payload), static_cast<size_t>(nals[i].i_payload));
+    }
+    if (sps.size() < 4 || pps.empty()) return "libx264 gave no SPS or PPS";
+    yuv.create(height * 3 / 2, width, CV_8UC1);
+    const std::string h = FileHeader(sps, pps);
+    if (!WriteAll(fd, h.data(), h.size())) return std::strerror(errno);
+    whole = static_cast<off_t>(h.size());
+    return "";
+  }
 
+  // libx264 for this stream: one thread, no lookahead or B-frames (each frame comes out of the call that
+  // takes it in), a keyframe every second of video. "" or the reason.
+  std::string OpenX264(double fps) {
     x264_param_t p;
     if (x264_param_default_preset(&p, "ultrafast", nullptr) != 0) return "libx264 has no preset ultrafast";
     p.i_log_level = X264_LOG_NONE;
@@ -138,20 +159,11 @@ struct VideoWriter::Encoder {
     p.b_deterministic = 1;
     x264 = x264_encoder_open(&p);
     if (!x264) return fmt::format("libx264 refused to encode {} x {} at {:g} frames per second", width, height, fps);
+    return "";
+  }
 
-    x264_nal_t* nals = nullptr;
-    int n = 0;
-    if (x264_encoder_headers(x264, &nals, &n) < 0) return "libx264 gave no stream headers";
-    std::string sps, pps;
-    for (int i = 0; i < n; ++i) {
-      if (nals[i].i_type == NAL_SPS) sps = Unprefixed(nals[i]);
-      if (nals[i].i_type == NAL_PPS) pps = Unprefixed(nals[i]);
-      if (nals[i].i_type == NAL_SEI)
-        sei.assign(reinterpret_cast<const char*>(nals[i].p_payload), static_cast<size_t>(nals[i].i_payload));
-    }
-    if (sps.size() < 4 || pps.empty()) return "libx264 gave no SPS or PPS";
-    yuv.create(height * 3 / 2, width, CV_8UC1);
-
+  // ftyp and the moov of a fragmented MP4 with one H.264 track and no samples (they come in the fragments).
+  std::string FileHeader(const std::string& sps, const std::string& pps) const {
     std::string h;
     const size_t ftyp = Begin(h, "ftyp");
     h.append("iso5", 4);
@@ -171,6 +183,22 @@ struct VideoWriter::Encoder {
     PutZeros(h, 24);
     Put32(h, 2);  // next track ID
     End(h, mvhd);
+    AppendTrack(h, sps, pps);
+    const size_t mvex = Begin(h, "mvex");
+    const size_t trex = BeginFull(h, "trex", 0, 0);
+    Put32(h, 1);  // track ID
+    Put32(h, 1);  // sample description
+    Put32(h, sample_duration);
+    Put32(h, 0);
+    Put32(h, 0);
+    End(h, trex);
+    End(h, mvex);
+    End(h, moov);
+    return h;
+  }
+
+  // The track's trak box: its header, media header, handler and sample description.
+  void AppendTrack(std::string& h, const std::string& sps, const std::string& pps) const {
     const size_t trak = Begin(h, "trak");
     const size_t tkhd = BeginFull(h, "tkhd", 0, 3);  // enabled, in the movie
     Put32(h, 0);
@@ -212,6 +240,14 @@ struct VideoWriter::Encoder {
     End(h, BeginFull(h, "url ", 0, 1));  // the data are in this file
     End(h, dref);
     End(h, dinf);
+    AppendSampleTable(h, sps, pps);
+    End(h, minf);
+    End(h, mdia);
+    End(h, trak);
+  }
+
+  // The stbl box: the avc1 sample description with the stream's SPS and PPS, the sample tables empty.
+  void AppendSampleTable(std::string& h, const std::string& sps, const std::string& pps) const {
     const size_t stbl = Begin(h, "stbl");
     const size_t stsd = BeginFull(h, "stsd", 0, 0);
     Put32(h, 1);
@@ -256,22 +292,6 @@ struct VideoWriter::Encoder {
     Put32(h, 0);
     End(h, stsz);
     End(h, stbl);
-    End(h, minf);
-    End(h, mdia);
-    End(h, trak);
-    const size_t mvex = Begin(h, "mvex");
-    const size_t trex = BeginFull(h, "trex", 0, 0);
-    Put32(h, 1);  // track ID
-    Put32(h, 1);  // sample description
-    Put32(h, sample_duration);
-    Put32(h, 0);
-    Put32(h, 0);
-    End(h, trex);
-    End(h, mvex);
-    End(h, moov);
-    if (!WriteAll(fd, h.data(), h.size())) return std::strerror(errno);
-    whole = static_cast<off_t>(h.size());
-    return "";
   }
 
   // Encodes one BGR frame and appends its fragment. "" or the reason.

@@ -9,6 +9,7 @@
 #include "mrvs/common/error.h"
 #include "mrvs/common/format.h"
 #include "mrvs/io/svg_plot.h"
+#include "mrvs/summary/sweep_folder.h"
 
 namespace mrvs::summary {
 
@@ -79,7 +80,7 @@ void DrawCompareFigures(const std::string& out_dir, const std::vector<ComparedRu
     a.legend_corner = io::PlotAxes::Corner::kBest;
     whole.axes.push_back(std::move(a));
   }
-  io::WriteSvgFigure(out_dir + "/compare_errors.svg", whole);
+  io::WriteSvgFigure(InCompare(out_dir, CompareFile::kErrorsFigure), whole);
 
   const double from = t_end - t0;
   io::PlotFigure steady;
@@ -110,7 +111,7 @@ void DrawCompareFigures(const std::string& out_dir, const std::vector<ComparedRu
     a.legend_corner = io::PlotAxes::Corner::kBest;
     steady.axes.push_back(std::move(a));
   }
-  io::WriteSvgFigure(out_dir + "/compare_steady.svg", steady);
+  io::WriteSvgFigure(InCompare(out_dir, CompareFile::kSteadyFigure), steady);
 }
 
 }  // namespace mrvs::summary

@@ -18,12 +18,14 @@ constexpr std::array<const char*, 14> kSweepKeys = {
     "fig10_figure", "points",       "camera_workers", "worker_log",       "later_worker_log",
     "slurm",        "slurm_script", "slurm_job",      "slurm_task_output"};
 constexpr std::array<const char*, 3> kPointKeys = {"scenario", "status", "log"};
+constexpr std::array<const char*, 5> kCompareKeys = {"page", "table", "summary", "errors_figure", "steady_figure"};
 
 struct Table {
-  std::vector<SweepFileSpec> folder, point;
-  std::vector<std::string> earlier;
-  std::array<std::string, kSweepKeys.size()> folder_names;  // by SweepFile
-  std::array<std::string, kPointKeys.size()> point_names;   // by PointFile
+  std::vector<SweepFileSpec> folder, point, compare;
+  std::vector<std::string> earlier, earlier_compare;
+  std::array<std::string, kSweepKeys.size()> folder_names;     // by SweepFile
+  std::array<std::string, kPointKeys.size()> point_names;      // by PointFile
+  std::array<std::string, kCompareKeys.size()> compare_names;  // by CompareFile
 };
 
 // One list of the section: every key of `keys` exactly once (an invariant of the build, as in run_folder.cc).
@@ -36,24 +38,28 @@ std::vector<SweepFileSpec> ReadList(const io::Json& list, const std::array<const
     const std::string key = f.at("key").get<std::string>();
     size_t i = 0;
     while (i < K && key != keys[i]) ++i;
-    MRVS_CHECK(i < K, "run_folder.json: sweep." + section + ": unknown key " + key);
-    MRVS_CHECK(!seen[i], "run_folder.json: sweep." + section + ": key " + key + " twice");
+    MRVS_CHECK(i < K, "run_folder.json: " + section + ": unknown key " + key);
+    MRVS_CHECK(!seen[i], "run_folder.json: " + section + ": key " + key + " twice");
     seen[i] = true;
     out.push_back({key, f.at("name").get<std::string>(), f.at("what").get<std::string>(), f.value("folder", false)});
     (*names)[i] = out.back().name;
   }
   for (size_t i = 0; i < K; ++i)
-    MRVS_CHECK(seen[i], "run_folder.json: sweep." + section + ": no entry for " + std::string(keys[i]));
+    MRVS_CHECK(seen[i], "run_folder.json: " + section + ": no entry for " + std::string(keys[i]));
   return out;
 }
 
 const Table& TheTable() {
   static const Table table = [] {
     Table t;
-    const io::Json j = io::ParseJson(kRunFolderTable).at("sweep");
-    t.folder = ReadList(j.at("folder"), kSweepKeys, &t.folder_names, "folder");
-    t.point = ReadList(j.at("point"), kPointKeys, &t.point_names, "point");
+    const io::Json all = io::ParseJson(kRunFolderTable);
+    const io::Json& j = all.at("sweep");
+    t.folder = ReadList(j.at("folder"), kSweepKeys, &t.folder_names, "sweep.folder");
+    t.point = ReadList(j.at("point"), kPointKeys, &t.point_names, "sweep.point");
     for (const io::Json& f : j.at("earlier")) t.earlier.push_back(f.at("name").get<std::string>());
+    const io::Json& c = all.at("compare");
+    t.compare = ReadList(c.at("folder"), kCompareKeys, &t.compare_names, "compare.folder");
+    for (const io::Json& f : c.at("earlier")) t.earlier_compare.push_back(f.at("name").get<std::string>());
     return t;
   }();
   return table;
@@ -113,6 +119,14 @@ std::string PointDir(const std::string& dir, const std::string& point) {
 }
 
 std::string InPoint(const std::string& point_dir, PointFile f) { return point_dir + "/" + FileName(f); }
+
+const std::vector<SweepFileSpec>& CompareFiles() { return TheTable().compare; }
+
+const std::vector<std::string>& EarlierCompareFiles() { return TheTable().earlier_compare; }
+
+const std::string& FileName(CompareFile f) { return TheTable().compare_names[static_cast<size_t>(f)]; }
+
+std::string InCompare(const std::string& dir, CompareFile f) { return dir + "/" + FileName(f); }
 
 bool Matches(const std::string& pattern, const std::string& name) { return MatchesFrom(pattern, 0, name, 0); }
 

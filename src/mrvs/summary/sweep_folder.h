@@ -1,8 +1,8 @@
 #pragma once
-// The files of a sweep folder (mrvs_sweep run --out DIR) and those that a point's folder (points/NAME/, a
-// run folder) holds beside the run's own: their names and what each holds, from the "sweep" section of
-// the run folder's table, scripts/plot/run_folder.json (embedded at build time, read by report.py beside
-// itself), as run_folder.h names a run's. Every place that writes or reads a sweep's file names it
+// The files of a sweep folder (mrvs_sweep run --out DIR), those that a point's folder (points/NAME/, a
+// run folder) holds beside the run's own, and a comparison's (mrvs_compare --out DIR): their names and what each holds,
+// from the "sweep" section of the run folder's table, scripts/plot/run_folder.json (embedded at build time, read by
+// report.py beside itself), as run_folder.h names a run's. Every place that writes or reads a sweep's file names it
 // through here: mrvs_sweep, the experiment library, the page script.
 //
 // A name may hold parts that vary from file to file, each written "{part}" ("{metric}_vs_{key}.svg"):
@@ -66,6 +66,23 @@ std::string InSweep(const std::string& dir, SweepFile f, const NameParts& parts 
 std::string PointDir(const std::string& dir, const std::string& point);
 /// POINT_DIR/NAME of `f`.
 std::string InPoint(const std::string& point_dir, PointFile f);
+/// A file of a comparison's folder (mrvs_compare RUN_DIR... --out DIR), from the table's "compare" section.
+enum class CompareFile {
+  kPage,          // compare.html
+  kTable,         // compare.csv
+  kSummary,       // compare.json
+  kErrorsFigure,  // compare_errors.svg
+  kSteadyFigure,  // compare_steady.svg
+};
+/// Every file of a comparison's folder, in the table's order (the order the console lists them).
+const std::vector<SweepFileSpec>& CompareFiles();
+/// What earlier versions wrote into a comparison's folder (removed before a comparison).
+const std::vector<std::string>& EarlierCompareFiles();
+/// The name of `f` in a comparison's folder ("compare.json").
+const std::string& FileName(CompareFile f);
+/// DIR/NAME of `f`.
+std::string InCompare(const std::string& dir, CompareFile f);
+
 /// Whether `name` is `pattern` with some text (perhaps none) for each of its "{part}"s.
 bool Matches(const std::string& pattern, const std::string& name);
 
