@@ -368,7 +368,8 @@ std::vector<std::pair<std::string, std::string>> ResolvedNode::Leaves() const {
   const auto push = [&](const std::string& path, const ResolvedNode& n) { todo.emplace_back(path, &n); };
   push("", *this);
   while (!todo.empty()) {
-    const auto [path, n] = todo.back();
+    const std::string path = todo.back().first;
+    const ResolvedNode* n = todo.back().second;
     todo.pop_back();
     const auto join = [&path](const std::string& key) { return path.empty() ? key : path + "." + key; };
     if (n->kind_ == Kind::kMap) {
