@@ -28,6 +28,7 @@
 
 #include "app_common.h"
 #include "mrvs/common/error.h"
+#include "mrvs/common/folder_lock.h"
 #include "mrvs/common/launcher.h"
 #include "mrvs/common/process.h"
 #include "mrvs/control/design.h"
@@ -144,6 +145,9 @@ class RunCommand {
   bool loop_words_wanted() const { return linear_job_.wanted || s_->output.report; }
 
   const mrvs::cli::Args& args_;
+  // The output folder, held from the plan to the exit (and by every process started, which inherits it):
+  // declared first, so that it goes last.
+  std::optional<mrvs::FolderLock> lock_;
   const Clock::time_point t_start_ = Clock::now();
   std::optional<mrvs::CommandUsage> usage_;
   // The plan.
@@ -230,7 +234,8 @@ bool RunCommand::Plan() {
   }
   if (apps::ReportCheck(args, s)) return false;
   out_ = apps::OutputDir(args, s);
-  if (!lcm_log_.empty()) {  // one line now, not a failure once the processes run
+  lock_.emplace(FolderLock::Take(out_));  // before anything in it is removed or written
+  if (!lcm_log_.empty()) {                // one line now, not a failure once the processes run
     const int fd = ::open(lcm_log_.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC, 0644);
     if (fd < 0) throw UserError("--lcm-log " + lcm_log_ + ": cannot be written: " + std::strerror(errno));
     ::close(fd);

@@ -14,6 +14,7 @@
 
 #include "local_pool.h"
 #include "mrvs/common/error.h"
+#include "mrvs/common/folder_lock.h"
 #include "mrvs/common/process.h"
 #include "mrvs/experiment/sweep.h"
 #include "mrvs/experiment/sweep_plan.h"
@@ -141,6 +142,11 @@ int RunSweep(const std::vector<std::string>& argv) {
   const auto spec = experiment::LoadSweep(a.positional[0]);
   const auto points = experiment::PlanSweep(spec, dir);  // every point valid, or exit 2 now
   if (backend == Backend::kSlurm && FindOnPath("sbatch").empty()) throw UserError(NoSbatch());
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw RunError("cannot create the output folder " + dir + ": " + ec.message());
+  // One sweep in the folder at a time, held by this process and the pool's processes to the end.
+  const FolderLock lock = FolderLock::Take(dir);
   experiment::WritePlan(spec, points, dir, url);
   const Plan plan = ReadPlan(dir);
   if (backend == Backend::kSlurm) return SubmitSlurm(plan, a, force);

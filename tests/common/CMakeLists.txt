@@ -1,4 +1,4 @@
-mrvs_add_gtest(common_test SOURCES param_error_test.cc yaml_reader_test.cc cli_test.cc launcher_test.cc process_test.cc worker_test.cc
+mrvs_add_gtest(common_test SOURCES param_error_test.cc yaml_reader_test.cc cli_test.cc launcher_test.cc folder_lock_test.cc process_test.cc worker_test.cc
   prefault_test.cc DEPS mrvs_test_util mrvs::common)
 
 # prefault_test.cc's probe: a library with an untouched .bss, and a program that loads it and counts the

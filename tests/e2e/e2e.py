@@ -1310,6 +1310,48 @@ def process_of(name, out):
 
 
 @case
+def folder_in_use(ctx):
+    # Two commands on one output folder: the second is refused with one line naming the first, before it
+    # removes or writes anything, and the first runs to its end with whole files. The same for two sweeps.
+    out = ctx.out("folder_in_use")
+    first = subprocess.Popen(ctx.run_cmd("config/default.yaml", out, sets=["output.plots=false"]),
+                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    wait_for_frames(out)
+    r = subprocess.run(ctx.run_cmd("config/default.yaml", out), capture_output=True, text=True, timeout=120)
+    lines = r.stderr.strip().splitlines()
+    check(r.returncode == 2, f"the second mrvs_run on {out}: exit {r.returncode}, expected 2 (refused)")
+    check(len(lines) == 1 and lines[0].startswith(f"mrvs_run: error: {out} is in use by mrvs_run ")
+          and f"(pid {first.pid})" in lines[0], f"not one line naming the holder: {r.stderr!r}")
+    _, err = first.communicate(timeout=300)
+    check(first.returncode == 0, f"the first run: exit {first.returncode}: {err}")
+    s = summary(out)
+    check(s["complete"], f"the first run's summary: {s.get('error')}")
+    # Every row of the first run, and none of the second: 10 s at the 1 ms arm period from t = 0, 250 frames
+    # of Ty = 40 ms.
+    _, rows = read_csv(os.path.join(out, "errors.csv"))
+    check(len(rows) == 10001, f"errors.csv: {len(rows)} rows, expected 10001")
+    _, rows = read_csv(os.path.join(out, "frames.csv"))
+    check(len(rows) == 250 == s["frames_done"], f"frames.csv: {len(rows)} rows, summary {s['frames_done']}")
+    # Free again once the run has ended.
+    ctx.run("config/default.yaml", out, sets=["duration_sec=1.0", "output.plots=false", "output.video=false"])
+
+    spec = write_sweep(ctx, "folder_in_use", SWEEP_SMALL.format(base=os.path.abspath("config/default.yaml")))
+    sdir = ctx.out("folder_in_use_sweep")
+    p, _ = start_sweep(ctx, spec, sdir, jobs=1)
+    r = subprocess.run(sweep_cmd(ctx, "run", spec, "--out", sdir, "--jobs", "1"), capture_output=True, text=True,
+                       timeout=120)
+    lines = r.stderr.strip().splitlines()
+    check(r.returncode == 2, f"the second sweep on {sdir}: exit {r.returncode}, expected 2 (refused)")
+    check(len(lines) == 1 and f"{sdir} is in use by mrvs_sweep run " in lines[0] and f"(pid {p.pid})" in lines[0],
+          f"not one line naming the holder: {r.stderr!r}")
+    _, err = p.communicate(timeout=600)
+    check(p.returncode == 0, f"the first sweep: exit {p.returncode}: {err}")
+    rows = sweep_rows(os.path.join(sdir, "sweep.csv"))
+    check(len(rows) == 8 and all(row["status"] == "done" for row in rows),
+          f"sweep.csv: {[(row['point'], row['status']) for row in rows]}")
+
+
+@case
 def controller_killed(ctx):
     # SIGKILL of the controller: its logs keep only whole rows, world.mp4 plays up to its last fragment,
     # the camera notices and finalises camera.mp4, and the launcher names who failed, how and why, and

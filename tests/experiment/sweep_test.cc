@@ -146,6 +146,22 @@ TEST_F(PointIsDoneTest, ACompleteSummaryOfThisScenarioWithTheProcessesExitStatus
   EXPECT_FALSE(PointIsDone(Point()));
 }
 
+// A point whose files another run removed (two runs crossing in its folder) is not done, whatever its
+// summary says.
+TEST_F(PointIsDoneTest, EveryFileTheSummaryListsMustBeThere) {
+  summary::RunSummary done = Finished();
+  done.files = std::vector<std::string>{"errors.csv", "frames.csv", "summary.json"};
+  WriteSummary(done.ToJson());
+  EXPECT_FALSE(PointIsDone(Point())) << "errors.csv and frames.csv are missing";
+  Write("errors.csv", "t_sec\n0\n");
+  EXPECT_FALSE(PointIsDone(Point())) << "frames.csv is missing";
+  Write("frames.csv", "frame\n0\n");
+  EXPECT_TRUE(PointIsDone(Point()));
+  done.files.reset();  // a summary that lists nothing: only itself to check
+  WriteSummary(done.ToJson());
+  EXPECT_TRUE(PointIsDone(Point()));
+}
+
 TEST_F(PointIsDoneTest, ASummaryThatCannotBeReadIsNotDone) {
   Write("summary.json", "{\"complete\": tru");
   EXPECT_FALSE(PointIsDone(Point()));

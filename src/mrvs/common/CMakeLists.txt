@@ -5,7 +5,7 @@ add_custom_target(mrvs_git_describe
   BYPRODUCTS ${MRVS_GIT_DESCRIBE_CC}
   COMMENT "" VERBATIM)
 mrvs_add_module(common
-  SOURCES error.cc format.cc param_error.cc yaml_reader.cc cli.cc launcher.cc process.cc ${MRVS_GIT_DESCRIBE_CC}
+  SOURCES error.cc format.cc param_error.cc yaml_reader.cc cli.cc folder_lock.cc launcher.cc process.cc ${MRVS_GIT_DESCRIBE_CC}
   DEPS Eigen3::Eigen yaml-cpp)
 add_dependencies(mrvs_common mrvs_git_describe)
 target_compile_definitions(mrvs_common PRIVATE MRVS_VERSION="${PROJECT_VERSION}")

@@ -344,7 +344,12 @@ bool PointIsDone(const SweepPoint& point) {
   if (!fs::is_regular_file(path, ec)) return false;
   try {
     const summary::RunSummary s = summary::RunSummary::Read(path);
-    return s.complete && s.scenario_hash == point.scenario.resolved_hash && s.exit_status.has_value();
+    if (!s.complete || s.scenario_hash != point.scenario.resolved_hash || !s.exit_status.has_value()) return false;
+    // Every file the summary lists is still there (a run that crossed another's in this folder may have
+    // removed some).
+    for (const std::string& f : s.files.value_or(std::vector<std::string>{}))
+      if (!fs::exists(fs::path(point.dir) / f, ec)) return false;
+    return true;
   } catch (const RunError&) {  // unreadable, or a value of the wrong kind
     return false;
   }
