@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cmath>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -162,6 +163,29 @@ TEST_F(ControllerNodeTest, AStopEndsTheRunAtTheNextFrame) {
   EXPECT_FALSE(r.complete);
   EXPECT_EQ(r.frames_done, 6) << "frame 5 is finished, no frame after it starts";
   EXPECT_EQ(camera.captures, 6);
+}
+
+// A run in which the camera never saw the target is no success, whatever its error looks like: incomplete,
+// with the reason, and no feature error where nothing was measured.
+TEST_F(ControllerNodeTest, ARunThatNeverSawTheTargetIsNotComplete) {
+  const scenario::Scenario s = scenario::LoadScenario(
+      "config/default.yaml", {"duration_sec=1.0", "output.video=false", "camera.light_gain=0.05"});
+  InProcessCamera camera(s);
+  ControllerOptions o = Options("dark");
+  const std::string out = o.out_dir;
+  const RunResult r = ControllerNode(s, std::move(o)).Run(camera);
+  EXPECT_FALSE(r.complete);
+  EXPECT_EQ(r.frames_done, 25) << "every frame ran";
+  EXPECT_NE(r.error.find("the camera saw the target in none of the 25 frames"), std::string::npos) << r.error;
+  const summary::RunSummary sum = summary::RunSummary::Read(summary::InRun(out, summary::RunFile::kSummary));
+  EXPECT_FALSE(sum.complete);
+  EXPECT_EQ(sum.error, r.error);
+  ASSERT_TRUE(sum.loop);
+  EXPECT_EQ(sum.loop->frames_valid, 0);
+  EXPECT_TRUE(std::isnan(sum.loop->feature_error_rms_px)) << "nothing was measured";
+  EXPECT_TRUE(std::isnan(sum.loop->measurement_error_rms_m));
+  EXPECT_EQ(Rows(summary::InRun(out, summary::RunFile::kFrames)), 25u) << "its files are whole all the same";
+  EXPECT_EQ(calls.back(), "on_files_written incomplete");
 }
 
 // A peer that never comes: Run throws its error before the first frame, and leaves no files of a run

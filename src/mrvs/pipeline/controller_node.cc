@@ -269,9 +269,11 @@ summary::LoopFigures LoopFiguresOf(const LoopOutcome& in) {
   l.frames_valid = in.stats.valid;
   l.frames_dropped = in.stats.dropped;
   l.frames_invalid = in.stats.invalid;
-  l.feature_error_rms_px = in.stats.valid ? std::sqrt(in.stats.feature_err_sum2 / in.stats.valid) : 0.0;
-  l.feature_error_max_px = in.stats.feature_err_max;
-  l.measurement_error_rms_m = in.stats.valid ? std::sqrt(in.stats.meas_err_sum2 / in.stats.valid) : 0.0;
+  // Over the valid frames; none (NaN, null in summary.json) without one: there is nothing to measure.
+  const double nan = std::nan("");
+  l.feature_error_rms_px = in.stats.valid ? std::sqrt(in.stats.feature_err_sum2 / in.stats.valid) : nan;
+  l.feature_error_max_px = in.stats.valid ? in.stats.feature_err_max : nan;
+  l.measurement_error_rms_m = in.stats.valid ? std::sqrt(in.stats.meas_err_sum2 / in.stats.valid) : nan;
   if (in.design.feedforward) {
     l.design = summary::SummaryDesign{in.design.feedforward->estimator_noise_gain,
                                       in.design.feedforward->estimator_residual, in.design.feedforward->switch_frame};
@@ -341,6 +343,7 @@ RunResult ControllerNode::Run(FrameSource& frames) {
   const std::string scheduling = opt_.realtime ? EnterRealtimeScheduling() : EnterCriticalPathScheduling();
   const auto wall_start = Clock::now();
   auto last_progress = wall_start;
+  std::string last_invalid_reason;  // of the last frame without a measurement
   try {
     for (int i = 0; i < frames_total; ++i) {
       if (opt_.stop_requested && opt_.stop_requested->load()) throw RunError(StopReason());
@@ -352,6 +355,7 @@ RunResult ControllerNode::Run(FrameSource& frames) {
       const Eigen::Vector2d e_true = p_WO - r.at_capture.p_WC_m;
 
       const auto tl = Clock::now();
+      if (!r.valid) last_invalid_reason = r.feature.reason;
       log.FrameRow(r, e_true);
       const double log_us = actions.TakeLogUs() + MicrosSince(tl);
       const double world_us = log.DrawWorld(r, p_WO);
@@ -373,6 +377,14 @@ RunResult ControllerNode::Run(FrameSource& frames) {
     result.complete = true;
   } catch (const RunError& e) {
     result.error = e.what();
+  }
+  // A run whose controller never had a measurement is no run of the visual loop, however its error looks.
+  if (result.complete && stats.valid == 0) {
+    result.complete = false;
+    result.error = fmt::format(
+        "the camera saw the target in none of the {} frames (the last: {}): the controller never had a "
+        "measurement",
+        frames_total, last_invalid_reason.empty() ? "no reason given" : last_invalid_reason);
   }
   const auto wall_end = Clock::now();
   if (opt_.on_loop_end) {

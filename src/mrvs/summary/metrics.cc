@@ -35,6 +35,9 @@ ErrorMetrics ComputeErrorMetrics(const ErrorSamples& e, double T0, double switch
       m.settle_time_sec = e.t_sec[i];
       break;
     }
+  // A band that the steady state sets (above the 1 mm floor) and that holds the peak too: the error never
+  // came down from its peak into a band around its end, so there is no settling to tell (not 0).
+  if (m.settle_band_m > 1e-3 && m.peak_error_m <= m.settle_band_m) m.settle_time_sec = std::nan("");
   if (switch_instant_sec >= 0) {
     m.switch_instant_sec = switch_instant_sec;
     for (size_t i = 0; i < n; ++i) {
@@ -43,7 +46,8 @@ ErrorMetrics ComputeErrorMetrics(const ErrorSamples& e, double T0, double switch
         m.error_at_switch_m = std::max(m.error_at_switch_m, norm(i));
       if (t > m.switch_instant_sec + 1e-9) m.peak_after_switch_m = std::max(m.peak_after_switch_m, norm(i));
     }
-    m.settle_after_switch_sec = std::max(0.0, m.settle_time_sec - m.switch_instant_sec);
+    m.settle_after_switch_sec =
+        std::isnan(m.settle_time_sec) ? std::nan("") : std::max(0.0, m.settle_time_sec - m.switch_instant_sec);
   }
   return m;
 }

@@ -20,12 +20,13 @@ struct ErrorMetrics {
   double initial_error_m = 0;  // |e(0)|
   double peak_error_m = 0;     // max |e| over the run
   double settle_band_m = 0;    // max(2 steady_max, 1 mm)
-  double settle_time_sec = 0;  // last time |e| exceeds the band (0 if never)
+  double settle_time_sec = 0;  // last time |e| exceeds the band (0 if never; NaN when the band, set by a
+                               // steady state above 1 mm, holds the peak too: the error never came down)
   // Feedforward switch (only when switch_time >= 0).
   double switch_instant_sec = -1;      // the first sampling instant at or after t0
   double error_at_switch_m = 0;        // max |e| over the base period before the switch instant
   double peak_after_switch_m = 0;      // max |e| after the switch instant
-  double settle_after_switch_sec = 0;  // settle_time_sec - switch_instant (>= 0)
+  double settle_after_switch_sec = 0;  // settle_time_sec - switch_instant (>= 0; NaN with settle_time_sec)
 };
 
 /// The figures of a run's error samples over its last base period and around the feedforward switch at

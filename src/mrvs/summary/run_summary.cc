@@ -318,12 +318,16 @@ std::string RunSummary::BriefReport() const {
     fmt::format_to(to, "  steady-state error (last {:.3g} s): RMS {:.3f} mm, max {:.3f} mm",
                    loop->timing.base_period_sec, 1e3 * e.steady_rms_m, 1e3 * e.steady_max_m);
     if (linear) fmt::format_to(to, "   (exact linear model: RMS {:.3f} mm)", 1e3 * linear->steady_rms_m);
-    fmt::format_to(to, "\n  transient: initial {:.1f} mm, peak {:.1f} mm, settled (|e| <= {:.2f} mm) after {:.2f} s\n",
-                   1e3 * e.initial_error_m, 1e3 * e.peak_error_m, 1e3 * e.settle_band_m, e.settle_time_sec);
+    const bool settled = !std::isnan(e.settle_time_sec);
+    fmt::format_to(
+        to, "\n  transient: initial {:.1f} mm, peak {:.1f} mm, {}\n", 1e3 * e.initial_error_m, 1e3 * e.peak_error_m,
+        settled ? fmt::format("settled (|e| <= {:.2f} mm) after {:.2f} s", 1e3 * e.settle_band_m, e.settle_time_sec)
+                : fmt::format("never settled (the steady state's band, |e| <= {:.2f} mm, holds the peak)",
+                              1e3 * e.settle_band_m));
     if (e.switch_instant_sec >= 0)
-      fmt::format_to(
-          to, "  switch at {:.2f} s: error before {:.1f} mm, peak after {:.1f} mm, settled {:.2f} s after it\n",
-          e.switch_instant_sec, 1e3 * e.error_at_switch_m, 1e3 * e.peak_after_switch_m, e.settle_after_switch_sec);
+      fmt::format_to(to, "  switch at {:.2f} s: error before {:.1f} mm, peak after {:.1f} mm{}\n", e.switch_instant_sec,
+                     1e3 * e.error_at_switch_m, 1e3 * e.peak_after_switch_m,
+                     settled ? fmt::format(", settled {:.2f} s after it", e.settle_after_switch_sec) : "");
   }
   if (loop) {
     const LoopFigures& l = *loop;
