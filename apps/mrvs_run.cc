@@ -198,6 +198,9 @@ int RunCommand::Execute() {
   if (!ok_) throw RunError(failure_.empty() ? std::string("the run failed") : failure_);
   // The run is whole, but not the record of its messages that was asked for.
   if (log_figures_ && !log_figures_->complete) throw RunError("the LCM log is incomplete: " + log_figures_->Describe());
+  // Nor what was asked to show it.
+  if (!plot_note_.empty()) throw RunError("the run is complete, its figures are not: " + plot_note_);
+  if (!report_note_.empty()) throw RunError("the run is complete, its page is not: " + report_note_);
   return 0;
 }
 

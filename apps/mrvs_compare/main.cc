@@ -469,6 +469,9 @@ int Main(int argc, char** argv) {
     if (fs::exists(fs::path(out) / f.name)) listed += " " + f.name;
   fmt::print("  outputs in {}/:{}\n", fs::absolute(out).lexically_normal().string(), listed);
   std::fflush(stdout);
+  // The tables are written; what was asked to show them is not: no success.
+  if (!plot_note.empty()) throw RunError("the comparison's figures are not drawn: " + plot_note);
+  if (!report_note.empty()) throw RunError("the comparison's page is not written: " + report_note);
   return 0;
 }
 

@@ -68,13 +68,28 @@ class BadInput(Exception):
 
 
 # --- small helpers -------------------------------------------------------------------------------------
+def shown(x):
+    """Text for a page: what is not UTF-8 (a name on disk, which Python holds as surrogates) as U+FFFD."""
+    s = str(x)
+    try:
+        return s.encode("utf-8", "surrogateescape").decode("utf-8", "replace")
+    except UnicodeEncodeError:  # surrogates that no byte gave
+        return s.encode("utf-8", "replace").decode("utf-8")
+
+
 def esc(x):
-    return html.escape(str(x), quote=True)
+    return html.escape(shown(x), quote=True)
 
 
 def href(rel):
-    """A relative URL for a relative path (each segment percent-encoded)."""
-    return "/".join(urllib.parse.quote(part) for part in rel.replace(os.sep, "/").split("/"))
+    """A relative URL for a relative path (each segment percent-encoded, bytes that are not UTF-8 as they
+    are on disk)."""
+    def segment(part):
+        try:
+            return urllib.parse.quote(part.encode("utf-8", "surrogateescape"))
+        except UnicodeEncodeError:
+            return urllib.parse.quote(part.encode("utf-8", "replace"))
+    return "/".join(segment(part) for part in rel.replace(os.sep, "/").split("/"))
 
 
 def link(rel, text=None):
@@ -162,7 +177,7 @@ def size_text(n):
 
 def read_json(path):
     try:
-        with open(path) as f:
+        with open(path, encoding="utf-8", errors="replace") as f:  # shown text: odd bytes as U+FFFD
             return json.load(f)
     except FileNotFoundError:
         return None
@@ -215,7 +230,7 @@ def write_atomic(path, text):
     folder = os.path.dirname(os.path.abspath(path))
     fd, tmp = tempfile.mkstemp(prefix="." + os.path.basename(path) + ".", suffix=".tmp", dir=folder)
     try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
+        with os.fdopen(fd, "w", encoding="utf-8", errors="replace") as f:  # esc() made every shown text UTF-8
             f.write(text)
         umask = os.umask(0)
         os.umask(umask)
@@ -231,7 +246,7 @@ def write_atomic(path, text):
 
 def read_csv(path):
     try:
-        with open(path, newline="") as f:
+        with open(path, newline="", encoding="utf-8", errors="replace") as f:
             rows = [r for r in csv.reader(f) if r]
     except OSError as e:
         raise BadInput(f"cannot read {path}: {e}")
@@ -408,7 +423,7 @@ def load_scenario(run_dir):
     if not os.path.isfile(path):
         return None, [], None
     try:
-        with open(path) as f:
+        with open(path, encoding="utf-8", errors="replace") as f:  # a folder's name in it may be any bytes
             text = f.read()
     except OSError as e:
         return None, [], f"cannot read scenario.yaml: {e}"

@@ -1352,6 +1352,34 @@ def folder_in_use(ctx):
 
 
 @case
+def page_odd_names(ctx):
+    # A folder whose name is not UTF-8 still gets its page (the name shown with U+FFFD, links to the bytes on
+    # disk); a page that cannot be written makes the command fail with the reason, not succeed without it.
+    out = ctx.out("page_odd_\udcff\udcfe_name")  # the bytes 0xff 0xfe on disk
+    r = subprocess.run(ctx.run_cmd("config/default.yaml", out, sets=["duration_sec=1.0"]), capture_output=True,
+                       text=True, errors="replace", timeout=300)  # the console shows the name as it is
+    check(r.returncode == 0, f"exit {r.returncode}: {r.stderr}")
+    page = os.path.join(out, "report.html")
+    check(os.path.isfile(page), "no report.html in a folder whose name is not UTF-8")
+    with open(page, encoding="utf-8") as f:  # strict: the page is UTF-8
+        text = f.read()
+    check("page_odd_\ufffd\ufffd_name" in text, "the folder's name is not shown with U+FFFD")
+    svg_figure(os.path.join(out, "errors.svg"))  # well-formed, its title naming the scenario
+
+    broken = ctx.out("page_broken_script")
+    os.makedirs(broken)
+    with open(os.path.join(broken, "report.py"), "w") as f:
+        f.write("import sys\nsys.exit('report.py: cannot write the page: disk full')\n")
+    out = ctx.out("page_fails")
+    r, _ = ctx.run("config/default.yaml", out, sets=["duration_sec=1.0"], expect_rc=1, env={"MRVS_PLOT_DIR": broken})
+    last = r.stderr.strip().splitlines()[-1]
+    check(last.startswith("mrvs_run: error: the run is complete, its page is not: ") and "disk full" in last,
+          f"unclear last line: {last}")
+    check(summary(out)["complete"], "the run itself is complete")
+    check(not os.path.exists(os.path.join(out, "report.html")), "a report.html that the script did not write")
+
+
+@case
 def controller_killed(ctx):
     # SIGKILL of the controller: its logs keep only whole rows, world.mp4 plays up to its last fragment,
     # the camera notices and finalises camera.mp4, and the launcher names who failed, how and why, and

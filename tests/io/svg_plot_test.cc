@@ -3,14 +3,18 @@
 #include "mrvs/io/svg_plot.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
+#include <fstream>
 #include <random>
 #include <string>
 #include <vector>
 
+#include "mrvs/common/process.h"
 #include "mrvs/test/svg_util.h"
 
 namespace mrvs::io {
@@ -391,6 +395,35 @@ TEST(SvgPlot, GapsBreakTheLine) {
   ASSERT_EQ(lines.size(), 2u);
   EXPECT_EQ(lines[0].size(), 2u);
   EXPECT_EQ(lines[1].size(), 3u);
+}
+
+// Labels come from file names and users' fields: whatever bytes they hold, the document is XML (read here by
+// Python's parser, an independent one), each character XML cannot hold shown as U+FFFD, the others kept.
+TEST(SvgPlot, AnyBytesInALabelMakeValidXml) {
+  PlotFigure f;
+  f.title = std::string("run \xff\xfe of \x01\x1b[31m") + "\xed\xa0\x80" + "\xef\xbf\xbe" + "\xc0\xaf";
+  PlotAxes a;
+  a.ylabel = "\xce\xbd [\xc2\xb5m] \xf0\x9f\x93\x88";  // "nu [um]" with a 4-byte character
+  PlotSeries s;
+  s.x = {0, 1};
+  s.y = {0, 1};
+  s.label = std::string("cut \xe2\x82");  // a sequence cut short at the end
+  a.series.push_back(s);
+  a.legend = true;
+  f.axes.push_back(a);
+  const std::string svg = SvgFigure(f);
+  const std::string path = ::testing::TempDir() + "/mrvs_svg_any_bytes_" + std::to_string(::getpid()) + ".svg";
+  { std::ofstream(path, std::ios::binary) << svg; }
+  std::string out;
+  const ChildProcess c = RunCaptured(
+      "python3", {"/usr/bin/python3", "-c", "import sys, xml.dom.minidom; xml.dom.minidom.parse(sys.argv[1])", path},
+      &out);
+  std::remove(path.c_str());
+  EXPECT_TRUE(c.ok()) << c.last_line;
+  const std::string fffd = "\xef\xbf\xbd";
+  EXPECT_NE(svg.find("run " + fffd + fffd + " of " + fffd + fffd + "[31m"), std::string::npos) << "bytes, controls";
+  EXPECT_NE(svg.find("\xce\xbd [\xc2\xb5m] \xf0\x9f\x93\x88"), std::string::npos) << "UTF-8 kept";
+  EXPECT_NE(svg.find("cut " + fffd + fffd + "</text>"), std::string::npos);
 }
 
 }  // namespace

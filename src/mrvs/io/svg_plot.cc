@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <iterator>
 #include <limits>
 #include <tuple>
@@ -15,10 +16,37 @@ namespace mrvs::io {
 
 namespace {
 
+// The length of the UTF-8 sequence at s[i] that encodes a character XML 1.0 allows (RFC 3629: shortest
+// form, no surrogates, at most U+10FFFF; neither a C0 control but tab, newline and return, nor U+FFFE or
+// U+FFFF); 0 for anything else.
+size_t XmlCharLength(const std::string& s, size_t i) {
+  const auto b = [&](size_t k) { return static_cast<unsigned char>(s[k]); };
+  const unsigned char c = b(i);
+  if (c < 0x80) return c >= 0x20 || c == '\t' || c == '\n' || c == '\r' ? 1 : 0;
+  const size_t n = c >= 0xF0 ? 4 : c >= 0xE0 ? 3 : c >= 0xC2 ? 2 : 0;
+  if (n == 0 || c > 0xF4 || i + n > s.size()) return 0;
+  uint32_t cp = c & (0xFF >> (n + 1));
+  for (size_t k = 1; k < n; ++k) {
+    if ((b(i + k) & 0xC0) != 0x80) return 0;
+    cp = (cp << 6) | (b(i + k) & 0x3F);
+  }
+  const uint32_t least[] = {0, 0, 0x80, 0x800, 0x10000};
+  if (cp < least[n] || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF) || cp == 0xFFFE || cp == 0xFFFF) return 0;
+  return n;
+}
+
+// Text for the document: the markup's characters escaped, and whatever XML cannot hold (bytes that are not
+// UTF-8, control characters: a label from a file name or a user's field) as U+FFFD.
 std::string Escaped(const std::string& text) {
   std::string out;
-  for (const char c : text) {
-    switch (c) {
+  for (size_t i = 0; i < text.size();) {
+    const size_t n = XmlCharLength(text, i);
+    if (n == 0) {
+      out += "\xEF\xBF\xBD";  // U+FFFD
+      ++i;
+      continue;
+    }
+    switch (text[i]) {
       case '&':
         out += "&amp;";
         break;
@@ -32,8 +60,9 @@ std::string Escaped(const std::string& text) {
         out += "&quot;";
         break;
       default:
-        out += c;
+        out.append(text, i, n);
     }
+    i += n;
   }
   return out;
 }
