@@ -119,6 +119,7 @@ class LocalPool {
       if (force || !plan.Done(i)) todo_.push_back(i);
     skipped_ = plan.size() - todo_.size();
     slot_busy_.assign(static_cast<size_t>(jobs), false);
+    procs_.ChildrenDieWithThis();  // no point or camera worker outlives the sweep
     if (warm) workers_.emplace(procs_, plan.dir, url_, jobs);
   }
 

@@ -1379,6 +1379,94 @@ def page_odd_names(ctx):
     check(not os.path.exists(os.path.join(out, "report.html")), "a report.html that the script did not write")
 
 
+def descendants(pid):
+    """Every process below `pid` now (children, their children, ...)."""
+    parent = {}
+    for d in os.listdir("/proc"):
+        if d.isdigit():
+            try:
+                with open(f"/proc/{d}/stat") as f:
+                    parent[int(d)] = int(f.read().rsplit(")", 1)[1].split()[1])
+            except (OSError, IndexError, ValueError):  # ended in between
+                pass
+    found, todo = [], [pid]
+    while todo:
+        of = todo.pop()
+        kids = [c for c, pp in parent.items() if pp == of]
+        found += kids
+        todo += kids
+    return found
+
+
+def alive(pid):
+    """Whether process `pid` still runs (a zombie, ended but not reaped yet, does not)."""
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+def gone(pattern, out, timeout=20):
+    """Whether every process matching `pattern` that writes into `out` ends within `timeout` seconds."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if not process_of(pattern, out):
+            return True
+        time.sleep(0.05)
+    return False
+
+
+@case
+def launcher_killed(ctx):
+    # SIGKILL of mrvs_run: its processes end with it (each told by the kernel, SIGTERM), none goes on
+    # writing into the folder; what they wrote says the run was cut off, and the folder is free again.
+    out = ctx.out("launcher_killed")
+    p = subprocess.Popen(ctx.run_cmd("config/default.yaml", out, sets=["duration_sec=600"]),
+                         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    wait_for_frames(out, min_bytes=20000)
+    check(process_of("mrvs_controller", out) and process_of("mrvs_camera", out), "the run's processes are not up")
+    os.kill(p.pid, signal.SIGKILL)
+    p.wait(timeout=10)
+    # The controller stops at its next frame and the camera on the controller's STOP or its own SIGTERM;
+    # both finalise their files first: the grace a launcher gives them (kTermToKillSec, 5 s) is ample.
+    check(gone("mrvs_controller", out, timeout=5) and gone("mrvs_camera", out, timeout=5),
+          f"processes outlive their launcher: {process_of('mrvs_controller', out) + process_of('mrvs_camera', out)}")
+    s = summary(out)
+    check(not s["complete"] and "SIGTERM" in s["error"], f"the controller's summary: complete {s['complete']}, "
+          f"error {s['error']!r}")
+    for f in ("errors.csv", "frames.csv", "timing.csv"):
+        assert_whole_rows(os.path.join(out, f))
+    _, n = video_frames(os.path.join(out, "camera.mp4"))
+    check(n > 0, "camera.mp4 not finalised")
+    ctx.run("config/default.yaml", out, sets=["duration_sec=1.0", "output.plots=false", "output.video=false"])
+
+    # SIGKILL of mrvs_sweep: its points' processes and its camera workers end with it.
+    spec = write_sweep(ctx, "launcher_killed", SWEEP_SMALL.format(base=os.path.abspath("config/default.yaml"))
+                       .replace("duration_sec: 1.0", "duration_sec: 30.0"))
+    sdir = ctx.out("launcher_killed_sweep")
+    p = subprocess.Popen(sweep_cmd(ctx, "run", spec, "--out", sdir, "--jobs", "2"), stdout=subprocess.DEVNULL,
+                         stderr=subprocess.DEVNULL)
+    point = os.path.join(sdir, "points")
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and not any(process_of("mrvs_controller", os.path.join(point, n))
+                                                   for n in (os.listdir(point) if os.path.isdir(point) else [])):
+        time.sleep(0.1)
+    tree = descendants(p.pid)
+    check(len(tree) >= 4, f"the sweep's processes are not up: {tree}")  # 2 points' run-point, mrvs_run, ...
+    os.kill(p.pid, signal.SIGKILL)
+    p.wait(timeout=10)
+    # As above: each process's own end (SIGTERM, its files finalised) within the 5 s grace of a launcher.
+    deadline = time.monotonic() + 5
+    left = tree
+    while left and time.monotonic() < deadline:
+        time.sleep(0.05)
+        left = [pid for pid in left if alive(pid)]
+    check(not left, f"processes outlive the sweep: {left}")
+    r = subprocess.run(sweep_cmd(ctx, "status", sdir), capture_output=True, text=True, timeout=60)
+    check(r.returncode == 0, f"status after the kill: exit {r.returncode}: {r.stderr}")
+
+
 @case
 def controller_killed(ctx):
     # SIGKILL of the controller: its logs keep only whole rows, world.mp4 plays up to its last fragment,

@@ -9,6 +9,7 @@
 #include <fmt/core.h>
 
 #include "mrvs/common/error.h"
+#include "mrvs/common/process.h"
 
 #ifndef MRVS_VERSION
 #define MRVS_VERSION "0.0.0"
@@ -276,6 +277,7 @@ std::optional<Args> Parse(const AppSpec& spec, int argc, const char* const* argv
 }
 
 int RunGuarded(const std::string& app, const std::function<int()>& fn) {
+  DieWithLauncher();  // a process of a run ends with its launcher
   try {
     return fn();
   } catch (const UserError& e) {

@@ -40,6 +40,7 @@ long CommandUsage::SelfMaxRssKb() const {
 }
 
 RunLauncher::RunLauncher(bool with_loop_socket) {
+  procs_.ChildrenDieWithThis();  // a run's processes do not outlive it
   if (!with_loop_socket) {
     ended_ = true;
     return;

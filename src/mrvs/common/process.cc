@@ -5,6 +5,7 @@
 #include <pthread.h>
 #include <signal.h>
 #include <spawn.h>
+#include <sys/prctl.h>
 #include <sys/resource.h>
 #include <sys/syscall.h>
 #include <sys/wait.h>
@@ -171,7 +172,18 @@ ChildProcess& Supervisor::Start(const std::string& name, const std::vector<std::
   for (const auto& s : argv) a.push_back(const_cast<char*>(s.c_str()));
   a.push_back(nullptr);
   pid_t pid = -1;
-  const int err = posix_spawn(&pid, a[0], &fa, &attr, a.data(), environ);
+  // The environment, with the launcher's pid for a child that dies with it.
+  std::vector<std::string> env_text;
+  std::vector<char*> env;
+  const std::string var = std::string(kLauncherPidVar) + "=";
+  for (char** e = environ; *e; ++e)
+    if (!die_with_this_ || std::strncmp(*e, var.c_str(), var.size()) != 0) env.push_back(*e);
+  if (die_with_this_) {
+    env_text.push_back(var + std::to_string(::getpid()));
+    env.push_back(env_text.back().data());
+  }
+  env.push_back(nullptr);
+  const int err = posix_spawn(&pid, a[0], &fa, &attr, a.data(), env.data());
   posix_spawn_file_actions_destroy(&fa);
   posix_spawnattr_destroy(&attr);
   ::close(fds[1]);
@@ -346,6 +358,17 @@ std::string PrefaultLibrariesInChildren() {
   if (path.find(':') != std::string::npos || ::access(path.c_str(), R_OK) != 0) return "";
   ::setenv("LD_AUDIT", path.c_str(), /*overwrite=*/0);
   return path;
+}
+
+void DieWithLauncher() {
+  const char* text = std::getenv(kLauncherPidVar);
+  if (!text) return;
+  const long launcher = std::strtol(text, nullptr, 10);
+  ::unsetenv(kLauncherPidVar);
+  if (launcher <= 0) return;
+  ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+  // Ended between our start and the line above: we were handed to another parent, and no signal comes.
+  if (::getppid() != static_cast<pid_t>(launcher)) ::raise(SIGTERM);
 }
 
 ChildProcess RunCaptured(const std::string& name, const std::vector<std::string>& argv, std::string* out) {

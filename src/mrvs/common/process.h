@@ -41,6 +41,18 @@ struct ChildProcess {
   std::string partial;  // stderr read so far after its last newline
 };
 
+/// The environment variable through which a Supervisor whose children die with it (ChildrenDieWithThis)
+/// tells each child its launcher's pid.
+inline constexpr const char* kLauncherPidVar = "MRVS_LAUNCHER_PID";
+
+/// In a process that a launcher started with ChildrenDieWithThis (kLauncherPidVar set): the kernel sends
+/// it SIGTERM when the launcher ends, however it ends, SIGKILL included (PR_SET_PDEATHSIG; it follows the
+/// launcher's thread that started it, which for every launcher of the project is its main thread), so that
+/// no process of a run goes on writing into its folder without it; and SIGTERM at once if the launcher has
+/// ended already. The variable is removed then, so that what this process starts does not take it for its
+/// own. cli::RunGuarded calls it first, in every app.
+void DieWithLauncher();
+
 class Supervisor {
  public:
   Supervisor() = default;
@@ -74,6 +86,10 @@ class Supervisor {
   /// Sends `sig` to a child that still runs.
   void Signal(ChildProcess& c, int sig);
 
+  /// The children started from now on end when this process ends (DieWithLauncher, which the project's
+  /// apps call; the variable tells them). Start them from a thread that outlives them.
+  void ChildrenDieWithThis() { die_with_this_ = true; }
+
  private:
   void Pump(int timeout_ms);
   void ReadStderr(ChildProcess& c);  // forwards and keeps what its pipe holds now
@@ -81,6 +97,7 @@ class Supervisor {
 
   std::vector<std::unique_ptr<ChildProcess>> children_;
   int ended_ = 0;
+  bool die_with_this_ = false;
 };
 
 /// Runs argv (no shell) to its end with stdout and stderr captured; returns the child with its exit and
