@@ -833,17 +833,19 @@ def sweep_page(sweep_dir):
     header, rows = read_csv(csv_path) if os.path.isfile(csv_path) else (["point"], [])
     points = (meta or {}).get("points") if isinstance(meta, dict) else None
     points = [p for p in (points or []) if isinstance(p, dict)]
-    by_name = {str(p.get("name")): p for p in points}
     in_csv = {r[0] for r in rows if r}
     for p in points:                            # points the CSV lacks (a failed point may have no row)
         if str(p.get("name")) not in in_csv:
             rows.append([str(p.get("name"))])
 
     write_point_pages(sweep_dir)
+    # Each point's status as collect found it (sweep.json's "results"; the plan's "points" hold none).
+    results = (meta or {}).get("results") if isinstance(meta, dict) else None
+    by_result = {str(r.get("name")): r for r in (results if isinstance(results, list) else []) if isinstance(r, dict)}
 
     def status_of(name):
-        p = by_name.get(name)
-        return (str(p.get("status", "")), str(p.get("error") or "")) if p else ("", "")
+        r = by_result.get(name)
+        return (str(r.get("status", "")), str(r.get("error") or "")) if r else ("", "")
 
     def link_cell(r, c, text):
         if r < 0 or c != 0:
@@ -868,7 +870,7 @@ def sweep_page(sweep_dir):
 
     title = (meta or {}).get("name") if isinstance(meta, dict) and isinstance(meta.get("name"), str) else None
     title = title or os.path.basename(os.path.abspath(sweep_dir))
-    done = sum(1 for p in points if p.get("status") == "done")
+    done = sum(1 for p in points if status_of(str(p.get("name")))[0] == "done")
     parts = [f"<h1>Sweep: {esc(title)}</h1>"]
     sub = [f"{len(rows)} point{'s' if len(rows) != 1 else ''}"]
     if points:

@@ -612,6 +612,9 @@ def sweep(ctx):
     sweep_html = open(os.path.join(out, "sweep.html"), encoding="utf-8").read()
     for n in names:
         check(f'href="points/{n}/report.html"' in sweep_html, f"sweep.html does not link {n}'s report")
+    # Its header counts what collect found: every point done here.
+    check(f"{len(names)} done" in sweep_html and "not done" not in sweep_html,
+          "sweep.html's header does not count the points done")
     check_page(os.path.join(out, "sweep.html"))
 
     # Resumed: nothing to run.
