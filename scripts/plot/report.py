@@ -175,12 +175,19 @@ def size_text(n):
         n /= 1024.0
 
 
+MAX_JSON_BYTES = 64 << 20  # as the C++ reader (io/json.h kMaxJsonFileBytes)
+
+
 def read_json(path):
     try:
+        if os.path.getsize(path) > MAX_JSON_BYTES:
+            raise BadInput(f"cannot read {path}: more than {MAX_JSON_BYTES} bytes, the limit of this document")
         with open(path, encoding="utf-8", errors="replace") as f:  # shown text: odd bytes as U+FFFD
             return json.load(f)
     except FileNotFoundError:
         return None
+    except RecursionError:
+        raise BadInput(f"cannot read {path}: nested too deep")
     except (OSError, ValueError) as e:
         raise BadInput(f"cannot read {path}: {e}")
 

@@ -153,6 +153,7 @@ TEST_F(PointIsDoneTest, EveryFileTheSummaryListsMustBeThere) {
   done.files = std::vector<std::string>{"errors.csv", "frames.csv", "summary.json"};
   WriteSummary(done.ToJson());
   EXPECT_FALSE(PointIsDone(Point())) << "errors.csv and frames.csv are missing";
+  EXPECT_EQ(WhyNotDone(Point()), "errors.csv, which summary.json lists, is missing");
   Write("errors.csv", "t_sec\n0\n");
   EXPECT_FALSE(PointIsDone(Point())) << "frames.csv is missing";
   Write("frames.csv", "frame\n0\n");
@@ -175,6 +176,8 @@ TEST_F(PointIsDoneTest, ASummaryThatCannotBeReadIsNotDone) {
   EXPECT_FALSE(PointIsDone(Point()));
   WriteSummary(io::Json::array());
   EXPECT_FALSE(PointIsDone(Point()));
+  EXPECT_EQ(WhyNotDone(Point()), dir().string() + "/summary.json: summary.json: the document: not an object")
+      << "the reason, for the sweep's table";
 }
 
 }  // namespace

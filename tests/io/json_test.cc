@@ -88,6 +88,27 @@ TEST(Json, ParseErrorsNameTheOffset) {
 }
 
 // Reading a user's file: a missing key or a value of another type is one line naming the file and the key.
+// A document nested deeper than any of the project's is refused before it is parsed (its copies and its
+// destruction would recurse once per level); brackets inside strings do not count.
+TEST(Json, DepthIsBounded) {
+  const std::string deep = std::string(100000, '[') + std::string(100000, ']');
+  EXPECT_EQ(RunErrorOf([&] { ParseJson(deep); }), "JSON nested deeper than " + std::to_string(kMaxJsonDepth) +
+                                                      " levels at offset " + std::to_string(kMaxJsonDepth));
+  const std::string ok = std::string(kMaxJsonDepth, '[') + std::string(kMaxJsonDepth, ']');
+  EXPECT_NO_THROW(ParseJson(ok));
+  EXPECT_EQ(ParseJson(R"({"a": "[[[[{{\"[[", "b": [1]})").at("b").at(0), 1) << "brackets in strings";
+}
+
+TEST(Json, ReadJsonBoundsTheFileSize) {
+  const std::string dir = FreshDir();
+  const std::string path = dir + "/summary.json";
+  std::ofstream(path) << "{\"pad\": \"" << std::string(2000, 'x') << "\"}";
+  EXPECT_EQ(ReadJson(path, 4096).at("pad").get<std::string>().size(), 2000u);
+  EXPECT_EQ(RunErrorOf([&] { ReadJson(path, 1000); }), path + ": more than 1000 bytes, the limit of this document");
+  std::ofstream(path) << std::string(300, '[') << std::string(300, ']');
+  EXPECT_EQ(RunErrorOf([&] { ReadJson(path); }).rfind(path + ": JSON nested deeper than ", 0), 0u);
+}
+
 TEST(Json, GetNamesTheFileAndTheKey) {
   const Json j = ParseJson("{\"name\": \"p0\", \"index\": 3, \"values\": {\"a\": \"1\"}, \"keys\": [\"a\", 2]}");
   EXPECT_EQ(Get<std::string>(j, "name", "sweep.json"), "p0");

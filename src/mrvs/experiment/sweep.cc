@@ -338,21 +338,29 @@ PointMetrics CollectPoint(const SweepSpec& spec, const SweepPoint& point, const 
   return m;
 }
 
-bool PointIsDone(const SweepPoint& point) {
+std::string WhyNotDone(const SweepPoint& point) {
   const std::string path = summary::InRun(point.dir, summary::RunFile::kSummary);
+  const std::string name = summary::FileName(summary::RunFile::kSummary);
   std::error_code ec;
-  if (!fs::is_regular_file(path, ec)) return false;
+  if (!fs::is_regular_file(path, ec)) return "no " + name;
+  summary::RunSummary s;
   try {
-    const summary::RunSummary s = summary::RunSummary::Read(path);
-    if (!s.complete || s.scenario_hash != point.scenario.resolved_hash || !s.exit_status.has_value()) return false;
-    // Every file the summary lists is still there (a run that crossed another's in this folder may have
-    // removed some).
-    for (const std::string& f : s.files.value_or(std::vector<std::string>{}))
-      if (!fs::exists(fs::path(point.dir) / f, ec)) return false;
-    return true;
-  } catch (const RunError&) {  // unreadable, or a value of the wrong kind
-    return false;
+    s = summary::RunSummary::Read(path);
+  } catch (const RunError& e) {  // unreadable, too large, or a value of the wrong kind
+    return e.what();
   }
+  if (!s.complete) return "its run is not complete" + (s.error.empty() ? "" : ": " + s.error);
+  if (s.scenario_hash != point.scenario.resolved_hash)
+    return name + " is of another scenario (hash " + s.scenario_hash + ", planned " + point.scenario.resolved_hash +
+           ")";
+  if (!s.exit_status) return name + " has no exit status of its processes: its mrvs_run did not end";
+  // Every file the summary lists is still there (a run that crossed another's in this folder may have
+  // removed some).
+  for (const std::string& f : s.files.value_or(std::vector<std::string>{}))
+    if (!fs::exists(fs::path(point.dir) / f, ec)) return f + ", which " + name + " lists, is missing";
+  return "";
 }
+
+bool PointIsDone(const SweepPoint& point) { return WhyNotDone(point).empty(); }
 
 }  // namespace mrvs::experiment

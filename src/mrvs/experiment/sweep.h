@@ -86,5 +86,8 @@ double RunErrorRatio(const std::string& errors_csv, const std::array<double, 2>&
 /// Whether a run folder holds a complete summary of this very scenario (resolved hash), so that the point
 /// can be skipped when a sweep is resumed.
 bool PointIsDone(const SweepPoint& point);
+/// Why the point is not done, in one line ("" when it is): its summary missing, unreadable, incomplete,
+/// of another scenario, without its processes' exit status, or a file it lists missing.
+std::string WhyNotDone(const SweepPoint& point);
 
 }  // namespace mrvs::experiment

@@ -37,15 +37,18 @@ PointResult CollectRow(const SweepSpec& spec, const SweepPlan& plan, const std::
                        const std::vector<std::string>& metrics, SweepFigureInput* figures) {
   const PlannedPoint& pp = plan.points[i];
   const std::string pdir = summary::PointDir(dir, pp.name);
-  const bool ok = PointIsDone(plan, dir, i);
+  const std::string why_not = WhyNotDone(plan, dir, i);
+  const bool ok = why_not.empty();
   const std::optional<PointStatus> st = ReadPointStatus(pdir);
   PointResult r;
   r.name = pp.name;
   r.index = static_cast<int>(i);
   r.status = ok ? PointState::kDone : st ? st->status : PointState::kPending;
-  if (r.status == PointState::kDone && !ok)
-    r.status = PointState::kFailed;  // its summary is gone or of another scenario
   if (!ok && st) r.error = st->error;
+  if (r.status == PointState::kDone && !ok) {  // its run said done; its folder does not hold it
+    r.status = PointState::kFailed;
+    r.error = why_not;
+  }
   for (const auto& k : plan.swept_keys) r.values.emplace_back(k, ValueOf(pp.values, k));
   if (!ok) return r;
   SweepPoint p;

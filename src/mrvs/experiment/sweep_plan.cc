@@ -185,12 +185,14 @@ std::optional<PointStatus> ReadPointStatus(const std::string& point_dir) {
   }
 }
 
-bool PointIsDone(const SweepPlan& plan, const std::string& dir, size_t i) {
+std::string WhyNotDone(const SweepPlan& plan, const std::string& dir, size_t i) {
   SweepPoint p;
   p.dir = summary::PointDir(dir, plan.points[i].name);
   p.scenario.resolved_hash = plan.points[i].scenario_hash;
-  return PointIsDone(p);
+  return WhyNotDone(p);
 }
+
+bool PointIsDone(const SweepPlan& plan, const std::string& dir, size_t i) { return WhyNotDone(plan, dir, i).empty(); }
 
 void WritePlan(const SweepSpec& spec, const std::vector<SweepPoint>& points, const std::string& dir,
                const std::string& lcm_url) {

@@ -109,6 +109,8 @@ std::optional<PointStatus> ReadPointStatus(const std::string& point_dir);
 
 /// Whether point `i` of the plan of the sweep folder `dir` is done (PointIsDone, by its planned hash).
 bool PointIsDone(const SweepPlan& plan, const std::string& dir, size_t i);
+/// Why it is not ("" when it is done): WhyNotDone of the point, by its planned hash.
+std::string WhyNotDone(const SweepPlan& plan, const std::string& dir, size_t i);
 
 /// Every point's folder with its point.yaml (the resolved scenario, its swept values in the header), then
 /// DIR/sweep.json, the plan that run-point, collect and status read. UserError for a folder planned for

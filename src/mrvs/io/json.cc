@@ -70,7 +70,35 @@ std::string JsonErrorText(const Json::exception& e) {
   return what.rfind("[json.exception.", 0) == 0 && end != std::string::npos ? what.substr(end + 2) : what;
 }
 
+namespace {
+
+// Refuses text nested deeper than kMaxJsonDepth before it is parsed: the parsed tree's copies and
+// destruction recurse once per level, and no document of the project comes near the limit.
+void CheckDepth(const std::string& text) {
+  int depth = 0;
+  bool in_string = false;
+  for (size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (in_string) {
+      if (c == '\\')
+        ++i;
+      else if (c == '"')
+        in_string = false;
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      if (++depth > kMaxJsonDepth)
+        throw RunError(fmt::format("JSON nested deeper than {} levels at offset {}", kMaxJsonDepth, i));
+    } else if (c == ']' || c == '}') {
+      --depth;
+    }
+  }
+}
+
+}  // namespace
+
 Json ParseJson(const std::string& text) {
+  CheckDepth(text);
   try {
     return Json::parse(text);
   } catch (const Json::parse_error& e) {
@@ -90,13 +118,20 @@ Json ParseJson(const std::string& text) {
   }
 }
 
-Json ReadJson(const std::string& path) {
-  std::ifstream in(path);
+Json ReadJson(const std::string& path, long long max_bytes) {
+  std::ifstream in(path, std::ios::binary);
   if (!in) throw RunError("cannot read " + path + ": " + std::strerror(errno));
-  std::stringstream ss;
-  ss << in.rdbuf();
+  // At most max_bytes + 1 bytes: the file's size on disk may say less than it holds (a file that grows).
+  std::string text;
+  char buffer[1 << 16];
+  while (in && static_cast<long long>(text.size()) <= max_bytes) {
+    in.read(buffer, sizeof buffer);
+    text.append(buffer, static_cast<size_t>(in.gcount()));
+  }
+  if (static_cast<long long>(text.size()) > max_bytes)
+    throw RunError(fmt::format("{}: more than {} bytes, the limit of this document", path, max_bytes));
   try {
-    return ParseJson(ss.str());
+    return ParseJson(text);
   } catch (const RunError& e) {
     throw RunError(path + ": " + e.what());
   }

@@ -27,8 +27,15 @@ void WriteFileAtomic(const std::string& path, const std::string& text);
 /// Parses JSON text; RunError "JSON parse error at offset N (line L, column C): WHAT", N the byte offset
 /// (from 0) where the parser found the problem.
 Json ParseJson(const std::string& text);
-/// Reads and parses a file; RunError "cannot read PATH: REASON" or "PATH: JSON parse error at offset N ...".
-Json ReadJson(const std::string& path);
+/// How deep ParseJson lets a document nest: the project's documents nest a few levels.
+inline constexpr int kMaxJsonDepth = 256;
+/// How large a file ReadJson reads by default: a sweep.json of the largest sweep (10 000 points, each with
+/// its results) is a few MB; parsing costs about six times the text's size in memory.
+inline constexpr long long kMaxJsonFileBytes = 64LL << 20;
+/// Reads and parses a file of at most `max_bytes`; RunError "cannot read PATH: REASON", "PATH: more than N
+/// bytes, the limit of this document", "PATH: JSON nested deeper than 256 levels at offset N" or "PATH:
+/// JSON parse error at offset N ...".
+Json ReadJson(const std::string& path, long long max_bytes = kMaxJsonFileBytes);
 
 /// nlohmann's message without its "[json.exception.type_error.302] " prefix.
 std::string JsonErrorText(const Json::exception& e);

@@ -304,7 +304,7 @@ RunSummary RunSummary::FromJson(const io::Json& j) {
 
 RunSummary RunSummary::Read(const std::string& path) {
   try {
-    return FromJson(io::ReadJson(path));
+    return FromJson(io::ReadJson(path, kMaxSummaryBytes));
   } catch (const RunError& e) {
     throw RunError(path + ": " + e.what());
   }
