@@ -29,8 +29,8 @@ void WriteFileAtomic(const std::string& path, const std::string& text);
 Json ParseJson(const std::string& text);
 /// How deep ParseJson lets a document nest: the project's documents nest a few levels.
 inline constexpr int kMaxJsonDepth = 256;
-/// How large a file ReadJson reads by default: a sweep.json of the largest sweep (10 000 points, each with
-/// its results) is a few MB; parsing costs about six times the text's size in memory.
+/// How large a file ReadJson reads by default: well above a sweep.json of the largest sweep (10 000
+/// points, each with its results), and a bound on the memory that parsing takes, which grows with the text.
 inline constexpr long long kMaxJsonFileBytes = 64LL << 20;
 /// Reads and parses a file of at most `max_bytes`; RunError "cannot read PATH: REASON", "PATH: more than N
 /// bytes, the limit of this document", "PATH: JSON nested deeper than 256 levels at offset N" or "PATH:

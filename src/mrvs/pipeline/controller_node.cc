@@ -306,6 +306,18 @@ summary::LoopFigures LoopFiguresOf(const LoopOutcome& in) {
   return l;
 }
 
+namespace {
+
+// A run whose controller never had a measurement is no run of the visual loop, however its error looks.
+void FailWithoutMeasurement(RunResult* result, const std::string& last_invalid_reason) {
+  result->complete = false;
+  result->error = fmt::format(
+      "the camera saw the target in none of the {} frames (the last: {}): the controller never had a measurement",
+      result->frames_total, last_invalid_reason.empty() ? "no reason given" : last_invalid_reason);
+}
+
+}  // namespace
+
 RunResult ControllerNode::Run(FrameSource& frames) {
   const control::RunTiming timing =
       control::RunTiming::Of(s_.timing, s_.controller.type, s_.duration_sec, s_.controller.switch_time_sec);
@@ -378,14 +390,7 @@ RunResult ControllerNode::Run(FrameSource& frames) {
   } catch (const RunError& e) {
     result.error = e.what();
   }
-  // A run whose controller never had a measurement is no run of the visual loop, however its error looks.
-  if (result.complete && stats.valid == 0) {
-    result.complete = false;
-    result.error = fmt::format(
-        "the camera saw the target in none of the {} frames (the last: {}): the controller never had a "
-        "measurement",
-        frames_total, last_invalid_reason.empty() ? "no reason given" : last_invalid_reason);
-  }
+  if (result.complete && stats.valid == 0) FailWithoutMeasurement(&result, last_invalid_reason);
   const auto wall_end = Clock::now();
   if (opt_.on_loop_end) {
     try {

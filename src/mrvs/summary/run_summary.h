@@ -205,7 +205,8 @@ struct RunSummary {
   /// Reads what ToJson wrote; keys of parts that are absent may be missing. RunError "summary.json: KEY:
   /// REASON" for a value of the wrong kind (KEY a dotted path: "errors.steady_rms_m").
   static RunSummary FromJson(const io::Json& j);
-  /// The largest summary.json Read reads: a run's is about 10 KB.
+  /// The largest summary.json Read reads, far above any run's (its parts are bounded by the scenario's
+  /// limits).
   static constexpr long long kMaxSummaryBytes = 4LL << 20;
   /// Reads a run folder's summary.json (RunError naming the file when it is missing, larger than
   /// kMaxSummaryBytes or unsound).
